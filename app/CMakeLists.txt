@@ -1,0 +1,19 @@
+# The `grainscope` command and the pieces the tests share with it.
+add_library(grainscope_app STATIC
+  scene_file.cpp
+  h5.cpp
+  checkpoint.cpp
+  recorder.cpp
+  progress.cpp
+  commands.cpp
+  run_info.cpp
+)
+target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(grainscope_app PUBLIC grainscope_engine tomlplusplus::tomlplusplus fmt::fmt
+                      hdf5::hdf5)
+target_compile_definitions(grainscope_app PRIVATE
+  GRAINSCOPE_VERSION="${PROJECT_VERSION}"
+  GRAINSCOPE_GIT_COMMIT="${GRAINSCOPE_GIT_COMMIT}")
+
+add_executable(grainscope main.cpp)
+target_link_libraries(grainscope PRIVATE grainscope_app CLI11::CLI11)

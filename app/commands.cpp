@@ -1,0 +1,199 @@
+#include "commands.h"
+
+#include "checkpoint.h"
+#include "h5.h"
+#include "progress.h"
+#include "recorder.h"
+#include "runner.h"
+#include "scene_file.h"
+#include "setup.h"
+#include "simulation.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+namespace gs {
+
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+
+extern "C" void onSignal(int sig) {
+    if (g_interrupt.load()) {
+        std::signal(sig, SIG_DFL); // a second signal ends the process at once
+        std::raise(sig);
+    }
+    g_interrupt.store(true);
+}
+
+void installSignalHandlers() {
+    g_interrupt.store(false);
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+}
+
+void printError(const std::string& msg) { std::fprintf(stderr, "grainscope: %s\n", msg.c_str()); }
+
+// Runs sim to its end (or until/interrupt), recording into rec.
+int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh) {
+    installSignalHandlers();
+    control.interrupt = &g_interrupt;
+    Progress progress(stderr, isatty(fileno(stderr)) != 0);
+    std::vector<Observer*> observers{&rec};
+    if (!quiet) observers.push_back(&progress);
+    if (!quiet) {
+        std::fprintf(stderr, "grainscope: %s, N = %d, dt = %.4g (t_c/%.3g), writing %s\n", sim.params().name.c_str(),
+                     sim.state().particles.size(), sim.dt(), lightestPairContactTime(sim.params()) / sim.dt(),
+                     rec.path().c_str());
+        for (const auto& w : sceneWarnings(sim.params())) std::fprintf(stderr, "grainscope: %s\n", w.c_str());
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::int64_t step0 = sim.state().step;
+    auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    StopReason why;
+    try {
+        if (fresh) {
+            sampleNow(sim, {&rec});
+            rec.writeCheckpoint(sim);
+        }
+        why = run(sim, observers, control);
+    } catch (const NumericalError& e) {
+        progress.finish();
+        rec.finishSegment(wall(), sim.state().step - step0, "numerical failure");
+        printError(e.what());
+        printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
+        return kExitNumerical;
+    }
+    progress.finish();
+    rec.writeSnapshot(sim);
+    rec.writeCheckpoint(sim);
+    const char* stop = why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted";
+    rec.finishSegment(wall(), sim.state().step - step0, stop);
+    if (why == StopReason::Interrupted) {
+        printError(fmt::format("interrupted at t = {:.6g} (step {}): checkpoint written to {}; continue with "
+                               "`grainscope resume {}`",
+                               sim.state().time, sim.state().step, rec.path(), rec.path()));
+        return kExitInterrupted;
+    }
+    return kExitOk;
+}
+
+} // namespace
+
+int runCommand(const RunOptions& o) {
+    SceneParams scene;
+    State initial;
+    try {
+        std::vector<Override> overrides;
+        for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
+        scene = loadScene(o.scene, overrides);
+        initial = makeInitialState(scene);
+    } catch (const SceneError& e) {
+        printError(e.what());
+        return kExitUsage;
+    } catch (const SetupError& e) {
+        printError(fmt::format("{}: {}", o.scene, e.what()));
+        return kExitUsage;
+    }
+    std::string out = o.output;
+    namespace fs = std::filesystem;
+    if (out.empty()) {
+        out = "runs/" + scene.name + ".h5";
+        std::error_code ec;
+        fs::create_directories("runs", ec);
+    }
+    const fs::path parent = fs::path(out).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent)) {
+        printError(fmt::format("-o {}: the directory {} does not exist", out, parent.string()));
+        return kExitUsage;
+    }
+    if (fs::exists(out) && !o.force) {
+        printError(fmt::format("-o {}: the file exists; pass --force to overwrite it, or choose another name", out));
+        return kExitUsage;
+    }
+    h5::silenceErrors();
+    std::unique_ptr<Recorder> rec;
+    try {
+        rec = Recorder::create(out, scene);
+    } catch (const h5::H5Error& e) {
+        printError(fmt::format("-o {}: cannot write the run file ({})", out, e.what()));
+        return kExitUsage;
+    }
+    rec->checkpoint_every = o.checkpoint_every;
+    int code;
+    try {
+        Simulation sim(scene, std::move(initial));
+        code = execute(sim, *rec, RunControl{}, o.quiet, /*fresh=*/true);
+    } catch (const h5::H5Error& e) {
+        printError(fmt::format("{}: {}", out, e.what()));
+        return kExitNumerical;
+    }
+    rec.reset();
+    if (code == kExitOk && !o.quiet) std::fputs(runSummary(out, false).c_str(), stdout);
+    return code;
+}
+
+int resumeCommand(const ResumeOptions& o) {
+    h5::silenceErrors();
+    std::unique_ptr<Recorder> rec;
+    SceneParams scene;
+    State st;
+    try {
+        if (!std::filesystem::exists(o.file)) throw h5::H5Error(fmt::format("{} does not exist", o.file));
+        rec = Recorder::append(o.file);
+        scene = parseScene(h5::readString(rec->file(), "scene"), o.file + ":/scene");
+        st = readCheckpoint(rec->file());
+    } catch (const h5::H5Error& e) {
+        printError(fmt::format("{}: cannot resume: {}", o.file, e.what()));
+        return kExitUsage;
+    } catch (const SceneError& e) {
+        printError(fmt::format("cannot resume: {}", e.what()));
+        return kExitUsage;
+    }
+    if (o.until <= st.time) {
+        printError(fmt::format("--until {}: the checkpoint is already at t = {}; give a later time", o.until, st.time));
+        return kExitUsage;
+    }
+    if (st.protocol.done) {
+        printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume", o.file,
+                               st.time));
+        return kExitUsage;
+    }
+    rec->checkpoint_every = o.checkpoint_every;
+    int code;
+    try {
+        Simulation sim(scene, std::move(st), /*forces_valid=*/true);
+        RunControl control;
+        control.until = o.until;
+        code = execute(sim, *rec, control, o.quiet, /*fresh=*/false);
+    } catch (const h5::H5Error& e) {
+        printError(fmt::format("{}: {}", o.file, e.what()));
+        return kExitNumerical;
+    }
+    rec.reset();
+    if (code == kExitOk && !o.quiet) std::fputs(runSummary(o.file, false).c_str(), stdout);
+    return code;
+}
+
+int infoCommand(const InfoOptions& o) {
+    h5::silenceErrors();
+    try {
+        if (!std::filesystem::exists(o.file)) throw h5::H5Error(fmt::format("{} does not exist", o.file));
+        std::fputs(runSummary(o.file, o.json).c_str(), stdout);
+    } catch (const h5::H5Error& e) {
+        printError(fmt::format("{}: {}", o.file, e.what()));
+        return kExitUsage;
+    } catch (const SceneError& e) {
+        printError(e.what());
+        return kExitUsage;
+    }
+    return kExitOk;
+}
+
+} // namespace gs

@@ -1,0 +1,41 @@
+// The subcommands of `grainscope`. Each returns the process exit code:
+// 0 done, 1 numerical failure (or a write error during the run), 2 bad input or
+// usage, 130 interrupted (checkpoint written, file closed).
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace gs {
+
+enum ExitCode { kExitOk = 0, kExitNumerical = 1, kExitUsage = 2, kExitInterrupted = 130 };
+
+struct RunOptions {
+    std::string scene;
+    std::string output;             // "" = runs/<scene name>.h5
+    std::vector<std::string> sets;  // section.key=value
+    bool quiet = false;
+    bool force = false;             // overwrite an existing output file
+    double checkpoint_every = 60.0; // wall-clock seconds
+};
+int runCommand(const RunOptions& o);
+
+struct ResumeOptions {
+    std::string file;
+    double until = std::numeric_limits<double>::infinity(); // the run's time t
+    bool quiet = false;
+    double checkpoint_every = 60.0;
+};
+int resumeCommand(const ResumeOptions& o);
+
+struct InfoOptions {
+    std::string file;
+    bool json = false;
+};
+int infoCommand(const InfoOptions& o);
+
+// The summary of a run file as text or JSON (used by `info` and at the end of a run).
+std::string runSummary(const std::string& path, bool json);
+
+} // namespace gs

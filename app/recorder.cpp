@@ -1,0 +1,185 @@
+#include "recorder.h"
+
+#include "checkpoint.h"
+#include "observables.h"
+#include "scene_file.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <ctime>
+
+#ifndef GRAINSCOPE_VERSION
+#define GRAINSCOPE_VERSION "unknown"
+#endif
+#ifndef GRAINSCOPE_GIT_COMMIT
+#define GRAINSCOPE_GIT_COMMIT "unknown"
+#endif
+
+namespace gs {
+
+namespace {
+std::string utcNow() {
+    std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+    return buf;
+}
+} // namespace
+
+std::string snapshotName(std::int64_t step) { return fmt::format("{:010d}", step); }
+
+Recorder::Recorder(std::string path, h5::Handle file)
+    : path_(std::move(path)), file_(std::move(file)), last_checkpoint_(std::chrono::steady_clock::now()) {
+    series_group_ = h5::openOrCreateGroup(file_, "series");
+    series_ = std::make_unique<h5::Series>(series_group_, sampleNames());
+    h5::openOrCreateGroup(file_, "snapshots");
+    h5::openOrCreateGroup(file_, "events");
+}
+
+std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneParams& scene) {
+    h5::Handle f = h5::createFile(path);
+    h5::setAttr(f, "grainscope_version", std::string(GRAINSCOPE_VERSION));
+    h5::setAttr(f, "git_commit", std::string(GRAINSCOPE_GIT_COMMIT));
+    h5::setAttr(f, "created_utc", utcNow());
+    h5::setAttr(f, "wall_seconds", 0.0);
+    h5::setAttr(f, "steps_run", std::int64_t(0));
+    h5::writeString(f, "scene", sceneToToml(scene));
+    auto r = std::unique_ptr<Recorder>(new Recorder(path, std::move(f)));
+    r->flush();
+    return r;
+}
+
+std::unique_ptr<Recorder> Recorder::append(const std::string& path) {
+    return std::unique_ptr<Recorder>(new Recorder(path, h5::openFile(path, /*writable=*/true)));
+}
+
+void Recorder::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
+
+void Recorder::onSample(const Simulation& sim, const Sample& s) {
+    series_->append(sampleValues(s));
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_checkpoint_).count() >= checkpoint_every) writeCheckpoint(sim);
+    flush();
+}
+
+void Recorder::onSnapshot(const Simulation& sim) {
+    writeSnapshot(sim);
+    flush();
+}
+
+void Recorder::writeSnapshot(const Simulation& sim) {
+    const State& st = sim.state();
+    const Particles& p = st.particles;
+    h5::Handle snaps = h5::openOrCreateGroup(file_, "snapshots");
+    const std::string name = snapshotName(st.step);
+    h5::remove(snaps, name);
+    h5::Handle g = h5::openOrCreateGroup(snaps, name);
+    h5::setAttr(g, "t", st.time);
+    h5::setAttr(g, "step", st.step);
+    h5::setAttr(g, "f_y", st.walls.f_applied_y);
+    h5::setAttr(g, "f_x", st.walls.f_applied_x);
+    h5::setAttr(g, "phase", std::int64_t(static_cast<int>(st.protocol.phase)));
+
+    // Disks in id order, so that row k is disk k in every snapshot.
+    const Index n = p.size();
+    std::vector<Index> slot(n);
+    for (Index k = 0; k < n; ++k) slot[p.id[k]] = k;
+    std::vector<double> x(2 * n), v(2 * n), theta(n), omega(n), r(n);
+    for (Index id = 0; id < n; ++id) {
+        const Index k = slot[id];
+        x[2 * id] = p.x[k];
+        x[2 * id + 1] = p.y[k];
+        v[2 * id] = p.vx[k];
+        v[2 * id + 1] = p.vy[k];
+        theta[id] = p.theta[k];
+        omega[id] = p.omega[k];
+        r[id] = p.r[k];
+    }
+    h5::writeDoubles(g, "x", x, 2);
+    h5::writeDoubles(g, "v", v, 2);
+    h5::writeDoubles(g, "theta", theta);
+    h5::writeDoubles(g, "omega", omega);
+    h5::writeDoubles(g, "r", r);
+    const auto& w = st.walls;
+    h5::writeDoubles(g, "walls", {w.x_left, w.x_right, w.y_bottom, w.y_top});
+
+    // Touching pairs: ij (ids, i < j), status 0 = C / 1 = S, forces, contact point and
+    // the normal from i to j. The force on j is fn n + ft t with t = (-n_y, n_x).
+    const PairList& c = st.pairs;
+    std::vector<std::int64_t> ij, status;
+    std::vector<double> fn, ft, point, normal;
+    for (Index k = 0; k < c.size(); ++k) {
+        if (c.status[k] == ContactStatus::Open) continue;
+        Index a = c.i[k], b = c.j[k];
+        if (p.id[a] > p.id[b]) std::swap(a, b);
+        const Real dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
+        const Real d = std::hypot(dx, dy);
+        const Real nx = dx / d, ny = dy / d;
+        // Internally n points from slot j to slot i and ft acts on slot i along perp(n);
+        // that equals the force on the other disk along perp of the reversed normal.
+        const Real along = p.r[a] - Real(0.5) * (p.r[a] + p.r[b] - d);
+        ij.push_back(p.id[a]);
+        ij.push_back(p.id[b]);
+        status.push_back(c.status[k] == ContactStatus::Sliding ? 1 : 0);
+        fn.push_back(c.fn[k]);
+        ft.push_back(c.ft[k]);
+        point.push_back(p.x[a] + along * nx);
+        point.push_back(p.y[a] + along * ny);
+        normal.push_back(nx);
+        normal.push_back(ny);
+    }
+    h5::writeInts(g, "contact_ij", ij, 2);
+    h5::writeInts(g, "contact_status", status);
+    h5::writeDoubles(g, "contact_fn", fn);
+    h5::writeDoubles(g, "contact_ft", ft);
+    h5::writeDoubles(g, "contact_point", point, 2);
+    h5::writeDoubles(g, "contact_normal", normal, 2);
+}
+
+void Recorder::writeCheckpoint(const Simulation& sim) {
+    gs::writeCheckpoint(file_, sim.state());
+    last_checkpoint_ = std::chrono::steady_clock::now();
+    flush();
+}
+
+void Recorder::onPhase(const Simulation& sim, Phase phase) {
+    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
+    const State& st = sim.state();
+    std::string name;
+    if (phase == Phase::ParticleDamping) name = "particle_damping_start";
+    else if (phase == Phase::Loading) name = "loading_start";
+    else return;
+    h5::Handle g = h5::openOrCreateGroup(ev, name);
+    h5::setAttr(g, "t", st.time);
+    h5::setAttr(g, "step", st.step);
+    h5::setAttr(g, "ekin", sim.kineticEnergy());
+    h5::setAttr(g, "ekin_walls", sim.wallKineticEnergy());
+    h5::setAttr(g, "mean_overlap_ratio", meanOverlapRatio(sim));
+    h5::setAttr(g, "lx", st.walls.lx());
+    h5::setAttr(g, "ly", st.walls.ly());
+    const Sample s = measure(sim);
+    h5::setAttr(g, "contacts", s.contacts);
+    flush();
+}
+
+void Recorder::onFailure(const Simulation& sim) {
+    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
+    h5::Handle g = h5::openOrCreateGroup(ev, "failure");
+    const ProtocolState& pr = sim.state().protocol;
+    h5::setAttr(g, "t", pr.t_failure);
+    h5::setAttr(g, "t_load", pr.t_failure - pr.t_load_start);
+    h5::setAttr(g, "f_over_f0", pr.f_over_f0_failure);
+    h5::setAttr(g, "step", pr.step_failure);
+    flush();
+}
+
+void Recorder::finishSegment(double wall_seconds, std::int64_t steps, const std::string& stop) {
+    h5::setAttr(file_, "wall_seconds", h5::getAttrDouble(file_, "wall_seconds") + wall_seconds);
+    h5::setAttr(file_, "steps_run", h5::getAttrInt(file_, "steps_run") + steps);
+    h5::setAttr(file_, "last_stop", stop);
+    flush();
+}
+
+} // namespace gs

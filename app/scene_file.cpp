@@ -1,0 +1,392 @@
+#include "scene_file.h"
+
+#include "setup.h"
+#include "simulation.h"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace gs {
+
+namespace {
+
+// Known keys per section; anything else is an error.
+const std::map<std::string, std::set<std::string>> kSchema = {
+    {"scene", {"type", "name", "seed"}},
+    {"packing", {"n", "r_min", "r_max", "density", "v_init", "box"}},
+    {"particles", {"x", "y", "r", "vx", "vy", "omega", "density"}},
+    {"contact", {"kn", "kt", "gamma_n", "gamma_t", "mu"}},
+    {"walls", {"mass", "f0"}},
+    {"prepare", {"method", "global_damping_time", "particle_damping_time", "global_damping", "particle_damping"}},
+    {"load", {"alpha", "ramp_time", "stop_strain", "failure_strain", "max_time"}},
+    {"integrator", {"scheme", "steps_per_contact", "dt"}},
+    {"neighbor", {"skin"}},
+    {"checks", {"max_overlap", "energy_tolerance", "interval"}},
+    {"run", {"duration"}},
+    {"output", {"sample_interval", "snapshot_interval"}},
+};
+
+std::string show(const toml::node& n) {
+    std::ostringstream s;
+    if (n.is_string())
+        s << '"' << *n.value<std::string>() << '"';
+    else if (n.is_array())
+        s << "[array of " << n.as_array()->size() << "]";
+    else if (n.is_table())
+        s << "{table}";
+    else
+        n.visit([&](auto&& v) { s << v; });
+    return s.str();
+}
+
+// Reads one scene table, remembering where each key came from.
+class Reader {
+public:
+    Reader(const toml::table& root, std::string origin, std::set<std::string> overridden)
+        : root_(root), origin_(std::move(origin)), overridden_(std::move(overridden)) {}
+
+    std::string where(const std::string& sec, const std::string& key) const {
+        if (overridden_.count(sec + "." + key)) return fmt::format("--set {}.{}", sec, key);
+        return fmt::format("{}: [{}] {}", origin_, sec, key);
+    }
+
+    [[noreturn]] void error(const std::string& sec, const std::string& key, const std::string& why) const {
+        throw SceneError(fmt::format("{}: {}", where(sec, key), why));
+    }
+
+    const toml::node* node(const std::string& sec, const std::string& key) const {
+        const toml::node* s = root_.get(sec);
+        if (!s || !s->is_table()) return nullptr;
+        return s->as_table()->get(key);
+    }
+
+    bool has(const std::string& sec, const std::string& key) const { return node(sec, key) != nullptr; }
+
+    // A real number (integers accepted). check returns "" or what is allowed.
+    void real(const std::string& sec, const std::string& key, Real& out,
+              const std::function<std::string(Real)>& check, bool required = false) const {
+        const toml::node* n = node(sec, key);
+        if (!n) {
+            if (required) error(sec, key, "missing (required)");
+            return;
+        }
+        Real v;
+        if (n->is_floating_point())
+            v = *n->value<double>();
+        else if (n->is_integer())
+            v = static_cast<Real>(*n->value<std::int64_t>());
+        else
+            error(sec, key, fmt::format("= {} has the wrong type: expected a number", show(*n)));
+        if (!std::isfinite(v)) error(sec, key, fmt::format("= {} is not a finite number", v));
+        const std::string why = check(v);
+        if (!why.empty()) error(sec, key, fmt::format("= {} is out of range: must be {}", v, why));
+        out = v;
+    }
+
+    void integer(const std::string& sec, const std::string& key, std::int64_t& out,
+                 const std::function<std::string(std::int64_t)>& check, bool required = false) const {
+        const toml::node* n = node(sec, key);
+        if (!n) {
+            if (required) error(sec, key, "missing (required)");
+            return;
+        }
+        if (!n->is_integer())
+            error(sec, key, fmt::format("= {} has the wrong type: expected an integer", show(*n)));
+        const std::int64_t v = *n->value<std::int64_t>();
+        const std::string why = check(v);
+        if (!why.empty()) error(sec, key, fmt::format("= {} is out of range: must be {}", v, why));
+        out = v;
+    }
+
+    std::string word(const std::string& sec, const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& allowed, bool required = false) const {
+        const toml::node* n = node(sec, key);
+        if (!n) {
+            if (required) error(sec, key, "missing (required)");
+            return fallback;
+        }
+        if (!n->is_string()) error(sec, key, fmt::format("= {} has the wrong type: expected a string", show(*n)));
+        const std::string v = *n->value<std::string>();
+        if (allowed.empty()) return v;
+        for (const auto& a : allowed)
+            if (v == a) return v;
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+        error(sec, key, fmt::format("= \"{}\" is not allowed: expected one of {}", v, list));
+    }
+
+    void array(const std::string& sec, const std::string& key, std::vector<Real>& out, bool required,
+               const std::function<std::string(Real)>& check) const {
+        const toml::node* n = node(sec, key);
+        if (!n) {
+            if (required) error(sec, key, "missing (required)");
+            return;
+        }
+        if (!n->is_array()) error(sec, key, fmt::format("= {} has the wrong type: expected an array of numbers", show(*n)));
+        out.clear();
+        std::size_t idx = 0;
+        for (const toml::node& e : *n->as_array()) {
+            Real v;
+            if (e.is_floating_point())
+                v = *e.value<double>();
+            else if (e.is_integer())
+                v = static_cast<Real>(*e.value<std::int64_t>());
+            else
+                error(sec, key, fmt::format("element {} = {} has the wrong type: expected a number", idx, show(e)));
+            const std::string why = check(v);
+            if (!why.empty() || !std::isfinite(v))
+                error(sec, key, fmt::format("element {} = {} is out of range: must be {}", idx, v,
+                                            why.empty() ? "finite" : why));
+            out.push_back(v);
+            ++idx;
+        }
+    }
+
+    void checkUnknown() const {
+        for (const auto& [sec, node] : root_) {
+            const std::string s(sec.str());
+            auto it = kSchema.find(s);
+            if (it == kSchema.end()) {
+                std::string list;
+                for (const auto& [k, _] : kSchema) list += (list.empty() ? "" : ", ") + k;
+                throw SceneError(fmt::format("{}: unknown section [{}]: known sections are {}", origin_, s, list));
+            }
+            if (!node.is_table())
+                throw SceneError(fmt::format("{}: [{}] must be a table", origin_, s));
+            for (const auto& [key, _] : *node.as_table()) {
+                const std::string k(key.str());
+                if (!it->second.count(k)) {
+                    std::string list;
+                    for (const auto& a : it->second) list += (list.empty() ? "" : ", ") + a;
+                    error(s, k, fmt::format("unknown key: [{}] accepts {}", s, list));
+                }
+            }
+        }
+    }
+
+private:
+    const toml::table& root_;
+    std::string origin_;
+    std::set<std::string> overridden_;
+};
+
+auto positive = [](Real v) { return v > 0 ? std::string() : std::string("> 0"); };
+auto nonNegative = [](Real v) { return v >= 0 ? std::string() : std::string(">= 0"); };
+auto anyReal = [](Real) { return std::string(); };
+
+SceneParams read(const toml::table& root, const std::string& origin, const std::set<std::string>& overridden) {
+    Reader r(root, origin, overridden);
+    r.checkUnknown();
+    SceneParams p;
+    const std::string type = r.word("scene", "type", "", {"biaxial", "free"}, /*required=*/true);
+    p.type = type == "free" ? SceneType::Free : SceneType::Biaxial;
+    p.name = r.word("scene", "name", type, {});
+    if (p.name.empty() || p.name.find('/') != std::string::npos)
+        r.error("scene", "name", fmt::format("= \"{}\" is not allowed: a non-empty name without '/'", p.name));
+    std::int64_t seed = 1;
+    r.integer("scene", "seed", seed, [](std::int64_t v) { return v >= 0 ? "" : ">= 0"; });
+    p.seed = static_cast<unsigned long long>(seed);
+
+    if (p.type == SceneType::Biaxial) {
+        for (const char* s : {"particles", "run"})
+            if (root.get(s))
+                throw SceneError(fmt::format("{}: [{}] belongs to free scenes, this scene has type = \"biaxial\"", origin, s));
+        std::int64_t n = 0;
+        r.integer("packing", "n", n, [](std::int64_t v) { return v > 0 && v <= 50'000'000 ? "" : "in 1 .. 5e7"; },
+                  /*required=*/true);
+        p.packing.n = static_cast<int>(n);
+        r.real("packing", "r_min", p.packing.r_min, positive);
+        r.real("packing", "r_max", p.packing.r_max, positive);
+        const bool has_min = r.has("packing", "r_min"), has_max = r.has("packing", "r_max");
+        if (has_min && !has_max) p.packing.r_max = p.packing.r_min / 0.7;
+        deriveRadii(p.packing);
+        if (p.packing.r_min > p.packing.r_max)
+            r.error("packing", "r_min", fmt::format("= {} is out of range: must be <= r_max = {}", p.packing.r_min, p.packing.r_max));
+        r.real("packing", "density", p.packing.density, positive);
+        r.real("packing", "v_init", p.packing.v_init, nonNegative);
+        r.real("packing", "box", p.packing.box, positive);
+        r.real("walls", "mass", p.walls.mass, positive);
+        r.real("walls", "f0", p.walls.f0, positive);
+        r.word("prepare", "method", "dynamic", {"dynamic"});
+        r.real("prepare", "global_damping_time", p.prepare.global_damping_time, nonNegative);
+        r.real("prepare", "particle_damping_time", p.prepare.particle_damping_time, nonNegative);
+        r.real("prepare", "global_damping", p.prepare.global_damping, nonNegative);
+        r.real("prepare", "particle_damping", p.prepare.particle_damping, nonNegative);
+        r.real("load", "alpha", p.load.alpha, nonNegative);
+        r.real("load", "ramp_time", p.load.ramp_time, nonNegative);
+        r.real("load", "stop_strain", p.load.stop_strain, positive);
+        r.real("load", "failure_strain", p.load.failure_strain, positive);
+        r.real("load", "max_time", p.load.max_time, positive);
+    } else {
+        for (const char* s : {"packing", "walls", "prepare", "load"})
+            if (root.get(s))
+                throw SceneError(fmt::format("{}: [{}] belongs to biaxial scenes, this scene has type = \"free\"", origin, s));
+        auto& q = p.particles;
+        r.array("particles", "x", q.x, true, anyReal);
+        r.array("particles", "y", q.y, true, anyReal);
+        r.array("particles", "r", q.r, true, positive);
+        r.array("particles", "vx", q.vx, false, anyReal);
+        r.array("particles", "vy", q.vy, false, anyReal);
+        r.array("particles", "omega", q.omega, false, anyReal);
+        r.real("particles", "density", q.density, positive);
+        if (q.x.empty()) r.error("particles", "x", "is empty: a free scene needs at least one disk");
+        const std::size_t n = q.x.size();
+        const std::pair<const char*, const std::vector<Real>*> arrays[] = {
+            {"y", &q.y}, {"r", &q.r}, {"vx", &q.vx}, {"vy", &q.vy}, {"omega", &q.omega}};
+        for (const auto& [name, a] : arrays) {
+            const bool optional = std::string(name) != "y" && std::string(name) != "r";
+            if (optional && a->empty()) continue;
+            if (a->size() != n)
+                r.error("particles", name, fmt::format("has {} elements but [particles] x has {}: arrays must have equal length",
+                                                       a->size(), n));
+        }
+        for (std::size_t a = 0; a < n; ++a)
+            for (std::size_t b = a + 1; b < n; ++b) {
+                const Real d = std::hypot(q.x[a] - q.x[b], q.y[a] - q.y[b]);
+                if (d < q.r[a] + q.r[b])
+                    r.error("particles", "x", fmt::format("disks {} and {} overlap (distance {}, radii {} + {}): "
+                                                          "free scenes must start without overlap", a, b, d, q.r[a], q.r[b]));
+            }
+        r.real("run", "duration", p.duration, positive, /*required=*/true);
+    }
+    r.real("contact", "kn", p.contact.kn, positive);
+    p.contact.kt = p.contact.kn;
+    r.real("contact", "kt", p.contact.kt, positive);
+    r.real("contact", "gamma_n", p.contact.gamma_n, nonNegative);
+    p.contact.gamma_t = p.contact.gamma_n;
+    r.real("contact", "gamma_t", p.contact.gamma_t, nonNegative);
+    r.real("contact", "mu", p.contact.mu, nonNegative);
+    r.word("integrator", "scheme", "verlet", {"verlet"});
+    r.real("integrator", "steps_per_contact", p.integrator.steps_per_contact,
+           [](Real v) { return v >= 1 ? std::string() : std::string(">= 1"); });
+    r.real("integrator", "dt", p.integrator.dt, positive);
+    r.real("neighbor", "skin", p.neighbor.skin, positive);
+    r.real("checks", "max_overlap", p.checks.max_overlap, positive);
+    r.real("checks", "energy_tolerance", p.checks.energy_tolerance, positive);
+    std::int64_t interval = p.checks.interval;
+    r.integer("checks", "interval", interval, [](std::int64_t v) { return v >= 0 ? "" : ">= 0 (0 = off)"; });
+    p.checks.interval = static_cast<int>(interval);
+    r.real("output", "sample_interval", p.output.sample_interval, positive);
+    r.real("output", "snapshot_interval", p.output.snapshot_interval, nonNegative);
+    return p;
+}
+
+toml::array toArray(const std::vector<Real>& v) {
+    toml::array a;
+    for (Real x : v) a.push_back(x);
+    return a;
+}
+
+} // namespace
+
+Override parseOverride(const std::string& text) {
+    const auto eq = text.find('=');
+    const auto dot = text.find('.');
+    if (eq == std::string::npos || dot == std::string::npos || dot > eq || dot == 0 || dot + 1 == eq)
+        throw SceneError(fmt::format("--set {}: expected section.key=value (for example --set contact.mu=0.3)", text));
+    return {text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1)};
+}
+
+SceneParams parseScene(const std::string& text, const std::string& origin, const std::vector<Override>& overrides) {
+    toml::table root;
+    try {
+        root = toml::parse(text, origin);
+    } catch (const toml::parse_error& e) {
+        const auto& b = e.source().begin;
+        throw SceneError(fmt::format("{}:{}:{}: TOML syntax error: {}", origin, b.line, b.column, e.description()));
+    }
+    std::set<std::string> overridden;
+    for (const Override& o : overrides) {
+        toml::table value;
+        try {
+            value = toml::parse("v = " + o.value);
+        } catch (const toml::parse_error&) {
+            value.insert_or_assign("v", o.value); // a bare word: take it as a string
+        }
+        toml::node* sec = root.get(o.section);
+        if (!sec) {
+            root.insert_or_assign(o.section, toml::table{});
+            sec = root.get(o.section);
+        }
+        if (!sec->is_table()) throw SceneError(fmt::format("--set {}.{}: [{}] is not a table", o.section, o.key, o.section));
+        sec->as_table()->insert_or_assign(o.key, *value.get("v"));
+        overridden.insert(o.section + "." + o.key);
+    }
+    return read(root, origin, overridden);
+}
+
+SceneParams loadScene(const std::string& path, const std::vector<Override>& overrides) {
+    std::ifstream in(path);
+    if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return parseScene(ss.str(), path, overrides);
+}
+
+std::string sceneToToml(const SceneParams& p) {
+    toml::table root;
+    const bool free = p.type == SceneType::Free;
+    root.insert("scene", toml::table{{"type", free ? "free" : "biaxial"},
+                                     {"name", p.name},
+                                     {"seed", static_cast<std::int64_t>(p.seed)}});
+    if (free) {
+        const auto& q = p.particles;
+        toml::table t{{"x", toArray(q.x)}, {"y", toArray(q.y)}, {"r", toArray(q.r)}, {"density", q.density}};
+        if (!q.vx.empty()) t.insert("vx", toArray(q.vx));
+        if (!q.vy.empty()) t.insert("vy", toArray(q.vy));
+        if (!q.omega.empty()) t.insert("omega", toArray(q.omega));
+        root.insert("particles", std::move(t));
+        root.insert("run", toml::table{{"duration", p.duration}});
+    } else {
+        const auto& k = p.packing;
+        root.insert("packing", toml::table{{"n", static_cast<std::int64_t>(k.n)}, {"r_min", k.r_min}, {"r_max", k.r_max},
+                                           {"density", k.density}, {"v_init", k.v_init}, {"box", k.box}});
+        root.insert("walls", toml::table{{"mass", p.walls.mass}, {"f0", p.walls.f0}});
+        const auto& pr = p.prepare;
+        root.insert("prepare", toml::table{{"method", "dynamic"},
+                                           {"global_damping_time", pr.global_damping_time},
+                                           {"particle_damping_time", pr.particle_damping_time},
+                                           {"global_damping", pr.global_damping},
+                                           {"particle_damping", pr.particle_damping}});
+        const auto& l = p.load;
+        root.insert("load", toml::table{{"alpha", l.alpha}, {"ramp_time", l.ramp_time}, {"stop_strain", l.stop_strain},
+                                        {"failure_strain", l.failure_strain}, {"max_time", l.max_time}});
+    }
+    const auto& c = p.contact;
+    root.insert("contact", toml::table{{"kn", c.kn}, {"kt", c.kt}, {"gamma_n", c.gamma_n}, {"gamma_t", c.gamma_t}, {"mu", c.mu}});
+    toml::table integ{{"scheme", "verlet"}, {"steps_per_contact", p.integrator.steps_per_contact}};
+    if (p.integrator.dt > 0) integ.insert("dt", p.integrator.dt);
+    root.insert("integrator", std::move(integ));
+    root.insert("neighbor", toml::table{{"skin", p.neighbor.skin}});
+    root.insert("checks", toml::table{{"max_overlap", p.checks.max_overlap},
+                                      {"energy_tolerance", p.checks.energy_tolerance},
+                                      {"interval", static_cast<std::int64_t>(p.checks.interval)}});
+    root.insert("output", toml::table{{"sample_interval", p.output.sample_interval},
+                                      {"snapshot_interval", p.output.snapshot_interval}});
+    std::ostringstream s;
+    s << root << "\n";
+    return s.str();
+}
+
+std::vector<std::string> sceneWarnings(const SceneParams& p) {
+    std::vector<std::string> w;
+    const Real tc = lightestPairContactTime(p);
+    const Real dt = timeStep(p);
+    if (tc / dt < 10)
+        w.push_back(fmt::format("warning: dt = {:.4g} is t_c/{:.3g} for the lightest pair (t_c = {:.4g}); "
+                                "velocity Verlet needs dt < t_c/1.6 to be stable and t_c/20 or less to be accurate",
+                                dt, tc / dt, tc));
+    if (p.type == SceneType::Biaxial && p.output.sample_interval < dt)
+        w.push_back(fmt::format("warning: output.sample_interval = {} is shorter than dt = {:.4g}: a row every step",
+                                p.output.sample_interval, dt));
+    return w;
+}
+
+} // namespace gs

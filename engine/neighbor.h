@@ -1,0 +1,28 @@
+// Neighbour search: a cell grid builds a Verlet list of pairs closer than
+// r_i + r_j + skin; it is rebuilt only when some disk has moved more than half the
+// skin since the last build, so a step costs O(N). At each rebuild the disks are
+// reordered along the grid (cache locality) and the contact history is carried over
+// by particle id.
+#pragma once
+
+#include "state.h"
+
+#include <utility>
+#include <vector>
+
+namespace gs {
+
+// Largest displacement since the last rebuild, squared.
+Real maxDisplacementSquared(const Particles& p, const PairList& pairs);
+
+// Rebuilds pairs for range r_i + r_j + skin. When reorder is true the particles are
+// permuted into cell order first. History (spring, status) of touching pairs survives.
+void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder);
+
+// All pairs (as id pairs, smaller id first, sorted) closer than r_i + r_j + skin, by brute force.
+std::vector<std::pair<Id, Id>> bruteForcePairs(const Particles& p, Real skin);
+
+// The pairs of the list as id pairs, smaller id first, sorted.
+std::vector<std::pair<Id, Id>> listedPairs(const Particles& p, const PairList& pairs);
+
+} // namespace gs

@@ -1,0 +1,108 @@
+// Parameters: plain, validated once when a scene is loaded, read-only during a run.
+// Units are the paper's (density rho = length L = pressure p = 1; time L*sqrt(rho/p)).
+#pragma once
+
+#include "types.h"
+
+#include <string>
+#include <vector>
+
+namespace gs {
+
+// Linear spring-dashpot contact with a Coulomb-capped tangential spring (paper Sec. 2.1).
+struct ContactParams {
+    Real kn = 1600.0;     // normal stiffness [force/length]
+    Real kt = 1600.0;     // tangential stiffness [force/length]
+    Real gamma_n = 0.19;  // normal damping [force/velocity], absolute (not per unit mass)
+    Real gamma_t = 0.19;  // tangential damping [force/velocity]
+    Real mu = 0.25;       // Coulomb friction coefficient between disks (walls are frictionless)
+};
+
+// Light, frictionless, force-controlled walls (paper Sec. 2.3).
+struct WallParams {
+    Real mass = 0.01; // mass of each movable wall (right, top)
+    Real f0 = 0.8;    // confining force on both movable walls [force]
+};
+
+// Random dense packing: radii uniform in [r_min, r_max], velocities uniform in [-v_init, v_init].
+struct PackingParams {
+    int n = 1024;
+    Real r_min = 0.0; // 0 = derived: 0.7 r_max
+    Real r_max = 0.0; // 0 = derived: 3.5e-3 sqrt(16384 / n), the paper's mass and size
+    Real density = 1.0;
+    Real v_init = 0.5;
+    Real box = 1.0; // side of the initial square box
+};
+
+enum class PrepareMethod { Dynamic };
+
+// Frictionless preparation (paper Sec. 2.4): compression under f0 with a damping of the
+// centre-of-mass motion, then a damping of every grain's own motion, then friction on.
+struct PrepareParams {
+    PrepareMethod method = PrepareMethod::Dynamic;
+    Real global_damping_time = 10.0;   // duration of stage 0 [time]
+    Real particle_damping_time = 40.0; // duration of stage 1 [time]
+    Real global_damping = 1.0;         // stage 0 rate c_g: F_i = -c_g m_i V_cm [1/time]
+    Real particle_damping = 1.0;       // stage 1 rate c_p: F_i = -c_p m_i v_i, T_i = -c_p I_i w_i [1/time]
+};
+
+// Loading (paper Sec. 2.5): f_y(t) = f0 + alpha t after a parabolic start over ramp_time.
+struct LoadParams {
+    Real alpha = 1.28e-2;       // load rate [force/time]
+    Real ramp_time = 1.0;       // parabolic matching: f_y continuously differentiable
+    Real stop_strain = 0.25;    // stop when the deviatoric strain reaches this
+    Real failure_strain = 0.05; // failure: the first time the strain crosses this
+    Real max_time = 150.0;      // stop after this much loading time
+};
+
+enum class Scheme { Verlet };
+
+struct IntegratorParams {
+    Scheme scheme = Scheme::Verlet;
+    Real steps_per_contact = 50.0; // dt = t_c / steps_per_contact when dt is not given
+    Real dt = 0.0;                 // explicit time step; 0 = derived from the lightest pair
+};
+
+struct NeighborParams {
+    Real skin = 0.3; // Verlet skin as a fraction of r_max
+};
+
+// Numerical-trouble detection (each is a named failure with a likely cause).
+struct CheckParams {
+    Real max_overlap = 0.2;      // overlap / smaller radius beyond which the run stops
+    Real energy_tolerance = 0.1; // allowed excess of E over E0 + work input, relative
+    int interval = 100;          // steps between the O(N) checks (NaN, energy balance)
+};
+
+enum class SceneType { Biaxial, Free };
+
+// Explicit disks for verification scenes (no walls).
+struct ParticleSpec {
+    std::vector<Real> x, y, r, vx, vy, omega;
+    Real density = 1.0;
+};
+
+struct OutputParams {
+    Real sample_interval = 0.01;  // time between series rows
+    Real snapshot_interval = 0.0; // time between snapshots; 0 = only the final state
+};
+
+// Everything a run needs, as resolved from a scene file and its overrides.
+struct SceneParams {
+    SceneType type = SceneType::Biaxial;
+    std::string name = "biaxial";
+    unsigned long long seed = 1;
+    PackingParams packing;
+    ParticleSpec particles;
+    ContactParams contact;
+    WallParams walls;
+    PrepareParams prepare;
+    LoadParams load;
+    IntegratorParams integrator;
+    NeighborParams neighbor;
+    CheckParams checks;
+    OutputParams output;
+    Real duration = 1.0; // free scenes: simulated time
+};
+
+} // namespace gs

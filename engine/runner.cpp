@@ -1,0 +1,47 @@
+#include "runner.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gs {
+
+std::int64_t sampleEvery(const Simulation& sim) {
+    return std::max<std::int64_t>(1, std::llround(sim.params().output.sample_interval / sim.dt()));
+}
+
+std::int64_t snapshotEvery(const Simulation& sim) {
+    const Real s = sim.params().output.snapshot_interval;
+    return s > 0 ? std::max<std::int64_t>(1, std::llround(s / sim.dt())) : 0;
+}
+
+void sampleNow(Simulation& sim, const std::vector<Observer*>& observers) {
+    const Sample s = measure(sim);
+    for (Observer* o : observers) o->onSample(sim, s);
+    sim.mutableState().transitions_sample.fill(0);
+}
+
+StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const RunControl& control) {
+    const std::int64_t every = sampleEvery(sim);
+    const std::int64_t snap = snapshotEvery(sim);
+    while (!sim.done()) {
+        if (sim.state().time >= control.until - Real(0.5) * sim.dt()) return StopReason::Until;
+        if (control.interrupt && control.interrupt->load(std::memory_order_relaxed))
+            return StopReason::Interrupted;
+        const Phase before = sim.state().protocol.phase;
+        const bool failed_before = sim.state().protocol.failed;
+        sim.step();
+        const State& st = sim.state();
+        if (st.protocol.phase != before)
+            for (Observer* o : observers) o->onPhase(sim, st.protocol.phase);
+        if (st.protocol.failed && !failed_before)
+            for (Observer* o : observers) o->onFailure(sim);
+        if (st.step % every == 0 || sim.done()) sampleNow(sim, observers);
+        if (st.step % kTickSteps == 0)
+            for (Observer* o : observers) o->onTick(sim);
+        if (snap > 0 && st.step % snap == 0 && !sim.done())
+            for (Observer* o : observers) o->onSnapshot(sim);
+    }
+    return StopReason::Done;
+}
+
+} // namespace gs

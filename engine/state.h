@@ -1,0 +1,98 @@
+// Mutable simulation state, as flat arrays grouped by the stage that writes them.
+// Nothing here knows about files or pixels; a checkpoint is a copy of these arrays.
+#pragma once
+
+#include "types.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace gs {
+
+// Disks, structure of arrays. Storage slot k may change when particles are reordered;
+// id[k] is the stable identity.
+struct Particles {
+    // integrated (predict / integrate)
+    std::vector<Real> x, y;     // centre [length]
+    std::vector<Real> vx, vy;   // velocity [length/time]
+    std::vector<Real> theta;    // orientation [rad]
+    std::vector<Real> omega;    // angular velocity [1/time]
+    // forces (computeForces)
+    std::vector<Real> fx, fy;   // force [force]
+    std::vector<Real> torque;   // torque [force*length]
+    // constant per disk
+    std::vector<Real> r;        // radius
+    std::vector<Real> mass;     // rho pi r^2
+    std::vector<Real> inertia;  // m r^2 / 2
+    std::vector<Id> id;
+
+    Index size() const { return static_cast<Index>(x.size()); }
+    void resize(Index n);
+    // Applies a permutation: new slot k takes old slot perm[k].
+    void permute(const std::vector<Index>& perm);
+};
+
+// Four frictionless walls: left (x = x_left) and bottom (y = y_bottom) fixed,
+// right and top movable along their normals.
+struct Walls {
+    bool present = false;
+    Real x_left = 0, x_right = 1, y_bottom = 0, y_top = 1; // positions [length]
+    Real v_right = 0, v_top = 0;                           // velocities
+    // Force exerted by the disks on each wall, along its outward normal (>= 0).
+    Real f_left = 0, f_right = 0, f_bottom = 0, f_top = 0;
+    // Applied forces pushing the movable walls inward (set by the protocol).
+    Real f_applied_x = 0, f_applied_y = 0;
+
+    Real lx() const { return x_right - x_left; }
+    Real ly() const { return y_top - y_bottom; }
+};
+
+enum class ContactStatus : std::uint8_t { Closed = 0, Sliding = 1, Open = 2 };
+
+// Transition counters; index with transitionIndex().
+enum Transition { kCS = 0, kSC, kSO, kCO, kOS, kOC, kTransitionCount };
+using TransitionCounts = std::array<std::int64_t, kTransitionCount>;
+
+// Verlet list of candidate pairs with the per-contact history stored alongside.
+// Pair k joins slots i[k] < j[k]; the tangential spring is a scalar along
+// t = (-n_y, n_x), n = (x_i - x_j)/|x_i - x_j|, and it is symmetric under i <-> j.
+struct PairList {
+    std::vector<Index> i, j;
+    std::vector<Real> spring;                 // tangential spring D_t [length]
+    std::vector<ContactStatus> status;        // C, S or O after the last force computation
+    std::vector<Real> fn, ft;                 // last normal (>= 0) and tangential force
+    std::vector<Real> x_ref, y_ref;           // particle positions at the last rebuild (per slot)
+    std::int64_t rebuilds = 0;
+
+    Index size() const { return static_cast<Index>(i.size()); }
+    void clear();
+};
+
+// The loading protocol's own state (biaxial scenes).
+enum class Phase : int { GlobalDamping = 0, ParticleDamping = 1, Loading = 2, Free = 3 };
+
+struct ProtocolState {
+    Phase phase = Phase::GlobalDamping;
+    Real t_load_start = 0;     // time at which loading began
+    Real lx0 = 0, ly0 = 0;     // box size at the start of loading
+    bool failed = false;       // failure strain crossed
+    Real t_failure = 0, f_over_f0_failure = 0;
+    std::int64_t step_failure = 0;
+    bool done = false;         // stop condition reached
+};
+
+struct State {
+    Particles particles;
+    Walls walls;
+    PairList pairs;
+    ProtocolState protocol;
+    Real time = 0;
+    std::int64_t step = 0;
+    TransitionCounts transitions{};       // cumulative since the start
+    TransitionCounts transitions_sample{}; // since the last series row
+    Real work = 0;                         // work done by the applied wall forces
+    Real energy0 = 0;                      // total mechanical energy at the start
+};
+
+} // namespace gs
