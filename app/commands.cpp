@@ -129,7 +129,9 @@ int runCommand(const RunOptions& o) {
     int code;
     try {
         Simulation sim(scene, std::move(initial));
-        code = execute(sim, *rec, RunControl{}, o.quiet, /*fresh=*/true);
+        RunControl control;
+        control.until = o.until;
+        code = execute(sim, *rec, control, o.quiet, /*fresh=*/true);
     } catch (const h5::H5Error& e) {
         printError(fmt::format("{}: {}", out, e.what()));
         return kExitNumerical;

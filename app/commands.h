@@ -17,6 +17,7 @@ struct RunOptions {
     std::vector<std::string> sets;  // section.key=value
     bool quiet = false;
     bool force = false;             // overwrite an existing output file
+    double until = std::numeric_limits<double>::infinity(); // stop early at this run time t
     double checkpoint_every = 60.0; // wall-clock seconds
 };
 int runCommand(const RunOptions& o);

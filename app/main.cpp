@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     r->add_option("scene", run.scene, "Scene file, e.g. scenes/biaxial_small.toml")->required();
     r->add_option("-o,--output", run.output, "Run file to write (default runs/<scene name>.h5)");
     r->add_option("--set", run.sets, "Override a scene value: section.key=value (repeatable)");
+    r->add_option("--until", run.until, "Stop (with a checkpoint) at this run time t; continue with `resume`");
     r->add_flag("-q,--quiet", run.quiet, "No progress line and no summary");
     r->add_flag("-f,--force", run.force, "Overwrite the run file if it exists");
     r->add_option("--checkpoint-every", run.checkpoint_every, "Wall-clock seconds between checkpoints")

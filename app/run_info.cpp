@@ -88,14 +88,16 @@ std::string runSummary(const std::string& path, bool json) {
         const auto& ph = s["phase"];
         const auto& ms = s["sliding"];
         const auto& fo = s["f_over_f0"];
+        // The paper's maximum of M_s comes before failure: search the loading rows before it.
+        const double t_fail = eventAttr(f, "failure", "t");
         for (std::size_t k = 0; k < ms.size() && k < ph.size(); ++k) {
-            if (ph[k] != 2) continue;
+            if (ph[k] != 2 || (std::isfinite(t_fail) && t[k] >= t_fail)) continue;
             if (!(ms[k] <= ms_max)) {
                 ms_max = ms[k];
                 ms_f = fo[k];
             }
         }
-        add("sliding_max", fmt::format("maximum M_s = {} at f/f0 = {:.5f}", ms_max, ms_f), ms_max, true);
+        add("sliding_max", fmt::format("maximum M_s before failure = {} at f/f0 = {:.5f}", ms_max, ms_f), ms_max, true);
         add("sliding_max_f_over_f0", "", ms_f);
         const double e_end = s["strain"].empty() ? NAN : s["strain"].back();
         add("strain_end", fmt::format("strain at the last row = {:.5f}", e_end), e_end);

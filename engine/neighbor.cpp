@@ -169,6 +169,26 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
     ++pairs.rebuilds;
 }
 
+void permuteParticles(Particles& p, PairList& pairs, const std::vector<Index>& perm) {
+    const Index n = p.size();
+    std::vector<Index> where(n); // old slot -> new slot
+    for (Index k = 0; k < n; ++k) where[perm[k]] = k;
+    p.permute(perm);
+    std::vector<Real> xr(n), yr(n);
+    for (Index k = 0; k < n; ++k) {
+        xr[k] = pairs.x_ref[perm[k]];
+        yr[k] = pairs.y_ref[perm[k]];
+    }
+    pairs.x_ref.swap(xr);
+    pairs.y_ref.swap(yr);
+    for (Index k = 0; k < pairs.size(); ++k) {
+        Index a = where[pairs.i[k]], b = where[pairs.j[k]];
+        if (a > b) std::swap(a, b); // the spring is symmetric under i <-> j
+        pairs.i[k] = a;
+        pairs.j[k] = b;
+    }
+}
+
 std::vector<std::pair<Id, Id>> bruteForcePairs(const Particles& p, Real skin) {
     std::vector<std::pair<Id, Id>> out;
     for (Index a = 0; a < p.size(); ++a)

@@ -19,6 +19,10 @@ Real maxDisplacementSquared(const Particles& p, const PairList& pairs);
 // permuted into cell order first. History (spring, status) of touching pairs survives.
 void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder);
 
+// Moves the disks to new slots (new slot k takes old slot perm[k]) and renumbers the
+// pair list to match, history included.
+void permuteParticles(Particles& p, PairList& pairs, const std::vector<Index>& perm);
+
 // All pairs (as id pairs, smaller id first, sorted) closer than r_i + r_j + skin, by brute force.
 std::vector<std::pair<Id, Id>> bruteForcePairs(const Particles& p, Real skin);
 

@@ -9,9 +9,12 @@ std::int64_t sampleEvery(const Simulation& sim) {
     return std::max<std::int64_t>(1, std::llround(sim.params().output.sample_interval / sim.dt()));
 }
 
+// A whole number of sample intervals, so that every snapshot has its series row.
 std::int64_t snapshotEvery(const Simulation& sim) {
     const Real s = sim.params().output.snapshot_interval;
-    return s > 0 ? std::max<std::int64_t>(1, std::llround(s / sim.dt())) : 0;
+    if (s <= 0) return 0;
+    const std::int64_t every = sampleEvery(sim);
+    return every * std::max<std::int64_t>(1, std::llround(s / (every * sim.dt())));
 }
 
 void sampleNow(Simulation& sim, const std::vector<Observer*>& observers) {

@@ -47,7 +47,9 @@ int transitionIndex(ContactStatus from, ContactStatus to) {
 Real lightestPairContactTime(const SceneParams& p) {
     const Real r = smallestRadius(p);
     const Real m = sceneDensity(p) * kPi * r * r;
-    return contactTime(p.contact.kn, m / 2);
+    Real m_eff = m / 2; // two of the smallest disks
+    if (p.type == SceneType::Biaxial) m_eff = std::min(m_eff, m * p.walls.mass / (m + p.walls.mass)); // disk on a wall
+    return contactTime(p.contact.kn, m_eff);
 }
 
 Real timeStep(const SceneParams& p) {
@@ -172,6 +174,10 @@ void Simulation::updateNeighbors() {
     const Real half = Real(0.5) * skin_;
     if (maxDisplacementSquared(state_.particles, state_.pairs) > half * half)
         rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true);
+}
+
+void Simulation::permuteParticles(const std::vector<Index>& perm) {
+    gs::permuteParticles(state_.particles, state_.pairs, perm);
 }
 
 void Simulation::rebuildNeighbors(bool reorder) {

@@ -66,6 +66,8 @@ public:
 
     // Rebuilds the neighbour list now (tests: reorder checks).
     void rebuildNeighbors(bool reorder);
+    // Moves disks to other storage slots (new slot k takes old slot perm[k]).
+    void permuteParticles(const std::vector<Index>& perm);
 
     // The O(N) checks (NaN, energy balance); throws NumericalError.
     void checkState() const;

@@ -1,0 +1,79 @@
+// Shared helpers of the test suite.
+#pragma once
+
+#include "params.h"
+#include "setup.h"
+#include "simulation.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+namespace gs::test {
+
+struct Disk {
+    Real x, y, r, vx = 0, vy = 0, omega = 0;
+};
+
+// A free scene (no walls) with explicit disks.
+inline SceneParams freeScene(const std::vector<Disk>& disks, Real duration = 1.0) {
+    SceneParams p;
+    p.type = SceneType::Free;
+    p.name = "test";
+    for (const Disk& d : disks) {
+        p.particles.x.push_back(d.x);
+        p.particles.y.push_back(d.y);
+        p.particles.r.push_back(d.r);
+        p.particles.vx.push_back(d.vx);
+        p.particles.vy.push_back(d.vy);
+        p.particles.omega.push_back(d.omega);
+    }
+    p.duration = duration;
+    return p;
+}
+
+// A random gas of n disks in a square of side `box`, without overlaps.
+inline SceneParams gasScene(int n, Real box, Real r, Real speed, unsigned long long seed) {
+    Random rng(seed);
+    std::vector<Disk> disks;
+    int tries = 0;
+    while (static_cast<int>(disks.size()) < n && tries++ < 1000000) {
+        Disk d{rng.uniform(0, box), rng.uniform(0, box), r * rng.uniform(0.7, 1.0), rng.uniform(-speed, speed),
+               rng.uniform(-speed, speed), rng.uniform(-speed, speed) / r};
+        bool ok = true;
+        for (const Disk& e : disks)
+            if (std::hypot(d.x - e.x, d.y - e.y) < d.r + e.r) {
+                ok = false;
+                break;
+            }
+        if (ok) disks.push_back(d);
+    }
+    return freeScene(disks);
+}
+
+struct CommandResult {
+    int code;
+    std::string output; // stdout and stderr together
+};
+
+// Runs a shell command line and captures its output and exit code.
+inline CommandResult runCommand(const std::string& cmd) {
+    CommandResult r{-1, {}};
+    FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+    const int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+inline std::string grainscope() { return GRAINSCOPE_BIN; }
+inline std::string sourceDir() { return GRAINSCOPE_SOURCE_DIR; }
+
+// A fresh scratch directory for one test.
+std::string scratchDir(const std::string& name);
+
+} // namespace gs::test

@@ -1,0 +1,133 @@
+// The command line: exit codes, messages, interrupts, resume through the file.
+#include "h5.h"
+#include "helpers.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+
+namespace gs {
+namespace {
+
+std::string writeScene(const std::string& dir, const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+}
+
+const std::string kGs = test::grainscope();
+std::string scene(const char* name) { return test::sourceDir() + "/scenes/" + name; }
+
+TEST(Cli, BadScenesExitWithTwoAndNameTheKey) {
+    const std::string dir = test::scratchDir("cli_bad");
+    struct Case {
+        const char* text;
+        const char* key;
+    } cases[] = {
+        {"[scene]\ntype = \"biaxial\"\n[packing]\nn = -3\n", "[packing] n"},
+        {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\n[contact]\nfriction = 1\n", "[contact] friction"},
+        {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\n[integrator]\ndt = 0\n", "[integrator] dt"},
+        {"[scene]\ntype = \"biaxial\"\n", "[packing] n"},
+    };
+    int k = 0;
+    for (const Case& c : cases) {
+        const std::string path = writeScene(dir, "bad" + std::to_string(k++) + ".toml", c.text);
+        const auto r = test::runCommand(kGs + " run " + path + " -o " + dir + "/out.h5 --quiet");
+        EXPECT_EQ(r.code, 2) << r.output;
+        EXPECT_NE(r.output.find(c.key), std::string::npos) << r.output;
+        EXPECT_NE(r.output.find(path), std::string::npos) << r.output;
+    }
+    const auto r = test::runCommand(kGs + " run " + scene("biaxial_tiny.toml") + " --set contact.mu=-1 -o " + dir +
+                                    "/o.h5 --quiet");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("--set contact.mu"), std::string::npos) << r.output;
+    const auto missing = test::runCommand(kGs + " run " + dir + "/nope.toml --quiet");
+    EXPECT_EQ(missing.code, 2);
+    EXPECT_NE(missing.output.find("cannot open"), std::string::npos) << missing.output;
+}
+
+TEST(Cli, UnwritableOutputFailsAtOnce) {
+    const std::string dir = test::scratchDir("cli_out");
+    auto r = test::runCommand(kGs + " run " + scene("biaxial_small.toml") + " -o /nonexistent/dir/x.h5 --quiet");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("/nonexistent/dir"), std::string::npos) << r.output;
+    std::ofstream(dir + "/exists.h5") << "x";
+    r = test::runCommand(kGs + " run " + scene("pair_head_on.toml") + " -o " + dir + "/exists.h5 --quiet");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
+}
+
+TEST(Cli, UsageErrorsAndHelp) {
+    EXPECT_EQ(test::runCommand(kGs).code, 2);
+    EXPECT_EQ(test::runCommand(kGs + " frobnicate").code, 2);
+    EXPECT_EQ(test::runCommand(kGs + " run").code, 2);
+    for (const char* sub : {"run", "resume", "info"}) {
+        const auto r = test::runCommand(kGs + " " + sub + " --help");
+        EXPECT_EQ(r.code, 0) << sub;
+        EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+    }
+    const auto r = test::runCommand(kGs + " resume /nonexistent.h5");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("/nonexistent.h5"), std::string::npos);
+}
+
+TEST(Cli, NumericalFailureExitsWithOneAndKeepsTheFile) {
+    h5::silenceErrors();
+    const std::string out = test::scratchDir("cli_num") + "/blow.h5";
+    const auto r = test::runCommand(kGs + " run " + scene("biaxial_tiny.toml") +
+                                    " --set integrator.steps_per_contact=1.2 -o " + out + " --quiet");
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find("numerical failure at step"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("time step"), std::string::npos) << r.output;
+    h5::Handle f = h5::openFile(out, false);
+    EXPECT_GE(h5::readDoubles(f, "series/t").size(), 1u);
+    EXPECT_TRUE(h5::exists(f, "checkpoint"));
+    const auto x = h5::readDoubles(f, "checkpoint/x");
+    for (double v : x) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(Cli, InterruptWritesCheckpointAndResumeFinishes) {
+    h5::silenceErrors();
+    const std::string out = test::scratchDir("cli_int") + "/int.h5";
+    const auto r = test::runCommand("sh -c '" + kGs + " run " + scene("biaxial_tiny.toml") + " -o " + out +
+                                    " --quiet & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo exit=$?'");
+    EXPECT_NE(r.output.find("exit=130"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("grainscope resume"), std::string::npos) << r.output;
+    double t_int;
+    {
+        h5::Handle f = h5::openFile(out, false);
+        h5::Handle g = h5::openGroup(f, "checkpoint");
+        t_int = h5::getAttrDouble(g, "time");
+        EXPECT_GT(t_int, 0);
+        EXPECT_EQ(h5::getAttrString(f, "last_stop"), "interrupted");
+    }
+    const auto res = test::runCommand(kGs + " resume " + out + " --quiet");
+    EXPECT_EQ(res.code, 0) << res.output;
+    h5::Handle f = h5::openFile(out, false);
+    const auto t = h5::readDoubles(f, "series/t");
+    EXPECT_TRUE(std::is_sorted(t.begin(), t.end()));
+    for (std::size_t k = 1; k < t.size(); ++k) EXPECT_GT(t[k], t[k - 1]);
+    EXPECT_TRUE(h5::exists(f, "events/failure"));
+}
+
+TEST(Cli, RunUntilThenResumeIsBitIdenticalToOneRun) {
+    h5::silenceErrors();
+    const std::string dir = test::scratchDir("cli_resume");
+    const std::string sc = scene("biaxial_tiny.toml") + " --set load.max_time=1.0";
+    ASSERT_EQ(test::runCommand(kGs + " run " + sc + " -o " + dir + "/one.h5 --quiet").code, 0);
+    ASSERT_EQ(test::runCommand(kGs + " run " + sc + " -o " + dir + "/two.h5 --quiet --until 5.5").code, 0);
+    const auto res = test::runCommand(kGs + " resume " + dir + "/two.h5 --quiet --until 5.8");
+    ASSERT_EQ(res.code, 0) << res.output;
+    ASSERT_EQ(test::runCommand(kGs + " resume " + dir + "/two.h5 --quiet").code, 0);
+    h5::Handle a = h5::openFile(dir + "/one.h5", false), b = h5::openFile(dir + "/two.h5", false);
+    for (const char* name : {"checkpoint/x", "checkpoint/vy", "checkpoint/omega", "checkpoint/pair_spring",
+                             "series/t", "series/ekin", "series/sliding", "series/cs", "series/strain"}) {
+        const auto u = h5::readDoubles(a, name), v = h5::readDoubles(b, name);
+        ASSERT_EQ(u.size(), v.size()) << name;
+        EXPECT_EQ(std::memcmp(u.data(), v.data(), u.size() * sizeof(double)), 0) << name;
+    }
+}
+
+} // namespace
+} // namespace gs

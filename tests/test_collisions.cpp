@@ -1,0 +1,90 @@
+// Binary collisions through the whole engine against exact solutions.
+#include "helpers.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace gs {
+namespace {
+
+// Exact clamped linear spring-dashpot (force ends when kn d + g d' reaches 0):
+// returns {restitution, duration of the force}.
+std::pair<Real, Real> exactCollision(Real kn, Real gamma, Real m_eff) {
+    const Real w0 = std::sqrt(kn / m_eff), beta = gamma / (2 * m_eff);
+    const Real w = std::sqrt(w0 * w0 - beta * beta);
+    // F = 0 where tan(w t) = -2 beta w / (w0^2 - 2 beta^2), w t in (pi/2, pi].
+    const Real wt = kPi - std::atan2(2 * beta * w, w0 * w0 - 2 * beta * beta);
+    const Real t = wt / w;
+    const Real e = -std::exp(-beta * t) * (std::cos(wt) - beta / w * std::sin(wt));
+    return {e, t};
+}
+
+struct Measured {
+    Real e, duration, dt;
+};
+
+Measured headOn(Real gamma) {
+    const Real r = 0.01, v = 0.1;
+    SceneParams p = test::freeScene({{-r - 1e-4, 0, r, v, 0}, {r + 1e-4, 0, r, -v, 0}}, 0.01);
+    p.contact.gamma_n = p.contact.gamma_t = gamma;
+    p.contact.mu = 0.25;
+    p.integrator.steps_per_contact = 2000;
+    Simulation sim(p, makeInitialState(p));
+    int force_steps = 0;
+    while (!sim.done()) {
+        sim.step();
+        const auto& c = sim.state().pairs;
+        for (Index k = 0; k < c.size(); ++k)
+            if (c.fn[k] > 0) ++force_steps;
+    }
+    const auto& q = sim.state().particles;
+    const Index a = q.id[0] == 0 ? 0 : 1, b = 1 - a;
+    return {(q.vx[b] - q.vx[a]) / (2 * v), force_steps * sim.dt(), sim.dt()};
+}
+
+class HeadOn : public ::testing::TestWithParam<Real> {};
+
+TEST_P(HeadOn, RestitutionAndDurationMatchTheExactSolution) {
+    const Real gamma = GetParam();
+    const Real m = kPi * 0.01 * 0.01;
+    const auto [e_exact, t_exact] = exactCollision(1600, gamma, m / 2);
+    const Measured got = headOn(gamma);
+    EXPECT_NEAR(got.e, e_exact, 2e-3 * e_exact) << "gamma " << gamma;
+    EXPECT_NEAR(got.duration, t_exact, 2 * got.dt) << "gamma " << gamma;
+    if (gamma == 0) {
+        EXPECT_NEAR(got.e, 1.0, 1e-4);
+        EXPECT_NEAR(got.duration, kPi / std::sqrt(1600 / (m / 2)), 2 * got.dt);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Damping, HeadOn, ::testing::Values(0.0, 0.02, 0.05, 0.19, 0.4));
+
+TEST(Collision, ObliqueGrossSlidingGivesMuImpulseRatioAndSpin) {
+    const Real r = 0.01, vn = 0.05, vt = 0.15, mu = 0.25; // vt > 3 mu (1 + e) vn <= 0.075
+    SceneParams p = test::freeScene({{-r - 1e-6, 0, r, vn, vt}, {r + 1e-6, 0, r, 0, 0}}, 0.004);
+    p.contact.mu = mu;
+    p.integrator.steps_per_contact = 2000;
+    Simulation sim(p, makeInitialState(p));
+    bool always_sliding = true;
+    while (!sim.done()) {
+        sim.step();
+        const auto& c = sim.state().pairs;
+        for (Index k = 0; k < c.size(); ++k)
+            if (c.status[k] == ContactStatus::Closed) always_sliding = false;
+    }
+    EXPECT_TRUE(always_sliding);
+    const auto& q = sim.state().particles;
+    const Index a = q.id[0] == 0 ? 0 : 1, b = 1 - a;
+    const Real m = q.mass[b];
+    const Real jn = m * q.vx[b], jt = m * q.vy[b]; // impulse on the disk at rest
+    EXPECT_NEAR(jt / jn, mu, 0.02 * mu);
+    const Real e = (q.vx[b] - q.vx[a]) / vn;
+    EXPECT_GT(e, 0.5);
+    for (Index k : {a, b}) EXPECT_NEAR(std::abs(q.omega[k]) * r, mu * (1 + e) * vn, 0.02 * mu * (1 + e) * vn);
+    // Spins have the same sense (both surfaces are dragged the same way).
+    EXPECT_GT(q.omega[a] * q.omega[b], 0);
+}
+
+} // namespace
+} // namespace gs

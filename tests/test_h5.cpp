@@ -1,0 +1,128 @@
+// HDF5 round trips: series, snapshots, checkpoint.
+#include "checkpoint.h"
+#include "h5.h"
+#include "helpers.h"
+#include "observables.h"
+#include "recorder.h"
+#include "scene_file.h"
+
+#include <gtest/gtest.h>
+
+namespace gs {
+namespace {
+
+TEST(H5, SeriesAppendsAndReopens) {
+    h5::silenceErrors();
+    const std::string path = test::scratchDir("series") + "/s.h5";
+    {
+        h5::Handle f = h5::createFile(path);
+        h5::Handle g = h5::openOrCreateGroup(f, "series");
+        h5::Series s(g, {"a", "b"});
+        for (int k = 0; k < 3000; ++k) s.append({double(k), 0.5 * k});
+        EXPECT_EQ(s.rows(), 3000u);
+    }
+    {
+        h5::Handle f = h5::openFile(path, true);
+        h5::Handle g = h5::openGroup(f, "series");
+        h5::Series s(g, {"a", "b"});
+        EXPECT_EQ(s.rows(), 3000u);
+        s.append({-1.0, -2.0});
+    }
+    h5::Handle f = h5::openFile(path, false);
+    const auto a = h5::readDoubles(f, "series/a"), b = h5::readDoubles(f, "series/b");
+    ASSERT_EQ(a.size(), 3001u);
+    ASSERT_EQ(b.size(), 3001u);
+    EXPECT_EQ(a[1234], 1234.0);
+    EXPECT_EQ(b[1234], 617.0);
+    EXPECT_EQ(a.back(), -1.0);
+    EXPECT_EQ(b.back(), -2.0);
+}
+
+TEST(H5, RecorderWritesSeriesAndSnapshotThatReadBack) {
+    h5::silenceErrors();
+    const std::string path = test::scratchDir("recorder") + "/r.h5";
+    SceneParams p = test::gasScene(60, 0.2, 0.01, 0.5, 2);
+    p.duration = 0.02;
+    Simulation sim(p, makeInitialState(p));
+    for (int k = 0; k < 500; ++k) sim.step();
+    std::vector<Sample> rows;
+    {
+        auto rec = Recorder::create(path, p);
+        for (int k = 0; k < 5; ++k) {
+            for (int j = 0; j < 50; ++j) sim.step();
+            rows.push_back(measure(sim));
+            rec->onSample(sim, rows.back());
+        }
+        rec->writeSnapshot(sim);
+    }
+    h5::Handle f = h5::openFile(path, false);
+    EXPECT_EQ(h5::getAttrString(f, "grainscope_version").empty(), false);
+    EXPECT_TRUE(h5::hasAttr(f, "git_commit"));
+    EXPECT_TRUE(h5::hasAttr(f, "created_utc"));
+    EXPECT_EQ(parseScene(h5::readString(f, "scene"), "x").particles.x, p.particles.x);
+    const auto& names = sampleNames();
+    for (std::size_t c = 0; c < names.size(); ++c) {
+        const auto col = h5::readDoubles(f, "series/" + names[c]);
+        ASSERT_EQ(col.size(), rows.size()) << names[c];
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            const Real want = sampleValues(rows[k])[c];
+            if (std::isnan(want)) {
+                EXPECT_TRUE(std::isnan(col[k]));
+            } else {
+                EXPECT_EQ(col[k], want) << names[c];
+            }
+        }
+    }
+    const std::string snap = "snapshots/" + snapshotName(sim.state().step);
+    ASSERT_TRUE(h5::exists(f, snap));
+    h5::Handle g = h5::openGroup(f, snap);
+    EXPECT_EQ(h5::getAttrDouble(g, "t"), sim.state().time);
+    EXPECT_EQ(h5::getAttrInt(g, "step"), sim.state().step);
+    const auto x = h5::readDoubles(g, "x");
+    const auto& q = sim.state().particles;
+    ASSERT_EQ(x.size(), 2u * q.size());
+    for (Index k = 0; k < q.size(); ++k) {
+        EXPECT_EQ(x[2 * q.id[k]], q.x[k]);
+        EXPECT_EQ(x[2 * q.id[k] + 1], q.y[k]);
+    }
+    const auto ij = h5::readInts(g, "contact_ij");
+    const auto fn = h5::readDoubles(g, "contact_fn");
+    const auto normal = h5::readDoubles(g, "contact_normal");
+    EXPECT_EQ(ij.size(), 2 * fn.size());
+    EXPECT_EQ(static_cast<Real>(fn.size()), rows.back().contacts);
+    for (std::size_t k = 0; k < fn.size(); ++k) {
+        EXPECT_LT(ij[2 * k], ij[2 * k + 1]);
+        EXPECT_NEAR(std::hypot(normal[2 * k], normal[2 * k + 1]), 1.0, 1e-14);
+    }
+}
+
+TEST(H5, CheckpointRoundTripsEveryField) {
+    h5::silenceErrors();
+    const std::string path = test::scratchDir("checkpoint") + "/c.h5";
+    SceneParams p = test::gasScene(80, 0.25, 0.01, 0.5, 3);
+    Simulation sim(p, makeInitialState(p));
+    for (int k = 0; k < 1500; ++k) sim.step();
+    {
+        h5::Handle f = h5::createFile(path);
+        writeCheckpoint(f, sim.state());
+        writeCheckpoint(f, sim.state()); // overwrite in place
+    }
+    h5::Handle f = h5::openFile(path, false);
+    const State s = readCheckpoint(f);
+    const State& o = sim.state();
+    EXPECT_EQ(s.particles.x, o.particles.x);
+    EXPECT_EQ(s.particles.vy, o.particles.vy);
+    EXPECT_EQ(s.particles.torque, o.particles.torque);
+    EXPECT_EQ(s.particles.id, o.particles.id);
+    EXPECT_EQ(s.pairs.i, o.pairs.i);
+    EXPECT_EQ(s.pairs.spring, o.pairs.spring);
+    EXPECT_EQ(s.pairs.status, o.pairs.status);
+    EXPECT_EQ(s.pairs.x_ref, o.pairs.x_ref);
+    EXPECT_EQ(s.time, o.time);
+    EXPECT_EQ(s.step, o.step);
+    EXPECT_EQ(s.transitions, o.transitions);
+    EXPECT_EQ(s.energy0, o.energy0);
+}
+
+} // namespace
+} // namespace gs

@@ -1,0 +1,112 @@
+// Scene files: every bad input is rejected with a message that names the key.
+#include "helpers.h"
+#include "scene_file.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+namespace gs {
+namespace {
+
+const char* kBiaxial = "[scene]\ntype = \"biaxial\"\n[packing]\nn = 64\n";
+
+std::string errorOf(const std::string& text, const std::vector<Override>& o = {}) {
+    try {
+        parseScene(text, "bad.toml", o);
+    } catch (const SceneError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+void expectMentions(const std::string& msg, std::initializer_list<const char*> parts) {
+    ASSERT_FALSE(msg.empty()) << "no error raised";
+    for (const char* p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+}
+
+TEST(SceneFile, UnknownKeyIsNamed) {
+    expectMentions(errorOf(std::string(kBiaxial) + "[contact]\nkn = 1600\nstiffness = 3\n"),
+                   {"bad.toml", "[contact] stiffness", "unknown key", "kn"});
+    expectMentions(errorOf(std::string(kBiaxial) + "[contacts]\nkn = 1\n"), {"unknown section [contacts]"});
+}
+
+TEST(SceneFile, MissingRequiredKeyIsNamed) {
+    expectMentions(errorOf("[scene]\ntype = \"biaxial\"\n"), {"[packing] n", "missing"});
+    expectMentions(errorOf("[packing]\nn = 3\n"), {"[scene] type", "missing"});
+    expectMentions(errorOf("[scene]\ntype = \"free\"\n[particles]\nx = [0.0]\ny = [0.0]\nr = [0.1]\n"),
+                   {"[run] duration", "missing"});
+}
+
+TEST(SceneFile, WrongTypeIsNamed) {
+    expectMentions(errorOf("[scene]\ntype = \"biaxial\"\n[packing]\nn = \"many\"\n"),
+                   {"[packing] n", "\"many\"", "expected an integer"});
+    expectMentions(errorOf(std::string(kBiaxial) + "[contact]\nkn = \"stiff\"\n"), {"[contact] kn", "expected a number"});
+    expectMentions(errorOf(std::string(kBiaxial) + "[packing.sub]\n"), {"[packing] sub"});
+}
+
+TEST(SceneFile, OutOfRangeValuesAreNamedWithWhatIsAllowed) {
+    expectMentions(errorOf("[scene]\ntype = \"biaxial\"\n[packing]\nn = 0\n"), {"[packing] n", "= 0", "must be in 1"});
+    expectMentions(errorOf("[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\nr_min = 0.02\nr_max = 0.01\n"),
+                   {"[packing] r_min", "0.02", "<= r_max"});
+    expectMentions(errorOf(std::string(kBiaxial) + "[integrator]\ndt = 0.0\n"), {"[integrator] dt", "= 0", "> 0"});
+    expectMentions(errorOf(std::string(kBiaxial) + "[integrator]\ndt = -1e-5\n"), {"[integrator] dt", "-1e-05", "> 0"});
+    expectMentions(errorOf(std::string(kBiaxial) + "[contact]\nmu = -0.1\n"), {"[contact] mu", "-0.1", ">= 0"});
+    expectMentions(errorOf(std::string(kBiaxial) + "[integrator]\nscheme = \"rk4\"\n"),
+                   {"[integrator] scheme", "\"rk4\"", "\"verlet\""});
+    expectMentions(errorOf(std::string(kBiaxial) + "[output]\nsample_interval = 0\n"), {"[output] sample_interval"});
+}
+
+TEST(SceneFile, FreeSceneArraysMustMatchAndNotOverlap) {
+    const std::string head = "[scene]\ntype = \"free\"\n[run]\nduration = 1.0\n[particles]\n";
+    expectMentions(errorOf(head + "x = [0.0, 1.0]\ny = [0.0]\nr = [0.1, 0.1]\n"),
+                   {"[particles] y", "1 elements", "x has 2", "equal length"});
+    expectMentions(errorOf(head + "x = [0.0, 0.15]\ny = [0.0, 0.0]\nr = [0.1, 0.1]\n"),
+                   {"[particles] x", "disks 0 and 1 overlap"});
+    expectMentions(errorOf(head + "x = [0.0]\ny = [0.0]\nr = [-0.1]\n"), {"[particles] r", "element 0", "> 0"});
+    expectMentions(errorOf(head + "x = [0.0]\ny = [0.0]\nr = [0.1]\n[packing]\nn = 3\n"), {"[packing]", "biaxial"});
+}
+
+TEST(SceneFile, OverridesApplyAndAreNamedInErrors) {
+    SceneParams p = parseScene(kBiaxial, "ok.toml", {parseOverride("contact.mu=0.3"), parseOverride("scene.name=renamed")});
+    EXPECT_DOUBLE_EQ(p.contact.mu, 0.3);
+    EXPECT_EQ(p.name, "renamed");
+    expectMentions(errorOf(kBiaxial, {parseOverride("contact.kn=-5")}), {"--set contact.kn", "-5", "> 0"});
+    try {
+        parseOverride("contact_kn=5");
+        FAIL();
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("section.key=value"), std::string::npos);
+    }
+}
+
+TEST(SceneFile, SyntaxErrorsNameTheLine) {
+    expectMentions(errorOf("[scene]\ntype = \"biaxial\"\n[packing\nn = 3\n"), {"bad.toml:3", "syntax"});
+}
+
+TEST(SceneFile, DerivedRadiiFollowThePapersMassAndSize) {
+    SceneParams p = parseScene("[scene]\ntype = \"biaxial\"\n[packing]\nn = 1024\n", "x");
+    EXPECT_NEAR(p.packing.r_max, 3.5e-3 * 4, 1e-15);
+    EXPECT_NEAR(p.packing.r_min, 0.7 * 3.5e-3 * 4, 1e-15);
+}
+
+TEST(SceneFile, ResolvedTomlRoundTrips) {
+    namespace fs = std::filesystem;
+    int count = 0;
+    for (const auto& e : fs::directory_iterator(test::sourceDir() + "/scenes")) {
+        if (e.path().extension() != ".toml") continue;
+        ++count;
+        const SceneParams p = loadScene(e.path().string());
+        const std::string text = sceneToToml(p);
+        const SceneParams q = parseScene(text, "resolved");
+        EXPECT_EQ(sceneToToml(q), text) << e.path();
+        EXPECT_EQ(q.packing.r_max, p.packing.r_max);
+        EXPECT_EQ(q.contact.gamma_t, p.contact.gamma_t);
+        EXPECT_EQ(q.particles.x, p.particles.x);
+        EXPECT_EQ(q.load.alpha, p.load.alpha);
+    }
+    EXPECT_GE(count, 5);
+}
+
+} // namespace
+} // namespace gs
