@@ -41,7 +41,21 @@ void installSignalHandlers() {
 void printError(const std::string& msg) { std::fprintf(stderr, "grainscope: %s\n", msg.c_str()); }
 
 // Runs sim to its end (or until/interrupt), recording into rec.
-int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh) {
+void printProfile(const Simulation& sim, double wall) {
+    const StepProfile& p = sim.profile();
+    const double total = p.predict + p.neighbors + p.forces + p.integrate + p.checks;
+    auto pct = [&](double v) { return total > 0 ? 100.0 * v / total : 0.0; };
+    std::fprintf(stderr,
+                 "profile: %lld steps in %.2f s (%.0f steps/s, %.3g particle-steps/s, %.1f ns per particle-step)\n"
+                 "  predict %5.1f %%  neighbours %5.1f %% (%lld rebuilds)  forces %5.1f %%  integrate %5.1f %%  "
+                 "checks %5.1f %%  outside the step %.1f %%\n",
+                 static_cast<long long>(p.steps), wall, p.steps / wall, p.steps * sim.state().particles.size() / wall,
+                 1e9 * wall / (static_cast<double>(p.steps) * sim.state().particles.size()), pct(p.predict),
+                 pct(p.neighbors), static_cast<long long>(sim.state().pairs.rebuilds), pct(p.forces), pct(p.integrate),
+                 pct(p.checks), wall > 0 ? 100.0 * (wall - total) / wall : 0.0);
+}
+
+int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh, bool profile) {
     installSignalHandlers();
     control.interrupt = &g_interrupt;
     Progress progress(stderr, isatty(fileno(stderr)) != 0);
@@ -71,6 +85,7 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         return kExitNumerical;
     }
     progress.finish();
+    if (profile) printProfile(sim, wall());
     rec.writeSnapshot(sim);
     rec.writeCheckpoint(sim);
     const char* stop = why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted";
@@ -131,7 +146,7 @@ int runCommand(const RunOptions& o) {
         Simulation sim(scene, std::move(initial));
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, control, o.quiet, /*fresh=*/true);
+        code = execute(sim, *rec, control, o.quiet, /*fresh=*/true, o.profile);
     } catch (const h5::H5Error& e) {
         printError(fmt::format("{}: {}", out, e.what()));
         return kExitNumerical;
@@ -173,7 +188,7 @@ int resumeCommand(const ResumeOptions& o) {
         Simulation sim(scene, std::move(st), /*forces_valid=*/true);
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, control, o.quiet, /*fresh=*/false);
+        code = execute(sim, *rec, control, o.quiet, /*fresh=*/false, o.profile);
     } catch (const h5::H5Error& e) {
         printError(fmt::format("{}: {}", o.file, e.what()));
         return kExitNumerical;

@@ -16,6 +16,7 @@ struct RunOptions {
     std::string output;             // "" = runs/<scene name>.h5
     std::vector<std::string> sets;  // section.key=value
     bool quiet = false;
+    bool profile = false;           // print the time spent in each stage of the step
     bool force = false;             // overwrite an existing output file
     double until = std::numeric_limits<double>::infinity(); // stop early at this run time t
     double checkpoint_every = 60.0; // wall-clock seconds
@@ -26,6 +27,7 @@ struct ResumeOptions {
     std::string file;
     double until = std::numeric_limits<double>::infinity(); // the run's time t
     bool quiet = false;
+    bool profile = false;
     double checkpoint_every = 60.0;
 };
 int resumeCommand(const ResumeOptions& o);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     r->add_option("--until", run.until, "Stop (with a checkpoint) at this run time t; continue with `resume`");
     r->add_flag("-q,--quiet", run.quiet, "No progress line and no summary");
     r->add_flag("-f,--force", run.force, "Overwrite the run file if it exists");
+    r->add_flag("--profile", run.profile, "Print the time spent in each stage of the step at the end");
     r->add_option("--checkpoint-every", run.checkpoint_every, "Wall-clock seconds between checkpoints")
         ->capture_default_str()->check(CLI::PositiveNumber);
 
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
     s->add_option("file", resume.file, "Run file (.h5)")->required();
     s->add_option("--until", resume.until, "Stop at this run time t (as in /series/t); default: the scene's own stop");
     s->add_flag("-q,--quiet", resume.quiet, "No progress line and no summary");
+    s->add_flag("--profile", resume.profile, "Print the time spent in each stage of the step at the end");
     s->add_option("--checkpoint-every", resume.checkpoint_every, "Wall-clock seconds between checkpoints")
         ->capture_default_str()->check(CLI::PositiveNumber);
 
