@@ -32,15 +32,13 @@ Progress::Progress(std::FILE* out, bool terminal, double log_every_seconds)
     start_ = last_ = std::chrono::steady_clock::now();
 }
 
-double Progress::stepsPerSecond(const Simulation& sim) const {
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    return el > 0 && start_step_ >= 0 ? (sim.state().step - start_step_) / el : 0;
-}
-
 void Progress::onTick(const Simulation& sim) {
-    if (start_step_ < 0) start_step_ = sim.state().step - kTickSteps;
+    if (start_step_ < 0) last_step_ = start_step_ = sim.state().step - kTickSteps;
     const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_).count() < every_) return;
+    const double el = std::chrono::duration<double>(now - last_).count();
+    if (el < every_) return;
+    rate_ = (sim.state().step - last_step_) / el;
+    last_step_ = sim.state().step;
     last_ = now;
     print(sim);
 }
@@ -50,7 +48,7 @@ void Progress::onSample(const Simulation&, const Sample& s) { last_sliding_ = s.
 void Progress::print(const Simulation& sim) {
     const State& st = sim.state();
     const SceneParams& p = sim.params();
-    const double sps = stepsPerSecond(sim);
+    const double sps = rate_; // the current rate: the cost per step changes as the packing forms
     // Time left to the scene's time limit (the run may end earlier, at stop_strain).
     Real t_end;
     bool upper = false;

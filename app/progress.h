@@ -18,9 +18,6 @@ public:
     void onFailure(const Simulation& sim) override;
     void finish(); // ends the terminal line
 
-    // Steps per second over the whole run so far.
-    double stepsPerSecond(const Simulation& sim) const;
-
 private:
     void print(const Simulation& sim);
 
@@ -29,6 +26,8 @@ private:
     double every_;
     std::chrono::steady_clock::time_point start_, last_;
     std::int64_t start_step_ = -1;
+    std::int64_t last_step_ = -1;
+    double rate_ = 0; // steps/s over the last interval
     Real last_sliding_ = 0;
     bool dirty_ = false;
 };
