@@ -29,6 +29,14 @@ TEST(Cli, BadScenesExitWithTwoAndNameTheKey) {
         {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\n[contact]\nfriction = 1\n", "[contact] friction"},
         {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\n[integrator]\ndt = 0\n", "[integrator] dt"},
         {"[scene]\ntype = \"biaxial\"\n", "[packing] n"},
+        {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\nr_min = 0.2\nr_max = 0.1\n", "[packing] r_min"},
+        {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\n[contact]\nmu = -0.5\n", "[contact] mu"},
+        {"[scene]\ntype = \"free\"\n[run]\nduration = 1.0\n[particles]\nx = [0.0, 1.0]\ny = [0.0]\nr = [0.1, 0.1]\n",
+         "[particles] y"},
+        {"[scene]\ntype = \"free\"\n[run]\nduration = 1.0\n[particles]\nx = [0.0, 0.1]\ny = [0.0, 0.0]\nr = [0.1, 0.1]\n",
+         "overlap"},
+        {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 10\n[packing]\nn = 11\n", "syntax"},
+        {"[scene]\ntype = \"biaxial\"\n[packing]\nn = 100000\nr_max = 0.05\n", "without overlap"},
     };
     int k = 0;
     for (const Case& c : cases) {

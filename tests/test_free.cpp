@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 namespace gs {
 namespace {
@@ -83,6 +84,52 @@ TEST(Free, TooLargeTimeStepIsDetectedAndNamed) {
         EXPECT_NE(m.find("time step"), std::string::npos) << m;
         EXPECT_NE(m.find("steps_per_contact"), std::string::npos) << m;
     }
+}
+
+std::string failureOf(Simulation& sim, int max_steps = 100000) {
+    try {
+        for (int k = 0; k < max_steps && !sim.done(); ++k) sim.step();
+    } catch (const NumericalError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(Free, NonFiniteStateIsDetected) {
+    SceneParams p = test::gasScene(50, 0.25, 0.01, 0.5, 4);
+    p.checks.interval = 10;
+    Simulation sim(p, makeInitialState(p));
+    sim.mutableState().particles.vx[7] = std::numeric_limits<Real>::quiet_NaN();
+    const std::string m = failureOf(sim);
+    EXPECT_NE(m.find("non-finite position or velocity of disk"), std::string::npos) << m;
+}
+
+TEST(Free, EnergyCreatedFromNothingIsDetected) {
+    SceneParams p = test::gasScene(50, 0.25, 0.01, 0.5, 4);
+    p.checks.interval = 10;
+    Simulation sim(p, makeInitialState(p));
+    sim.mutableState().particles.omega[3] *= 100; // energy appears without any work done
+    const std::string m = failureOf(sim);
+    EXPECT_NE(m.find("mechanical energy"), std::string::npos) << m;
+    EXPECT_NE(m.find("exceeds the initial energy plus the work"), std::string::npos) << m;
+}
+
+TEST(Free, DeepOverlapIsDetected) {
+    // Head-on at a speed that drives the overlap past 20 % of the radius.
+    SceneParams p = test::freeScene({{-0.0101, 0, 0.01, 30, 0}, {0.0101, 0, 0.01, -30, 0}}, 0.01);
+    p.integrator.steps_per_contact = 200;
+    Simulation sim(p, makeInitialState(p));
+    const std::string m = failureOf(sim);
+    EXPECT_NE(m.find("overlap of disks 0 and 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("checks.max_overlap"), std::string::npos) << m;
+}
+
+TEST(Free, CrossingTheSkinInOneStepIsDetected) {
+    SceneParams p = test::freeScene({{0, 0, 0.01, 0, 0}, {0.5, 0, 0.01, 0, 0}}, 0.01);
+    Simulation sim(p, makeInitialState(p));
+    sim.mutableState().particles.vx[0] = 10 * sim.skin() / sim.dt();
+    const std::string m = failureOf(sim);
+    EXPECT_NE(m.find("more than the neighbour skin"), std::string::npos) << m;
 }
 
 } // namespace

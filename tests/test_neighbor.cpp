@@ -36,15 +36,23 @@ TEST(Neighbor, TouchingPairsAreAlwaysListedWhileAGasEvolves) {
     p.duration = 0.2;
     Simulation sim(p, makeInitialState(p));
     const std::int64_t rebuilds0 = sim.state().pairs.rebuilds;
-    int steps = 0;
+    int steps = 0, compared = 0;
+    std::int64_t rebuilds = sim.state().pairs.rebuilds;
     while (!sim.done()) {
         sim.step();
         ++steps;
+        if (sim.state().pairs.rebuilds != rebuilds) { // an automatic rebuild (with reordering) just happened
+            rebuilds = sim.state().pairs.rebuilds;
+            EXPECT_EQ(listedPairs(sim.state().particles, sim.state().pairs),
+                      bruteForcePairs(sim.state().particles, sim.skin()));
+            ++compared;
+        }
         const auto listed = listedPairs(sim.state().particles, sim.state().pairs);
         for (const auto& pr : bruteForcePairs(sim.state().particles, 0.0))
             ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(), pr)) << "step " << steps;
     }
     EXPECT_GT(sim.state().pairs.rebuilds - rebuilds0, 5) << "the test should cross several rebuilds";
+    EXPECT_EQ(compared, sim.state().pairs.rebuilds - rebuilds0);
     // Right after a forced rebuild the list is exactly the brute-force one.
     sim.rebuildNeighbors(true);
     EXPECT_EQ(listedPairs(sim.state().particles, sim.state().pairs), bruteForcePairs(sim.state().particles, sim.skin()));
