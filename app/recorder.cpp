@@ -117,8 +117,9 @@ void Recorder::writeSnapshot(const Simulation& sim) {
         const Real dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
         const Real d = std::hypot(dx, dy);
         const Real nx = dx / d, ny = dy / d;
-        // Internally n points from slot j to slot i and ft acts on slot i along perp(n);
-        // that equals the force on the other disk along perp of the reversed normal.
+        // The engine stores ft as the force on slot i along perp((x_i - x_j)/d). Reversing
+        // both the normal and the disk flips the sign twice, so with n from the smaller id
+        // to the larger, ft is the force on the larger-id disk along perp(n) in either order.
         const Real along = p.r[a] - Real(0.5) * (p.r[a] + p.r[b] - d);
         ij.push_back(p.id[a]);
         ij.push_back(p.id[b]);

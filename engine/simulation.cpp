@@ -253,34 +253,22 @@ void Simulation::computeWallForces() {
     if (!w.present) return;
     auto& p = state_.particles;
     const ContactParams& cp = params_.contact;
+    // Force of one wall on a disk from the overlap and its rate of growth (0 without overlap).
+    auto press = [&cp](Real delta, Real rate) { return delta > 0 ? wallNormalForce(cp, delta, rate) : Real(0); };
     Real fl = 0, fr = 0, fb = 0, ft = 0;
     const Index n = p.size();
     for (Index k = 0; k < n; ++k) {
         const Real r = p.r[k];
-        Real d = r - (p.x[k] - w.x_left);
-        if (d > 0) {
-            const Real f = wallNormalForce(cp, d, -p.vx[k]);
-            p.fx[k] += f;
-            fl += f;
-        }
-        d = r - (w.x_right - p.x[k]);
-        if (d > 0) {
-            const Real f = wallNormalForce(cp, d, p.vx[k] - w.v_right);
-            p.fx[k] -= f;
-            fr += f;
-        }
-        d = r - (p.y[k] - w.y_bottom);
-        if (d > 0) {
-            const Real f = wallNormalForce(cp, d, -p.vy[k]);
-            p.fy[k] += f;
-            fb += f;
-        }
-        d = r - (w.y_top - p.y[k]);
-        if (d > 0) {
-            const Real f = wallNormalForce(cp, d, p.vy[k] - w.v_top);
-            p.fy[k] -= f;
-            ft += f;
-        }
+        const Real left = press(r - (p.x[k] - w.x_left), -p.vx[k]);
+        const Real right = press(r - (w.x_right - p.x[k]), p.vx[k] - w.v_right);
+        const Real bottom = press(r - (p.y[k] - w.y_bottom), -p.vy[k]);
+        const Real top = press(r - (w.y_top - p.y[k]), p.vy[k] - w.v_top);
+        p.fx[k] += left - right;
+        p.fy[k] += bottom - top;
+        fl += left;
+        fr += right;
+        fb += bottom;
+        ft += top;
     }
     w.f_left = fl;
     w.f_right = fr;
