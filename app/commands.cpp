@@ -77,6 +77,10 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
             rec.writeCheckpoint(sim);
         }
         why = run(sim, observers, control);
+        progress.finish();
+        if (profile) printProfile(sim, wall());
+        rec.writeSnapshot(sim);
+        rec.writeCheckpoint(sim);
     } catch (const NumericalError& e) {
         progress.finish();
         rec.finishSegment(wall(), sim.state().step - step0, "numerical failure");
@@ -84,10 +88,6 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
         return kExitNumerical;
     }
-    progress.finish();
-    if (profile) printProfile(sim, wall());
-    rec.writeSnapshot(sim);
-    rec.writeCheckpoint(sim);
     const char* stop = why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted";
     rec.finishSegment(wall(), sim.state().step - step0, stop);
     if (why == StopReason::Interrupted) {

@@ -140,6 +140,7 @@ void Recorder::writeSnapshot(const Simulation& sim) {
 }
 
 void Recorder::writeCheckpoint(const Simulation& sim) {
+    sim.checkState(); // throws NumericalError: a checkpoint only ever holds a good state
     gs::writeCheckpoint(file_, sim.state());
     last_checkpoint_ = std::chrono::steady_clock::now();
     flush();
