@@ -94,8 +94,16 @@ Handle createFile(const std::string& path) {
 }
 
 Handle openFile(const std::string& path, bool writable) {
-    return Handle(checkId(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT),
-                          "cannot open " + path + " (not an HDF5 file, or not readable)"));
+    // Read-only opens skip HDF5's file lock, so that `info` (or a test) can read the rows a
+    // running grainscope has flushed; writers keep the lock (one writer at a time).
+    Handle fapl(checkId(H5Pcreate(H5P_FILE_ACCESS), "file access plist"));
+    if (!writable) check(H5Pset_file_locking(fapl, 0, 1), "file locking");
+    const hid_t id = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, fapl);
+    if (id < 0)
+        throw H5Error("cannot open " + path +
+                      (writable ? " for writing (not an HDF5 file, or another grainscope is writing it)"
+                                : " (not an HDF5 file, or not readable)"));
+    return Handle(id);
 }
 
 bool exists(hid_t loc, const std::string& path) {
