@@ -78,8 +78,8 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
 
 void Simulation::step() {
     auto t0 = Clock::now();
-    updateDrive(state_.time + dt_);
-    predict();
+    predict();                     // uses the applied forces of time t
+    updateDrive(state_.time + dt_); // forces below are those of t + dt
     profile_.predict += secondsSince(t0);
 
     t0 = Clock::now();

@@ -1,8 +1,8 @@
 // One simulation: read-only parameters, mutable state, and the time step.
 //
 // The step reads as its stages (see step()):
-//   drive     protocol sets applied wall forces, damping and friction for t + dt
 //   predict   half kick and drift of disks and walls          (reads f, writes v, x)
+//   drive     protocol sets applied wall forces, damping and friction for t + dt
 //   neighbours rebuild the Verlet list past half the skin      (reads x, writes pairs)
 //   forces    pairs, walls, damping                           (reads x, v, writes f, pairs)
 //   integrate second half kick                                (reads f, writes v)
