@@ -18,8 +18,8 @@ median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+
 echo "# $(date -u +%FT%TZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), nproc=$(nproc), loadavg=$(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# grainscope $(git -C "$HERE" rev-parse --short HEAD), REPS=$REPS, SPAN=$SPAN"
 
-# 1. Prepare one packing per size (biaxial_small.toml with packing.n = N: radii from the paper.s
-#    mass-and-size rule, so N = 16384 has the paper.s radii): the paper.s protocol with a short, strongly damped preparation,
+# 1. Prepare one packing per size (biaxial_small.toml with packing.n = N: radii from the paper's
+#    mass-and-size rule, so N = 16384 has the paper's radii): the paper's protocol with a short, strongly damped preparation,
 #    stopped just after loading starts (friction on, springs loading).
 declare -A PREP T0
 for n in "${SIZES[@]}"; do
