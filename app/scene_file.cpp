@@ -204,8 +204,6 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
         p.packing.n = static_cast<int>(n);
         r.real("packing", "r_min", p.packing.r_min, positive);
         r.real("packing", "r_max", p.packing.r_max, positive);
-        const bool has_min = r.has("packing", "r_min"), has_max = r.has("packing", "r_max");
-        if (has_min && !has_max) p.packing.r_max = p.packing.r_min / 0.7;
         deriveRadii(p.packing);
         if (p.packing.r_min > p.packing.r_max)
             r.error("packing", "r_min", fmt::format("= {} is out of range: must be <= r_max = {}", p.packing.r_min, p.packing.r_max));

@@ -97,7 +97,7 @@ void Simulation::step() {
 
     t0 = Clock::now();
     if (max_step_disp2_ > skin_ * skin_)
-        fail("a disk moved " + std::to_string(std::sqrt(max_step_disp2_)) +
+        fail("disk " + std::to_string(fastest_) + " moved " + std::to_string(std::sqrt(max_step_disp2_)) +
              " in one step, more than the neighbour skin " + std::to_string(skin_));
     if (max_overlap_excess_ > 0) {
         const Index a = state_.pairs.i[worst_pair_], b = state_.pairs.j[worst_pair_];
@@ -147,6 +147,7 @@ void Simulation::predict() {
     const Real h = Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
     Real m2 = 0;
+    Index fastest = 0;
     for (Index k = 0; k < n; ++k) {
         const Real im = 1 / p.mass[k];
         p.vx[k] += h * p.fx[k] * im;
@@ -155,9 +156,14 @@ void Simulation::predict() {
         p.x[k] += dt * p.vx[k];
         p.y[k] += dt * p.vy[k];
         p.theta[k] += dt * p.omega[k];
-        m2 = std::max(m2, p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]);
+        const Real v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
+        if (v2 > m2) {
+            m2 = v2;
+            fastest = k;
+        }
     }
     max_step_disp2_ = m2 * dt * dt;
+    fastest_ = n > 0 ? p.id[fastest] : -1;
     auto& w = state_.walls;
     if (w.present) {
         const Real im = 1 / params_.walls.mass;

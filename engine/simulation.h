@@ -92,6 +92,7 @@ private:
     Real skin_ = 0;
     Real t_c_ = 0;
     Real max_step_disp2_ = 0; // largest squared displacement in the last drift
+    Id fastest_ = -1;         // the disk that made it
     Real max_overlap_excess_ = 0;
     Index worst_pair_ = -1;
     StepProfile profile_;
