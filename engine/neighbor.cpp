@@ -132,20 +132,13 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
             }
         }
     }
-    // Within one i the order of j follows the cell sweep; sort for a canonical list.
-    {
-        std::vector<std::size_t> idx(pairs.i.size());
-        for (std::size_t k = 0; k < idx.size(); ++k) idx[k] = k;
-        std::sort(idx.begin(), idx.end(), [&](std::size_t u, std::size_t v) {
-            return pairs.i[u] != pairs.i[v] ? pairs.i[u] < pairs.i[v] : pairs.j[u] < pairs.j[v];
-        });
-        std::vector<Index> ni(idx.size()), nj(idx.size());
-        for (std::size_t k = 0; k < idx.size(); ++k) {
-            ni[k] = pairs.i[idx[k]];
-            nj[k] = pairs.j[idx[k]];
-        }
-        pairs.i.swap(ni);
-        pairs.j.swap(nj);
+    // Within one i the order of j follows the cell sweep; sort each (short) run of j for a
+    // canonical list sorted by (i, j).
+    for (std::size_t k = 0; k < pairs.i.size();) {
+        std::size_t e = k + 1;
+        while (e < pairs.i.size() && pairs.i[e] == pairs.i[k]) ++e;
+        std::sort(pairs.j.begin() + static_cast<std::ptrdiff_t>(k), pairs.j.begin() + static_cast<std::ptrdiff_t>(e));
+        k = e;
     }
     // 3. Re-attach the history.
     const Index m = pairs.size();
