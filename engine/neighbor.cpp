@@ -1,25 +1,14 @@
 #include "neighbor.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 
 namespace gs {
 
 namespace {
-
-std::uint64_t pairKey(Id a, Id b) {
-    if (a > b) std::swap(a, b);
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
-           static_cast<std::uint32_t>(b);
-}
-
-struct History {
-    std::uint64_t key;
-    Real spring;
-    ContactStatus status;
-    Real fn, ft;
-};
 
 struct Grid {
     Real x0 = 0, y0 = 0, h = 1;
@@ -73,15 +62,21 @@ Real maxDisplacementSquared(const Particles& p, const PairList& pairs) {
 
 void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
     const Index n = p.size();
-    // 1. Keep the history of touching pairs, keyed by particle ids.
-    std::vector<History> old;
-    old.reserve(pairs.size());
-    for (Index k = 0; k < pairs.size(); ++k) {
-        if (pairs.status[k] == ContactStatus::Open) continue;
-        old.push_back({pairKey(p.id[pairs.i[k]], p.id[pairs.j[k]]), pairs.spring[k], pairs.status[k],
-                       pairs.fn[k], pairs.ft[k]});
+    // 1. Set the old list aside. It is sorted by (i, j), so the pairs of old slot i form
+    //    row i: rows[i] .. rows[i + 1].
+    PairList old;
+    old.i.swap(pairs.i);
+    old.j.swap(pairs.j);
+    old.spring.swap(pairs.spring);
+    old.status.swap(pairs.status);
+    old.fn.swap(pairs.fn);
+    old.ft.swap(pairs.ft);
+    std::vector<Index> rows(static_cast<std::size_t>(n) + 1, 0);
+    for (Index k = 0; k < old.size(); ++k) {
+        assert(k == 0 || old.i[k - 1] <= old.i[k]);
+        ++rows[old.i[k] + 1];
     }
-    std::sort(old.begin(), old.end(), [](const History& a, const History& b) { return a.key < b.key; });
+    for (Index k = 0; k < n; ++k) rows[k + 1] += rows[k];
 
     Real rmax = 0;
     for (Index k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
@@ -102,10 +97,14 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
         std::vector<Index> fill(start.begin(), start.end() - 1);
         for (Index k = 0; k < n; ++k) order[fill[cell[k]]++] = k;
     }
+    std::vector<Index> old_slot(n); // new slot -> old slot
     if (reorder) {
         p.permute(order);
+        old_slot = order;
         for (Index k = 0; k < n; ++k) order[k] = k;
         for (Index k = 0; k < n; ++k) cell[k] = g.cellOf(p.x[k], p.y[k]);
+    } else {
+        for (Index k = 0; k < n; ++k) old_slot[k] = k;
     }
     // slot -> position in cell order, to emit pairs (i < j by slot) sorted by i.
     pairs.clear();
@@ -147,14 +146,17 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
     pairs.fn.assign(m, 0);
     pairs.ft.assign(m, 0);
     for (Index k = 0; k < m; ++k) {
-        const std::uint64_t key = pairKey(p.id[pairs.i[k]], p.id[pairs.j[k]]);
-        auto it = std::lower_bound(old.begin(), old.end(), key,
-                                   [](const History& h, std::uint64_t v) { return h.key < v; });
-        if (it != old.end() && it->key == key) {
-            pairs.spring[k] = it->spring;
-            pairs.status[k] = it->status;
-            pairs.fn[k] = it->fn;
-            pairs.ft[k] = it->ft;
+        Index lo = old_slot[pairs.i[k]], hi = old_slot[pairs.j[k]];
+        if (lo > hi) std::swap(lo, hi); // the spring is symmetric under i <-> j
+        for (Index s = rows[lo]; s < rows[lo + 1]; ++s) {
+            if (old.j[s] != hi) continue;
+            if (old.status[s] != ContactStatus::Open) {
+                pairs.spring[k] = old.spring[s];
+                pairs.status[k] = old.status[s];
+                pairs.fn[k] = old.fn[s];
+                pairs.ft[k] = old.ft[s];
+            }
+            break;
         }
     }
     pairs.x_ref = p.x;
@@ -180,6 +182,23 @@ void permuteParticles(Particles& p, PairList& pairs, const std::vector<Index>& p
         pairs.i[k] = a;
         pairs.j[k] = b;
     }
+    // Restore the list's order by (i, j), which rebuildPairs relies on.
+    std::vector<Index> idx(pairs.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::sort(idx.begin(), idx.end(), [&](Index u, Index v) {
+        return pairs.i[u] != pairs.i[v] ? pairs.i[u] < pairs.i[v] : pairs.j[u] < pairs.j[v];
+    });
+    auto reorderBy = [&idx](auto& a) {
+        auto out = a;
+        for (std::size_t k = 0; k < idx.size(); ++k) out[k] = a[idx[k]];
+        a.swap(out);
+    };
+    reorderBy(pairs.i);
+    reorderBy(pairs.j);
+    reorderBy(pairs.spring);
+    reorderBy(pairs.status);
+    reorderBy(pairs.fn);
+    reorderBy(pairs.ft);
 }
 
 std::vector<std::pair<Id, Id>> bruteForcePairs(const Particles& p, Real skin) {

@@ -55,7 +55,7 @@ enum Transition { kCS = 0, kSC, kSO, kCO, kOS, kOC, kTransitionCount };
 using TransitionCounts = std::array<std::int64_t, kTransitionCount>;
 
 // Verlet list of candidate pairs with the per-contact history stored alongside.
-// Pair k joins slots i[k] < j[k]; the tangential spring is a scalar along
+// Pair k joins slots i[k] < j[k], the list is sorted by (i, j); the tangential spring is a scalar along
 // t = (-n_y, n_x), n = (x_i - x_j)/|x_i - x_j|, and it is symmetric under i <-> j.
 struct PairList {
     std::vector<Index> i, j;
