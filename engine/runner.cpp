@@ -34,8 +34,10 @@ StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const R
         const bool failed_before = sim.state().protocol.failed;
         sim.step();
         const State& st = sim.state();
-        if (st.protocol.phase != before)
-            for (Observer* o : observers) o->onPhase(sim, st.protocol.phase);
+        // Every phase entered, also those a zero-length stage skipped within one step.
+        if (st.protocol.phase != before && before != Phase::Free)
+            for (int ph = static_cast<int>(before) + 1; ph <= static_cast<int>(st.protocol.phase); ++ph)
+                for (Observer* o : observers) o->onPhase(sim, static_cast<Phase>(ph));
         if (st.protocol.failed && !failed_before)
             for (Observer* o : observers) o->onFailure(sim);
         if (st.step % every == 0 || sim.done()) sampleNow(sim, observers);

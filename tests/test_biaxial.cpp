@@ -145,6 +145,18 @@ TEST_F(BiaxialTiny, TransitionCountsAddUpToTheChangeInContacts) {
     }
 }
 
+TEST(Biaxial, ZeroLengthStagesStillRecordEveryPhaseEvent) {
+    h5::silenceErrors();
+    const std::string out = test::scratchDir("zero_stage") + "/z.h5";
+    const auto r = test::runCommand(test::grainscope() + " run " + test::sourceDir() +
+                                    "/scenes/biaxial_tiny.toml --set prepare.global_damping_time=0 "
+                                    "--set prepare.particle_damping_time=0 --until 0.01 --quiet -o " + out);
+    ASSERT_EQ(r.code, 0) << r.output;
+    h5::Handle f = h5::openFile(out, false);
+    EXPECT_TRUE(h5::exists(f, "events/particle_damping_start"));
+    EXPECT_TRUE(h5::exists(f, "events/loading_start"));
+}
+
 TEST_F(BiaxialTiny, InfoSummarisesTheRun) {
     ASSERT_EQ(result_.code, 0) << result_.output;
     const auto r = test::runCommand(test::grainscope() + " info " + path_ + " --json");
