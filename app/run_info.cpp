@@ -55,7 +55,10 @@ std::string runSummary(const std::string& path, bool json) {
     const std::string last_stop = h5::hasAttr(f, "last_stop") ? h5::getAttrString(f, "last_stop") : "running or killed";
 
     add("n", fmt::format("N = {}", n), n, true);
-    if (biaxial) add("preparation_finished", "", h5::exists(f, "events/loading_start") ? 1 : 0, true);
+    if (biaxial) {
+        const bool prepared = h5::exists(f, "events/loading_start");
+        add("preparation_finished", prepared ? "" : "preparation not finished: no loading yet", prepared ? 1 : 0, true);
+    }
     add("rows", fmt::format("series rows = {}", t.size()), static_cast<double>(t.size()), true);
     add("t_end", fmt::format("t at the last row = {:.6g}", t_end), t_end);
     if (biaxial) {
@@ -67,7 +70,6 @@ std::string runSummary(const std::string& path, bool json) {
         add("duration_global_damping", fmt::format("phase 0 (global damping): {:.6g}", d0), d0);
         add("duration_grain_damping", fmt::format("phase 1 (grain damping):  {:.6g}", d1), d1);
         add("duration_loading", fmt::format("phase 2 (loading):        {:.6g}", d2), d2);
-        if (!std::isfinite(t2)) fields.push_back({"", "preparation not finished: no loading yet", 0});
         const double e1 = eventAttr(f, "particle_damping_start", "ekin");
         const double e2 = eventAttr(f, "loading_start", "ekin");
         add("ekin_after_global_damping", fmt::format("ekin after global damping = {:.3g}", e1), e1);
@@ -114,8 +116,7 @@ std::string runSummary(const std::string& path, bool json) {
     if (json) {
         o << "{\n  \"file\": \"" << path << "\",\n  \"scene\": \"" << scene.name << "\",\n  \"type\": \""
           << (biaxial ? "biaxial" : "free") << "\",\n  \"last_stop\": \"" << last_stop << "\"";
-        for (const auto& fl : fields)
-            if (!fl.key.empty()) o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
+        for (const auto& fl : fields) o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
         o << "\n}\n";
     } else {
         o << path << " (" << scene.name << ", " << (biaxial ? "biaxial" : "free") << ", last stop: " << last_stop << ")\n";

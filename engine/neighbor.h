@@ -1,8 +1,8 @@
 // Neighbour search: a cell grid builds a Verlet list of pairs closer than
 // r_i + r_j + skin; it is rebuilt only when some disk has moved more than half the
 // skin since the last build, so a step costs O(N). At each rebuild the disks are
-// reordered along the grid (cache locality) and the contact history is carried over
-// by particle id.
+// reordered along the grid (cache locality) and the contact history follows the
+// disks through that permutation (pairs are matched by the disks' old slots).
 #pragma once
 
 #include "state.h"
