@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 
@@ -23,12 +24,24 @@ namespace gs {
 namespace {
 
 std::atomic<bool> g_interrupt{false};
+std::atomic<long> g_first_signal_s{0}; // CLOCK_MONOTONIC seconds of the first signal
 
+long monotonicSeconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts); // async-signal-safe
+    return static_cast<long>(ts.tv_sec);
+}
+
+// The first SIGINT/SIGTERM asks for a clean stop (checkpoint, close). A signal repeated
+// within 2 s is the same request delivered twice (timeout(1), a terminal's process group,
+// a batch system forwarding it) and is ignored; a later one ends the process at once.
 extern "C" void onSignal(int sig) {
     if (g_interrupt.load()) {
-        std::signal(sig, SIG_DFL); // a second signal ends the process at once
+        if (monotonicSeconds() - g_first_signal_s.load() < 2) return;
+        std::signal(sig, SIG_DFL);
         std::raise(sig);
     }
+    g_first_signal_s.store(monotonicSeconds());
     g_interrupt.store(true);
 }
 

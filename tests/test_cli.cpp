@@ -119,6 +119,18 @@ TEST(Cli, InterruptWritesCheckpointAndResumeFinishes) {
     EXPECT_TRUE(h5::exists(f, "events/failure"));
 }
 
+TEST(Cli, ASignalDeliveredTwiceStillStopsCleanly) {
+    // timeout(1) and terminals deliver SIGINT to the process and its group: two at once.
+    h5::silenceErrors();
+    const std::string out = test::scratchDir("cli_twice") + "/twice.h5";
+    const auto r = test::runCommand("sh -c '" + kGs + " run " + scene("biaxial_tiny.toml") + " -o " + out +
+                                    " --quiet & pid=$!; sleep 0.5; kill -INT $pid; kill -INT $pid; wait $pid; echo exit=$?'");
+    EXPECT_NE(r.output.find("exit=130"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("checkpoint written"), std::string::npos) << r.output;
+    h5::Handle f = h5::openFile(out, false);
+    EXPECT_EQ(h5::getAttrString(f, "last_stop"), "interrupted");
+}
+
 TEST(Cli, RunUntilThenResumeIsBitIdenticalToOneRun) {
     h5::silenceErrors();
     const std::string dir = test::scratchDir("cli_resume");
