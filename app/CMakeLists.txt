@@ -2,11 +2,14 @@
 add_library(grainscope_app STATIC
   scene_file.cpp
   h5.cpp
+  h5_journal.cpp
   checkpoint.cpp
+  file_lock.cpp
   recorder.cpp
   progress.cpp
   commands.cpp
   run_info.cpp
+  run_file.cpp
 )
 target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainscope_app PUBLIC grainscope_engine tomlplusplus::tomlplusplus fmt::fmt

@@ -1,6 +1,12 @@
 #include "checkpoint.h"
 
+#include "fault.h"
+
 #include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
 
 namespace gs {
 
@@ -14,7 +20,8 @@ std::vector<std::int64_t> widen(const std::vector<Index>& v) { return {v.begin()
 
 std::vector<Index> narrow(const std::vector<std::int64_t>& v) {
     std::vector<Index> out(v.size());
-    for (std::size_t k = 0; k < v.size(); ++k) out[k] = static_cast<Index>(v[k]);
+    for (std::size_t k = 0; k < v.size(); ++k) // out of range: -1, which validate() rejects
+        out[k] = v[k] < 0 || v[k] > std::numeric_limits<Index>::max() ? Index(-1) : static_cast<Index>(v[k]);
     return out;
 }
 
@@ -52,12 +59,70 @@ void forEachWallScalar(W& w, F&& f) {
 }
 
 const char* kTransitionNames[kTransitionCount] = {"cs", "sc", "so", "co", "os", "oc"};
+const char* kSlots[2] = {"checkpoint/a", "checkpoint/b"};
+
+// The sequence number of a complete slot, or 0 when it is missing, incomplete or unreadable.
+std::int64_t completeSequence(hid_t file, const char* slot) {
+    try {
+        if (!h5::exists(file, slot)) return 0;
+        h5::Handle g = h5::openGroup(file, slot);
+        if (!h5::hasAttr(g, "complete") || getAttrInt(g, "complete") != 1) return 0;
+        return getAttrInt(g, "sequence");
+    } catch (const h5::H5Error&) {
+        return 0;
+    }
+}
+
+// A checkpoint that passed HDF5's checksums can still be inconsistent (a file made by hand,
+// another program's writes): check what the engine relies on before it runs on it.
+void validate(const State& s, const std::string& slot) {
+    auto bad = [&](const std::string& what) { throw h5::H5Error(fmt::format("/{} is inconsistent: {}", slot, what)); };
+    const Index n = s.particles.size();
+    std::vector<char> seen(static_cast<std::size_t>(n), 0);
+    for (Id id : s.particles.id) {
+        if (id < 0 || id >= n || seen[id]) bad("id is not a permutation of 0 .. N-1");
+        seen[id] = 1;
+    }
+    const PairList& c = s.pairs;
+    const std::size_t m = c.i.size();
+    if (c.j.size() != m || c.spring.size() != m || c.status.size() != m || c.fn.size() != m || c.ft.size() != m)
+        bad("the pair_* arrays differ in length");
+    if (c.x_ref.size() != static_cast<std::size_t>(n) || c.y_ref.size() != static_cast<std::size_t>(n))
+        bad("x_ref and y_ref must have one value per disk");
+    for (std::size_t k = 0; k < m; ++k) {
+        if (c.i[k] < 0 || c.i[k] >= n || c.j[k] < 0 || c.j[k] >= n || c.i[k] >= c.j[k])
+            bad(fmt::format("pair {} joins slots {} and {} (N = {})", k, c.i[k], c.j[k], n));
+        if (static_cast<int>(c.status[k]) > 2) bad(fmt::format("pair {} has status {}", k, int(c.status[k])));
+    }
+    for (Index k = 0; k < n; ++k)
+        if (!(s.particles.r[k] > 0) || !(s.particles.mass[k] > 0) || !(s.particles.inertia[k] > 0))
+            bad(fmt::format("disk slot {} has radius {}, mass {}, inertia {}", k, s.particles.r[k],
+                            s.particles.mass[k], s.particles.inertia[k]));
+    const int phase = static_cast<int>(s.protocol.phase);
+    if (phase < 0 || phase > 3) bad(fmt::format("phase = {}", phase));
+    if (s.step < 0 || !std::isfinite(s.time)) bad(fmt::format("step = {}, time = {}", s.step, s.time));
+}
 
 } // namespace
 
-void writeCheckpoint(hid_t file, const State& s) {
-    h5::Handle g = h5::openOrCreateGroup(file, "checkpoint");
-    setAttr(g, "complete", std::int64_t(0)); // set to 1 once everything below is written
+std::string newestCheckpoint(hid_t file) {
+    const std::int64_t a = completeSequence(file, kSlots[0]), b = completeSequence(file, kSlots[1]);
+    if (a == 0 && b == 0)
+        throw h5::H5Error("the file holds no complete checkpoint (the run was stopped before its first one was "
+                          "written); start it again with `grainscope run`");
+    return a >= b ? kSlots[0] : kSlots[1];
+}
+
+std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info) {
+    const std::int64_t a = completeSequence(file, kSlots[0]), b = completeSequence(file, kSlots[1]);
+    const char* slot = (a == 0 && b == 0) ? kSlots[0] : (a >= b ? kSlots[1] : kSlots[0]);
+    info.sequence = std::max(a, b) + 1;
+    faultPoint("checkpoint-begin");
+    h5::Handle top = h5::openOrCreateGroup(file, "checkpoint");
+    h5::Handle g = h5::openOrCreateGroup(top, slot + 11);
+    // Marked incomplete on disk before a byte of it changes; the other slot stays intact.
+    setAttr(g, "complete", std::int64_t(0));
+    h5::flush(file);
     forEachParticleArray(s.particles, [&](const char* name, const std::vector<Real>& a) { h5::writeDoubles(g, name, a); });
     std::vector<std::int64_t> ids(s.particles.id.begin(), s.particles.id.end());
     h5::writeInts(g, "id", ids);
@@ -97,22 +162,31 @@ void writeCheckpoint(hid_t file, const State& s) {
         setAttr(g, std::string("total_") + kTransitionNames[k], s.transitions[k]);
         setAttr(g, std::string("sample_") + kTransitionNames[k], s.transitions_sample[k]);
     }
-    setAttr(g, "complete", std::int64_t(1));
+    setAttr(g, "series_rows", info.series_rows);
+    setAttr(g, "steps_run", info.steps_run);
+    setAttr(g, "wall_seconds", info.wall_seconds);
+    h5::flush(file); // all of the slot is in the file ...
+    setAttr(g, "sequence", info.sequence);
+    setAttr(g, "complete", std::int64_t(1)); // ... before it is marked complete
+    h5::flush(file);
+    faultPoint("checkpoint-end");
+    return info.sequence;
 }
 
-State readCheckpoint(hid_t file) {
-    if (!h5::exists(file, "checkpoint")) throw h5::H5Error("the file has no /checkpoint");
-    h5::Handle g = h5::openGroup(file, "checkpoint");
-    if (getAttrInt(g, "complete") != 1)
-        throw h5::H5Error("/checkpoint is incomplete (the run was killed while writing it)");
+State readCheckpoint(hid_t file, CheckpointInfo* info) {
+    const std::string slot = newestCheckpoint(file);
+    h5::Handle g = h5::openGroup(file, slot);
     State s;
     const auto ids = h5::readInts(g, "id");
     s.particles.resize(static_cast<Index>(ids.size()));
     forEachParticleArray(s.particles, [&](const char* name, std::vector<Real>& a) {
         a = h5::readDoubles(g, name);
-        if (a.size() != ids.size()) throw h5::H5Error(fmt::format("/checkpoint/{} has the wrong length", name));
+        if (a.size() != ids.size())
+            throw h5::H5Error(fmt::format("/{}/{} has {} values, but /{}/id has {}", slot, name, a.size(), slot,
+                                          ids.size()));
     });
-    for (std::size_t k = 0; k < ids.size(); ++k) s.particles.id[k] = static_cast<Id>(ids[k]);
+    const std::vector<Index> id_slots = narrow(ids);
+    for (std::size_t k = 0; k < ids.size(); ++k) s.particles.id[k] = static_cast<Id>(id_slots[k]);
 
     PairList& c = s.pairs;
     c.i = narrow(h5::readInts(g, "pair_i"));
@@ -120,7 +194,8 @@ State readCheckpoint(hid_t file) {
     c.spring = h5::readDoubles(g, "pair_spring");
     const auto status = h5::readInts(g, "pair_status");
     c.status.resize(status.size());
-    for (std::size_t k = 0; k < status.size(); ++k) c.status[k] = static_cast<ContactStatus>(status[k]);
+    for (std::size_t k = 0; k < status.size(); ++k)
+        c.status[k] = static_cast<ContactStatus>(status[k] < 0 || status[k] > 2 ? 3 : status[k]);
     c.fn = h5::readDoubles(g, "pair_fn");
     c.ft = h5::readDoubles(g, "pair_ft");
     c.x_ref = h5::readDoubles(g, "x_ref");
@@ -148,6 +223,13 @@ State readCheckpoint(hid_t file) {
     for (int k = 0; k < kTransitionCount; ++k) {
         s.transitions[k] = getAttrInt(g, std::string("total_") + kTransitionNames[k]);
         s.transitions_sample[k] = getAttrInt(g, std::string("sample_") + kTransitionNames[k]);
+    }
+    validate(s, slot);
+    if (info) {
+        info->series_rows = getAttrInt(g, "series_rows");
+        info->steps_run = getAttrInt(g, "steps_run");
+        info->wall_seconds = getAttrDouble(g, "wall_seconds");
+        info->sequence = getAttrInt(g, "sequence");
     }
     return s;
 }

@@ -1,9 +1,12 @@
 #include "commands.h"
 
 #include "checkpoint.h"
+#include "file_lock.h"
 #include "h5.h"
+#include "h5_journal.h"
 #include "progress.h"
 #include "recorder.h"
+#include "run_file.h"
 #include "runner.h"
 #include "scene_file.h"
 #include "setup.h"
@@ -81,10 +84,10 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         for (const auto& w : sceneWarnings(sim.params())) std::fprintf(stderr, "grainscope: %s\n", w.c_str());
     }
     const auto t0 = std::chrono::steady_clock::now();
-    const std::int64_t step0 = sim.state().step;
     auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     StopReason why;
     try {
+        rec.beginSegment(sim);
         if (fresh) {
             sampleNow(sim, {&rec});
             rec.writeCheckpoint(sim);
@@ -94,15 +97,34 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         if (profile) printProfile(sim, wall());
         rec.writeSnapshot(sim);
         rec.writeCheckpoint(sim);
+        rec.finishSegment(sim, why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted");
     } catch (const NumericalError& e) {
         progress.finish();
-        rec.finishSegment(wall(), sim.state().step - step0, "numerical failure");
         printError(e.what());
-        printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
+        try {
+            rec.finishSegment(sim, "numerical failure");
+            printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
+        } catch (const h5::H5Error& w) {
+            h5::stopCommits();
+            printError(fmt::format("{}: cannot write the run file: {}; it keeps everything up to its last checkpoint",
+                                   rec.path(), w.what()));
+        }
+        return kExitNumerical;
+    } catch (const h5::H5Error& e) {
+        // A full disk or another write error: write nothing more. The file stays as of its
+        // last whole commit (h5_journal.h), and resume cuts it back to its checkpoint.
+        h5::stopCommits();
+        progress.finish();
+        printError(fmt::format("{}: cannot write the run file at t = {:.6g}: {}", rec.path(), sim.state().time,
+                               e.what()));
+        printError(rec.hasCheckpoint()
+                       ? fmt::format("{} keeps everything up to its last checkpoint (t = {:.6g}); once the cause is "
+                                     "mended (for a full disk, free some space), continue with `grainscope resume {}`",
+                                     rec.path(), rec.lastCheckpointTime(), rec.path())
+                       : fmt::format("{} holds no checkpoint yet; start the run again once the cause is mended",
+                                     rec.path()));
         return kExitNumerical;
     }
-    const char* stop = why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted";
-    rec.finishSegment(wall(), sim.state().step - step0, stop);
     if (why == StopReason::Interrupted) {
         printError(fmt::format("interrupted at t = {:.6g} (step {}): checkpoint written to {}; continue with "
                                "`grainscope resume {}`",
@@ -149,20 +171,20 @@ int runCommand(const RunOptions& o) {
     std::unique_ptr<Recorder> rec;
     try {
         rec = Recorder::create(out, scene);
+    } catch (const LockError& e) {
+        printError(fmt::format("-o {}", e.what()));
+        return kExitUsage;
     } catch (const h5::H5Error& e) {
         printError(fmt::format("-o {}: cannot write the run file ({})", out, e.what()));
         return kExitUsage;
     }
     rec->checkpoint_every = o.checkpoint_every;
     int code;
-    try {
+    {
         Simulation sim(scene, std::move(initial));
         RunControl control;
         control.until = o.until;
         code = execute(sim, *rec, control, o.quiet, /*fresh=*/true, o.profile);
-    } catch (const h5::H5Error& e) {
-        printError(fmt::format("{}: {}", out, e.what()));
-        return kExitNumerical;
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(out, false).c_str(), stdout);
@@ -174,11 +196,16 @@ int resumeCommand(const ResumeOptions& o) {
     std::unique_ptr<Recorder> rec;
     SceneParams scene;
     State st;
+    CheckpointInfo info;
     try {
-        if (!std::filesystem::exists(o.file)) throw h5::H5Error(fmt::format("{} does not exist", o.file));
-        rec = Recorder::append(o.file);
-        scene = parseScene(h5::readString(rec->file(), "scene"), o.file + ":/scene");
-        st = readCheckpoint(rec->file());
+        checkRunFilePath(o.file);
+        rec = Recorder::open(o.file);
+        scene = parseScene(readSceneText(rec->file(), o.file), o.file + ":/scene");
+        st = readCheckpoint(rec->file(), &info);
+        checkCheckpointFitsScene(st, scene, o.file);
+    } catch (const LockError& e) {
+        printError(fmt::format("cannot resume: {}", e.what()));
+        return kExitUsage;
     } catch (const h5::H5Error& e) {
         printError(fmt::format("{}: cannot resume: {}", o.file, e.what()));
         return kExitUsage;
@@ -190,21 +217,28 @@ int resumeCommand(const ResumeOptions& o) {
         printError(fmt::format("--until {}: the checkpoint is already at t = {}; give a later time", o.until, st.time));
         return kExitUsage;
     }
-    if (st.protocol.done) {
+    // A run killed after its last checkpoint but before it closed the file (final snapshot,
+    // last_stop) is finished by resume; one that closed cleanly has nothing left.
+    if (st.protocol.done && h5::hasAttr(rec->file(), "last_stop")) {
         printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume", o.file,
                                st.time));
         return kExitUsage;
     }
     rec->checkpoint_every = o.checkpoint_every;
-    int code;
     try {
+        rec->rollBack(info, st.step);
+    } catch (const h5::H5Error& e) {
+        h5::stopCommits();
+        printError(fmt::format("{}: cannot cut the file back to its checkpoint at t = {:.6g}: {}", o.file, st.time,
+                               e.what()));
+        return kExitNumerical;
+    }
+    int code;
+    {
         Simulation sim(scene, std::move(st), /*forces_valid=*/true);
         RunControl control;
         control.until = o.until;
         code = execute(sim, *rec, control, o.quiet, /*fresh=*/false, o.profile);
-    } catch (const h5::H5Error& e) {
-        printError(fmt::format("{}: {}", o.file, e.what()));
-        return kExitNumerical;
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(o.file, false).c_str(), stdout);
@@ -214,13 +248,15 @@ int resumeCommand(const ResumeOptions& o) {
 int infoCommand(const InfoOptions& o) {
     h5::silenceErrors();
     try {
-        if (!std::filesystem::exists(o.file)) throw h5::H5Error(fmt::format("{} does not exist", o.file));
         std::fputs(runSummary(o.file, o.json).c_str(), stdout);
     } catch (const h5::H5Error& e) {
         printError(fmt::format("{}: {}", o.file, e.what()));
         return kExitUsage;
     } catch (const SceneError& e) {
         printError(e.what());
+        return kExitUsage;
+    } catch (const std::exception& e) { // e.g. std::bad_alloc on a size field gone wild
+        printError(fmt::format("{}: the file is damaged ({})", o.file, e.what()));
         return kExitUsage;
     }
     return kExitOk;

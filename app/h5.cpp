@@ -1,18 +1,31 @@
 #include "h5.h"
 
+#include "h5_journal.h"
+
 #include <fmt/format.h>
+
+#include <type_traits>
 
 namespace gs::h5 {
 
 namespace {
 
 void check(herr_t e, const std::string& what) {
-    if (e < 0) throw H5Error("HDF5: " + what);
+    if (e < 0) throw H5Error(withCause("HDF5: " + what));
 }
 
 hid_t checkId(hid_t id, const std::string& what) {
-    if (id < 0) throw H5Error("HDF5: " + what);
+    if (id < 0) throw H5Error(withCause("HDF5: " + what));
     return id;
+}
+
+// Chunked datasets carry a Fletcher-32 checksum per chunk: a damaged chunk is an error
+// when it is read, not a silently wrong number.
+Handle chunkedCreatePlist(int rank, const hsize_t* chunk, const std::string& name) {
+    Handle plist(checkId(H5Pcreate(H5P_DATASET_CREATE), "plist"));
+    check(H5Pset_chunk(plist, rank, chunk), "chunk " + name);
+    check(H5Pset_fletcher32(plist), "checksum filter " + name);
+    return plist;
 }
 
 template <class T>
@@ -35,8 +48,7 @@ void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, 
         hsize_t maxdims[2] = {H5S_UNLIMITED, cols};
         hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(rows, 16384)), std::max<hsize_t>(cols, 1)};
         Handle space(checkId(H5Screate_simple(rank, dims, maxdims), "dataspace"));
-        Handle plist(checkId(H5Pcreate(H5P_DATASET_CREATE), "plist"));
-        check(H5Pset_chunk(plist, rank, chunk), "chunk " + name);
+        Handle plist = chunkedCreatePlist(rank, chunk, name);
         set = Handle(checkId(H5Dcreate2(loc, name.c_str(), fileType, space, H5P_DEFAULT, plist, H5P_DEFAULT),
                              "create " + name));
     }
@@ -44,9 +56,24 @@ void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, 
     check(H5Dwrite(set, memType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()), "write " + name);
 }
 
+const char* typeClassName(H5T_class_t c) {
+    switch (c) {
+    case H5T_INTEGER: return "integers";
+    case H5T_FLOAT: return "floating-point numbers";
+    case H5T_STRING: return "a string";
+    case H5T_COMPOUND: return "a compound type";
+    default: return "another type";
+    }
+}
+
 template <class T>
 std::vector<T> readArray(hid_t loc, const std::string& name) {
     Handle set(checkId(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), "open dataset " + name));
+    Handle type(checkId(H5Dget_type(set), "type " + name));
+    const H5T_class_t want = std::is_floating_point_v<T> ? H5T_FLOAT : H5T_INTEGER;
+    if (H5Tget_class(type) != want)
+        throw H5Error(fmt::format("{} has the wrong type: expected {}, found {}", name,
+                                  want == H5T_FLOAT ? "float64" : "int64", typeClassName(H5Tget_class(type))));
     Handle space(checkId(H5Dget_space(set), "space " + name));
     const hssize_t n = H5Sget_simple_extent_npoints(space);
     std::vector<T> out(static_cast<std::size_t>(n));
@@ -89,22 +116,59 @@ void Handle::reset() {
 
 void silenceErrors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+namespace {
+herr_t collectError(unsigned n, const H5E_error2_t* e, void* data) {
+    auto* out = static_cast<std::vector<std::string>*>(data);
+    (void)n;
+    if (e->desc) out->emplace_back(e->desc);
+    return 0;
+}
+} // namespace
+
+std::string errorCause() {
+    std::vector<std::string> descs; // innermost first
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collectError, &descs);
+    for (const auto& d : descs) { // a system call's own message is the most useful one
+        const auto k = d.find("error message = '");
+        if (k != std::string::npos) {
+            const auto start = k + 17, end = d.find('\'', start);
+            return d.substr(start, end == std::string::npos ? std::string::npos : end - start);
+        }
+    }
+    return descs.empty() ? std::string() : descs.front();
+}
+
+std::string withCause(const std::string& what) {
+    const std::string cause = errorCause();
+    return cause.empty() ? what : what + " (" + cause + ")";
+}
+
+namespace {
+// Run files use the HDF5 1.8/1.10 object formats, whose metadata carries checksums, the
+// journaling driver, and no HDF5 file lock: grainscope takes its own (FileLock) so that
+// readers never block a writer.
+Handle fileAccessPlist() {
+    Handle fapl(checkId(H5Pcreate(H5P_FILE_ACCESS), "file access plist"));
+    check(H5Pset_file_locking(fapl, 0, 1), "file locking");
+    check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V110), "file format bounds");
+    useJournal(fapl); // every flush one atomic commit (h5_journal.h)
+    return fapl;
+}
+} // namespace
+
 Handle createFile(const std::string& path) {
-    return Handle(checkId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "cannot create " + path));
+    Handle fapl = fileAccessPlist();
+    return Handle(checkId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create " + path));
 }
 
 Handle openFile(const std::string& path, bool writable) {
-    // Read-only opens skip HDF5's file lock, so that `info` (or a test) can read the rows a
-    // running grainscope has flushed; writers keep the lock (one writer at a time).
-    Handle fapl(checkId(H5Pcreate(H5P_FILE_ACCESS), "file access plist"));
-    if (!writable) check(H5Pset_file_locking(fapl, 0, 1), "file locking");
+    Handle fapl = fileAccessPlist();
     const hid_t id = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, fapl);
-    if (id < 0)
-        throw H5Error("cannot open " + path +
-                      (writable ? " for writing (not an HDF5 file, or another grainscope is writing it)"
-                                : " (not an HDF5 file, or not readable)"));
+    if (id < 0) throw H5Error(withCause("cannot open " + path + (writable ? " for writing" : "")));
     return Handle(id);
 }
+
+void flush(hid_t file) { check(H5Fflush(file, H5F_SCOPE_GLOBAL), "flush"); }
 
 bool exists(hid_t loc, const std::string& path) {
     std::size_t pos = 0;
@@ -128,6 +192,23 @@ Handle openGroup(hid_t loc, const std::string& name) {
 
 void remove(hid_t loc, const std::string& name) {
     if (exists(loc, name)) check(H5Ldelete(loc, name.c_str(), H5P_DEFAULT), "delete " + name);
+}
+
+namespace {
+herr_t collectName(hid_t, const char* name, const H5L_info_t*, void* data) {
+    static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+    return 0;
+}
+} // namespace
+
+std::vector<std::string> children(hid_t group) {
+    std::vector<std::string> out;
+    check(H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr, collectName, &out), "list group");
+    return out;
+}
+
+void removeAttr(hid_t obj, const std::string& name) {
+    if (hasAttr(obj, name)) check(H5Adelete(obj, name.c_str()), "delete attribute " + name);
 }
 
 bool hasAttr(hid_t obj, const std::string& name) { return H5Aexists(obj, name.c_str()) > 0; }
@@ -196,6 +277,15 @@ std::vector<std::int64_t> readInts(hid_t loc, const std::string& name) { return 
 
 std::string readString(hid_t loc, const std::string& name) {
     Handle set(checkId(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), "open dataset " + name));
+    {
+        Handle type(checkId(H5Dget_type(set), "type " + name));
+        if (H5Tget_class(type) != H5T_STRING || !H5Tis_variable_str(type))
+            throw H5Error(fmt::format("{} has the wrong type: expected a string, found {}", name,
+                                      typeClassName(H5Tget_class(type))));
+        Handle space(checkId(H5Dget_space(set), "space " + name));
+        if (H5Sget_simple_extent_type(space) != H5S_SCALAR)
+            throw H5Error(fmt::format("{} has the wrong shape: expected one string", name));
+    }
     Handle t = stringType();
     char* c = nullptr;
     check(H5Dread(set, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, &c), "read " + name);
@@ -204,23 +294,36 @@ std::string readString(hid_t loc, const std::string& name) {
     return s;
 }
 
-Series::Series(hid_t group, const std::vector<std::string>& names) : names_(names) {
+Series::Series(hid_t group, const std::vector<std::string>& names, std::size_t cut_to) : names_(names) {
     bool first = true;
     for (const auto& name : names) {
         if (exists(group, name)) {
             sets_.emplace_back(checkId(H5Dopen2(group, name.c_str(), H5P_DEFAULT), "open series " + name));
         } else {
-            hsize_t dims[1] = {0}, maxdims[1] = {H5S_UNLIMITED}, chunk[1] = {1024};
+            hsize_t dims[1] = {0}, maxdims[1] = {H5S_UNLIMITED}, chunk[1] = {kSeriesChunk};
             Handle space(checkId(H5Screate_simple(1, dims, maxdims), "dataspace"));
-            Handle plist(checkId(H5Pcreate(H5P_DATASET_CREATE), "plist"));
-            check(H5Pset_chunk(plist, 1, chunk), "chunk");
+            Handle plist = chunkedCreatePlist(1, chunk, name);
             sets_.emplace_back(checkId(
                 H5Dcreate2(group, name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, plist, H5P_DEFAULT), "create series " + name));
         }
         Handle space(checkId(H5Dget_space(sets_.back()), "space"));
         const auto n = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space));
-        if (first) rows_ = n;
-        else if (n != rows_) throw H5Error(fmt::format("HDF5: /series/{} has {} rows, expected {}", name, n, rows_));
+        if (cut_to != kKeepRows) {
+            // A kill can leave columns one row apart; all of them hold at least the rows
+            // of the checkpoint, and those rows are final.
+            if (n < cut_to)
+                throw H5Error(fmt::format("/series/{} has {} rows, fewer than the {} its checkpoint recorded", name, n,
+                                          cut_to));
+            if (n > cut_to) {
+                hsize_t dims[1] = {cut_to};
+                check(H5Dset_extent(sets_.back(), dims), "cut series " + name);
+            }
+            rows_ = cut_to;
+        } else if (first) {
+            rows_ = n;
+        } else if (n != rows_) {
+            throw H5Error(fmt::format("/series/{} has {} rows, but /series/{} has {}", name, n, names.front(), rows_));
+        }
         first = false;
     }
 }

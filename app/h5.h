@@ -36,13 +36,20 @@ private:
 };
 
 void silenceErrors(); // HDF5 prints its own error stacks otherwise
+// The most useful line of HDF5's current error stack (a system call's message such as
+// "No space left on device", or the innermost description); "" when it is empty.
+std::string errorCause();
+std::string withCause(const std::string& what); // what + " (cause)"
 
 Handle createFile(const std::string& path);   // truncates
 Handle openFile(const std::string& path, bool writable);
 Handle openOrCreateGroup(hid_t loc, const std::string& name);
 Handle openGroup(hid_t loc, const std::string& name);
+void flush(hid_t file); // everything written so far reaches the file (throws on a write error)
 bool exists(hid_t loc, const std::string& path); // path may have several components
 void remove(hid_t loc, const std::string& name);
+std::vector<std::string> children(hid_t group); // link names, in name order
+void removeAttr(hid_t obj, const std::string& name);
 
 void setAttr(hid_t obj, const std::string& name, double v);
 void setAttr(hid_t obj, const std::string& name, std::int64_t v);
@@ -62,12 +69,18 @@ std::vector<double> readDoubles(hid_t loc, const std::string& name);
 std::vector<std::int64_t> readInts(hid_t loc, const std::string& name);
 std::string readString(hid_t loc, const std::string& name);
 
+// Rows per chunk of a /series column (each chunk carries its own checksum).
+constexpr hsize_t kSeriesChunk = 512;
+
 // /series: one extendible float64 dataset per column, all of equal length.
 class Series {
 public:
     // Opens the columns under `group`, creating missing ones; an existing series
     // must have exactly these columns and equal lengths.
-    Series(hid_t group, const std::vector<std::string>& names);
+    // With cut_to, every column is cut back to that many rows (resume after a kill, when
+    // columns may be one row apart); each must hold at least that many.
+    static constexpr std::size_t kKeepRows = static_cast<std::size_t>(-1);
+    Series(hid_t group, const std::vector<std::string>& names, std::size_t cut_to = kKeepRows);
     void append(const std::vector<double>& row);
     std::size_t rows() const { return rows_; }
 

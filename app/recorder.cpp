@@ -1,6 +1,7 @@
 #include "recorder.h"
 
 #include "checkpoint.h"
+#include "fault.h"
 #include "observables.h"
 #include "scene_file.h"
 
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <ctime>
+#include <filesystem>
 
 #ifndef GRAINSCOPE_VERSION
 #define GRAINSCOPE_VERSION "unknown"
@@ -30,48 +32,114 @@ std::string utcNow() {
 
 std::string snapshotName(std::int64_t step) { return fmt::format("{:010d}", step); }
 
-Recorder::Recorder(std::string path, h5::Handle file)
-    : path_(std::move(path)), file_(std::move(file)), last_checkpoint_(std::chrono::steady_clock::now()) {
+std::uint64_t fnv1a(const std::string& text) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : text) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+Recorder::Recorder(std::string path, FileLock lock, h5::Handle file)
+    : path_(std::move(path)), lock_(std::move(lock)), file_(std::move(file)),
+      last_checkpoint_(std::chrono::steady_clock::now()), segment_start_(last_checkpoint_) {}
+
+void Recorder::openSeries(std::size_t cut_to) {
     series_group_ = h5::openOrCreateGroup(file_, "series");
-    series_ = std::make_unique<h5::Series>(series_group_, sampleNames());
+    series_ = std::make_unique<h5::Series>(series_group_, sampleNames(), cut_to);
     h5::openOrCreateGroup(file_, "snapshots");
     h5::openOrCreateGroup(file_, "events");
 }
 
 std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneParams& scene) {
-    h5::Handle f = h5::createFile(path);
-    h5::setAttr(f, "grainscope_version", std::string(GRAINSCOPE_VERSION));
-    h5::setAttr(f, "git_commit", std::string(GRAINSCOPE_GIT_COMMIT));
-    h5::setAttr(f, "created_utc", utcNow());
-    h5::setAttr(f, "wall_seconds", 0.0);
-    h5::setAttr(f, "steps_run", std::int64_t(0));
-    h5::writeString(f, "scene", sceneToToml(scene));
-    auto r = std::unique_ptr<Recorder>(new Recorder(path, std::move(f)));
-    r->flush();
-    return r;
+    const bool existed = std::filesystem::exists(path);
+    FileLock lock = FileLock::acquire(path, /*create=*/true);
+    try {
+        h5::Handle f = h5::createFile(path);
+        h5::setAttr(f, "grainscope_version", std::string(GRAINSCOPE_VERSION));
+        h5::setAttr(f, "git_commit", std::string(GRAINSCOPE_GIT_COMMIT));
+        h5::setAttr(f, "created_utc", utcNow());
+        h5::setAttr(f, "wall_seconds", 0.0);
+        h5::setAttr(f, "steps_run", std::int64_t(0));
+        const std::string text = sceneToToml(scene);
+        h5::writeString(f, "scene", text);
+        h5::setAttr(f, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
+        auto r = std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
+        r->openSeries(h5::Series::kKeepRows);
+        r->flush();
+        return r;
+    } catch (...) {
+        if (!existed) std::filesystem::remove(path);
+        throw;
+    }
 }
 
-std::unique_ptr<Recorder> Recorder::append(const std::string& path) {
-    return std::unique_ptr<Recorder>(new Recorder(path, h5::openFile(path, /*writable=*/true)));
+std::unique_ptr<Recorder> Recorder::open(const std::string& path) {
+    FileLock lock = FileLock::acquire(path, /*create=*/false);
+    h5::Handle f = h5::openFile(path, /*writable=*/true);
+    return std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
 }
 
-void Recorder::flush() { H5Fflush(file_, H5F_SCOPE_GLOBAL); }
+void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step) {
+    openSeries(static_cast<std::size_t>(info.series_rows));
+    // Snapshots and events of later steps were written after the checkpoint.
+    h5::Handle snaps = h5::openGroup(file_, "snapshots");
+    for (const std::string& name : h5::children(snaps)) {
+        const bool ours = name.size() == 10 && name.find_first_not_of("0123456789") == std::string::npos;
+        if (ours && std::stoll(name) > step) h5::remove(snaps, name);
+    }
+    h5::Handle events = h5::openGroup(file_, "events");
+    for (const std::string& name : h5::children(events)) {
+        bool later = true; // an event whose step cannot be read was torn by the kill
+        try {
+            h5::Handle g = h5::openGroup(events, name);
+            later = h5::getAttrInt(g, "step") > step;
+        } catch (const h5::H5Error&) {
+        }
+        if (later) h5::remove(events, name);
+    }
+    h5::setAttr(file_, "steps_run", info.steps_run);
+    h5::setAttr(file_, "wall_seconds", info.wall_seconds);
+    last_checkpoint_time_ = h5::getAttrDouble(h5::openGroup(file_, newestCheckpoint(file_)), "time");
+    flush(); // the cut reaches the file before anything new is written
+}
 
-void Recorder::onSample(const Simulation& sim, const Sample& s) {
+void Recorder::beginSegment(const Simulation& sim) {
+    segment_start_ = last_checkpoint_ = std::chrono::steady_clock::now();
+    segment_step0_ = sim.state().step;
+    steps_base_ = h5::getAttrInt(file_, "steps_run");
+    wall_base_ = h5::getAttrDouble(file_, "wall_seconds");
+    h5::removeAttr(file_, "last_stop"); // absent while running (and after a kill)
+    flush();
+}
+
+double Recorder::segmentSeconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - segment_start_).count();
+}
+
+void Recorder::flush() { h5::flush(file_); }
+
+void Recorder::onSample(const Simulation&, const Sample& s) {
     series_->append(sampleValues(s));
+    flush();
+}
+
+void Recorder::onTick(const Simulation& sim) {
     const auto now = std::chrono::steady_clock::now();
     if (std::chrono::duration<double>(now - last_checkpoint_).count() >= checkpoint_every) writeCheckpoint(sim);
-    flush();
 }
 
 void Recorder::onSnapshot(const Simulation& sim) {
     writeSnapshot(sim);
     flush();
+    faultPoint("snapshot-end");
 }
 
 void Recorder::writeSnapshot(const Simulation& sim) {
     const State& st = sim.state();
     const Particles& p = st.particles;
+    faultPoint("snapshot-begin");
     h5::Handle snaps = h5::openOrCreateGroup(file_, "snapshots");
     const std::string name = snapshotName(st.step);
     h5::remove(snaps, name);
@@ -141,9 +209,13 @@ void Recorder::writeSnapshot(const Simulation& sim) {
 
 void Recorder::writeCheckpoint(const Simulation& sim) {
     sim.checkState(); // throws NumericalError: a checkpoint only ever holds a good state
-    gs::writeCheckpoint(file_, sim.state());
+    CheckpointInfo info;
+    info.series_rows = static_cast<std::int64_t>(series_->rows());
+    info.steps_run = steps_base_ + (sim.state().step - segment_step0_);
+    info.wall_seconds = wall_base_ + segmentSeconds();
+    gs::writeCheckpoint(file_, sim.state(), info); // flushes
     last_checkpoint_ = std::chrono::steady_clock::now();
-    flush();
+    last_checkpoint_time_ = sim.state().time;
 }
 
 void Recorder::onPhase(const Simulation& sim, Phase phase) {
@@ -177,9 +249,9 @@ void Recorder::onFailure(const Simulation& sim) {
     flush();
 }
 
-void Recorder::finishSegment(double wall_seconds, std::int64_t steps, const std::string& stop) {
-    h5::setAttr(file_, "wall_seconds", h5::getAttrDouble(file_, "wall_seconds") + wall_seconds);
-    h5::setAttr(file_, "steps_run", h5::getAttrInt(file_, "steps_run") + steps);
+void Recorder::finishSegment(const Simulation& sim, const std::string& stop) {
+    h5::setAttr(file_, "wall_seconds", wall_base_ + segmentSeconds());
+    h5::setAttr(file_, "steps_run", steps_base_ + (sim.state().step - segment_step0_));
     h5::setAttr(file_, "last_stop", stop);
     flush();
 }

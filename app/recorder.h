@@ -1,8 +1,16 @@
 // The HDF5 run file (layout in docs/run-file.md): root attributes, /scene,
 // /series, /snapshots, /events and /checkpoint. The recorder is an observer: it
 // reads the simulation and never changes it.
+//
+// Crash consistency: a checkpoint is taken only between steps, after every row, snapshot
+// and event of the step has been written, and records how many series rows exist. Resume
+// cuts the file back to its newest complete checkpoint (rows, snapshots and events written
+// after it are removed), so a run killed at any moment and resumed equals a run that never
+// stopped. The file is locked (FileLock) while a recorder writes it.
 #pragma once
 
+#include "checkpoint.h"
+#include "file_lock.h"
 #include "h5.h"
 #include "params.h"
 #include "runner.h"
@@ -15,38 +23,60 @@ namespace gs {
 
 class Recorder : public Observer {
 public:
-    // A new run file; fails at once (before any simulation) when it cannot be written.
+    // A new run file; fails at once (before any simulation) when it cannot be written or
+    // another process is writing it (LockError, h5::H5Error).
     static std::unique_ptr<Recorder> create(const std::string& path, const SceneParams& scene);
-    // An existing run file, to append to (resume).
-    static std::unique_ptr<Recorder> append(const std::string& path);
+    // An existing run file, locked and opened for writing; nothing is changed until
+    // rollBack(). Throws LockError or h5::H5Error.
+    static std::unique_ptr<Recorder> open(const std::string& path);
+    // Removes what was written after the checkpoint `info` (of the state at `step`): series
+    // rows beyond info.series_rows, snapshots and events of later steps; the root totals
+    // steps_run and wall_seconds go back to the checkpoint's. Then appending may start.
+    void rollBack(const CheckpointInfo& info, std::int64_t step);
 
     void onSample(const Simulation& sim, const Sample& s) override;
     void onSnapshot(const Simulation& sim) override;
     void onPhase(const Simulation& sim, Phase phase) override;
     void onFailure(const Simulation& sim) override;
+    // Between steps, after all other notifications: the periodic checkpoint.
+    void onTick(const Simulation& sim) override;
 
+    // A run segment (run or resume) begins: its wall time and steps are counted from here.
+    void beginSegment(const Simulation& sim);
     void writeSnapshot(const Simulation& sim);
     void writeCheckpoint(const Simulation& sim);
     // Adds this segment's wall time and steps to the root attributes and flushes.
-    void finishSegment(double wall_seconds, std::int64_t steps, const std::string& stop);
+    void finishSegment(const Simulation& sim, const std::string& stop);
     void flush();
 
+    bool hasCheckpoint() const { return last_checkpoint_time_ >= 0; }
+    double lastCheckpointTime() const { return last_checkpoint_time_; } // of this segment's newest
     hid_t file() const { return file_.get(); }
     const std::string& path() const { return path_; }
     // Wall-clock seconds between checkpoints written during a run.
     double checkpoint_every = 60.0;
 
 private:
-    Recorder(std::string path, h5::Handle file);
+    Recorder(std::string path, FileLock lock, h5::Handle file);
+    void openSeries(std::size_t cut_to);
+    double segmentSeconds() const;
 
     std::string path_;
+    FileLock lock_; // released after file_ is closed (members are destroyed in reverse order)
     h5::Handle file_;
     h5::Handle series_group_;
     std::unique_ptr<h5::Series> series_;
-    std::chrono::steady_clock::time_point last_checkpoint_;
+    std::chrono::steady_clock::time_point last_checkpoint_, segment_start_;
+    std::int64_t segment_step0_ = 0;
+    std::int64_t steps_base_ = 0;  // steps_run of the segments before this one
+    double wall_base_ = 0;         // wall_seconds of the segments before this one
+    double last_checkpoint_time_ = -1; // simulated time of the newest checkpoint (-1: none)
 };
 
 // Snapshot group name: the step, zero-padded to 10 digits.
 std::string snapshotName(std::int64_t step);
+
+// 64-bit FNV-1a of a text: the checksum of /scene (attribute scene_fnv1a).
+std::uint64_t fnv1a(const std::string& text);
 
 } // namespace gs

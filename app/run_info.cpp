@@ -1,11 +1,15 @@
 // `grainscope info`: the summary of a run file.
+#include "checkpoint.h"
 #include "commands.h"
 #include "h5.h"
+#include "run_file.h"
 #include "scene_file.h"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -35,19 +39,36 @@ double eventAttr(hid_t file, const std::string& event, const std::string& attr) 
 } // namespace
 
 std::string runSummary(const std::string& path, bool json) {
-    h5::Handle f = h5::openFile(path, /*writable=*/false);
-    const SceneParams scene = parseScene(h5::readString(f, "scene"), path + ":/scene");
+    h5::Handle f = openRunFile(path);
+    const SceneParams scene = parseScene(readSceneText(f, path), path + ":/scene");
     std::vector<Field> fields;
     auto add = [&](std::string key, std::string text, double v, bool is_int = false) {
         fields.push_back({std::move(key), std::move(text), v, is_int});
     };
-    double n = NAN;
-    if (h5::exists(f, "checkpoint/id")) n = static_cast<double>(h5::readInts(f, "checkpoint/id").size());
     const bool biaxial = scene.type == SceneType::Biaxial;
+    const double n = biaxial ? scene.packing.n : static_cast<double>(scene.particles.x.size());
 
+    // A running grainscope may have flushed one column a row ahead of another: read the
+    // rows all columns have.
     std::map<std::string, std::vector<double>> s;
-    for (const char* name : {"t", "phase", "f_over_f0", "sliding", "strain", "contacts", "ekin"})
-        if (h5::exists(f, std::string("series/") + name)) s[name] = h5::readDoubles(f, std::string("series/") + name);
+    std::size_t rows = std::numeric_limits<std::size_t>::max();
+    for (const char* name : {"t", "phase", "f_over_f0", "sliding", "strain", "contacts", "ekin"}) {
+        const std::string full = std::string("series/") + name;
+        if (!h5::exists(f, full)) throw h5::H5Error(fmt::format("not a grainscope run file: /{} missing", full));
+        try {
+            s[name] = h5::readDoubles(f, full);
+        } catch (const h5::H5Error& e) {
+            throw h5::H5Error(fmt::format("/{} cannot be read: {}", full, e.what()));
+        }
+        rows = std::min(rows, s[name].size());
+    }
+    for (auto& [name, v] : s) v.resize(rows);
+    double t_checkpoint = NAN;
+    try {
+        h5::Handle g = h5::openGroup(f, newestCheckpoint(f));
+        t_checkpoint = h5::getAttrDouble(g, "time");
+    } catch (const h5::H5Error&) { // none yet, or torn: reported as absent
+    }
     const auto& t = s["t"];
     const double t_end = t.empty() ? 0 : t.back();
     const double wall = h5::hasAttr(f, "wall_seconds") ? h5::getAttrDouble(f, "wall_seconds") : NAN;
@@ -61,6 +82,9 @@ std::string runSummary(const std::string& path, bool json) {
     }
     add("rows", fmt::format("series rows = {}", t.size()), static_cast<double>(t.size()), true);
     add("t_end", fmt::format("t at the last row = {:.6g}", t_end), t_end);
+    add("t_checkpoint",
+        std::isfinite(t_checkpoint) ? fmt::format("checkpoint at t = {:.6g}", t_checkpoint) : "no complete checkpoint",
+        t_checkpoint);
     if (biaxial) {
         const double t1 = eventAttr(f, "particle_damping_start", "t");
         const double t2 = eventAttr(f, "loading_start", "t");
@@ -121,7 +145,8 @@ std::string runSummary(const std::string& path, bool json) {
     } else {
         o << path << " (" << scene.name << ", " << (biaxial ? "biaxial" : "free") << ", last stop: " << last_stop << ")\n";
         for (const auto& fl : fields) // values that do not exist (yet) are left out of the text
-            if (!fl.text.empty() && (std::isfinite(fl.value) || fl.key == "failure_f_over_f0"))
+            if (!fl.text.empty() &&
+                (std::isfinite(fl.value) || fl.key == "failure_f_over_f0" || fl.key == "t_checkpoint"))
                 o << "  " << fl.text << "\n";
     }
     return o.str();

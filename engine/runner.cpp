@@ -41,10 +41,11 @@ StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const R
         if (st.protocol.failed && !failed_before)
             for (Observer* o : observers) o->onFailure(sim);
         if (st.step % every == 0 || sim.done()) sampleNow(sim, observers);
-        if (st.step % kTickSteps == 0)
-            for (Observer* o : observers) o->onTick(sim);
         if (snap > 0 && st.step % snap == 0 && !sim.done())
             for (Observer* o : observers) o->onSnapshot(sim);
+        // Last: everything of this step has been told, so a checkpoint taken here is whole.
+        if (st.step % kTickSteps == 0)
+            for (Observer* o : observers) o->onTick(sim);
     }
     return StopReason::Done;
 }

@@ -24,7 +24,9 @@ public:
     virtual void onPhase(const Simulation&, Phase) {}
     // The failure strain was crossed.
     virtual void onFailure(const Simulation&) {}
-    // Every kTickSteps steps: cheap bookkeeping such as a progress line.
+    // Every kTickSteps steps, after every other notification of that step (its row, snapshot
+    // and events): cheap bookkeeping such as a progress line, or a periodic checkpoint, which
+    // taken here holds the state between two steps with all output of the first written.
     virtual void onTick(const Simulation&) {}
 };
 

@@ -12,12 +12,19 @@ add_executable(grainscope_tests
   test_resume.cpp
   test_biaxial.cpp
   test_cli.cpp
+  test_crash.cpp
   helpers.cpp
+  run_compare.cpp
 )
 target_link_libraries(grainscope_tests PRIVATE grainscope_app GTest::gtest_main)
 target_include_directories(grainscope_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(grainscope_tests PRIVATE
   GRAINSCOPE_BIN="$<TARGET_FILE:grainscope>"
   GRAINSCOPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-add_dependencies(grainscope_tests grainscope)
+add_dependencies(grainscope_tests grainscope gs_fault_inject)
+
+# The LD_PRELOAD library of the crash-consistency tests (kills a process at a chosen write).
+add_library(gs_fault_inject MODULE fault/fault_inject.c)
+target_link_libraries(gs_fault_inject PRIVATE ${CMAKE_DL_LIBS})
+target_compile_definitions(grainscope_tests PRIVATE GS_FAULT_LIB="$<TARGET_FILE:gs_fault_inject>")
 gtest_discover_tests(grainscope_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

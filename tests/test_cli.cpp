@@ -1,4 +1,5 @@
 // The command line: exit codes, messages, interrupts, resume through the file.
+#include "checkpoint.h"
 #include "h5.h"
 #include "helpers.h"
 
@@ -90,8 +91,7 @@ TEST(Cli, NumericalFailureExitsWithOneAndKeepsTheFile) {
     EXPECT_NE(r.output.find("time step"), std::string::npos) << r.output;
     h5::Handle f = h5::openFile(out, false);
     EXPECT_GE(h5::readDoubles(f, "series/t").size(), 1u);
-    EXPECT_TRUE(h5::exists(f, "checkpoint"));
-    const auto x = h5::readDoubles(f, "checkpoint/x");
+    const auto x = h5::readDoubles(f, newestCheckpoint(f) + "/x");
     for (double v : x) EXPECT_TRUE(std::isfinite(v));
 }
 
@@ -105,7 +105,7 @@ TEST(Cli, InterruptWritesCheckpointAndResumeFinishes) {
     double t_int;
     {
         h5::Handle f = h5::openFile(out, false);
-        h5::Handle g = h5::openGroup(f, "checkpoint");
+        h5::Handle g = h5::openGroup(f, newestCheckpoint(f));
         t_int = h5::getAttrDouble(g, "time");
         EXPECT_GT(t_int, 0);
         EXPECT_EQ(h5::getAttrString(f, "last_stop"), "interrupted");
@@ -141,9 +141,11 @@ TEST(Cli, RunUntilThenResumeIsBitIdenticalToOneRun) {
     ASSERT_EQ(res.code, 0) << res.output;
     ASSERT_EQ(test::runCommand(kGs + " resume " + dir + "/two.h5 --quiet").code, 0);
     h5::Handle a = h5::openFile(dir + "/one.h5", false), b = h5::openFile(dir + "/two.h5", false);
-    for (const char* name : {"checkpoint/x", "checkpoint/vy", "checkpoint/omega", "checkpoint/pair_spring",
-                             "series/t", "series/ekin", "series/sliding", "series/cs", "series/strain"}) {
-        const auto u = h5::readDoubles(a, name), v = h5::readDoubles(b, name);
+    const std::string ca = newestCheckpoint(a), cb = newestCheckpoint(b);
+    for (const std::string name : {"/x", "/vy", "/omega", "/pair_spring", "series/t", "series/ekin", "series/sliding",
+                                   "series/cs", "series/strain"}) {
+        const bool ckpt = name[0] == '/';
+        const auto u = h5::readDoubles(a, ckpt ? ca + name : name), v = h5::readDoubles(b, ckpt ? cb + name : name);
         ASSERT_EQ(u.size(), v.size()) << name;
         EXPECT_EQ(std::memcmp(u.data(), v.data(), u.size() * sizeof(double)), 0) << name;
     }
