@@ -56,6 +56,11 @@ void installSignalHandlers() {
 
 void printError(const std::string& msg) { std::fprintf(stderr, "grainscope: %s\n", msg.c_str()); }
 
+// "file: message", unless the message names the file first already.
+std::string aboutFile(const std::string& file, const std::string& msg) {
+    return msg.rfind(file, 0) == 0 ? msg : file + ": " + msg;
+}
+
 // Runs sim to its end (or until/interrupt), recording into rec.
 void printProfile(const Simulation& sim, double wall) {
     const StepProfile& p = sim.profile();
@@ -203,11 +208,12 @@ int resumeCommand(const ResumeOptions& o) {
         scene = parseScene(readSceneText(rec->file(), o.file), o.file + ":/scene");
         st = readCheckpoint(rec->file(), &info);
         checkCheckpointFitsScene(st, scene, o.file);
+        checkAppendable(rec->file(), o.file);
     } catch (const LockError& e) {
         printError(fmt::format("cannot resume: {}", e.what()));
         return kExitUsage;
     } catch (const h5::H5Error& e) {
-        printError(fmt::format("{}: cannot resume: {}", o.file, e.what()));
+        printError(fmt::format("cannot resume: {}", aboutFile(o.file, e.what())));
         return kExitUsage;
     } catch (const SceneError& e) {
         printError(fmt::format("cannot resume: {}", e.what()));
@@ -250,7 +256,7 @@ int infoCommand(const InfoOptions& o) {
     try {
         std::fputs(runSummary(o.file, o.json).c_str(), stdout);
     } catch (const h5::H5Error& e) {
-        printError(fmt::format("{}: {}", o.file, e.what()));
+        printError(aboutFile(o.file, e.what()));
         return kExitUsage;
     } catch (const SceneError& e) {
         printError(e.what());

@@ -158,7 +158,9 @@ Handle fileAccessPlist() {
 
 Handle createFile(const std::string& path) {
     Handle fapl = fileAccessPlist();
-    return Handle(checkId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "cannot create " + path));
+    Handle fcpl(checkId(H5Pcreate(H5P_FILE_CREATE), "file creation plist"));
+    check(H5Pset_userblock(fcpl, 512), "user block"); // the journal's tag lives there (h5_journal.h)
+    return Handle(checkId(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl, fapl), "cannot create " + path));
 }
 
 Handle openFile(const std::string& path, bool writable) {

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fcntl.h>
 #include <map>
+#include <random>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <vector>
@@ -16,12 +17,19 @@ namespace {
 using Bytes = std::vector<unsigned char>;
 
 constexpr char kMagic[8] = {'G', 'S', 'J', 'O', 'U', 'R', 'N', 'L'};
+// The first bytes of the 512-byte HDF5 user block of a run file (HDF5 never touches it):
+// this tag, a random file id and the number of the last commit. A journal names the file id
+// and the commit it follows, so that it is never applied to another file put in its place.
+constexpr char kTag[16] = "GRAINSCOPE RUN\n";
+constexpr std::size_t kTagBytes = 64;
 constexpr haddr_t kMaxAddr = (static_cast<haddr_t>(1) << (8 * sizeof(off_t) - 1)) - 1;
 bool g_durable = false;
 bool g_stopped = false; // after a write error: nothing more reaches any file
 
 // Record layout (little-endian u64): magic, total length, new file length, extent count,
-// then per extent: address, length, bytes; last the checksum of everything before it.
+// file id (16 bytes), the commit it follows, then per extent: address, length, bytes; last
+// the checksum of everything before it.
+constexpr std::size_t kHeadBytes = 56, kMinRecord = kHeadBytes + 8;
 std::uint64_t checksum(const unsigned char* p, std::size_t n) {
     std::uint64_t h = 1469598103934665603ull;
     std::size_t k = 0;
@@ -55,6 +63,10 @@ struct JournalFile {
     haddr_t eof_disk = 0; // length of FILE on disk
     haddr_t eof = 0;      // length after the pending commit
     std::map<haddr_t, Bytes> dirty; // pending writes: disjoint, non-adjacent extents
+    bool tagged = false;            // the file carries grainscope's user-block tag
+    bool fresh = false;             // created by this open: tag it at the first commit
+    unsigned char id[16] = {};
+    std::uint64_t commits = 0;      // number of the last commit in the file
     dev_t dev = 0;
     ino_t ino = 0;
 };
@@ -123,18 +135,25 @@ void addWrite(JournalFile& f, haddr_t addr, const unsigned char* p, std::size_t 
     f.eof = std::max<haddr_t>(f.eof, addr + n);
 }
 
-// Reads FILE.journal; true (with its extents and file length) when it holds a whole record.
-bool loadJournal(const std::string& journal, std::map<haddr_t, Bytes>& extents, haddr_t& eof) {
+struct Journal {
+    std::map<haddr_t, Bytes> extents;
+    haddr_t eof = 0;
+    unsigned char id[16] = {};
+    std::uint64_t from = 0; // the commit it follows
+};
+
+// Reads FILE.journal; true when it holds a whole record.
+bool loadJournal(const std::string& journal, Journal& j) {
     const int jfd = ::open(journal.c_str(), O_RDONLY | O_CLOEXEC);
     if (jfd < 0) return false;
     struct stat st {};
-    bool ok = ::fstat(jfd, &st) == 0 && st.st_size >= 40;
+    bool ok = ::fstat(jfd, &st) == 0 && static_cast<std::size_t>(st.st_size) >= kMinRecord;
     Bytes rec;
     if (ok) {
         unsigned char head[16];
         ok = readAll(jfd, head, 16, 0) && std::memcmp(head, kMagic, 8) == 0;
         const std::uint64_t total = ok ? getU64(head + 8) : 0;
-        ok = ok && total >= 40 && total <= static_cast<std::uint64_t>(st.st_size);
+        ok = ok && total >= kMinRecord && total <= static_cast<std::uint64_t>(st.st_size);
         if (ok) {
             rec.resize(total);
             ok = readAll(jfd, rec.data(), total, 0) && checksum(rec.data(), total - 8) == getU64(rec.data() + total - 8);
@@ -142,18 +161,38 @@ bool loadJournal(const std::string& journal, std::map<haddr_t, Bytes>& extents, 
     }
     ::close(jfd);
     if (!ok) return false;
-    eof = getU64(rec.data() + 16);
+    j.eof = getU64(rec.data() + 16);
     const std::uint64_t count = getU64(rec.data() + 24);
-    std::size_t pos = 32;
+    std::memcpy(j.id, rec.data() + 32, 16);
+    j.from = getU64(rec.data() + 48);
+    std::size_t pos = kHeadBytes;
     for (std::uint64_t k = 0; k < count; ++k) {
         if (pos + 16 > rec.size() - 8) return false;
         const haddr_t addr = getU64(rec.data() + pos), len = getU64(rec.data() + pos + 8);
         pos += 16;
         if (len > rec.size() - 8 - pos) return false;
-        extents.emplace(addr, Bytes(rec.begin() + static_cast<long>(pos), rec.begin() + static_cast<long>(pos + len)));
+        j.extents.emplace(addr, Bytes(rec.begin() + static_cast<long>(pos), rec.begin() + static_cast<long>(pos + len)));
         pos += len;
     }
     return true;
+}
+
+Bytes tagBytes(const JournalFile& f, std::uint64_t commits) {
+    Bytes b(kTagBytes, 0);
+    std::memcpy(b.data(), kTag, 16);
+    std::memcpy(b.data() + 16, f.id, 16);
+    std::memcpy(b.data() + 32, &commits, 8);
+    const char note[] = "HDF5 from byte 512";
+    std::memcpy(b.data() + 40, note, sizeof note - 1);
+    return b;
+}
+
+void readTag(JournalFile& f) {
+    unsigned char b[kTagBytes];
+    if (f.eof_disk < kTagBytes || !readAll(f.fd, b, kTagBytes, 0) || std::memcmp(b, kTag, 16) != 0) return;
+    f.tagged = true;
+    std::memcpy(f.id, b + 16, 16);
+    std::memcpy(&f.commits, b + 32, 8);
 }
 
 // Applies extents and the length to FILE.
@@ -172,7 +211,16 @@ herr_t commit(JournalFile& f) {
         f.eof = f.eof_disk;
         return 0;
     }
-    std::size_t bytes = 40;
+    if (f.fresh) { // a new file is ours when HDF5 left the user block alone (superblock at 512)
+        f.fresh = false;
+        f.tagged = f.dirty.empty() || f.dirty.begin()->first >= 512;
+    }
+    const std::uint64_t from = f.commits;
+    if (f.tagged) {
+        const Bytes tag = tagBytes(f, from + 1);
+        addWrite(f, 0, tag.data(), tag.size());
+    }
+    std::size_t bytes = kMinRecord;
     for (const auto& [addr, b] : f.dirty) bytes += 16 + b.size();
     Bytes rec;
     rec.reserve(bytes);
@@ -180,6 +228,8 @@ herr_t commit(JournalFile& f) {
     putU64(rec, bytes);
     putU64(rec, f.eof);
     putU64(rec, f.dirty.size());
+    rec.insert(rec.end(), f.id, f.id + 16);
+    putU64(rec, from);
     for (const auto& [addr, b] : f.dirty) {
         putU64(rec, addr);
         putU64(rec, b.size());
@@ -195,6 +245,7 @@ herr_t commit(JournalFile& f) {
     if (!apply(f, f.dirty, f.eof)) return fail("commit", H5E_WRITEERROR, "cannot write " + f.path, errno);
     if (g_durable && ::fdatasync(f.fd) != 0) return fail("commit", H5E_WRITEERROR, "cannot sync " + f.path, errno);
     f.dirty.clear();
+    f.commits = from + 1;
     return 0;
 }
 
@@ -223,22 +274,30 @@ H5FD_t* jOpen(const char* name, unsigned flags, hid_t, haddr_t maxaddr) {
     f->eof_disk = f->eof = static_cast<haddr_t>(st.st_size);
     if (flags & H5F_ACC_TRUNC) {
         ::unlink(f->journal.c_str()); // a new file: an old journal belongs to what was there
+        f->fresh = true;
+        std::random_device rd;
+        for (auto& c : f->id) c = static_cast<unsigned char>(rd());
     } else {
-        std::map<haddr_t, Bytes> extents;
-        haddr_t eof = 0;
-        if (loadJournal(f->journal, extents, eof)) {
-            if (f->writable) { // finish the commit a kill interrupted
-                if (!apply(*f, extents, eof) || (g_durable && ::fdatasync(fd) != 0)) {
-                    fail("open", H5E_CANTOPENFILE, "cannot apply the journal " + f->journal + " to " + f->path, errno);
-                    ::close(fd);
-                    delete f;
-                    return nullptr;
-                }
-                f->eof = f->eof_disk;
-            } else { // read through it, change nothing
-                for (auto& [addr, b] : extents) addWrite(*f, addr, b.data(), b.size());
-                f->eof = eof;
+        readTag(*f);
+        Journal j;
+        // Only a whole journal of this very file, written after its current commit or
+        // while that commit was being applied, belongs here.
+        const bool ours = loadJournal(f->journal, j) && f->tagged && std::memcmp(j.id, f->id, 16) == 0 &&
+                          (f->commits == j.from || f->commits == j.from + 1);
+        if (ours && f->writable) { // finish the commit a kill interrupted
+            if (!apply(*f, j.extents, j.eof) || (g_durable && ::fdatasync(fd) != 0)) {
+                fail("open", H5E_CANTOPENFILE, "cannot apply the journal " + f->journal + " to " + f->path, errno);
+                ::close(fd);
+                delete f;
+                return nullptr;
             }
+            f->eof = f->eof_disk;
+            f->commits = j.from + 1;
+        } else if (ours) { // read through it, change nothing
+            for (auto& [addr, b] : j.extents) addWrite(*f, addr, b.data(), b.size());
+            f->eof = j.eof;
+        } else if (f->writable) {
+            ::unlink(f->journal.c_str()); // torn, or left by another file: of no use
         }
     }
     return &f->pub;

@@ -23,6 +23,15 @@ h5::Handle openRunFile(const std::string& path);
 // /scene as text, checked against its checksum (attribute scene_fnv1a) when it has one.
 std::string readSceneText(hid_t file, const std::string& path);
 
+// Reads every attribute and every dataset (snapshots' only when asked): HDF5 verifies the
+// checksums of the metadata and of each chunk on the way. Throws naming the first damaged
+// object and the cause.
+void verifyFile(hid_t file, const std::string& path, bool with_snapshots);
+
+// The layout resume relies on is there and undamaged (verifyFile without the snapshots,
+// whose groups it only lists): what it is about to cut back, append to and overwrite.
+void checkAppendable(hid_t file, const std::string& path);
+
 // The checkpoint belongs to this scene (number of disks, walls).
 void checkCheckpointFitsScene(const State& s, const SceneParams& scene, const std::string& path);
 

@@ -12,6 +12,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 namespace gs {
 
@@ -276,6 +277,38 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     return p;
 }
 
+// UTF-8 as TOML requires of every string: no overlong forms, surrogates or code points
+// past U+10FFFF. toml++ checks this when it parses a file, not when a string is inserted.
+bool validUtf8(std::string_view s) {
+    std::size_t k = 0;
+    while (k < s.size()) {
+        const auto c = static_cast<unsigned char>(s[k]);
+        int len = 0;
+        char32_t cp = 0, min = 0;
+        if (c < 0x80) {
+            ++k;
+            continue;
+        } else if ((c & 0xE0) == 0xC0) {
+            len = 2, cp = c & 0x1F, min = 0x80;
+        } else if ((c & 0xF0) == 0xE0) {
+            len = 3, cp = c & 0x0F, min = 0x800;
+        } else if ((c & 0xF8) == 0xF0) {
+            len = 4, cp = c & 0x07, min = 0x10000;
+        } else {
+            return false;
+        }
+        if (k + len > s.size()) return false;
+        for (int b = 1; b < len; ++b) {
+            const auto d = static_cast<unsigned char>(s[k + b]);
+            if ((d & 0xC0) != 0x80) return false;
+            cp = (cp << 6) | (d & 0x3F);
+        }
+        if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+        k += len;
+    }
+    return true;
+}
+
 toml::array toArray(const std::vector<Real>& v) {
     toml::array a;
     for (Real x : v) a.push_back(x);
@@ -306,7 +339,12 @@ SceneParams parseScene(const std::string& text, const std::string& origin, const
         try {
             value = toml::parse("v = " + o.value);
         } catch (const toml::parse_error&) {
-            value.insert_or_assign("v", o.value); // a bare word: take it as a string
+            // A bare word: take it as a string. It must be text that the TOML of the run
+            // file can hold, or the scene would not read back the same (resume).
+            if (!validUtf8(o.value))
+                throw SceneError(fmt::format("--set {}.{}: the value is neither TOML nor a bare word of UTF-8 text",
+                                             o.section, o.key));
+            value.insert_or_assign("v", o.value);
         }
         toml::node* sec = root.get(o.section);
         if (!sec) {

@@ -13,6 +13,7 @@ add_executable(grainscope_tests
   test_biaxial.cpp
   test_cli.cpp
   test_crash.cpp
+  test_bad_files.cpp
   helpers.cpp
   run_compare.cpp
 )
