@@ -61,15 +61,16 @@ void forEachWallScalar(W& w, F&& f) {
 const char* kTransitionNames[kTransitionCount] = {"cs", "sc", "so", "co", "os", "oc"};
 const char* kSlots[2] = {"checkpoint/a", "checkpoint/b"};
 
-// The sequence number of a complete slot, or 0 when it is missing, incomplete or unreadable.
+// The sequence number of a complete slot, or 0 when it is missing or incomplete; throws
+// when it cannot be read (the file is damaged: falling back silently would hide that).
 std::int64_t completeSequence(hid_t file, const char* slot) {
     try {
         if (!h5::exists(file, slot)) return 0;
         h5::Handle g = h5::openGroup(file, slot);
         if (!h5::hasAttr(g, "complete") || getAttrInt(g, "complete") != 1) return 0;
         return getAttrInt(g, "sequence");
-    } catch (const h5::H5Error&) {
-        return 0;
+    } catch (const h5::H5Error& e) {
+        throw h5::H5Error(fmt::format("/{} cannot be read ({}): the file is damaged", slot, e.what()));
     }
 }
 
@@ -104,6 +105,10 @@ void validate(const State& s, const std::string& slot) {
 }
 
 } // namespace
+
+bool hasCompleteCheckpoint(hid_t file) {
+    return completeSequence(file, kSlots[0]) > 0 || completeSequence(file, kSlots[1]) > 0;
+}
 
 std::string newestCheckpoint(hid_t file) {
     const std::int64_t a = completeSequence(file, kSlots[0]), b = completeSequence(file, kSlots[1]);

@@ -28,6 +28,8 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info = {
 // "checkpoint/a" or "checkpoint/b": the newest complete slot; throws h5::H5Error (naming
 // what is wrong) when there is none.
 std::string newestCheckpoint(hid_t file);
+// Whether there is one (false before the first is whole); throws when a slot is damaged.
+bool hasCompleteCheckpoint(hid_t file);
 
 // Reads the newest complete checkpoint (throws h5::H5Error when there is none or it is damaged).
 State readCheckpoint(hid_t file, CheckpointInfo* info = nullptr);

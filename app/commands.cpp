@@ -120,6 +120,10 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         // last whole commit (h5_journal.h), and resume cuts it back to its checkpoint.
         h5::stopCommits();
         progress.finish();
+        if (!e.ioError()) { // HDF5 found the file inconsistent: damaged under our feet
+            printError(fmt::format("{} is damaged: {}; nothing more was written to it", rec.path(), e.what()));
+            return kExitUsage;
+        }
         printError(fmt::format("{}: cannot write the run file at t = {:.6g}: {}", rec.path(), sim.state().time,
                                e.what()));
         printError(rec.hasCheckpoint()
@@ -237,7 +241,7 @@ int resumeCommand(const ResumeOptions& o) {
         h5::stopCommits();
         printError(fmt::format("{}: cannot cut the file back to its checkpoint at t = {:.6g}: {}", o.file, st.time,
                                e.what()));
-        return kExitNumerical;
+        return e.ioError() ? kExitNumerical : kExitUsage;
     }
     int code;
     {
@@ -255,6 +259,11 @@ int infoCommand(const InfoOptions& o) {
     h5::silenceErrors();
     try {
         std::fputs(runSummary(o.file, o.json).c_str(), stdout);
+        if (o.verify) {
+            h5::Handle f = openRunFile(o.file);
+            verifyFile(f, o.file, /*with_snapshots=*/true);
+            if (!o.json) std::printf("  verified: every dataset and attribute reads back and every checksum matches\n");
+        }
     } catch (const h5::H5Error& e) {
         printError(aboutFile(o.file, e.what()));
         return kExitUsage;

@@ -35,6 +35,7 @@ int resumeCommand(const ResumeOptions& o);
 struct InfoOptions {
     std::string file;
     bool json = false;
+    bool verify = false; // read every dataset and attribute: every checksum checked
 };
 int infoCommand(const InfoOptions& o);
 

@@ -10,12 +10,18 @@ namespace gs::h5 {
 
 namespace {
 
+[[noreturn]] void fail(const std::string& what) {
+    bool io = false;
+    const std::string cause = errorCause(&io);
+    throw H5Error(cause.empty() ? what : what + " (" + cause + ")", io);
+}
+
 void check(herr_t e, const std::string& what) {
-    if (e < 0) throw H5Error(withCause("HDF5: " + what));
+    if (e < 0) fail("HDF5: " + what);
 }
 
 hid_t checkId(hid_t id, const std::string& what) {
-    if (id < 0) throw H5Error(withCause("HDF5: " + what));
+    if (id < 0) fail("HDF5: " + what);
     return id;
 }
 
@@ -125,12 +131,14 @@ herr_t collectError(unsigned n, const H5E_error2_t* e, void* data) {
 }
 } // namespace
 
-std::string errorCause() {
+std::string errorCause(bool* from_system_call) {
     std::vector<std::string> descs; // innermost first
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collectError, &descs);
+    if (from_system_call) *from_system_call = false;
     for (const auto& d : descs) { // a system call's own message is the most useful one
         const auto k = d.find("error message = '");
         if (k != std::string::npos) {
+            if (from_system_call) *from_system_call = true;
             const auto start = k + 17, end = d.find('\'', start);
             return d.substr(start, end == std::string::npos ? std::string::npos : end - start);
         }
@@ -144,13 +152,13 @@ std::string withCause(const std::string& what) {
 }
 
 namespace {
-// Run files use the HDF5 1.8/1.10 object formats, whose metadata carries checksums, the
+// Run files use the HDF5 1.10 object formats, whose metadata all carries checksums, the
 // journaling driver, and no HDF5 file lock: grainscope takes its own (FileLock) so that
 // readers never block a writer.
 Handle fileAccessPlist() {
     Handle fapl(checkId(H5Pcreate(H5P_FILE_ACCESS), "file access plist"));
     check(H5Pset_file_locking(fapl, 0, 1), "file locking");
-    check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V110), "file format bounds");
+    check(H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110), "file format bounds");
     useJournal(fapl); // every flush one atomic commit (h5_journal.h)
     return fapl;
 }
@@ -185,7 +193,11 @@ bool exists(hid_t loc, const std::string& path) {
 
 Handle openOrCreateGroup(hid_t loc, const std::string& name) {
     if (exists(loc, name)) return openGroup(loc, name);
-    return Handle(checkId(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + name));
+    // Attributes stay in the object header (which carries a checksum) up to 64 of them;
+    // HDF5's dense storage beyond its default of 8 keeps values in a heap without one.
+    Handle gcpl(checkId(H5Pcreate(H5P_GROUP_CREATE), "group plist"));
+    check(H5Pset_attr_phase_change(gcpl, 64, 48), "attribute storage " + name);
+    return Handle(checkId(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), "create group " + name));
 }
 
 Handle openGroup(hid_t loc, const std::string& name) {

@@ -13,7 +13,12 @@ namespace gs::h5 {
 
 class H5Error : public std::runtime_error {
 public:
-    using std::runtime_error::runtime_error;
+    // io: a system call failed (a full disk, an I/O error), not the file's content.
+    explicit H5Error(const std::string& what, bool io = false) : std::runtime_error(what), io_(io) {}
+    bool ioError() const { return io_; }
+
+private:
+    bool io_ = false;
 };
 
 // Owns an hid_t and closes it with the right H5?close.
@@ -38,7 +43,7 @@ private:
 void silenceErrors(); // HDF5 prints its own error stacks otherwise
 // The most useful line of HDF5's current error stack (a system call's message such as
 // "No space left on device", or the innermost description); "" when it is empty.
-std::string errorCause();
+std::string errorCause(bool* from_system_call = nullptr);
 std::string withCause(const std::string& what); // what + " (cause)"
 
 Handle createFile(const std::string& path);   // truncates

@@ -8,7 +8,7 @@
 int main(int argc, char** argv) {
     CLI::App app{"grainscope: 2D soft-sphere DEM of granular assemblies under a biaxial load.\n"
                  "Runs are recorded in HDF5 (layout: docs/run-file.md).\n"
-                 "Exit codes: 0 done, 1 numerical failure, 2 bad input or usage, 130 interrupted."};
+                 "Exit codes: 0 done, 1 numerical failure or write error, 2 bad input or usage, 130 interrupted."};
     app.require_subcommand(1);
 
     gs::RunOptions run;
@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
     auto* i = app.add_subcommand("info", "Summarise a run file");
     i->add_option("file", info.file, "Run file (.h5)")->required();
     i->add_flag("--json", info.json, "Print JSON");
+    i->add_flag("--verify", info.verify,
+                "Also read every dataset and attribute (snapshots included) and check every checksum; "
+                "exit 2 naming the first damaged object");
 
     try {
         app.parse(argc, argv);

@@ -64,11 +64,8 @@ std::string runSummary(const std::string& path, bool json) {
     }
     for (auto& [name, v] : s) v.resize(rows);
     double t_checkpoint = NAN;
-    try {
-        h5::Handle g = h5::openGroup(f, newestCheckpoint(f));
-        t_checkpoint = h5::getAttrDouble(g, "time");
-    } catch (const h5::H5Error&) { // none yet, or torn: reported as absent
-    }
+    if (hasCompleteCheckpoint(f)) // throws when a slot is damaged
+        t_checkpoint = h5::getAttrDouble(h5::openGroup(f, newestCheckpoint(f)), "time");
     const auto& t = s["t"];
     const double t_end = t.empty() ? 0 : t.back();
     const double wall = h5::hasAttr(f, "wall_seconds") ? h5::getAttrDouble(f, "wall_seconds") : NAN;

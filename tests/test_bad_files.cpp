@@ -6,6 +6,7 @@
 #include "checkpoint.h"
 #include "h5.h"
 #include "helpers.h"
+#include "run_compare.h"
 
 #include <gtest/gtest.h>
 
@@ -50,6 +51,15 @@ protected:
         delete bytes_;
     }
     static std::string good() { return *dir_ + "/good.h5"; }
+    // The good file resumed to t = 0.95, made once.
+    static std::string resumedGood() {
+        const std::string path = *dir_ + "/good_resumed.h5";
+        if (!fs::exists(path)) {
+            fs::copy_file(good(), path);
+            EXPECT_EQ(test::runCommand(kGs + " resume " + path + " --quiet --until 0.95").code, 0);
+        }
+        return path;
+    }
     static std::string* dir_;
     static std::string* bytes_;
 };
@@ -96,7 +106,7 @@ TEST_F(BadFiles, FlippedBytesAreRefusedOrReadCorrectly) {
     const std::string file = *dir_ + "/flip.h5";
     const auto good_info = test::runCommand(kGs + " info " + good() + " --json");
     ASSERT_EQ(good_info.code, 0);
-    int refused_info = 0, refused_resume = 0, flips = 0;
+    int refused_info = 0, refused_verify = 0, refused_resume = 0, carried = 0, flips = 0;
     for (std::size_t k = 0; k < 160; ++k) {
         // Dense at the start (superblock, root group), then spread over the whole file.
         const std::size_t at = k < 40 ? k * 3 : 120 + (size - 121) * (k - 40) / 120;
@@ -114,14 +124,29 @@ TEST_F(BadFiles, FlippedBytesAreRefusedOrReadCorrectly) {
             ref.erase(0, ref.find("\"scene\""));
             EXPECT_EQ(out, ref) << what;
         }
+        const int verify = readerOutcome(kGs + " info --verify " + file, file, what + " (info --verify)");
+        EXPECT_TRUE(verify == 2 || info == 0) << what << ": info refused, info --verify did not";
         writeAll(file, b);
         const int resume = readerOutcome(kGs + " resume " + file + " --quiet --until 0.95", file, what + " (resume)");
+        // A resume that accepted the flipped file gives what the good file gives, but for
+        // damage it did not read (resume leaves earlier snapshots alone), which still fails
+        // its checksum for any reader.
+        if (resume == 0) {
+            const auto diffs = test::runFileDifferences(resumedGood(), file);
+            if (!diffs.empty()) {
+                ++carried;
+                EXPECT_EQ(test::runCommand(kGs + " info --verify " + file).code, 2)
+                    << what << ": resumed silently into different data: " << diffs.front();
+            }
+        }
         ++flips;
         refused_info += info == 2;
+        refused_verify += verify == 2;
         refused_resume += resume == 2;
     }
-    std::printf("byte-flip sweep: %d flips, %d refused by info, %d refused by resume (the rest read correctly)\n",
-                flips, refused_info, refused_resume);
+    std::printf("byte-flip sweep: %d flips, refused by info %d, by info --verify %d, by resume %d; %d resumed with "
+                "the damage left in a snapshot, where --verify still finds it; the rest read exactly as the good file\n",
+                flips, refused_info, refused_verify, refused_resume, carried);
 }
 
 // Copies the good file and changes it through HDF5.
