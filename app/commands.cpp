@@ -177,6 +177,7 @@ int runCommand(const RunOptions& o) {
         return kExitUsage;
     }
     h5::silenceErrors();
+    h5::setDurableCommits(o.durable);
     std::unique_ptr<Recorder> rec;
     try {
         rec = Recorder::create(out, scene);
@@ -202,6 +203,7 @@ int runCommand(const RunOptions& o) {
 
 int resumeCommand(const ResumeOptions& o) {
     h5::silenceErrors();
+    h5::setDurableCommits(o.durable);
     std::unique_ptr<Recorder> rec;
     SceneParams scene;
     State st;

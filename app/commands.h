@@ -20,6 +20,7 @@ struct RunOptions {
     bool force = false;             // overwrite an existing output file
     double until = std::numeric_limits<double>::infinity(); // stop early at this run time t
     double checkpoint_every = 60.0; // wall-clock seconds
+    bool durable = false;           // fdatasync every commit of the run file (power cuts)
 };
 int runCommand(const RunOptions& o);
 
@@ -29,6 +30,7 @@ struct ResumeOptions {
     bool quiet = false;
     bool profile = false;
     double checkpoint_every = 60.0;
+    bool durable = false;
 };
 int resumeCommand(const ResumeOptions& o);
 

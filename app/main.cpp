@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
     r->add_flag("--profile", run.profile, "Print the time spent in each stage of the step at the end");
     r->add_option("--checkpoint-every", run.checkpoint_every, "Wall-clock seconds between checkpoints")
         ->capture_default_str()->check(CLI::PositiveNumber);
+    r->add_flag("--durable", run.durable,
+                "fdatasync every commit of the run file, so that it also survives a power cut (slower)");
 
     gs::ResumeOptions resume;
     auto* s = app.add_subcommand("resume", "Continue a run from its checkpoint, appending to the same file");
@@ -31,6 +33,8 @@ int main(int argc, char** argv) {
     s->add_flag("--profile", resume.profile, "Print the time spent in each stage of the step at the end");
     s->add_option("--checkpoint-every", resume.checkpoint_every, "Wall-clock seconds between checkpoints")
         ->capture_default_str()->check(CLI::PositiveNumber);
+    s->add_flag("--durable", resume.durable,
+                "fdatasync every commit of the run file, so that it also survives a power cut (slower)");
 
     gs::InfoOptions info;
     auto* i = app.add_subcommand("info", "Summarise a run file");

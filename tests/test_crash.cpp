@@ -36,18 +36,20 @@ const std::string kScene = test::sourceDir() +
                            "/scenes/biaxial_tiny.toml --set prepare.global_damping_time=0.6 "
                            "--set prepare.particle_damping_time=0.6 --set load.max_time=1.5 "
                            "--set output.snapshot_interval=0.5";
-const std::string kPreload = std::string("LD_PRELOAD=") + GS_FAULT_LIB;
-
-bool underSanitizer() {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-    return true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-    return true;
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAsan = true;
+#else
+constexpr bool kAsan = false;
 #endif
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kTsan = true;
+#else
+constexpr bool kTsan = false;
 #endif
-    return std::getenv("GRAINSCOPE_SANITIZE") != nullptr;
-}
+// Under AddressSanitizer the preloaded library comes before ASan's runtime: tell ASan that
+// this is meant (the library only wraps write and pwrite).
+const std::string kPreload = std::string(kAsan ? "ASAN_OPTIONS=verify_asan_link_order=0:$ASAN_OPTIONS " : "") +
+                             "LD_PRELOAD=" + GS_FAULT_LIB;
 
 struct Calibration {
     long writes = 0;                       // writes to the run file in a whole run
@@ -90,7 +92,7 @@ protected:
     }
     static void TearDownTestSuite() { delete dir_; }
     void SetUp() override {
-        if (underSanitizer()) GTEST_SKIP() << "LD_PRELOAD fault injection does not mix with a sanitizer runtime";
+        if (kTsan) GTEST_SKIP() << "LD_PRELOAD fault injection is not run under ThreadSanitizer (no threads here)";
     }
     static std::string straight() { return *dir_ + "/straight.h5"; }
     static std::string* dir_;
@@ -117,7 +119,7 @@ TEST_F(Crash, KilledAtAnyMomentAndResumedEqualsTheStraightRun) {
     ASSERT_GT(snap_len, 3);
 
     const char* env = std::getenv("GS_FAULT_MOMENTS");
-    const int moments = env ? std::max(8, std::atoi(env)) : 40;
+    const int moments = env ? std::max(8, std::atoi(env)) : kAsan ? 16 : 40; // ASan: ~3x slower
     // Half the moments spread evenly over the run's writes, the rest at every kind of
     // offset inside checkpoint and snapshot writes (first and later ones).
     std::vector<std::string> faults;
