@@ -99,10 +99,12 @@ protected:
 };
 std::string* Crash::dir_ = nullptr;
 
-// Resumes `file` to the end and compares it with the straight run; "" when equal.
+// Resumes `file` to the end and compares it with the straight run; "" when equal. A file
+// killed after it was finished (while the process closed it) has nothing to resume.
 std::string resumeAndCompare(const std::string& file, const std::string& straight) {
     const auto r = test::runCommand(kGs + " resume " + file + " --quiet");
-    if (r.code != 0) return fmt::format("resume exited {}: {}", r.code, r.output);
+    const bool finished = r.code == 2 && r.output.find("already reached its stop condition") != std::string::npos;
+    if (r.code != 0 && !finished) return fmt::format("resume exited {}: {}", r.code, r.output);
     const auto diffs = test::runFileDifferences(straight, file);
     std::string out;
     for (const auto& d : diffs) out += d + "\n";
@@ -126,6 +128,7 @@ TEST_F(Crash, KilledAtAnyMomentAndResumedEqualsTheStraightRun) {
     const int uniform = moments / 2;
     for (int i = 0; i < uniform; ++i)
         faults.push_back(fmt::format("GS_FAULT_KILL_AT={}", 1 + (cal.writes - 1) * (2 * i + 1) / (2 * uniform)));
+    faults.push_back(fmt::format("GS_FAULT_KILL_AT={}", cal.writes - 1)); // while the finished file is closed
     const int ck_count = cal.points.at("checkpoint-begin"), snap_count = cal.points.at("snapshot-begin");
     for (int i = 0; static_cast<int>(faults.size()) < moments; ++i) {
         const bool ck = i % 3 != 2;
