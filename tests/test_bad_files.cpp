@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -107,9 +108,11 @@ TEST_F(BadFiles, FlippedBytesAreRefusedOrReadCorrectly) {
     const auto good_info = test::runCommand(kGs + " info " + good() + " --json");
     ASSERT_EQ(good_info.code, 0);
     int refused_info = 0, refused_verify = 0, refused_resume = 0, carried = 0, flips = 0;
-    for (std::size_t k = 0; k < 160; ++k) {
-        // Dense at the start (superblock, root group), then spread over the whole file.
-        const std::size_t at = k < 40 ? k * 3 : 120 + (size - 121) * (k - 40) / 120;
+    const char* env = std::getenv("GS_FLIPS"); // the long sweep of the closing note: more flips
+    const std::size_t total = env ? std::max(60, std::atoi(env)) : 160;
+    for (std::size_t k = 0; k < total; ++k) {
+        // Dense at the start (user block, superblock, root group), then spread over the file.
+        const std::size_t at = k < 40 ? k * 3 : 120 + (size - 121) * (k - 40) / (total - 40);
         std::string b = *bytes_;
         b[at] = static_cast<char>(b[at] ^ 0x5a);
         writeAll(file, b);
