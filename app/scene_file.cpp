@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -189,8 +190,15 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     const std::string type = r.word("scene", "type", "", {"biaxial", "free"}, /*required=*/true);
     p.type = type == "free" ? SceneType::Free : SceneType::Biaxial;
     p.name = r.word("scene", "name", type, {});
-    if (p.name.empty() || p.name.find('/') != std::string::npos)
-        r.error("scene", "name", fmt::format("= \"{}\" is not allowed: a non-empty name without '/'", p.name));
+    // The name makes the file name runs/<name>.h5. No control characters: they have no place
+    // there, and toml++ 3.3 writes a string holding a newline and ''' as a multi-line
+    // literal string that does not parse back (the run file's scene text).
+    const bool control = std::any_of(p.name.begin(), p.name.end(), [](char c) {
+        return static_cast<unsigned char>(c) < 0x20 || c == 0x7F;
+    });
+    if (p.name.empty() || p.name.find('/') != std::string::npos || control)
+        r.error("scene", "name",
+                fmt::format("= \"{}\" is not allowed: a non-empty name without '/' or control characters", p.name));
     std::int64_t seed = 1;
     r.integer("scene", "seed", seed, [](std::int64_t v) { return v >= 0 ? "" : ">= 0"; });
     p.seed = static_cast<unsigned long long>(seed);

@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 
 namespace gs {
@@ -13,14 +14,18 @@ namespace {
 struct Grid {
     Real x0 = 0, y0 = 0, h = 1;
     int nx = 1, ny = 1;
-    int cellOf(Real x, Real y) const {
-        int cx = static_cast<int>((x - x0) / h);
-        int cy = static_cast<int>((y - y0) / h);
-        cx = std::clamp(cx, 0, nx - 1);
-        cy = std::clamp(cy, 0, ny - 1);
-        return cy * nx + cx;
-    }
+    int cellOf(Real x, Real y) const { return index((y - y0) / h, ny) * nx + index((x - x0) / h, nx); }
+    // floor(u) clamped to 0 .. n - 1, clamped before the conversion: a disk far off (or not
+    // finite) after a step that the checks are about to reject must not overflow an int.
+    static int index(Real u, int n) { return u >= 1 ? (u < n ? static_cast<int>(u) : n - 1) : 0; }
 };
+
+// Cells of size h along an extent, 1 .. cap, computed in floating point so that no
+// extent, however large or not finite, overflows the conversion.
+int cellCount(Real extent, Real h, double cap) {
+    const double c = extent / h + 1;
+    return c >= 1 ? static_cast<int>(std::min(c, cap)) : 1; // NaN: 1
+}
 
 Grid makeGrid(const Particles& p, Real range) {
     Grid g;
@@ -38,12 +43,13 @@ Grid makeGrid(const Particles& p, Real range) {
     g.y0 = ymin;
     // Cap the grid so that scattered disks cannot ask for an absurd number of cells.
     const double cap = 4.0 * n + 16.0;
-    g.nx = static_cast<int>(std::min<double>((xmax - xmin) / range + 1, cap));
-    g.ny = static_cast<int>(std::min<double>((ymax - ymin) / range + 1, cap));
-    while (static_cast<double>(g.nx) * g.ny > cap) {
+    g.nx = cellCount(xmax - xmin, range, cap);
+    g.ny = cellCount(ymax - ymin, range, cap);
+    const double most = std::numeric_limits<int>::max(); // uncapped, as before, but no overflow
+    while (static_cast<double>(g.nx) * g.ny > cap) {     // ends: once h is infinite, one cell
         g.h *= 2;
-        g.nx = static_cast<int>((xmax - xmin) / g.h + 1);
-        g.ny = static_cast<int>((ymax - ymin) / g.h + 1);
+        g.nx = cellCount(xmax - xmin, g.h, most);
+        g.ny = cellCount(ymax - ymin, g.h, most);
     }
     return g;
 }
