@@ -13,6 +13,45 @@ option(GRAINSCOPE_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 add_compile_options(-Wall -Wextra)
 
+# Checking builds (README "Sanitizers and fuzzing"), each in its own build directory:
+#   -DGRAINSCOPE_SANITIZE=address  AddressSanitizer + UndefinedBehaviorSanitizer (UB aborts)
+#   -DGRAINSCOPE_SANITIZE=thread   ThreadSanitizer
+#   -DGRAINSCOPE_FUZZ=ON           libFuzzer targets in tests/fuzz/ (clang, ASan + UBSan)
+# They apply to every target and compile at -O1 -g with frame pointers, assertions on.
+set(GRAINSCOPE_SANITIZE "" CACHE STRING "Sanitizer build: empty (off), address (ASan + UBSan) or thread (TSan)")
+set_property(CACHE GRAINSCOPE_SANITIZE PROPERTY STRINGS "" address thread)
+option(GRAINSCOPE_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang only; implies ASan + UBSan)" OFF)
+if(GRAINSCOPE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GRAINSCOPE_FUZZ=ON needs clang with libFuzzer, not ${CMAKE_CXX_COMPILER_ID}: configure a "
+                        "fresh build directory with CC=clang-14 CXX=clang++-14 (Debian packages clang-14, libclang-rt-14-dev; "
+                        "tools/install-deps installs them), or run tools/sanitize fuzz")
+  endif()
+  if(GRAINSCOPE_SANITIZE AND NOT GRAINSCOPE_SANITIZE STREQUAL "address")
+    message(FATAL_ERROR "GRAINSCOPE_FUZZ=ON builds with ASan + UBSan; it cannot be combined with "
+                        "GRAINSCOPE_SANITIZE=${GRAINSCOPE_SANITIZE}")
+  endif()
+  set(GRAINSCOPE_SANITIZE address)
+endif()
+if(GRAINSCOPE_SANITIZE STREQUAL "address")
+  # float-cast-overflow by name: gcc leaves it out of -fsanitize=undefined (clang has it).
+  set(_gs_sanitize -fsanitize=address,undefined,float-cast-overflow
+                   -fno-sanitize-recover=undefined,float-cast-overflow)
+elseif(GRAINSCOPE_SANITIZE STREQUAL "thread")
+  set(_gs_sanitize -fsanitize=thread)
+elseif(GRAINSCOPE_SANITIZE)
+  message(FATAL_ERROR "GRAINSCOPE_SANITIZE=${GRAINSCOPE_SANITIZE}: expected empty (off), address or thread")
+endif()
+if(GRAINSCOPE_SANITIZE)
+  # After the build type's flags on the command line, so -O1 and -UNDEBUG win.
+  add_compile_options(${_gs_sanitize} -O1 -g -fno-omit-frame-pointer -UNDEBUG)
+  add_link_options(${_gs_sanitize})
+  if(GRAINSCOPE_FUZZ)
+    add_compile_options(-fsanitize=fuzzer-no-link) # coverage for libFuzzer in every target
+  endif()
+  message(STATUS "grainscope: sanitizer build (${GRAINSCOPE_SANITIZE})")
+endif()
+
 # Every dependency comes from Debian packages (see README.md).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
@@ -35,4 +74,7 @@ add_subdirectory(app)
 if(GRAINSCOPE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GRAINSCOPE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -12,6 +12,7 @@ add_executable(grainscope_tests
   test_resume.cpp
   test_biaxial.cpp
   test_cli.cpp
+  test_fuzz_corpus.cpp
   test_crash.cpp
   test_bad_files.cpp
   helpers.cpp
