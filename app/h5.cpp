@@ -185,7 +185,11 @@ bool exists(hid_t loc, const std::string& path) {
     while (true) {
         const std::size_t next = path.find('/', pos);
         const std::string part = path.substr(0, next);
-        if (!part.empty() && H5Lexists(loc, part.c_str(), H5P_DEFAULT) <= 0) return false;
+        if (!part.empty()) {
+            const htri_t r = H5Lexists(loc, part.c_str(), H5P_DEFAULT);
+            if (r < 0) fail("HDF5: look up " + part); // unreadable is not "missing": the file is damaged
+            if (r == 0) return false;
+        }
         if (next == std::string::npos) return true;
         pos = next + 1;
     }
