@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -278,7 +279,9 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     r.real("checks", "max_overlap", p.checks.max_overlap, positive);
     r.real("checks", "energy_tolerance", p.checks.energy_tolerance, positive);
     std::int64_t interval = p.checks.interval;
-    r.integer("checks", "interval", interval, [](std::int64_t v) { return v >= 0 ? "" : ">= 0 (0 = off)"; });
+    r.integer("checks", "interval", interval, [](std::int64_t v) {
+        return v >= 0 && v <= std::numeric_limits<int>::max() ? "" : "in 0 .. 2147483647 (0 = off)";
+    });
     p.checks.interval = static_cast<int>(interval);
     r.real("output", "sample_interval", p.output.sample_interval, positive);
     r.real("output", "snapshot_interval", p.output.snapshot_interval, nonNegative);

@@ -99,6 +99,25 @@ TEST(FuzzRegression, NameWithControlCharactersIsRefused) {
     EXPECT_EQ(fuzz::checkRoundTrip(p), "");
 }
 
+// fuzz_scene (an input written for it): checks.interval is read as a 64-bit integer and was
+// stored in an int: 2147483648 became -2147483648 (the resolved scene did not parse back) and
+// 4294967296 became 0, which silently switched the checks off. Now out of range.
+TEST(FuzzRegression, CheckIntervalMustFitAnInt) {
+    const std::string scene = "[scene]\ntype = \"biaxial\"\n[packing]\nn = 4\n";
+    for (const char* v : {"2147483648", "4294967296", "9223372036854775807"}) {
+        try {
+            parseScene(scene, "t.toml", {parseOverride(std::string("checks.interval=") + v)});
+            ADD_FAILURE() << "no error for checks.interval = " << v;
+        } catch (const SceneError& e) {
+            EXPECT_NE(std::string(e.what()).find("--set checks.interval"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("2147483647"), std::string::npos) << e.what();
+        }
+    }
+    const SceneParams p = parseScene(scene, "t.toml", {parseOverride("checks.interval=2147483647")});
+    EXPECT_EQ(p.checks.interval, 2147483647);
+    EXPECT_EQ(fuzz::checkRoundTrip(p), "");
+}
+
 // fuzz_scene: toml++ 3.3 inputs that reach undefined behaviour or an internal assertion
 // inside toml++ when it is compiled with the checks on (tests/fuzz/CMakeLists.txt); through
 // the library grainscope links they must be clean syntax errors.
