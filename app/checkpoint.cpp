@@ -113,8 +113,8 @@ bool hasCompleteCheckpoint(hid_t file) {
 std::string newestCheckpoint(hid_t file) {
     const std::int64_t a = completeSequence(file, kSlots[0]), b = completeSequence(file, kSlots[1]);
     if (a == 0 && b == 0)
-        throw h5::H5Error("the file holds no complete checkpoint (the run was stopped before its first one was "
-                          "written); start it again with `grainscope run`");
+        throw h5::H5Error("the file holds no complete checkpoint (the run stopped before one was finished); start "
+                          "it again with `grainscope run`");
     return a >= b ? kSlots[0] : kSlots[1];
 }
 

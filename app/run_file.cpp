@@ -46,12 +46,14 @@ h5::Handle openRunFile(const std::string& path) {
     try {
         f = h5::openFile(path, /*writable=*/false);
     } catch (const h5::H5Error& e) {
-        const std::string cause = h5::errorCause();
-        if (cause.find("truncated") != std::string::npos)
+        const std::string what = e.what();
+        if (what.find("truncated file") != std::string::npos) // HDF5: "truncated file: eof = ..., stored_eof = ..."
+        {
+            const auto from = what.find("truncated file"), to = what.find(')', from);
             throw h5::H5Error(fmt::format("{} is truncated: it is shorter than its HDF5 superblock says ({})", path,
-                                          cause));
-        throw h5::H5Error(fmt::format("{} cannot be opened: its HDF5 structure is damaged ({})", path,
-                                      cause.empty() ? e.what() : cause));
+                                          what.substr(from, to == std::string::npos ? to : to - from)));
+        }
+        throw h5::H5Error(fmt::format("{} cannot be opened: its HDF5 structure is damaged ({})", path, what));
     }
     if (!h5::exists(f, "scene")) throw h5::H5Error("not a grainscope run file: /scene missing");
     if (!h5::exists(f, "series")) throw h5::H5Error("not a grainscope run file: /series missing");
