@@ -90,15 +90,8 @@ void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step) {
         if (ours && std::stoll(name) > step) h5::remove(snaps, name);
     }
     h5::Handle events = h5::openGroup(file_, "events");
-    for (const std::string& name : h5::children(events)) {
-        bool later = true; // an event whose step cannot be read was torn by the kill
-        try {
-            h5::Handle g = h5::openGroup(events, name);
-            later = h5::getAttrInt(g, "step") > step;
-        } catch (const h5::H5Error&) {
-        }
-        if (later) h5::remove(events, name);
-    }
+    for (const std::string& name : h5::children(events))
+        if (h5::getAttrInt(h5::openGroup(events, name), "step") > step) h5::remove(events, name);
     h5::setAttr(file_, "steps_run", info.steps_run);
     h5::setAttr(file_, "wall_seconds", info.wall_seconds);
     last_checkpoint_time_ = h5::getAttrDouble(h5::openGroup(file_, newestCheckpoint(file_)), "time");
