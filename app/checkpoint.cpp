@@ -112,6 +112,9 @@ bool hasCompleteCheckpoint(hid_t file) {
 
 std::string newestCheckpoint(hid_t file) {
     const std::int64_t a = completeSequence(file, kSlots[0]), b = completeSequence(file, kSlots[1]);
+    if (a == 0 && b == 0 && h5::exists(file, "checkpoint/x"))
+        throw h5::H5Error("its checkpoint has the layout of grainscope before two-slot checkpoints (one /checkpoint "
+                          "group, 2026-12-13): `info` reads such a file, `resume` does not; run the scene again");
     if (a == 0 && b == 0)
         throw h5::H5Error("the file holds no complete checkpoint (the run stopped before one was finished); start "
                           "it again with `grainscope run`");

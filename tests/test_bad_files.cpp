@@ -196,6 +196,14 @@ TEST_F(BadFiles, WrongTypesMissingGroupsAndInconsistentCheckpointsAreNamed) {
                      "/scene does not match its checksum", "/scene does not match its checksum"});
     cases.push_back({variant(d, "no_checkpoint", good(), [](hid_t f) { h5::remove(f, "checkpoint"); }), "",
                      "holds no complete checkpoint"});
+    cases.push_back({variant(d, "old_layout", good(),
+                             [](hid_t f) { // grainscope before two slots: datasets right in /checkpoint
+                                 h5::remove(f, "checkpoint");
+                                 h5::Handle g = h5::openOrCreateGroup(f, "checkpoint");
+                                 h5::setAttr(g, "complete", std::int64_t(1));
+                                 h5::writeDoubles(g, "x", {0.1, 0.2});
+                             }),
+                     "", "the layout of grainscope before two-slot checkpoints"});
     cases.push_back({variant(d, "torn_checkpoint", good(),
                              [](hid_t f) {
                                  for (const char* s : {"checkpoint/a", "checkpoint/b"})
