@@ -238,7 +238,7 @@ int resumeCommand(const ResumeOptions& o) {
     }
     rec->checkpoint_every = o.checkpoint_every;
     try {
-        rec->rollBack(info, st.step);
+        rec->rollBack(info, st.step, st.time);
     } catch (const h5::H5Error& e) {
         h5::stopCommits();
         printError(fmt::format("{}: cannot cut the file back to its checkpoint at t = {:.6g}: {}", o.file, st.time,

@@ -146,11 +146,6 @@ std::string errorCause(bool* from_system_call) {
     return descs.empty() ? std::string() : descs.front();
 }
 
-std::string withCause(const std::string& what) {
-    const std::string cause = errorCause();
-    return cause.empty() ? what : what + " (" + cause + ")";
-}
-
 namespace {
 // Run files use the HDF5 1.10 object formats, whose metadata all carries checksums, the
 // journaling driver, and no HDF5 file lock: grainscope takes its own (FileLock) so that
@@ -174,7 +169,7 @@ Handle createFile(const std::string& path) {
 Handle openFile(const std::string& path, bool writable) {
     Handle fapl = fileAccessPlist();
     const hid_t id = H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, fapl);
-    if (id < 0) throw H5Error(withCause("cannot open " + path + (writable ? " for writing" : "")));
+    if (id < 0) fail("cannot open " + path + (writable ? " for writing" : ""));
     return Handle(id);
 }
 

@@ -43,8 +43,8 @@ private:
 void silenceErrors(); // HDF5 prints its own error stacks otherwise
 // The most useful line of HDF5's current error stack (a system call's message such as
 // "No space left on device", or the innermost description); "" when it is empty.
+// Every H5Error thrown by this layer carries it in parentheses.
 std::string errorCause(bool* from_system_call = nullptr);
-std::string withCause(const std::string& what); // what + " (cause)"
 
 Handle createFile(const std::string& path);   // truncates
 Handle openFile(const std::string& path, bool writable);

@@ -81,7 +81,7 @@ std::unique_ptr<Recorder> Recorder::open(const std::string& path) {
     return std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
 }
 
-void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step) {
+void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t) {
     openSeries(static_cast<std::size_t>(info.series_rows));
     // Snapshots and events of later steps were written after the checkpoint.
     h5::Handle snaps = h5::openGroup(file_, "snapshots");
@@ -94,7 +94,7 @@ void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step) {
         if (h5::getAttrInt(h5::openGroup(events, name), "step") > step) h5::remove(events, name);
     h5::setAttr(file_, "steps_run", info.steps_run);
     h5::setAttr(file_, "wall_seconds", info.wall_seconds);
-    last_checkpoint_time_ = h5::getAttrDouble(h5::openGroup(file_, newestCheckpoint(file_)), "time");
+    last_checkpoint_time_ = t;
     flush(); // the cut reaches the file before anything new is written
 }
 

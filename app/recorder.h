@@ -29,10 +29,10 @@ public:
     // An existing run file, locked and opened for writing; nothing is changed until
     // rollBack(). Throws LockError or h5::H5Error.
     static std::unique_ptr<Recorder> open(const std::string& path);
-    // Removes what was written after the checkpoint `info` (of the state at `step`): series
+    // Removes what was written after the checkpoint `info` (of the state at `step`, time `t`): series
     // rows beyond info.series_rows, snapshots and events of later steps; the root totals
     // steps_run and wall_seconds go back to the checkpoint's. Then appending may start.
-    void rollBack(const CheckpointInfo& info, std::int64_t step);
+    void rollBack(const CheckpointInfo& info, std::int64_t step, double t);
 
     void onSample(const Simulation& sim, const Sample& s) override;
     void onSnapshot(const Simulation& sim) override;

@@ -1,4 +1,4 @@
-// Shared by the fuzz targets and the regression test (tests/test_fuzz_regressions.cpp):
+// Shared by the fuzz targets and the regression test (tests/test_fuzz_corpus.cpp):
 // how a fuzz input is split into a scene text and --set overrides, and the round-trip
 // check. An input is TOML text, optionally followed by a line "#--set" (a TOML comment,
 // so a corpus file stays a valid scene) and then one override "section.key=value" a line.
