@@ -70,6 +70,7 @@ endif()
 
 add_subdirectory(engine)
 add_subdirectory(app)
+add_subdirectory(render)
 
 if(GRAINSCOPE_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,224 @@
+#include "hud.h"
+
+#include <imgui.h>
+#include <imgui_impl_opengl3.h>
+
+#include <GL/gl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <stdexcept>
+
+namespace gs::render {
+
+PixelRect hudRegion(int width, int height) {
+    const int w = std::min(std::clamp(static_cast<int>(0.3 * width), 220, 340), width / 2);
+    const int h = std::max(0, std::min(300, height - 16));
+    return {8, 8, 8 + w, 8 + h};
+}
+
+PixelRect legendRegion(int width, int height) {
+    const int w = std::min(std::clamp(static_cast<int>(0.25 * width), 170, 290), width / 2);
+    const int h = std::max(0, std::min(100, height - 16));
+    return {width - 8 - w, 8, width - 8, 8 + h};
+}
+
+namespace {
+
+std::mutex& imguiMutex() {
+    static std::mutex m;
+    return m;
+}
+
+ImU32 col(Rgb8 c, int a = 255) { return IM_COL32(c.r, c.g, c.b, a); }
+
+constexpr ImGuiWindowFlags kOverlayFlags = ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove |
+                                           ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoInputs |
+                                           ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav |
+                                           ImGuiWindowFlags_NoBringToFrontOnFocus;
+
+bool beginOverlay(const char* name, const PixelRect& r) {
+    ImGui::SetNextWindowPos(ImVec2(static_cast<float>(r.x0), static_cast<float>(r.y0)), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(static_cast<float>(r.width()), static_cast<float>(r.height())), ImGuiCond_Always);
+    return ImGui::Begin(name, nullptr, kOverlayFlags);
+}
+
+// A small line plot of one HudPoint field against f/f0, with a cursor at `cursor`.
+void plot(const char* label, const std::vector<HudPoint>& h, float HudPoint::*field, double cursor, float width,
+          float height) {
+    ImGui::TextUnformatted(label);
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const ImVec2 p0 = ImGui::GetCursorScreenPos();
+    const ImVec2 p1(p0.x + width, p0.y + height);
+    ImGui::Dummy(ImVec2(width, height));
+    dl->AddRectFilled(p0, p1, IM_COL32(255, 255, 255, 255));
+    dl->AddRect(p0, p1, IM_COL32(120, 120, 120, 255));
+    if (h.empty()) return;
+    float x_lo = h.front().f_over_f0, x_hi = x_lo, y_lo = 0, y_hi = 0;
+    for (const HudPoint& p : h) {
+        x_lo = std::min(x_lo, p.f_over_f0);
+        x_hi = std::max(x_hi, p.f_over_f0);
+        y_lo = std::min(y_lo, p.*field);
+        y_hi = std::max(y_hi, p.*field);
+    }
+    x_lo = std::min(x_lo, static_cast<float>(cursor));
+    x_hi = std::max(x_hi, static_cast<float>(cursor));
+    if (!(x_hi > x_lo)) x_hi = x_lo + 1;
+    if (!(y_hi > y_lo)) y_hi = y_lo + 1;
+    auto X = [&](double x) { return p0.x + 2 + static_cast<float>((x - x_lo) / (x_hi - x_lo)) * (width - 4); };
+    auto Y = [&](double y) { return p1.y - 2 - static_cast<float>((y - y_lo) / (y_hi - y_lo)) * (height - 4); };
+    // At most ~2 points per pixel: decimate long histories.
+    const std::size_t stride = std::max<std::size_t>(1, h.size() / static_cast<std::size_t>(2 * width));
+    static thread_local std::vector<ImVec2> pts;
+    pts.clear();
+    for (std::size_t i = 0; i < h.size(); i += stride) pts.emplace_back(X(h[i].f_over_f0), Y(h[i].*field));
+    if ((h.size() - 1) % stride) pts.emplace_back(X(h.back().f_over_f0), Y(h.back().*field));
+    dl->PushClipRect(p0, p1, true);
+    if (pts.size() >= 2) dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(20, 60, 160, 255), 0, 1.5f);
+    const float cx = X(cursor);
+    dl->AddLine(ImVec2(cx, p0.y), ImVec2(cx, p1.y), IM_COL32(200, 30, 30, 255), 1.0f);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", y_hi);
+    dl->AddText(ImVec2(p0.x + 3, p0.y + 1), IM_COL32(90, 90, 90, 255), buf);
+    dl->PopClipRect();
+}
+
+void drawLegend(const Legend& L, const PixelRect& r) {
+    if (!beginOverlay("##legend", r)) {
+        ImGui::End();
+        return;
+    }
+    ImGui::TextUnformatted(L.title.c_str());
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    const float w = ImGui::GetContentRegionAvail().x;
+    if (L.has_bar) {
+        const ImVec2 p0 = ImGui::GetCursorScreenPos();
+        const float bh = 12;
+        constexpr int kSegments = 48;
+        for (int k = 0; k < kSegments; ++k) {
+            const double t0 = static_cast<double>(k) / kSegments, t1 = static_cast<double>(k + 1) / kSegments;
+            const ImU32 c0 = col(colormap(L.map, t0)), c1 = col(colormap(L.map, t1));
+            dl->AddRectFilledMultiColor(ImVec2(p0.x + static_cast<float>(t0) * w, p0.y),
+                                        ImVec2(p0.x + static_cast<float>(t1) * w, p0.y + bh), c0, c1, c1, c0);
+        }
+        dl->AddRect(p0, ImVec2(p0.x + w, p0.y + bh), IM_COL32(80, 80, 80, 255));
+        const float ty = p0.y + bh;
+        for (const LegendTick& t : L.ticks) {
+            const float x = p0.x + static_cast<float>(std::clamp(t.t, 0.0, 1.0)) * w;
+            dl->AddLine(ImVec2(x, ty), ImVec2(x, ty + 3), IM_COL32(40, 40, 40, 255));
+            const float tw = ImGui::CalcTextSize(t.label.c_str()).x;
+            const float lx = std::clamp(x - 0.5f * tw, p0.x, p0.x + w - tw);
+            dl->AddText(ImVec2(lx, ty + 3), IM_COL32(20, 20, 20, 255), t.label.c_str());
+        }
+        ImGui::Dummy(ImVec2(w, bh + 3 + ImGui::GetTextLineHeight()));
+    }
+    for (const LegendSwatch& s : L.swatches) {
+        const ImVec2 p = ImGui::GetCursorScreenPos();
+        const float lh = ImGui::GetTextLineHeight();
+        const float box = std::clamp(s.shape == LegendSwatch::Shape::Arrow ? s.size_px : 14.0f, 14.0f, 0.4f * w);
+        const ImVec2 c(p.x + 0.5f * box, p.y + 0.5f * lh);
+        switch (s.shape) {
+        case LegendSwatch::Shape::Disk:
+            dl->AddCircleFilled(c, std::clamp(s.size_px, 2.0f, 0.5f * lh), col(s.color));
+            dl->AddCircle(c, std::clamp(s.size_px, 2.0f, 0.5f * lh), IM_COL32(120, 120, 120, 255));
+            break;
+        case LegendSwatch::Shape::Ring:
+            dl->AddCircle(c, std::clamp(s.size_px, 2.0f, 0.5f * lh), col(s.color), 0, 2.5f);
+            break;
+        case LegendSwatch::Shape::Line:
+            dl->AddLine(ImVec2(p.x, c.y), ImVec2(p.x + box, c.y), col(s.color), std::clamp(s.size_px, 1.0f, lh));
+            break;
+        case LegendSwatch::Shape::Arrow: {
+            const float len = std::min(s.size_px, box);
+            const ImVec2 a(p.x, c.y), b(p.x + len, c.y);
+            dl->AddLine(a, b, col(s.color), 1.5f);
+            dl->AddLine(b, ImVec2(b.x - 4, b.y - 3), col(s.color), 1.5f);
+            dl->AddLine(b, ImVec2(b.x - 4, b.y + 3), col(s.color), 1.5f);
+            break;
+        }
+        }
+        ImGui::Dummy(ImVec2(box, lh));
+        ImGui::SameLine();
+        ImGui::TextUnformatted(s.label.c_str());
+    }
+    for (const std::string& n : L.notes) ImGui::TextUnformatted(n.c_str());
+    ImGui::End();
+}
+
+void drawPanel(const Frame& f, View v, const PixelRect& r) {
+    if (!beginOverlay("##hud", r)) {
+        ImGui::End();
+        return;
+    }
+    if (!f.title.empty()) ImGui::Text("%s  [%s]", f.title.c_str(), std::string(viewName(v)).c_str());
+    else ImGui::Text("[%s]", std::string(viewName(v)).c_str());
+    ImGui::Text("t = %.6g   step %lld", f.t, static_cast<long long>(f.step));
+    ImGui::Text("f/f0 = %.4f   strain = %.3e", f.f_over_f0, f.strain);
+    ImGui::Text("M_s = %lld of %lld contacts", static_cast<long long>(f.sliding_count),
+                static_cast<long long>(f.contacts_count));
+    ImGui::Text("E_kin = %.4e", f.ekin);
+    const float w = ImGui::GetContentRegionAvail().x;
+    const float lines = 2 * ImGui::GetTextLineHeightWithSpacing() + 2 * ImGui::GetStyle().ItemSpacing.y;
+    const float ph = std::max(16.0f, 0.5f * (ImGui::GetContentRegionAvail().y - lines));
+    plot("M_s vs f/f0", f.history, &HudPoint::sliding, f.f_over_f0, w, ph);
+    plot("E_kin vs f/f0", f.history, &HudPoint::ekin, f.f_over_f0, w, ph);
+    ImGui::End();
+}
+
+} // namespace
+
+struct Hud::Impl {
+    ImGuiContext* ctx = nullptr;
+    int w = 0, h = 0;
+};
+
+Hud::Hud(int width, int height) : impl_(std::make_unique<Impl>()) {
+    std::lock_guard lock(imguiMutex());
+    impl_->w = width;
+    impl_->h = height;
+    impl_->ctx = ImGui::CreateContext();
+    ImGui::SetCurrentContext(impl_->ctx);
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;
+    io.LogFilename = nullptr;
+    io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
+    ImGui::StyleColorsLight();
+    ImGuiStyle& st = ImGui::GetStyle();
+    st.WindowRounding = 0;
+    st.WindowBorderSize = 1;
+    st.WindowPadding = ImVec2(6, 5);
+    st.ItemSpacing = ImVec2(4, 3);
+    st.Colors[ImGuiCol_WindowBg] = ImVec4(1, 1, 1, 0.88f);
+    st.Colors[ImGuiCol_Border] = ImVec4(0.4f, 0.4f, 0.4f, 1);
+    if (!ImGui_ImplOpenGL3_Init("#version 410 core")) {
+        ImGui::DestroyContext(impl_->ctx);
+        throw std::runtime_error("HUD: ImGui OpenGL3 backend failed to initialise");
+    }
+}
+
+Hud::~Hud() {
+    std::lock_guard lock(imguiMutex());
+    ImGui::SetCurrentContext(impl_->ctx);
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext(impl_->ctx);
+}
+
+void Hud::draw(const Frame& f, View v, const Legend* legend, bool panel) {
+    std::lock_guard lock(imguiMutex());
+    ImGui::SetCurrentContext(impl_->ctx);
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(static_cast<float>(impl_->w), static_cast<float>(impl_->h));
+    io.DeltaTime = 1.0f / 30.0f;
+    io.IniFilename = nullptr;
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui::NewFrame();
+    if (panel) drawPanel(f, v, hudRegion(impl_->w, impl_->h));
+    if (legend) drawLegend(*legend, legendRegion(impl_->w, impl_->h));
+    ImGui::Render();
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+}
+
+} // namespace gs::render

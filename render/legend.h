@@ -1,0 +1,48 @@
+// What a view's legend says, GL-free: built by the renderer for each frame, drawn by the HUD
+// code with ImGui. Also the pixel rectangles the overlays occupy.
+#pragma once
+
+#include "colormap.h"
+
+#include <string>
+#include <vector>
+
+namespace gs::render {
+
+// Pixels [x0, x1) x [y0, y1), rows top-down.
+struct PixelRect {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    bool contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
+    int width() const { return x1 - x0; }
+    int height() const { return y1 - y0; }
+};
+
+// The HUD panel: top-left corner, 8 px from the edges, width clamp(0.3 W, 220, 340) but at most
+// W/2, height min(300, H - 16). Nothing is drawn outside it by the HUD.
+PixelRect hudRegion(int width, int height);
+// The legend box: top-right corner, 8 px from the edges, width clamp(0.25 W, 170, 290) but at
+// most W/2, height min(100, H - 16).
+PixelRect legendRegion(int width, int height);
+
+struct LegendTick {
+    double t = 0;      // position along the bar, 0..1
+    std::string label;
+};
+
+struct LegendSwatch {
+    enum class Shape { Disk, Ring, Line, Arrow } shape = Shape::Disk;
+    Rgb8 color;
+    float size_px = 6;    // disk radius, line width, or arrow length in pixels
+    std::string label;
+};
+
+struct Legend {
+    std::string title;
+    bool has_bar = false;
+    Colormap map = Colormap::Viridis;
+    std::vector<LegendTick> ticks;
+    std::vector<LegendSwatch> swatches;
+    std::vector<std::string> notes; // one line each
+};
+
+} // namespace gs::render

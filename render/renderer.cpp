@@ -1,0 +1,660 @@
+// The GL renderer. Sections:
+//   [mapping and scales]  world -> pixel, the views' colour scales
+//   [shaders]             disks (GL_POINTS, or instanced quads when a disk is too large for a
+//                         point) and segments (instanced quads), both antialiased by coverage
+//   [views]               per view, the CPU side: colours, segments, dots and the legend
+//   [Renderer]            the GL objects and the draw
+// Colours are computed on the CPU (a few µs per thousand disks); the GPU only rasterises.
+#include "renderer.h"
+
+#include "hud.h"
+
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+
+namespace gs::render {
+
+// ---------------------------------------------------------------- [mapping and scales]
+
+Mapping worldToPixel(const Frame& f, const RenderSettings& s) {
+    double x0, y0, x1, y1;
+    if (s.has_zoom) {
+        x0 = s.zx0, y0 = s.zy0, x1 = s.zx1, y1 = s.zy1;
+        if (!(x1 > x0) || !(y1 > y0))
+            throw std::invalid_argument("zoom rectangle [" + std::to_string(x0) + ", " + std::to_string(x1) +
+                                        "] x [" + std::to_string(y0) + ", " + std::to_string(y1) +
+                                        "] is empty: expected zx1 > zx0 and zy1 > zy0");
+    } else {
+        x0 = f.x_left, x1 = f.x_right, y0 = f.y_bottom, y1 = f.y_top;
+        if (!(x1 > x0)) x0 -= 0.5, x1 = x0 + 1;
+        if (!(y1 > y0)) y0 -= 0.5, y1 = y0 + 1;
+        const double margin = 0.03 * std::max(x1 - x0, y1 - y0);
+        x0 -= margin, x1 += margin, y0 -= margin, y1 += margin;
+    }
+    Mapping m;
+    m.scale = std::min(s.width / (x1 - x0), s.height / (y1 - y0));
+    m.wx0 = x0;
+    m.wy1 = y1;
+    m.ox = 0.5 * (s.width - m.scale * (x1 - x0));
+    m.oy = 0.5 * (s.height - m.scale * (y1 - y0));
+    return m;
+}
+
+KeScale keScale(const Frame& f) {
+    float mx = 0;
+    for (float k : f.ke)
+        if (k > mx) mx = k;
+    KeScale s;
+    if (mx > 0) {
+        s.hi = std::log10(static_cast<double>(mx));
+        s.lo = s.hi - 6;
+    }
+    return s;
+}
+
+Rgb8 keColor(double ke, const KeScale& s) {
+    if (!(ke > 0)) return colormap(Colormap::Viridis, 0);
+    return colormap(Colormap::Viridis, (std::log10(ke) - s.lo) / (s.hi - s.lo));
+}
+
+namespace {
+
+// The value below which a share p of `v` lies (nearest rank); 0 for an empty v.
+double percentile(std::vector<float>& scratch, double p) {
+    if (scratch.empty()) return 0;
+    const std::size_t k = std::min(scratch.size() - 1, static_cast<std::size_t>(p * (scratch.size() - 1) + 0.5));
+    std::nth_element(scratch.begin(), scratch.begin() + k, scratch.end());
+    return scratch[k];
+}
+
+std::string num(double v, const char* fmt = "%.3g") {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, fmt, v);
+    return buf;
+}
+
+// ---------------------------------------------------------------- [shaders]
+
+const char* kDiskVs = R"(#version 330 core
+layout(location = 0) in vec3 a_disk;   // x, y, r (world)
+layout(location = 1) in vec4 a_color;
+uniform vec2 u_scale;    // NDC per unit length, x and y
+uniform vec2 u_offset;   // NDC of the world origin
+uniform vec2 u_viewport; // pixels
+uniform int u_points;
+out vec4 v_color;
+out vec2 v_local;
+flat out float v_rpx;
+void main() {
+    vec2 c = a_disk.xy * u_scale + u_offset;
+    float rpx = a_disk.z * u_scale.x * 0.5 * u_viewport.x;
+    float ext = rpx + 1.0;               // one pixel for the antialiased edge
+    v_color = a_color;
+    v_rpx = rpx;
+    if (u_points != 0) {
+        gl_Position = vec4(c, 0.0, 1.0);
+        gl_PointSize = 2.0 * ext;
+        v_local = vec2(0.0);
+    } else {
+        vec2 corner = vec2((gl_VertexID & 1) != 0 ? 1.0 : -1.0, (gl_VertexID & 2) != 0 ? 1.0 : -1.0);
+        v_local = corner * ext;
+        gl_Position = vec4(c + corner * ext * 2.0 / u_viewport, 0.0, 1.0);
+    }
+}
+)";
+
+const char* kDiskFs = R"(#version 330 core
+in vec4 v_color;
+in vec2 v_local;
+flat in float v_rpx;
+uniform int u_points;
+out vec4 o_color;
+void main() {
+    vec2 p = u_points != 0 ? (gl_PointCoord - 0.5) * (2.0 * (v_rpx + 1.0)) : v_local;
+    float cover = clamp(v_rpx + 0.5 - length(p), 0.0, 1.0);
+    if (cover <= 0.0) discard;
+    o_color = vec4(v_color.rgb, v_color.a * cover);
+}
+)";
+
+const char* kSegVs = R"(#version 330 core
+layout(location = 0) in vec4 a_seg;    // x0, y0, x1, y1 (world)
+layout(location = 1) in float a_width; // pixels
+layout(location = 2) in vec4 a_color;
+uniform vec2 u_scale;
+uniform vec2 u_offset;
+uniform vec2 u_viewport;
+uniform float u_aa;      // 1: antialiased edges (lines), 0: hard edges (heat-map cells)
+out vec4 v_color;
+out vec2 v_local;
+flat out vec2 v_halfsize;
+void main() {
+    vec2 p0 = (a_seg.xy * u_scale + u_offset) * 0.5 * u_viewport; // pixels from the centre
+    vec2 p1 = (a_seg.zw * u_scale + u_offset) * 0.5 * u_viewport;
+    vec2 d = p1 - p0;
+    float len = length(d);
+    vec2 t = len > 1e-6 ? d / len : vec2(1.0, 0.0);
+    vec2 n = vec2(-t.y, t.x);
+    vec2 halfsize = vec2(0.5 * len, 0.5 * a_width);
+    vec2 corner = vec2((gl_VertexID & 1) != 0 ? 1.0 : -1.0, (gl_VertexID & 2) != 0 ? 1.0 : -1.0);
+    vec2 local = corner * (halfsize + vec2(u_aa));
+    vec2 pos = 0.5 * (p0 + p1) + t * local.x + n * local.y;
+    v_color = a_color;
+    v_local = local;
+    v_halfsize = halfsize;
+    gl_Position = vec4(pos * 2.0 / u_viewport, 0.0, 1.0);
+}
+)";
+
+const char* kSegFs = R"(#version 330 core
+in vec4 v_color;
+in vec2 v_local;
+flat in vec2 v_halfsize;
+uniform float u_aa;
+out vec4 o_color;
+void main() {
+    float cover = 1.0;
+    if (u_aa > 0.0) {
+        vec2 c = clamp(v_halfsize + 0.5 - abs(v_local), 0.0, 1.0);
+        cover = c.x * c.y;
+        if (cover <= 0.0) discard;
+    }
+    o_color = vec4(v_color.rgb, v_color.a * cover);
+}
+)";
+
+GLuint compile(GLenum type, const char* src) {
+    GLuint s = glCreateShader(type);
+    glShaderSource(s, 1, &src, nullptr);
+    glCompileShader(s);
+    GLint ok = 0;
+    glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {};
+        glGetShaderInfoLog(s, sizeof log, nullptr, log);
+        glDeleteShader(s);
+        throw std::runtime_error(std::string("renderer: shader compile failed: ") + log);
+    }
+    return s;
+}
+
+GLuint link(const char* vs, const char* fs) {
+    GLuint v = compile(GL_VERTEX_SHADER, vs);
+    GLuint f = compile(GL_FRAGMENT_SHADER, fs);
+    GLuint p = glCreateProgram();
+    glAttachShader(p, v);
+    glAttachShader(p, f);
+    glLinkProgram(p);
+    glDeleteShader(v);
+    glDeleteShader(f);
+    GLint ok = 0;
+    glGetProgramiv(p, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {};
+        glGetProgramInfoLog(p, sizeof log, nullptr, log);
+        glDeleteProgram(p);
+        throw std::runtime_error(std::string("renderer: program link failed: ") + log);
+    }
+    return p;
+}
+
+struct DiskInst {
+    float x, y, r;
+    std::uint8_t rgba[4];
+};
+struct SegInst {
+    float x0, y0, x1, y1, width_px;
+    std::uint8_t rgba[4];
+};
+
+DiskInst disk(float x, float y, float r, Rgb8 c, std::uint8_t a = 255) { return {x, y, r, {c.r, c.g, c.b, a}}; }
+SegInst seg(float x0, float y0, float x1, float y1, float w, Rgb8 c, std::uint8_t a = 255) {
+    return {x0, y0, x1, y1, w, {c.r, c.g, c.b, a}};
+}
+
+// What one view puts on screen, in draw order: hard rectangles, disks, lines, dots.
+struct Scene {
+    std::vector<SegInst> rects; // heat-map cells (hard edges)
+    std::vector<DiskInst> disks;
+    std::vector<SegInst> lines; // antialiased
+    std::vector<DiskInst> dots; // on top of everything
+    Legend legend;
+    void clear() {
+        rects.clear();
+        disks.clear();
+        lines.clear();
+        dots.clear();
+        legend = Legend{};
+    }
+};
+
+// ---------------------------------------------------------------- [views]
+
+class SceneBuilder {
+public:
+    SceneBuilder(const Frame& f, const Mapping& m, Scene& s, std::vector<float>& scratch)
+        : f_(f), m_(m), s_(s), scratch_(scratch) {
+        n_ = std::min({f.x.size(), f.y.size(), f.r.size()});
+        double sr = 0;
+        for (std::size_t i = 0; i < n_; ++i) sr += f.r[i];
+        mean_r_ = n_ ? sr / n_ : 0.01;
+        if (!(mean_r_ > 0)) mean_r_ = 0.01;
+    }
+
+    void build(View v) {
+        switch (v) {
+        case View::Ke: ke(); break;
+        case View::KeHot: keHot(); break;
+        case View::Velocity: velocity(); break;
+        case View::Sliding: sliding(); break;
+        case View::Boxes: boxes(); break;
+        case View::Forces: forces(); break;
+        case View::Status: status(); break;
+        case View::Rotation: rotation(); break;
+        case View::Displacement: displacement(); break;
+        }
+        walls();
+    }
+
+private:
+    const Frame& f_;
+    const Mapping& m_;
+    Scene& s_;
+    std::vector<float>& scratch_;
+    std::size_t n_ = 0;
+    double mean_r_ = 0.01;
+
+    void plainDisks(Rgb8 c, std::uint8_t a = 255) {
+        for (std::size_t i = 0; i < n_; ++i) s_.disks.push_back(disk(f_.x[i], f_.y[i], f_.r[i], c, a));
+    }
+    // A dot of radius `frac` mean radii, at least `min_px` pixels.
+    float dotRadius(double frac, double min_px) const {
+        return static_cast<float>(std::max(frac * mean_r_, min_px / m_.scale));
+    }
+    void walls() {
+        if (!f_.has_walls) return;
+        const float l = f_.x_left, r = f_.x_right, b = f_.y_bottom, t = f_.y_top;
+        const float w = 2.0f;
+        s_.lines.push_back(seg(l, b, r, b, w, kWall));
+        s_.lines.push_back(seg(r, b, r, t, w, kWall));
+        s_.lines.push_back(seg(r, t, l, t, w, kWall));
+        s_.lines.push_back(seg(l, t, l, b, w, kWall));
+    }
+    void bar(Colormap map, double lo, double hi, const std::vector<double>& tick_values, const char* fmt) {
+        s_.legend.has_bar = true;
+        s_.legend.map = map;
+        for (double v : tick_values) s_.legend.ticks.push_back({(v - lo) / (hi - lo), num(v, fmt)});
+    }
+
+    void ke() {
+        const KeScale sc = keScale(f_);
+        const bool have = f_.ke.size() >= n_;
+        for (std::size_t i = 0; i < n_; ++i)
+            s_.disks.push_back(disk(f_.x[i], f_.y[i], f_.r[i], have ? keColor(f_.ke[i], sc) : kLightGrey));
+        s_.legend.title = "kinetic energy per disk, log10 scale";
+        s_.legend.has_bar = true;
+        s_.legend.map = Colormap::Viridis;
+        for (int k = static_cast<int>(std::ceil(sc.lo - 1e-9)); k <= std::floor(sc.hi + 1e-9); ++k)
+            s_.legend.ticks.push_back({(k - sc.lo) / (sc.hi - sc.lo), "1e" + std::to_string(k)});
+        s_.legend.notes.push_back("6 decades below the max (" + num(std::pow(10.0, sc.hi)) + ")");
+        if (!have) s_.legend.notes.push_back("(no ke in this frame)");
+    }
+
+    void keHot() {
+        const bool have = f_.ke.size() >= n_;
+        double mean = 0, total = 0;
+        for (std::size_t i = 0; have && i < n_; ++i) total += f_.ke[i];
+        mean = n_ ? total / n_ : 0;
+        double frac = f_.ke_hot_fraction, share = f_.ke_hot_share;
+        if (have && frac == 0 && share == 0 && total > 0) { // frame without the precomputed shares
+            std::size_t hot = 0;
+            double e = 0;
+            for (std::size_t i = 0; i < n_; ++i)
+                if (f_.ke[i] > mean) ++hot, e += f_.ke[i];
+            frac = static_cast<double>(hot) / n_;
+            share = e / total;
+        }
+        for (std::size_t i = 0; i < n_; ++i)
+            s_.disks.push_back(disk(f_.x[i], f_.y[i], f_.r[i], have && f_.ke[i] > mean ? kBlack : kLightGrey));
+        s_.legend.title = "hot disks (ke above the mean ke)";
+        s_.legend.swatches.push_back({LegendSwatch::Shape::Disk, kBlack, 6,
+                                      "ke > mean: " + num(100 * frac, "%.1f") + "% of disks, " +
+                                          num(100 * share, "%.1f") + "% of E_kin"});
+        s_.legend.swatches.push_back({LegendSwatch::Shape::Disk, kLightGrey, 6, "ke <= mean"});
+        s_.legend.notes.push_back("mean ke = " + num(mean));
+    }
+
+    void velocity() {
+        plainDisks(kLightGrey);
+        const bool have = f_.vx.size() >= n_ && f_.vy.size() >= n_;
+        scratch_.clear();
+        for (std::size_t i = 0; have && i < n_; ++i) scratch_.push_back(std::hypot(f_.vx[i], f_.vy[i]));
+        const double p99 = percentile(scratch_, 0.99);
+        const double d = 2 * mean_r_;
+        const double k = p99 > 0 ? d / p99 : 0; // world length per unit speed
+        const double min_len = 0.5 / m_.scale;  // arrows shorter than half a pixel are left out
+        for (std::size_t i = 0; have && k > 0 && i < n_; ++i) {
+            const double ax = f_.vx[i] * k, ay = f_.vy[i] * k;
+            const double len = std::hypot(ax, ay);
+            if (len < min_len) continue;
+            arrow(f_.x[i], f_.y[i], f_.x[i] + ax, f_.y[i] + ay, 1.2f, kArrow);
+        }
+        s_.legend.title = "velocity";
+        s_.legend.swatches.push_back({LegendSwatch::Shape::Arrow, kArrow, static_cast<float>(d * m_.scale),
+                                      "= 1 mean diameter"});
+        s_.legend.notes.push_back("= |v| " + num(p99) + " (99th percentile)");
+    }
+    void arrow(double x0, double y0, double x1, double y1, float w, Rgb8 c) {
+        s_.lines.push_back(seg(x0, y0, x1, y1, w, c));
+        const double dx = x1 - x0, dy = y1 - y0, len = std::hypot(dx, dy);
+        const double head = std::min(0.35 * len, std::max(0.25 * len, 3.0 / m_.scale));
+        const double ux = dx / len, uy = dy / len;
+        const double ca = std::cos(0.45), sa = std::sin(0.45);
+        for (double sgn : {1.0, -1.0}) {
+            const double hx = -ux * ca + sgn * uy * sa, hy = -uy * ca - sgn * ux * sa;
+            s_.lines.push_back(seg(x1, y1, x1 + head * hx, y1 + head * hy, w, c));
+        }
+    }
+
+    void sliding() {
+        plainDisks(kLightGrey);
+        const float rd = dotRadius(0.3, 1.5);
+        std::size_t count = 0;
+        for (const FrameContact& c : f_.contacts)
+            if (c.status == 1) s_.dots.push_back(disk(c.px, c.py, rd, kSlidingRed)), ++count;
+        s_.legend.title = "sliding contacts";
+        s_.legend.swatches.push_back({LegendSwatch::Shape::Disk, kSlidingRed, 3,
+                                      "sliding contact (" + std::to_string(count) + ")"});
+        s_.legend.swatches.push_back({LegendSwatch::Shape::Disk, kLightGrey, 6, "disk"});
+    }
+
+    void boxes() {
+        const BoxGrid& g = f_.boxes;
+        int mx = 0;
+        const bool have = g.nx > 0 && g.ny > 0 && g.counts.size() >= static_cast<std::size_t>(g.nx) * g.ny;
+        for (int i = 0; have && i < g.nx * g.ny; ++i) mx = std::max(mx, g.counts[i]);
+        const double top = std::max(mx, 1);
+        for (int iy = 0; have && iy < g.ny; ++iy) {
+            const double yc = g.y0 + (iy + 0.5) * g.wy;
+            const float h_px = static_cast<float>(g.wy * m_.scale);
+            for (int ix = 0; ix < g.nx; ++ix) {
+                const Rgb8 c = colormap(Colormap::Heat, g.counts[iy * g.nx + ix] / top);
+                s_.rects.push_back(seg(g.x0 + ix * g.wx, yc, g.x0 + (ix + 1) * g.wx, yc, h_px, c));
+            }
+        }
+        plainDisks({60, 60, 60}, 40); // faint outlines of the packing
+        s_.legend.title = "sliding contacts per box";
+        std::vector<double> ticks;
+        const int step = std::max(1, static_cast<int>(std::ceil(top / 5)));
+        for (int v = 0; v <= top; v += step) ticks.push_back(v);
+        bar(Colormap::Heat, 0, top, ticks, "%.0f");
+        s_.legend.notes.push_back(have ? std::to_string(g.nx) + " x " + std::to_string(g.ny) + " boxes, max " +
+                                             std::to_string(mx)
+                                       : "(no box counts in this frame)");
+    }
+
+    void forces() {
+        plainDisks(kFaintGrey);
+        double sum = 0;
+        std::size_t m = 0;
+        for (const FrameContact& c : f_.contacts)
+            if (c.fn > 0) sum += c.fn, ++m;
+        const double mean = m ? sum / m : 1;
+        const double w_mean = 0.4 * mean_r_ * m_.scale; // pixels for a mean force
+        const double w_max = 2 * mean_r_ * m_.scale;    // capped at one mean diameter
+        for (const FrameContact& c : f_.contacts) {
+            if (!(c.fn > 0) || c.i < 0 || c.j < 0 || static_cast<std::size_t>(c.i) >= n_ ||
+                static_cast<std::size_t>(c.j) >= n_)
+                continue;
+            const float w = static_cast<float>(std::min(w_max, w_mean * c.fn / mean));
+            s_.lines.push_back(seg(f_.x[c.i], f_.y[c.i], f_.x[c.j], f_.y[c.j], w, kForce));
+        }
+        s_.legend.title = "force chains";
+        s_.legend.swatches.push_back({LegendSwatch::Shape::Line, kForce, static_cast<float>(std::max(1.0, w_mean)),
+                                      "width ~ fn / mean fn (mean " + num(mean) + ")"});
+        s_.legend.notes.push_back(std::to_string(m) + " contacts with fn > 0");
+    }
+
+    void status() {
+        plainDisks(kFaintGrey);
+        const float rd = dotRadius(0.3, 1.5);
+        std::size_t nc = 0, ns = 0, nch = 0;
+        for (const FrameContact& c : f_.contacts)
+            if (c.changed) s_.dots.push_back(disk(c.px, c.py, 1.8f * rd, kChanged)), ++nch;
+        for (const FrameContact& c : f_.contacts) {
+            s_.dots.push_back(disk(c.px, c.py, rd, c.status == 1 ? kSlidingStatus : kClosedBlue));
+            ++(c.status == 1 ? ns : nc);
+        }
+        s_.legend.title = "contact status";
+        s_.legend.swatches.push_back({LegendSwatch::Shape::Disk, kClosedBlue, 3, "C closed (" + std::to_string(nc) + ")"});
+        s_.legend.swatches.push_back(
+            {LegendSwatch::Shape::Disk, kSlidingStatus, 3, "S sliding (" + std::to_string(ns) + ")"});
+        s_.legend.swatches.push_back(
+            {LegendSwatch::Shape::Ring, kChanged, 5, "status changed (" + std::to_string(nch) + ")"});
+    }
+
+    void rotation() {
+        const bool have = f_.rotation.size() >= n_;
+        scratch_.clear();
+        for (std::size_t i = 0; have && i < n_; ++i) scratch_.push_back(std::fabs(f_.rotation[i]));
+        double R = percentile(scratch_, 0.99);
+        if (!(R > 0)) R = 1e-12;
+        for (std::size_t i = 0; i < n_; ++i) {
+            const Rgb8 c = have ? colormap(Colormap::Diverging, 0.5 + 0.5 * f_.rotation[i] / R) : kLightGrey;
+            s_.disks.push_back(disk(f_.x[i], f_.y[i], f_.r[i], c));
+        }
+        s_.legend.title = "rotation since loading began [rad]";
+        bar(Colormap::Diverging, -R, R, {-R, 0.0, R}, "%.2g");
+        s_.legend.notes.push_back("blue clockwise, red counter-clockwise");
+        s_.legend.notes.push_back("scale +-99th percentile of |rotation|");
+    }
+
+    void displacement() {
+        const bool have = f_.dx.size() >= n_ && f_.dy.size() >= n_;
+        scratch_.clear();
+        for (std::size_t i = 0; have && i < n_; ++i) scratch_.push_back(std::hypot(f_.dx[i], f_.dy[i]));
+        double D = percentile(scratch_, 0.99);
+        if (!(D > 0)) D = 1e-12;
+        for (std::size_t i = 0; i < n_; ++i) {
+            const Rgb8 c = have ? colormap(Colormap::Viridis, std::hypot(f_.dx[i], f_.dy[i]) / D) : kLightGrey;
+            s_.disks.push_back(disk(f_.x[i], f_.y[i], f_.r[i], c));
+        }
+        s_.legend.title = "|non-affine displacement|";
+        bar(Colormap::Viridis, 0, D, {0.0, 0.5 * D, D}, "%.2g");
+        s_.legend.notes.push_back("scale 0 .. 99th percentile (" + num(D / (2 * mean_r_), "%.2g") + " diameters)");
+    }
+};
+
+} // namespace
+
+// ---------------------------------------------------------------- [Renderer]
+
+struct Renderer::Impl {
+    RenderSettings s;
+    std::unique_ptr<GLContext> ctx;
+    std::unique_ptr<Hud> hud;
+    GLuint disk_prog = 0, seg_prog = 0;
+    GLuint disk_vao = 0, seg_vao = 0, disk_vbo = 0, seg_vbo = 0;
+    std::size_t disk_cap = 0, seg_cap = 0; // in instances
+    float max_point = 0;
+    Scene scene;
+    std::vector<float> scratch;
+    Image image;
+    Timing timing;
+
+    void init() {
+        ctx = createOffscreenContext(s.width, s.height);
+        disk_prog = link(kDiskVs, kDiskFs);
+        seg_prog = link(kSegVs, kSegFs);
+        GLfloat range[2] = {1, 1};
+        glGetFloatv(GL_POINT_SIZE_RANGE, range);
+        max_point = range[1];
+
+        glGenVertexArrays(1, &disk_vao);
+        glGenBuffers(1, &disk_vbo);
+        glBindVertexArray(disk_vao);
+        glBindBuffer(GL_ARRAY_BUFFER, disk_vbo);
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(DiskInst), reinterpret_cast<void*>(0));
+        glEnableVertexAttribArray(1);
+        glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(DiskInst),
+                              reinterpret_cast<void*>(offsetof(DiskInst, rgba)));
+
+        glGenVertexArrays(1, &seg_vao);
+        glGenBuffers(1, &seg_vbo);
+        glBindVertexArray(seg_vao);
+        glBindBuffer(GL_ARRAY_BUFFER, seg_vbo);
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 4, GL_FLOAT, GL_FALSE, sizeof(SegInst), reinterpret_cast<void*>(0));
+        glVertexAttribDivisor(0, 1);
+        glEnableVertexAttribArray(1);
+        glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(SegInst),
+                              reinterpret_cast<void*>(offsetof(SegInst, width_px)));
+        glVertexAttribDivisor(1, 1);
+        glEnableVertexAttribArray(2);
+        glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(SegInst),
+                              reinterpret_cast<void*>(offsetof(SegInst, rgba)));
+        glVertexAttribDivisor(2, 1);
+        glBindVertexArray(0);
+
+        if (s.hud || s.legend) hud = std::make_unique<Hud>(s.width, s.height);
+        image.resize(s.width, s.height);
+        const GLenum err = glGetError();
+        if (err != GL_NO_ERROR) throw std::runtime_error("renderer: GL error " + std::to_string(err) + " at init");
+    }
+
+    void setMapping(GLuint prog, const Mapping& m) {
+        const double W = s.width, H = s.height;
+        glUniform2f(glGetUniformLocation(prog, "u_scale"), static_cast<float>(2 * m.scale / W),
+                    static_cast<float>(2 * m.scale / H));
+        glUniform2f(glGetUniformLocation(prog, "u_offset"), static_cast<float>(-1 + 2 * (m.ox - m.scale * m.wx0) / W),
+                    static_cast<float>(1 - 2 * (m.oy + m.scale * m.wy1) / H));
+        glUniform2f(glGetUniformLocation(prog, "u_viewport"), static_cast<float>(W), static_cast<float>(H));
+    }
+
+    template <class T>
+    void upload(GLuint vbo, std::size_t& cap, const std::vector<T>& v) {
+        glBindBuffer(GL_ARRAY_BUFFER, vbo);
+        if (v.size() > cap) {
+            cap = std::max<std::size_t>(v.size(), 2 * cap);
+            glBufferData(GL_ARRAY_BUFFER, cap * sizeof(T), nullptr, GL_STREAM_DRAW);
+        }
+        glBufferSubData(GL_ARRAY_BUFFER, 0, v.size() * sizeof(T), v.data());
+    }
+
+    void drawDisks(const std::vector<DiskInst>& d, const Mapping& m) {
+        if (d.empty()) return;
+        float rmax = 0;
+        for (const DiskInst& k : d) rmax = std::max(rmax, k.r);
+        const bool points = 2 * (rmax * m.scale + 1) <= max_point;
+        glUseProgram(disk_prog);
+        setMapping(disk_prog, m);
+        glUniform1i(glGetUniformLocation(disk_prog, "u_points"), points ? 1 : 0);
+        glBindVertexArray(disk_vao);
+        upload(disk_vbo, disk_cap, d);
+        const GLsizei n = static_cast<GLsizei>(d.size());
+        if (points) {
+            glVertexAttribDivisor(0, 0);
+            glVertexAttribDivisor(1, 0);
+            glDrawArrays(GL_POINTS, 0, n);
+        } else {
+            glVertexAttribDivisor(0, 1);
+            glVertexAttribDivisor(1, 1);
+            glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, n);
+        }
+    }
+
+    void drawSegs(const std::vector<SegInst>& v, const Mapping& m, bool aa) {
+        if (v.empty()) return;
+        glUseProgram(seg_prog);
+        setMapping(seg_prog, m);
+        glUniform1f(glGetUniformLocation(seg_prog, "u_aa"), aa ? 1.0f : 0.0f);
+        glBindVertexArray(seg_vao);
+        upload(seg_vbo, seg_cap, v);
+        glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(v.size()));
+    }
+};
+
+Renderer::Renderer(RenderSettings s) : impl_(std::make_unique<Impl>()) {
+    if (s.width <= 0 || s.height <= 0 || s.width > 16384 || s.height > 16384)
+        throw std::invalid_argument("render size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                                    " outside 1..16384");
+    impl_->s = s;
+    impl_->init();
+}
+
+Renderer::~Renderer() {
+    if (!impl_ || !impl_->ctx) return;
+    impl_->ctx->makeCurrent();
+    impl_->hud.reset();
+    glDeleteBuffers(1, &impl_->disk_vbo);
+    glDeleteBuffers(1, &impl_->seg_vbo);
+    glDeleteVertexArrays(1, &impl_->disk_vao);
+    glDeleteVertexArrays(1, &impl_->seg_vao);
+    glDeleteProgram(impl_->disk_prog);
+    glDeleteProgram(impl_->seg_prog);
+}
+
+const Image& Renderer::draw(const Frame& f, View v) {
+    using Clock = std::chrono::steady_clock;
+    auto ms = [](Clock::time_point a, Clock::time_point b) {
+        return std::chrono::duration<double, std::milli>(b - a).count();
+    };
+    Impl& I = *impl_;
+    const auto t0 = Clock::now();
+    I.ctx->makeCurrent();
+    const Mapping m = worldToPixel(f, I.s);
+    I.scene.clear();
+    SceneBuilder(f, m, I.scene, I.scratch).build(v);
+
+    glViewport(0, 0, I.s.width, I.s.height);
+    glDisable(GL_DEPTH_TEST);
+    glDisable(GL_SCISSOR_TEST);
+    glDisable(GL_CULL_FACE);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glClearColor(kBackground.r / 255.0f, kBackground.g / 255.0f, kBackground.b / 255.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    // Alpha stays 1: written PNGs are opaque even where antialiased edges blend.
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glEnable(GL_PROGRAM_POINT_SIZE);
+
+    I.drawSegs(I.scene.rects, m, false);
+    I.drawDisks(I.scene.disks, m);
+    I.drawSegs(I.scene.lines, m, true);
+    I.drawDisks(I.scene.dots, m);
+    glBindVertexArray(0);
+    glUseProgram(0);
+    const auto t1 = Clock::now();
+
+    if (I.hud && (I.s.hud || I.s.legend)) {
+        I.hud->draw(f, v, I.s.legend ? &I.scene.legend : nullptr, I.s.hud);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+    }
+    const GLenum err = glGetError();
+    if (err != GL_NO_ERROR)
+        throw std::runtime_error("renderer: GL error " + std::to_string(err) + " drawing view " +
+                                 std::string(viewName(v)));
+    const auto t2 = Clock::now();
+    I.ctx->readback(I.image);
+    const auto t3 = Clock::now();
+    I.timing = {ms(t0, t1), ms(t1, t2), ms(t2, t3)};
+    return I.image;
+}
+
+const RenderSettings& Renderer::settings() const { return impl_->s; }
+PixelRect Renderer::hudRegion() const { return render::hudRegion(impl_->s.width, impl_->s.height); }
+PixelRect Renderer::legendRegion() const { return render::legendRegion(impl_->s.width, impl_->s.height); }
+GLInfo Renderer::info() { return glInfo(*impl_->ctx); }
+Renderer::Timing Renderer::lastTiming() const { return impl_->timing; }
+
+} // namespace gs::render
