@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(grainscope_tests
   test_contact_law.cpp
+  test_render.cpp
   test_collisions.cpp
   test_neighbor.cpp
   test_free.cpp
@@ -18,7 +19,7 @@ add_executable(grainscope_tests
   helpers.cpp
   run_compare.cpp
 )
-target_link_libraries(grainscope_tests PRIVATE grainscope_app GTest::gtest_main)
+target_link_libraries(grainscope_tests PRIVATE grainscope_app grainscope_render GTest::gtest_main)
 target_include_directories(grainscope_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(grainscope_tests PRIVATE
   GRAINSCOPE_BIN="$<TARGET_FILE:grainscope>"

@@ -1,0 +1,503 @@
+// render/: colour maps, views, the GL renderer (pixels of known disks, zoom, HUD region),
+// PNG round trip, MP4 frames, the render thread (back-pressure, segments, errors).
+#include "colormap.h"
+#include "gl_context.h"
+#include "movie.h"
+#include "pipeline.h"
+#include "png.h"
+#include "renderer.h"
+#include "views.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include <unistd.h>
+
+using namespace gs::render;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Per process: other checkouts may run the suite on this machine at the same time.
+fs::path freshDir(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("grainscope_test_render_" + std::to_string(::getpid()) + "_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+// Three disks of known positions, radii and kinetic energies in a walled 10 x 10 box.
+Frame threeDisks() {
+    Frame f;
+    f.has_walls = true;
+    f.x_left = 0, f.x_right = 10, f.y_bottom = 0, f.y_top = 10;
+    f.x = {2.0f, 5.0f, 8.0f};
+    f.y = {3.0f, 5.0f, 7.0f};
+    f.r = {1.0f, 0.8f, 1.2f};
+    f.ke = {1e-2f, 1e-4f, 1e-7f};
+    f.t = 1.5, f.f_over_f0 = 0.42, f.strain = 3e-3, f.ekin = 0.0101;
+    f.sliding_count = 7, f.contacts_count = 20;
+    for (int k = 0; k <= 50; ++k) f.history.push_back({0.01f * k, static_cast<float>(k % 7), 0.001f * k});
+    f.title = "three";
+    return f;
+}
+
+Rgb8 pixel(const Image& img, int x, int y) {
+    const std::uint8_t* p = img.at(x, y);
+    return {p[0], p[1], p[2]};
+}
+
+// Where along a row (dir = +1/-1 in x) or column (in y) the pixel colour crosses halfway between
+// the disk's colour and the background: the edge, in pixels from the centre pixel's centre.
+double edgeDistance(const Image& img, int cx, int cy, int dx, int dy, Rgb8 inside, Rgb8 outside) {
+    // channel with the largest contrast
+    const int d[3] = {inside.r - outside.r, inside.g - outside.g, inside.b - outside.b};
+    int c = 0;
+    for (int k = 1; k < 3; ++k)
+        if (std::abs(d[k]) > std::abs(d[c])) c = k;
+    auto frac = [&](int k) {
+        const std::uint8_t* p = img.at(cx + k * dx, cy + k * dy);
+        const int o = c == 0 ? outside.r : c == 1 ? outside.g : outside.b;
+        return (p[c] - o) / static_cast<double>(d[c]);
+    };
+    double prev = frac(0);
+    for (int k = 1;; ++k) {
+        const int x = cx + k * dx, y = cy + k * dy;
+        if (x < 0 || y < 0 || x >= img.w || y >= img.h) return -1;
+        const double f = frac(k);
+        if (f < 0.5) return (k - 1) + (prev - 0.5) / (prev - f); // linear between the two pixel centres
+        prev = f;
+    }
+}
+
+// The brief asks for the edge within a pixel of the true radius; it is within 0.1 px here, and a
+// tighter bound catches a coverage formula that is off by half a pixel.
+constexpr double kEdgeTol = 0.35;
+
+bool near(Rgb8 a, Rgb8 b, int tol) {
+    return std::abs(a.r - b.r) <= tol && std::abs(a.g - b.g) <= tol && std::abs(a.b - b.b) <= tol;
+}
+
+} // namespace
+
+TEST(RenderColormap, EndpointsClampAndMidpoints) {
+    EXPECT_EQ(colormap(Colormap::Viridis, 0), (Rgb8{68, 1, 84}));
+    EXPECT_EQ(colormap(Colormap::Viridis, 1), (Rgb8{253, 231, 37}));
+    EXPECT_EQ(colormap(Colormap::Viridis, -3), colormap(Colormap::Viridis, 0));
+    EXPECT_EQ(colormap(Colormap::Viridis, 7), colormap(Colormap::Viridis, 1));
+    EXPECT_EQ(colormap(Colormap::Viridis, std::nan("")), colormap(Colormap::Viridis, 0));
+    EXPECT_EQ(colormap(Colormap::Diverging, 0.5), (Rgb8{247, 247, 247}));
+    // Halfway between two control points is their mean.
+    EXPECT_EQ(colormap(Colormap::Viridis, 0.0625), (Rgb8{70, 23, 103}));
+    // Viridis gets lighter along the map (perceptual: sum of channels as a rough proxy).
+    int last = -1;
+    for (int k = 0; k <= 20; ++k) {
+        const Rgb8 c = colormap(Colormap::Viridis, k / 20.0);
+        const int l = 2 * c.r + 7 * c.g + c.b;
+        EXPECT_GT(l, last) << "at t = " << k / 20.0;
+        last = l;
+    }
+}
+
+TEST(RenderViews, NamesParseAndNeeds) {
+    for (View v : kAllViews) EXPECT_EQ(parseView(std::string(viewName(v))), v);
+    EXPECT_EQ(parseView("ke-hot"), View::KeHot);
+    try {
+        parseView("kinetic");
+        FAIL() << "parseView accepted 'kinetic'";
+    } catch (const std::invalid_argument& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("'kinetic'"), std::string::npos) << m;
+        for (View v : kAllViews) EXPECT_NE(m.find(std::string(viewName(v))), std::string::npos) << m;
+    }
+    EXPECT_TRUE(needsOf(View::Ke).kinetic);
+    EXPECT_FALSE(needsOf(View::Ke).contacts);
+    EXPECT_TRUE(needsOf(View::Status).changed);
+    EXPECT_TRUE(needsOf(View::Boxes).boxes);
+    EXPECT_TRUE(needsOf(View::Displacement).displacement);
+}
+
+TEST(RenderContext, ReportsGLVersionAndRenderer) {
+    const GLInfo info = probeGLInfo();
+    std::printf("[ GL       ] %s (vendor %s)\n", info.summary().c_str(), info.vendor.c_str());
+    EXPECT_EQ(info.backend, "OSMesa");
+    EXPECT_FALSE(info.renderer.empty());
+    int major = 0;
+    std::sscanf(info.version.c_str(), "%d", &major);
+    EXPECT_GE(major, 3) << info.version;
+}
+
+TEST(RenderDraw, ThreeDisksHaveTheirColoursBackgroundAndRadius) {
+    RenderSettings s;
+    s.width = 640, s.height = 480, s.hud = false, s.legend = false;
+    Renderer r(s);
+    const Frame f = threeDisks();
+    const Image& img = r.draw(f, View::Ke);
+    ASSERT_EQ(img.w, 640);
+    ASSERT_EQ(img.h, 480);
+
+    // The mapping, worked out by hand: box 10 + 2 x 3 % margin = 10.6 fits 480 px; centred in x.
+    const double scale = 480 / 10.6;
+    const Mapping m = worldToPixel(f, s);
+    EXPECT_NEAR(m.scale, scale, 1e-9);
+    EXPECT_NEAR(m.px(-0.3), 80, 1e-9);
+    EXPECT_NEAR(m.py(10.3), 0, 1e-9);
+
+    const KeScale ks = keScale(f);
+    EXPECT_NEAR(ks.hi, -2, 1e-6);
+    EXPECT_NEAR(ks.lo, -8, 1e-6);
+    const Rgb8 expected[3] = {colormap(Colormap::Viridis, 1.0), colormap(Colormap::Viridis, 4.0 / 6),
+                              colormap(Colormap::Viridis, 1.0 / 6)};
+    for (int i = 0; i < 3; ++i) {
+        const double px = m.px(f.x[i]), py = m.py(f.y[i]);
+        const int cx = static_cast<int>(px), cy = static_cast<int>(py);
+        EXPECT_EQ(pixel(img, cx, cy), keColor(f.ke[i], ks)) << "disk " << i;
+        EXPECT_TRUE(near(pixel(img, cx, cy), expected[i], 1)) << "disk " << i;
+        EXPECT_EQ(img.at(cx, cy)[3], 255);
+        // The edge in four directions, within kEdgeTol pixels of the true radius (measured from the
+        // centre pixel's centre, which is off the disk's centre by < 0.5 px: corrected here).
+        const double rpx = f.r[i] * scale;
+        const double ox = cx + 0.5 - px, oy = cy + 0.5 - py;
+        EXPECT_NEAR(edgeDistance(img, cx, cy, +1, 0, expected[i], kBackground) + ox, rpx, kEdgeTol) << "disk " << i;
+        EXPECT_NEAR(edgeDistance(img, cx, cy, -1, 0, expected[i], kBackground) - ox, rpx, kEdgeTol) << "disk " << i;
+        EXPECT_NEAR(edgeDistance(img, cx, cy, 0, +1, expected[i], kBackground) + oy, rpx, kEdgeTol) << "disk " << i;
+        EXPECT_NEAR(edgeDistance(img, cx, cy, 0, -1, expected[i], kBackground) - oy, rpx, kEdgeTol) << "disk " << i;
+        // Just outside the radius (1.5 px) is background.
+        EXPECT_EQ(pixel(img, static_cast<int>(px + rpx + 1.5), cy), kBackground) << "disk " << i;
+    }
+    // Background: letterbox margin, an empty spot inside the box; every pixel opaque.
+    EXPECT_EQ(pixel(img, 10, 240), kBackground);
+    EXPECT_EQ(pixel(img, static_cast<int>(m.px(8)), static_cast<int>(m.py(2))), kBackground);
+    // The walls are drawn where they are (2 px dark lines).
+    const Rgb8 wall = pixel(img, static_cast<int>(m.px(0)), static_cast<int>(m.py(5)));
+    EXPECT_LT(wall.r, 160) << "no wall at x = 0";
+    const Rgb8 top = pixel(img, static_cast<int>(m.px(5)), static_cast<int>(m.py(10)));
+    EXPECT_LT(top.r, 160) << "no wall at y = 10";
+    for (std::size_t k = 3; k < img.rgba.size(); k += 4) ASSERT_EQ(img.rgba[k], 255) << "alpha at byte " << k;
+}
+
+TEST(RenderDraw, ZoomMapsTheRectangleOntoTheImage) {
+    const Frame f = threeDisks();
+    // [0, 8] x [1, 7] at 640 x 480: 80 px per unit; and [4, 6] x [4.25, 5.75]: 320 px per unit,
+    // where disk 1 (r = 0.8) is 256 px: larger than a GL point, drawn as a quad.
+    struct Case {
+        double x0, y0, x1, y1;
+    };
+    for (Case c : {Case{0, 1, 8, 7}, Case{4, 4.25, 6, 5.75}}) {
+        RenderSettings s;
+        s.width = 640, s.height = 480, s.hud = false, s.legend = false;
+        s.has_zoom = true, s.zx0 = c.x0, s.zy0 = c.y0, s.zx1 = c.x1, s.zy1 = c.y1;
+        Renderer r(s);
+        const Image& img = r.draw(f, View::Ke);
+        const double scale = 640 / (c.x1 - c.x0);
+        const Mapping m = worldToPixel(f, s);
+        EXPECT_NEAR(m.scale, scale, 1e-9);
+        EXPECT_NEAR(m.px(c.x0), 0, 1e-9);
+        EXPECT_NEAR(m.py(c.y1), 0, 1e-9);
+        EXPECT_NEAR(m.px(c.x1), 640, 1e-9);
+        EXPECT_NEAR(m.py(c.y0), 480, 1e-9);
+        const KeScale ks = keScale(f);
+        // disk 1 at (5, 5)
+        const double px = (5 - c.x0) * scale, py = (c.y1 - 5) * scale;
+        const int cx = static_cast<int>(px), cy = static_cast<int>(py);
+        const Rgb8 col = keColor(f.ke[1], ks);
+        EXPECT_EQ(pixel(img, cx, cy), col);
+        const double rpx = 0.8 * scale, ox = cx + 0.5 - px;
+        EXPECT_NEAR(edgeDistance(img, cx, cy, +1, 0, col, kBackground) + ox, rpx, kEdgeTol) << "zoom " << c.x0;
+        EXPECT_NEAR(edgeDistance(img, cx, cy, -1, 0, col, kBackground) - ox, rpx, kEdgeTol) << "zoom " << c.x0;
+        // Disk 0 at (2, 3), r = 1: inside the first zoom, outside the second.
+        if (c.x0 == 0) {
+            EXPECT_EQ(pixel(img, static_cast<int>(2 * scale), static_cast<int>((7 - 3) * scale)), keColor(f.ke[0], ks));
+        }
+        EXPECT_EQ(pixel(img, 2, 2), kBackground);
+    }
+}
+
+TEST(RenderHud, DrawsInItsRegionOnly) {
+    const Frame f = threeDisks();
+    RenderSettings s;
+    s.width = 640, s.height = 480, s.hud = false, s.legend = true;
+    Image without, with;
+    PixelRect hud;
+    {
+        Renderer r(s);
+        without = r.draw(f, View::Ke);
+    }
+    {
+        s.hud = true;
+        Renderer r(s);
+        with = r.draw(f, View::Ke);
+        hud = r.hudRegion();
+        EXPECT_GT(r.lastTiming().overlay_ms, 0);
+    }
+    EXPECT_EQ(hud.x0, 8);
+    EXPECT_EQ(hud.y0, 8);
+    EXPECT_EQ(hud.x1, 8 + 220);
+    EXPECT_EQ(hud.y1, 8 + 300);
+    long inside_changed = 0, dark = 0, outside_changed = 0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x) {
+            const bool differ = pixel(with, x, y) != pixel(without, x, y);
+            if (hud.contains(x, y)) {
+                inside_changed += differ;
+                const Rgb8 p = pixel(with, x, y);
+                dark += p.r < 80 && p.g < 80 && p.b < 80;
+            } else {
+                outside_changed += differ;
+            }
+        }
+    EXPECT_EQ(outside_changed, 0) << "the HUD drew outside its region";
+    EXPECT_GT(inside_changed, 5000);
+    EXPECT_GT(dark, 300) << "no text in the HUD";
+    // A disk outside the HUD region keeps its colour.
+    const Mapping m = worldToPixel(f, s);
+    const KeScale ks = keScale(f);
+    EXPECT_EQ(pixel(with, static_cast<int>(m.px(5)), static_cast<int>(m.py(5))), keColor(f.ke[1], ks));
+    for (std::size_t k = 3; k < with.rgba.size(); k += 4) ASSERT_EQ(with.rgba[k], 255) << "alpha at byte " << k;
+}
+
+TEST(RenderHud, LegendStaysInItsRegionInEveryView) {
+    Frame f = threeDisks();
+    f.vx = {1, 0, -1};
+    f.vy = {0, 1, 0};
+    f.rotation = {0.1f, -0.2f, 0};
+    f.dx = f.dy = {0.01f, 0.02f, 0};
+    f.contacts = {FrameContact{0, 1, 3.5f, 4.0f, 1.0f, 1, true}};
+    f.boxes.nx = f.boxes.ny = 2, f.boxes.wx = f.boxes.wy = 5, f.boxes.counts = {0, 1, 2, 3};
+    RenderSettings s;
+    s.width = 640, s.height = 480, s.hud = false, s.legend = false;
+    Renderer bare(s);
+    s.legend = true;
+    Renderer legend(s);
+    const PixelRect L = legend.legendRegion();
+    EXPECT_EQ(L.x1, 640 - 8);
+    for (View v : kAllViews) {
+        const Image a = bare.draw(f, v);
+        const Image& b = legend.draw(f, v);
+        long inside = 0, outside = 0;
+        for (int y = 0; y < s.height; ++y)
+            for (int x = 0; x < s.width; ++x) {
+                const bool differ = pixel(a, x, y) != pixel(b, x, y);
+                (L.contains(x, y) ? inside : outside) += differ;
+            }
+        EXPECT_EQ(outside, 0) << viewName(v);
+        EXPECT_GT(inside, 500) << viewName(v);
+    }
+}
+
+TEST(RenderDraw, ViewsDifferWhereTheyShouldAndKeHotIsBlackAboveTheMean) {
+    Frame f = threeDisks();
+    f.contacts = {FrameContact{0, 1, 3.5f, 4.0f, 2.0f, 1, false}, FrameContact{1, 2, 6.5f, 6.0f, 1.0f, 0, true}};
+    RenderSettings s;
+    s.width = 640, s.height = 480, s.hud = false, s.legend = false;
+    Renderer r(s);
+    const Mapping m = worldToPixel(f, s);
+    auto at = [&](const Image& img, double x, double y) {
+        return pixel(img, static_cast<int>(m.px(x)), static_cast<int>(m.py(y)));
+    };
+    {
+        const Image& img = r.draw(f, View::KeHot); // mean ke ~ 3.4e-3: only disk 0 above
+        EXPECT_EQ(at(img, 2, 3), kBlack);
+        EXPECT_EQ(at(img, 5, 5), kLightGrey);
+        EXPECT_EQ(at(img, 8, 7), kLightGrey);
+    }
+    {
+        const Image& img = r.draw(f, View::Sliding);
+        EXPECT_EQ(at(img, 3.5, 4.0), kSlidingRed);
+        EXPECT_EQ(at(img, 6.5, 6.0), kBackground); // closed contact: no dot
+    }
+    {
+        const Image& img = r.draw(f, View::Status);
+        EXPECT_EQ(at(img, 3.5, 4.0), kSlidingStatus);
+        EXPECT_EQ(at(img, 6.5, 6.0), kClosedBlue);
+    }
+    {
+        const Image& img = r.draw(f, View::Forces); // segment from disk 0 to disk 1, on its midpoint
+        const Rgb8 mid = at(img, 3.5, 4.0);
+        EXPECT_LT(mid.r, 100);
+    }
+}
+
+TEST(RenderPng, RoundTripAndErrors) {
+    const fs::path d = freshDir("png");
+    RenderSettings s;
+    s.width = 320, s.height = 240;
+    Renderer r(s);
+    const Image& img = r.draw(threeDisks(), View::Ke);
+    const std::string path = (d / "a.png").string();
+    writePng(path, img);
+    const Image back = readPng(path);
+    EXPECT_EQ(back.w, img.w);
+    EXPECT_EQ(back.h, img.h);
+    EXPECT_TRUE(back.rgba == img.rgba);
+    const std::string bad = (d / "missing" / "b.png").string();
+    try {
+        writePng(bad, img);
+        FAIL() << "wrote into a missing directory";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(readPng(bad), std::runtime_error);
+    fs::remove_all(d);
+}
+
+TEST(RenderMovie, TwelveFramesProbeBack) {
+    const fs::path d = freshDir("movie");
+    const std::string path = (d / "m.mp4").string();
+    RenderSettings s;
+    s.width = 320, s.height = 240;
+    Renderer r(s);
+    Frame f = threeDisks();
+    {
+        MovieWriter mw(path, 320, 240, MovieSettings{});
+        for (int k = 0; k < 12; ++k) {
+            f.x[1] = 5.0f + 0.2f * k;
+            mw.add(r.draw(f, View::Ke));
+        }
+        EXPECT_EQ(mw.frames(), 12);
+        mw.finish();
+    }
+    const MovieProbe p = probeMovie(path);
+    EXPECT_EQ(p.frames, 12);
+    EXPECT_EQ(p.w, 320);
+    EXPECT_EQ(p.h, 240);
+    EXPECT_NEAR(p.fps, 30, 1e-6);
+    EXPECT_EQ(p.codec, "h264");
+    EXPECT_EQ(p.pix_fmt, "yuv420p");
+    EXPECT_TRUE(p.bt709);
+    EXPECT_TRUE(p.moov_first) << "not faststart";
+    EXPECT_THROW(MovieWriter((d / "odd.mp4").string(), 321, 240), std::invalid_argument);
+    const std::string bad = (d / "missing" / "m.mp4").string();
+    try {
+        MovieWriter mw(bad, 320, 240);
+        FAIL() << "opened a movie in a missing directory";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(probeMovie(bad), std::runtime_error);
+    fs::remove_all(d);
+}
+
+namespace {
+long countPngs(const fs::path& dir) {
+    long n = 0;
+    for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ".png";
+    return n;
+}
+} // namespace
+
+TEST(RenderPipeline, BackPressureBlocksAndEveryFrameArrives) {
+    const fs::path d = freshDir("pipeline");
+    PipelineSettings ps;
+    ps.render.width = 320, ps.render.height = 240;
+    ps.queue_capacity = 2;
+    ps.outputs = {ViewOutput{View::Ke, (d / "ke").string(), (d / "ke.mp4").string()},
+                  ViewOutput{View::Sliding, (d / "sliding").string(), ""}};
+    constexpr int kFrames = 10;
+    static constexpr int kDelayMs = 40;
+    ps.before_frame = [](const Frame&) { std::this_thread::sleep_for(std::chrono::milliseconds(kDelayMs)); };
+    RenderPipeline p(ps);
+    EXPECT_TRUE(p.needs().kinetic);
+    EXPECT_TRUE(p.needs().contacts);
+    double blocked_ms = 0;
+    for (int k = 0; k < kFrames; ++k) {
+        Frame f = threeDisks();
+        f.step = k;
+        const auto t0 = std::chrono::steady_clock::now();
+        EXPECT_TRUE(p.submit(std::move(f)));
+        blocked_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        EXPECT_LE(p.maxQueued(), 2u);
+    }
+    // With 2 waiting and 1 being drawn, the last 7 submits each wait for one slow frame.
+    EXPECT_GT(blocked_ms, 0.8 * (kFrames - 3) * kDelayMs) << "submit did not block";
+    p.close();
+    EXPECT_FALSE(p.submit(threeDisks()));
+    EXPECT_EQ(p.framesDone(), kFrames);
+    EXPECT_EQ(countPngs(d / "ke"), kFrames);
+    EXPECT_EQ(countPngs(d / "sliding"), kFrames);
+    EXPECT_TRUE(fs::exists(d / "ke" / "frame_000000.png"));
+    EXPECT_TRUE(fs::exists(d / "ke" / "frame_000009.png"));
+    EXPECT_EQ(probeMovie((d / "ke.mp4").string()).frames, kFrames);
+    fs::remove_all(d);
+}
+
+TEST(RenderPipeline, SegmentMoviesGetTheirFrames) {
+    const fs::path d = freshDir("segments");
+    PipelineSettings ps;
+    ps.render.width = 320, ps.render.height = 240;
+    ps.outputs = {ViewOutput{View::Ke, "", (d / "all.mp4").string()}};
+    RenderPipeline p(ps);
+    EXPECT_FALSE(p.needs().contacts);
+    const std::string a = (d / "precursor_1.mp4").string(), b = (d / "precursor_2.mp4").string();
+    p.openMovie(View::Status, a);
+    EXPECT_TRUE(p.needs().contacts);
+    for (int k = 0; k < 3; ++k) p.submit(threeDisks());
+    p.closeMovie(View::Status);
+    for (int k = 0; k < 2; ++k) p.submit(threeDisks());
+    p.openMovie(View::Status, b);
+    for (int k = 0; k < 4; ++k) p.submit(threeDisks());
+    p.close(); // closes b
+    EXPECT_EQ(probeMovie(a).frames, 3);
+    EXPECT_EQ(probeMovie(b).frames, 4);
+    EXPECT_EQ(probeMovie((d / "all.mp4").string()).frames, 9);
+    fs::remove_all(d);
+}
+
+TEST(RenderPipeline, ErrorsNameThePath) {
+    const fs::path d = freshDir("errors");
+    {   // a PNG directory that cannot be created (a regular file is in the way)
+        std::ofstream(d / "file") << "x";
+        PipelineSettings ps;
+        ps.render.width = 320, ps.render.height = 240;
+        const std::string bad = (d / "file" / "frames").string();
+        ps.outputs = {ViewOutput{View::Ke, bad, ""}};
+        try {
+            RenderPipeline p(ps);
+            FAIL() << "created a PNG directory under a file";
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+        }
+    }
+    {   // the directory disappears: the render thread's failure surfaces at submit or close
+        PipelineSettings ps;
+        ps.render.width = 320, ps.render.height = 240;
+        const fs::path gone = d / "gone";
+        ps.outputs = {ViewOutput{View::Ke, gone.string(), ""}};
+        RenderPipeline p(ps);
+        fs::remove_all(gone);
+        std::string msg;
+        try {
+            for (int k = 0; k < 20; ++k) p.submit(threeDisks());
+            p.close();
+        } catch (const std::runtime_error& e) {
+            msg = e.what();
+        }
+        EXPECT_NE(msg.find((gone / "frame_000000.png").string()), std::string::npos) << msg;
+        EXPECT_THROW(p.submit(threeDisks()), std::runtime_error); // sticky
+    }
+    {   // a segment movie that cannot be opened
+        PipelineSettings ps;
+        ps.render.width = 320, ps.render.height = 240;
+        RenderPipeline p(ps);
+        const std::string bad = (d / "missing" / "seg.mp4").string();
+        p.openMovie(View::Ke, bad);
+        std::string msg;
+        try {
+            for (int k = 0; k < 20; ++k) p.submit(threeDisks());
+            p.close();
+        } catch (const std::runtime_error& e) {
+            msg = e.what();
+        }
+        EXPECT_NE(msg.find(bad), std::string::npos) << msg;
+    }
+    fs::remove_all(d);
+}
