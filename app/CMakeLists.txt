@@ -10,6 +10,8 @@ add_library(grainscope_app STATIC
   commands.cpp
   run_info.cpp
   run_file.cpp
+  plot.cpp
+  export_csv.cpp
 )
 target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(grainscope_app PUBLIC grainscope_engine tomlplusplus::tomlplusplus fmt::fmt

@@ -16,6 +16,7 @@ add_executable(grainscope_tests
   test_fuzz_corpus.cpp
   test_crash.cpp
   test_bad_files.cpp
+  test_plot.cpp
   helpers.cpp
   run_compare.cpp
 )

@@ -1,0 +1,31 @@
+// `grainscope plot FILE.h5 --figure NAME -o OUT`: the paper's figures from a run file,
+// drawn by gnuplot (Debian's gnuplot-nox) run as a child process.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace gs {
+
+struct PlotOptions {
+    std::string file;   // run file
+    std::string figure; // one of plotFigureNames()
+    std::string output; // .png (pngcairo), .svg or .pdf (pdfcairo, width/height at 100 dpi)
+    std::string data;   // "" or a text file for the plotted columns (header line "# name name ...")
+    int event = -1;     // --figure precursor: row of /events/precursors, from 0
+    int width = 800, height = 600; // pixels
+};
+
+// Returns an exit code of commands.h: 0 done, 2 bad input (unknown figure, a column the file
+// does not have, --event out of range, no loading rows, unwritable output, no gnuplot),
+// 1 gnuplot failed (its messages are shown). Errors go to stderr.
+int plotCommand(const PlotOptions& o);
+
+// The figures, in the paper's order, each with a line saying what it shows.
+struct FigureInfo {
+    const char* name;
+    const char* what;
+};
+const std::vector<FigureInfo>& plotFigures();
+
+} // namespace gs

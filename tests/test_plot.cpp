@@ -1,0 +1,525 @@
+// Figures (`plot`) and CSV export of a run file: every figure renders at the requested size
+// in each format, --data holds the plotted columns, the errors name what is wrong.
+#include "export_csv.h"
+#include "h5.h"
+#include "helpers.h"
+#include "plot.h"
+#include "run_file.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <sys/stat.h>
+
+namespace gs {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+// Width and height from a PNG's IHDR chunk; {0, 0} when it is not a PNG.
+std::pair<unsigned, unsigned> pngSize(const std::string& path) {
+    const std::string s = readText(path);
+    if (s.size() < 24 || s.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || s.compare(12, 4, "IHDR") != 0) return {0, 0};
+    auto be32 = [&](std::size_t at) {
+        unsigned v = 0;
+        for (int k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(s[at + k]);
+        return v;
+    };
+    return {be32(16), be32(20)};
+}
+
+struct Captured {
+    int code;
+    std::string err;
+};
+
+Captured plotCapture(const PlotOptions& o) {
+    testing::internal::CaptureStderr();
+    testing::internal::CaptureStdout();
+    const int code = plotCommand(o);
+    testing::internal::GetCapturedStdout();
+    return {code, testing::internal::GetCapturedStderr()};
+}
+
+Captured exportCapture(const std::string& file, const std::string& dir) {
+    testing::internal::CaptureStderr();
+    testing::internal::CaptureStdout();
+    const int code = exportCsv(file, dir);
+    testing::internal::GetCapturedStdout();
+    return {code, testing::internal::GetCapturedStderr()};
+}
+
+// Sets PATH for the lifetime of this object.
+class PathOverride {
+public:
+    explicit PathOverride(const std::string& path) {
+        if (const char* p = std::getenv("PATH")) old_ = p;
+        setenv("PATH", path.c_str(), 1);
+    }
+    ~PathOverride() { setenv("PATH", old_.c_str(), 1); }
+
+private:
+    std::string old_;
+};
+
+std::vector<std::string> splitLines(const std::string& text) {
+    std::vector<std::string> lines;
+    std::stringstream ss(text);
+    for (std::string l; std::getline(ss, l);) lines.push_back(l);
+    return lines;
+}
+
+std::size_t countWords(const std::string& line, char sep) {
+    std::size_t n = 0;
+    std::stringstream ss(line);
+    for (std::string w; std::getline(ss, w, sep);)
+        if (!w.empty()) ++n;
+    return n;
+}
+
+class Plot : public testing::Test {
+protected:
+    // A tiny recorded run (`recorded`) and a copy (`full`) given the columns and the
+    // precursor table a tiny run may not have yet: power, ttest, stiffness, /events/precursors.
+    static void SetUpTestSuite() {
+        if (!dir_.empty()) return; // once for Plot and Export
+        dir_ = test::scratchDir("plot");
+        recorded_ = dir_ + "/tiny.h5";
+        const auto r = test::runCommand(test::grainscope() + " run " + test::sourceDir() +
+                                        "/scenes/biaxial_tiny.toml -o " + recorded_ + " --quiet");
+        ASSERT_EQ(r.code, 0) << r.output;
+        full_ = dir_ + "/full.h5";
+        fs::copy_file(recorded_, full_, fs::copy_options::overwrite_existing);
+        h5::silenceErrors();
+        h5::Handle f = h5::openFile(full_, /*writable=*/true);
+        h5::Handle s = h5::openGroup(f, "series");
+        const auto t = h5::readDoubles(s, "t");
+        const auto fo = h5::readDoubles(s, "f_over_f0");
+        const auto ph = h5::readDoubles(s, "phase");
+        // Missing, or NaN throughout: a run that did not measure it.
+        auto synth = [&](const char* name, auto fn) {
+            if (h5::exists(s, name)) {
+                const auto v = h5::readDoubles(s, name);
+                bool some = false;
+                for (std::size_t k = 0; k < v.size(); ++k) some = some || (ph[k] == 2 && !std::isnan(v[k]));
+                if (some) return;
+            }
+            std::vector<double> v(t.size());
+            for (std::size_t k = 0; k < t.size(); ++k) v[k] = fn(k);
+            h5::writeDoubles(s, name, v);
+        };
+        synth("power", [&](std::size_t k) { return 1e-3 * fo[k] * fo[k]; });
+        synth("ttest", [&](std::size_t k) { return std::sin(t[k]); });
+        synth("stiffness", [&](std::size_t k) { return std::cos(3 * t[k]); });
+        if (!h5::exists(f, "events/precursors")) {
+            // Two events on loading rows, a third of the way and half way.
+            std::vector<std::size_t> load;
+            for (std::size_t k = 0; k < ph.size(); ++k)
+                if (ph[k] == 2) load.push_back(k);
+            ASSERT_GT(load.size(), 40u);
+            h5::Handle ev = h5::openOrCreateGroup(f, "events");
+            h5::Handle p = h5::openOrCreateGroup(ev, "precursors");
+            std::vector<double> ts, tm, te, ff;
+            for (std::size_t at : {load[load.size() / 3], load[load.size() / 2]}) {
+                ts.push_back(t[at]);
+                tm.push_back(t[at + 2]);
+                te.push_back(t[at + 5]);
+                ff.push_back(fo[at]);
+            }
+            h5::writeDoubles(p, "t_start", ts);
+            h5::writeDoubles(p, "t_min", tm);
+            h5::writeDoubles(p, "t_end", te);
+            h5::writeDoubles(p, "f_over_f0", ff);
+            h5::writeInts(p, "sliding_before", {40, 50});
+            h5::writeInts(p, "sliding_min", {30, 45});
+            for (const char* c : {"drop_fraction", "ekin_peak", "t_ekin_peak", "stiffness_min", "ttest_max"})
+                h5::writeDoubles(p, c, {0.25, 0.1});
+        }
+        h5::flush(f);
+    }
+
+    // Rows of phase 2; regular: not counting the extra (dense) rows, except a last one.
+    static std::size_t loadingRows(const std::string& file, bool regular = false) {
+        h5::Handle f = openRunFile(file);
+        const auto phase = h5::readDoubles(f, "series/phase");
+        const auto dense = h5::exists(f, "series/dense") ? h5::readDoubles(f, "series/dense")
+                                                         : std::vector<double>(phase.size(), 0);
+        std::size_t n = 0, last = 0;
+        for (std::size_t k = 0; k < phase.size(); ++k)
+            if (phase[k] == 2) {
+                n += !regular || dense[k] != 1;
+                last = k;
+            }
+        if (regular && dense[last] == 1) ++n;
+        return n;
+    }
+
+    static std::size_t precursorRows(const std::string& file) {
+        h5::Handle f = openRunFile(file);
+        return h5::readDoubles(f, "events/precursors/t_start").size();
+    }
+
+    static PlotOptions options(const std::string& file, const std::string& figure, const std::string& out) {
+        PlotOptions o;
+        o.file = file;
+        o.figure = figure;
+        o.output = out;
+        o.width = 640;
+        o.height = 480;
+        if (figure == "precursor") o.event = 0;
+        return o;
+    }
+
+    static std::string dir_, recorded_, full_;
+};
+std::string Plot::dir_, Plot::recorded_, Plot::full_;
+
+class Export : public Plot {};
+
+TEST_F(Plot, EveryFigureRendersAPngOfTheRequestedSize) {
+    for (const FigureInfo& fig : plotFigures()) {
+        const std::string out = dir_ + "/" + fig.name + ".png";
+        PlotOptions o = options(full_, fig.name, out);
+        o.width = 520 + 10 * static_cast<int>(std::string(fig.name).size()); // a different size each
+        o.height = 390;
+        const auto r = plotCapture(o);
+        ASSERT_EQ(r.code, 0) << fig.name << ": " << r.err;
+        const auto [w, h] = pngSize(out);
+        EXPECT_EQ(w, static_cast<unsigned>(o.width)) << fig.name;
+        EXPECT_EQ(h, 390u) << fig.name;
+        EXPECT_GT(fs::file_size(out), 8000u) << fig.name << ": an almost empty image";
+    }
+}
+
+TEST_F(Plot, TheRecordedFileDrawsWhatItHasAndNamesWhatItLacks) {
+    // The figures of the columns every run file has, straight from the recording; the newer
+    // columns either draw or are named as missing (whichever this grainscope records).
+    for (const FigureInfo& fig : plotFigures()) {
+        const std::string out = dir_ + "/recorded-" + fig.name + ".png";
+        const auto r = plotCapture(options(recorded_, fig.name, out));
+        const std::string name = fig.name;
+        if (name == "power" || name == "ttest" || name == "precursor") {
+            if (r.code == 0) continue;
+            EXPECT_EQ(r.code, 2) << r.err;
+            EXPECT_NE(r.err.find(recorded_), std::string::npos) << r.err;
+            EXPECT_TRUE(r.err.find("has no series column") != std::string::npos ||
+                        r.err.find("holds no values") != std::string::npos ||
+                        r.err.find("has no precursor events") != std::string::npos)
+                << r.err;
+            continue;
+        }
+        ASSERT_EQ(r.code, 0) << name << ": " << r.err;
+        EXPECT_EQ(pngSize(out), std::make_pair(640u, 480u)) << name;
+    }
+}
+
+TEST_F(Plot, DataFileHoldsThePlottedColumns) {
+    const std::size_t loading = loadingRows(full_), regularLoading = loadingRows(full_, /*regular=*/true);
+    ASSERT_GT(loading, 10u);
+    struct Case {
+        const char* figure;
+        std::vector<std::string> columns;
+    } cases[] = {
+        {"stress-strain", {"strain", "stress"}},
+        {"kinetic-energy", {"f_over_f0", "ekin"}},
+        {"volume-contacts", {"f_over_f0", "dV_over_V0", "dM_over_M0"}},
+        {"power", {"f_over_f0", "power", "contacts"}},
+        {"sliding", {"f_over_f0", "sliding"}},
+        {"normal-forces", {"f_over_f0", "fn_mean", "fn_sliding_mean"}},
+        {"transitions", {"f_over_f0", "cs", "sc", "so", "co", "os", "oc"}},
+        {"ttest", {"f_over_f0", "ttest"}},
+        {"precursor", {"t", "sliding", "ekin", "stiffness", "ttest"}},
+    };
+    for (const Case& c : cases) {
+        PlotOptions o = options(full_, c.figure, dir_ + "/data-" + c.figure + ".png");
+        o.data = dir_ + "/" + c.figure + ".dat";
+        const auto r = plotCapture(o);
+        ASSERT_EQ(r.code, 0) << c.figure << ": " << r.err;
+        const auto lines = splitLines(readText(o.data));
+        ASSERT_FALSE(lines.empty()) << c.figure;
+        std::string header = "#";
+        for (const auto& n : c.columns) header += " " + n;
+        EXPECT_EQ(lines[0], header) << c.figure;
+        for (std::size_t k = 1; k < lines.size(); ++k)
+            ASSERT_EQ(countWords(lines[k], ' '), c.columns.size()) << c.figure << " line " << k << ": " << lines[k];
+        if (std::string(c.figure) == "precursor") {
+            // The event (t_start to t_end: 5 rows) and at least 10 rows either side.
+            EXPECT_GE(lines.size() - 1, 25u);
+            EXPECT_LT(lines.size() - 1, loading);
+        } else if (std::string(c.figure) == "transitions") {
+            EXPECT_EQ(lines.size() - 1, regularLoading) << c.figure << ": regular loading rows";
+        } else {
+            EXPECT_EQ(lines.size() - 1, loading) << c.figure << ": loading rows only";
+        }
+    }
+    // The values are the file's, at full precision: the first loading row's E_kin.
+    h5::Handle f = openRunFile(full_);
+    const auto phase = h5::readDoubles(f, "series/phase");
+    const auto ekin = h5::readDoubles(f, "series/ekin");
+    std::size_t first = 0;
+    while (phase[first] != 2) ++first;
+    std::stringstream row(splitLines(readText(dir_ + "/kinetic-energy.dat"))[1]);
+    double x = 0, e = 0;
+    row >> x >> e;
+    EXPECT_EQ(e, ekin[first]);
+}
+
+TEST_F(Plot, SvgAndPdfOutputs) {
+    PlotOptions o = options(full_, "sliding", dir_ + "/sliding.svg");
+    auto r = plotCapture(o);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string svg = readText(o.output);
+    EXPECT_NE(svg.find("<svg"), std::string::npos);
+    EXPECT_NE(svg.find("width=\"640\""), std::string::npos) << svg.substr(0, 600);
+    EXPECT_NE(svg.find("height=\"480\""), std::string::npos) << svg.substr(0, 600);
+
+    o = options(full_, "precursor", dir_ + "/precursor.PDF"); // the extension in any case
+    r = plotCapture(o);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string pdf = readText(o.output);
+    EXPECT_EQ(pdf.compare(0, 5, "%PDF-"), 0);
+    // 6.4 x 4.8 inches at 72 points an inch.
+    EXPECT_NE(pdf.find("/MediaBox [ 0 0 460"), std::string::npos); // cairo rounds to whole points
+    EXPECT_NE(pdf.find(" 345"), std::string::npos);
+}
+
+TEST_F(Plot, PathsWithQuotesAndSpacesAreSafe) {
+    const std::string sub = dir_ + "/it's a \"dir\"; $(touch pwned)";
+    fs::create_directories(sub);
+    const std::string in = sub + "/run 'one'.h5";
+    fs::copy_file(full_, in, fs::copy_options::overwrite_existing);
+    PlotOptions o = options(in, "kinetic-energy", sub + "/E 'kin' `x`.png");
+    const auto r = plotCapture(o);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(pngSize(o.output), std::make_pair(640u, 480u));
+    EXPECT_FALSE(fs::exists("pwned"));
+    EXPECT_FALSE(fs::exists(sub + "/pwned"));
+}
+
+TEST_F(Plot, UnknownFigureListsTheFigures) {
+    const auto r = plotCapture(options(full_, "stress_strain", dir_ + "/x.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("unknown figure 'stress_strain'"), std::string::npos) << r.err;
+    for (const FigureInfo& fig : plotFigures()) EXPECT_NE(r.err.find(fig.name), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ + "/x.png"));
+}
+
+TEST_F(Plot, MissingColumnIsNamed) {
+    const std::string file = dir_ + "/no_ttest.h5";
+    fs::copy_file(full_, file, fs::copy_options::overwrite_existing);
+    {
+        h5::Handle f = h5::openFile(file, true);
+        h5::remove(f, "series/ttest");
+        h5::flush(f);
+    }
+    for (const char* figure : {"ttest", "precursor"}) {
+        const auto r = plotCapture(options(file, figure, dir_ + "/x.png"));
+        EXPECT_EQ(r.code, 2) << figure;
+        EXPECT_NE(r.err.find(file + " has no series column 'ttest'"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("without the t-test"), std::string::npos) << r.err;
+    }
+    EXPECT_EQ(plotCapture(options(file, "sliding", dir_ + "/x.png")).code, 0);
+
+    // The column is there but the run did not measure it.
+    {
+        h5::Handle f = h5::openFile(file, true);
+        const auto t = h5::readDoubles(f, "series/t");
+        h5::Handle s = h5::openGroup(f, "series");
+        h5::writeDoubles(s, "ttest", std::vector<double>(t.size(), NAN));
+        h5::flush(f);
+    }
+    const auto r = plotCapture(options(file, "ttest", dir_ + "/x.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(file + ": series column 'ttest' holds no values"), std::string::npos) << r.err;
+}
+
+TEST_F(Plot, TransitionsSumTheDenseRowsIntoTheRegularOnes) {
+    const std::string file = dir_ + "/dense.h5";
+    fs::copy_file(full_, file, fs::copy_options::overwrite_existing);
+    std::size_t loading = 0, regular = 0;
+    double cs_total = 0;
+    {
+        h5::Handle f = h5::openFile(file, true);
+        h5::Handle s = h5::openGroup(f, "series");
+        const auto ph = h5::readDoubles(s, "phase");
+        const auto cs = h5::readDoubles(s, "cs");
+        std::vector<double> dense(ph.size(), 0);
+        for (std::size_t k = 0; k < ph.size(); ++k) {
+            if (ph[k] != 2) continue;
+            dense[k] = (loading % 4 != 3) ? 1 : 0; // three dense rows, then a regular one
+            regular += dense[k] == 0;
+            ++loading;
+            cs_total += cs[k];
+        }
+        if (dense.back() == 1) ++regular; // the last row closes the sum
+        h5::writeDoubles(s, "dense", dense);
+        h5::flush(f);
+    }
+    PlotOptions o = options(file, "transitions", dir_ + "/dense.png");
+    o.data = dir_ + "/dense.dat";
+    const auto r = plotCapture(o);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto lines = splitLines(readText(o.data));
+    ASSERT_EQ(lines.size(), regular + 1);
+    double sum = 0;
+    for (std::size_t k = 1; k < lines.size(); ++k) {
+        std::stringstream ss(lines[k]);
+        double f = 0, c = 0;
+        ss >> f >> c;
+        sum += c;
+    }
+    EXPECT_EQ(sum, cs_total);
+}
+
+TEST_F(Plot, EventOutOfRangeSaysHowManyThereAre) {
+    const std::size_t n = precursorRows(full_);
+    PlotOptions o = options(full_, "precursor", dir_ + "/x.png");
+    for (int bad : {static_cast<int>(n), 99, -5}) {
+        o.event = bad;
+        const auto r = plotCapture(o);
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find(fmt::format("has {} precursor event", n)), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("--event " + std::to_string(bad)), std::string::npos) << r.err;
+    }
+    o.event = -1;
+    auto r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("needs --event"), std::string::npos) << r.err;
+    o = options(full_, "sliding", dir_ + "/x.png");
+    o.event = 0;
+    r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--event is for --figure precursor"), std::string::npos) << r.err;
+}
+
+TEST_F(Plot, NoLoadingRows) {
+    const std::string file = dir_ + "/prep.h5";
+    const auto run = test::runCommand(test::grainscope() + " run " + test::sourceDir() +
+                                      "/scenes/biaxial_tiny.toml -o " + file + " --quiet --until 0.5");
+    ASSERT_EQ(run.code, 0) << run.output;
+    const auto r = plotCapture(options(file, "sliding", dir_ + "/x.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("no loading-phase rows"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+}
+
+TEST_F(Plot, BadOutputsAndInputs) {
+    std::ofstream(dir_ + "/plain") << "x";
+    auto r = plotCapture(options(full_, "sliding", dir_ + "/plain/x.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("cannot write " + dir_ + "/plain/x.png"), std::string::npos) << r.err;
+
+    PlotOptions o = options(full_, "sliding", dir_ + "/x.png");
+    o.data = dir_ + "/plain/x.dat";
+    r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--data " + o.data), std::string::npos) << r.err;
+
+    r = plotCapture(options(full_, "sliding", dir_ + "/x.jpg"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(".png, .svg or .pdf"), std::string::npos) << r.err;
+
+    o = options(full_, "sliding", dir_ + "/x.png");
+    o.width = 0;
+    EXPECT_EQ(plotCapture(o).code, 2);
+
+    r = plotCapture(options(dir_ + "/plain", "sliding", dir_ + "/x.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(dir_ + "/plain"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("not an HDF5 file"), std::string::npos) << r.err;
+}
+
+TEST_F(Plot, MissingGnuplotIsAClearError) {
+    const std::string empty = dir_ + "/empty_path";
+    fs::create_directories(empty);
+    PathOverride path(empty);
+    const auto r = plotCapture(options(full_, "sliding", dir_ + "/nognuplot.png"));
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("gnuplot not found on PATH: install Debian's gnuplot-nox"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ + "/nognuplot.png"));
+}
+
+TEST_F(Plot, GnuplotFailingShowsItsMessages) {
+    const std::string bin = dir_ + "/fake_gnuplot";
+    fs::create_directories(bin);
+    std::ofstream(bin + "/gnuplot") << "#!/bin/sh\necho 'fake gnuplot: cannot draw' >&2\nexit 1\n";
+    ::chmod((bin + "/gnuplot").c_str(), 0755);
+    PathOverride path(bin);
+    const auto r = plotCapture(options(full_, "sliding", dir_ + "/failed.png"));
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("fake gnuplot: cannot draw"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ + "/failed.png")); // no empty file left behind
+}
+
+TEST_F(Export, WritesTheSeriesAndTheEventTables) {
+    const std::string out = dir_ + "/csv/nested";
+    const auto r = exportCapture(full_, out);
+    ASSERT_EQ(r.code, 0) << r.err;
+    h5::Handle f = openRunFile(full_);
+    const auto names = h5::children(h5::openGroup(f, "series"));
+    const auto t = h5::readDoubles(f, "series/t");
+
+    const auto lines = splitLines(readText(out + "/series.csv"));
+    ASSERT_EQ(lines.size(), t.size() + 1);
+    EXPECT_EQ(lines[0].rfind("t,step,phase,t_load,", 0), 0u) << lines[0]; // the documented order
+    EXPECT_EQ(countWords(lines[0], ','), names.size());
+    for (const auto& n : names) EXPECT_NE(("," + lines[0] + ",").find("," + n + ","), std::string::npos) << n;
+    // Full precision: every value reads back to the same double.
+    std::vector<std::string> header;
+    {
+        std::stringstream ss(lines[0]);
+        for (std::string w; std::getline(ss, w, ',');) header.push_back(w);
+    }
+    for (std::size_t c = 0; c < header.size(); ++c) {
+        const auto col = h5::readDoubles(f, "series/" + header[c]);
+        for (std::size_t k = 1; k < lines.size(); k += 97) {
+            std::stringstream ss(lines[k]);
+            std::string w;
+            for (std::size_t j = 0; j <= c; ++j) std::getline(ss, w, ',');
+            const double v = std::strtod(w.c_str(), nullptr);
+            if (std::isnan(col[k - 1])) EXPECT_TRUE(std::isnan(v)) << header[c];
+            else EXPECT_EQ(v, col[k - 1]) << header[c] << " row " << k - 1 << ": " << w;
+        }
+    }
+
+    const auto pre = splitLines(readText(out + "/precursors.csv"));
+    ASSERT_EQ(pre.size(), precursorRows(full_) + 1);
+    // The documented order (a recorded table may have more columns than the test's).
+    std::size_t at = 0;
+    for (const char* c : {"t_start", "t_min", "t_end", "f_over_f0", "sliding_before", "sliding_min", "drop_fraction",
+                          "ekin_peak", "t_ekin_peak", "stiffness_min", "ttest_max"}) {
+        const std::size_t found = ("," + pre[0] + ",").find("," + std::string(c) + ",");
+        ASSERT_NE(found, std::string::npos) << c << " in " << pre[0];
+        EXPECT_GE(found, at) << c << " in " << pre[0];
+        at = found;
+    }
+    EXPECT_FALSE(fs::exists(out + "/failure.csv")); // attributes only: not a table
+}
+
+TEST_F(Export, ErrorsNameTheFileOrDirectory) {
+    std::ofstream(dir_ + "/in_the_way") << "x";
+    auto r = exportCapture(full_, dir_ + "/in_the_way/csv");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(dir_ + "/in_the_way/csv"), std::string::npos) << r.err;
+    r = exportCapture(full_, dir_ + "/in_the_way");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("in_the_way"), std::string::npos) << r.err;
+    r = exportCapture(dir_ + "/nope.h5", dir_ + "/csv2");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(dir_ + "/nope.h5 does not exist"), std::string::npos) << r.err;
+}
+
+} // namespace
+} // namespace gs
