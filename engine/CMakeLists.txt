@@ -6,6 +6,9 @@ add_library(grainscope_engine STATIC
   neighbor.cpp
   simulation.cpp
   observables.cpp
+  analysis.cpp
+  stiffness.cpp
+  precursors.cpp
   runner.cpp
 )
 target_include_directories(grainscope_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

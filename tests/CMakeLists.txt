@@ -16,6 +16,9 @@ add_executable(grainscope_tests
   test_fuzz_corpus.cpp
   test_crash.cpp
   test_bad_files.cpp
+  test_analysis.cpp
+  test_stiffness.cpp
+  test_precursors.cpp
   test_plot.cpp
   helpers.cpp
   run_compare.cpp
