@@ -10,6 +10,7 @@ add_library(grainscope_app STATIC
   commands.cpp
   run_info.cpp
   run_file.cpp
+  modes.cpp
   plot.cpp
   export_csv.cpp
 )

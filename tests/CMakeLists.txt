@@ -19,6 +19,7 @@ add_executable(grainscope_tests
   test_analysis.cpp
   test_stiffness.cpp
   test_precursors.cpp
+  test_modes.cpp
   test_plot.cpp
   helpers.cpp
   run_compare.cpp
