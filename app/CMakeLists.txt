@@ -23,3 +23,7 @@ target_compile_definitions(grainscope_app PRIVATE
 
 add_executable(grainscope main.cpp)
 target_link_libraries(grainscope PRIVATE grainscope_app CLI11::CLI11)
+
+# Micro-benchmark: cost of each analysis per evaluation relative to one engine step (bench/results/*-observables-cost.txt).
+add_executable(grainscope_bench_observables ${CMAKE_SOURCE_DIR}/bench/observables_cost.cpp)
+target_link_libraries(grainscope_bench_observables PRIVATE grainscope_app)
