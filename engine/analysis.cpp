@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace gs {
 
@@ -31,6 +33,9 @@ BoxCount countInBoxes(const std::vector<double>& px, const std::vector<double>& 
     BoxCount b;
     b.nx = boxesAlong(lx, side);
     b.ny = boxesAlong(ly, side);
+    if (static_cast<double>(b.nx) * b.ny > 1e8)
+        throw std::invalid_argument("countInBoxes: a side of " + std::to_string(side) + " tiles " + std::to_string(lx) +
+                                    " x " + std::to_string(ly) + " into more than 1e8 boxes");
     b.x0 = x0;
     b.y0 = y0;
     b.wx = lx / b.nx;

@@ -22,7 +22,8 @@ struct BoxCount {
 // ny = max(1, round(ly / side)) boxes of lx/nx x ly/ny (nearly square, the tiling covers the
 // rectangle exactly) and counts the points in each. A point on or beyond the outer boundary
 // is clamped into the edge box, so every finite point is counted; non-finite points are not.
-// side <= 0 or a non-positive extent gives one box along that axis.
+// side <= 0 or a non-positive extent gives one box along that axis; more than 1e8 boxes
+// (a side far too small) is std::invalid_argument.
 BoxCount countInBoxes(const std::vector<double>& px, const std::vector<double>& py, double x0, double y0,
                       double lx, double ly, double side);
 
