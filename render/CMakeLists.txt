@@ -51,5 +51,5 @@ foreach(_lib IN LISTS _render_links)
 endforeach()
 
 # Micro-benchmark: draw, HUD, PNG, encode per frame (bench/results/*-render-frame.txt).
-add_executable(grainscope_bench_render ${CMAKE_SOURCE_DIR}/bench/render_frame.cpp)
+add_executable(grainscope_bench_render ${CMAKE_CURRENT_SOURCE_DIR}/../bench/render_frame.cpp)
 target_link_libraries(grainscope_bench_render PRIVATE grainscope_render)

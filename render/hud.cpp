@@ -39,9 +39,12 @@ constexpr ImGuiWindowFlags kOverlayFlags = ImGuiWindowFlags_NoDecoration | ImGui
                                            ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav |
                                            ImGuiWindowFlags_NoBringToFrontOnFocus;
 
+// The window sits 1 px inside its region, so that the antialiased fringe of its border stays in
+// the region whatever the rasteriser's rounding at the scissor edge (softpipe leaked a pixel).
 bool beginOverlay(const char* name, const PixelRect& r) {
-    ImGui::SetNextWindowPos(ImVec2(static_cast<float>(r.x0), static_cast<float>(r.y0)), ImGuiCond_Always);
-    ImGui::SetNextWindowSize(ImVec2(static_cast<float>(r.width()), static_cast<float>(r.height())), ImGuiCond_Always);
+    ImGui::SetNextWindowPos(ImVec2(static_cast<float>(r.x0 + 1), static_cast<float>(r.y0 + 1)), ImGuiCond_Always);
+    ImGui::SetNextWindowSize(ImVec2(static_cast<float>(r.width() - 2), static_cast<float>(r.height() - 2)),
+                             ImGuiCond_Always);
     return ImGui::Begin(name, nullptr, kOverlayFlags);
 }
 
@@ -192,7 +195,7 @@ Hud::Hud(int width, int height) : impl_(std::make_unique<Impl>()) {
     st.ItemSpacing = ImVec2(4, 3);
     st.Colors[ImGuiCol_WindowBg] = ImVec4(1, 1, 1, 0.88f);
     st.Colors[ImGuiCol_Border] = ImVec4(0.4f, 0.4f, 0.4f, 1);
-    if (!ImGui_ImplOpenGL3_Init("#version 410 core")) {
+    if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
         ImGui::DestroyContext(impl_->ctx);
         throw std::runtime_error("HUD: ImGui OpenGL3 backend failed to initialise");
     }

@@ -355,6 +355,7 @@ private:
     void arrow(double x0, double y0, double x1, double y1, float w, Rgb8 c) {
         s_.lines.push_back(seg(x0, y0, x1, y1, w, c));
         const double dx = x1 - x0, dy = y1 - y0, len = std::hypot(dx, dy);
+        if (len * m_.scale < 4) return; // a head would be a blur under 4 px: shaft only (and cheaper)
         const double head = std::min(0.35 * len, std::max(0.25 * len, 3.0 / m_.scale));
         const double ux = dx / len, uy = dy / len;
         const double ca = std::cos(0.45), sa = std::sin(0.45);

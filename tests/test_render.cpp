@@ -23,6 +23,36 @@
 using namespace gs::render;
 namespace fs = std::filesystem;
 
+// Under AddressSanitizer with fast_unwind_on_malloc=0 (tools/sanitize sets it for HDF5), llvmpipe's
+// LLVM JIT deadlocks: registering a shader's EH frames allocates inside libgcc's FDE lookup, and
+// ASan's slow unwinder takes the same libgcc lock again. Those builds render with softpipe (no
+// JIT, GL 3.3, slow but enough for these small frames), chosen before the first context.
+#if defined(__SANITIZE_ADDRESS__)
+#define GS_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define GS_TEST_ASAN 1
+#endif
+#endif
+#ifdef GS_TEST_ASAN
+static const bool kSoftpipeUnderAsan = [] { return setenv("GALLIUM_DRIVER", "softpipe", 0) == 0; }();
+// Mesa keeps one state-tracker manager per process, allocated by the first context and never
+// freed: not ours to free, and not a leak that grows.
+extern "C" const char* __lsan_default_suppressions() { return "leak:OSMesaCreateContextAttribs\n"; }
+#endif
+// Under ThreadSanitizer: llvmpipe's rasteriser threads synchronise through Mesa's own futexes,
+// which TSan (Mesa is not instrumented) does not see: every report inside libOSMesa is that.
+#if defined(__SANITIZE_THREAD__)
+#define GS_TEST_TSAN 1
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+#define GS_TEST_TSAN 1
+#endif
+#endif
+#ifdef GS_TEST_TSAN
+extern "C" const char* __tsan_default_suppressions() { return "race:libOSMesa.so\n"; }
+#endif
+
 namespace {
 
 // Per process: other checkouts may run the suite on this machine at the same time.
