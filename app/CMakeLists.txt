@@ -9,6 +9,7 @@ add_library(grainscope_app STATIC
   progress.cpp
   commands.cpp
   run_info.cpp
+  events_command.cpp
   run_file.cpp
   modes.cpp
   plot.cpp
