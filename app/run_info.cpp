@@ -1,6 +1,7 @@
 // `grainscope info`: the summary of a run file.
 #include "checkpoint.h"
 #include "commands.h"
+#include "events_command.h"
 #include "h5.h"
 #include "run_file.h"
 #include "scene_file.h"
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace gs {
@@ -21,6 +23,7 @@ struct Field {
     std::string key, text; // JSON key, human-readable line
     double value;
     bool is_int = false;
+    bool always = false; // print the text even when the value does not exist
 };
 
 std::string jsonNumber(double v, bool is_int) {
@@ -36,12 +39,193 @@ double eventAttr(hid_t file, const std::string& event, const std::string& attr) 
     return h5::hasAttr(g, attr) ? h5::getAttrDouble(g, attr) : NAN;
 }
 
+// ---- The paper's Table 1: two regimes, before and after the maximum of M_s ----
+
+const char* kNotRecorded = "n/a (not recorded)";
+
+// The sign of the least-squares slope of y against x over the rows `idx` (NaN pairs skipped).
+// The tolerance: "flat" unless the fitted line's change over the regime, |slope| (x_max -
+// x_min), exceeds the residual standard deviation of the rows about the line, and the slope
+// is at least 2 standard errors from 0. The first compares the trend with the scatter in
+// the quantity's own units (so a 0.05% change of the volume counts if it is smooth, and a
+// plateau with noise is flat however many rows it has: for evenly spread x it means the line
+// explains more than 1/13 of the variance, R^2 > 0.077); the second keeps a few noisy rows
+// from looking like a trend.
+struct Trend {
+    std::string word;
+    double slope = NAN;
+};
+
+Trend trendOf(const std::vector<double>& x, const std::vector<double>& y, const std::vector<std::size_t>& idx) {
+    if (y.empty()) return {kNotRecorded};
+    double n = 0, sx = 0, sy = 0;
+    double xlo = INFINITY, xhi = -INFINITY;
+    for (std::size_t k : idx)
+        if (std::isfinite(x[k]) && std::isfinite(y[k])) {
+            ++n;
+            sx += x[k];
+            sy += y[k];
+            xlo = std::min(xlo, x[k]);
+            xhi = std::max(xhi, x[k]);
+        }
+    if (n < 3) return {"n/a (fewer than 3 rows)"};
+    const double mx = sx / n, my = sy / n;
+    double sxx = 0, sxy = 0;
+    for (std::size_t k : idx)
+        if (std::isfinite(x[k]) && std::isfinite(y[k])) {
+            sxx += (x[k] - mx) * (x[k] - mx);
+            sxy += (x[k] - mx) * (y[k] - my);
+        }
+    if (!(sxx > 0)) return {"n/a (f/f0 constant)"};
+    const double b = sxy / sxx;
+    double ss = 0;
+    for (std::size_t k : idx)
+        if (std::isfinite(x[k]) && std::isfinite(y[k])) {
+            const double r = y[k] - (my + b * (x[k] - mx));
+            ss += r * r;
+        }
+    const double sigma = std::sqrt(ss / (n - 2));
+    const double se = sigma / std::sqrt(sxx);
+    const bool trend = std::abs(b) * (xhi - xlo) > sigma && std::abs(b) > 2 * se;
+    return {trend ? (b > 0 ? "increases" : "decreases") : "flat", b};
+}
+
+struct Regime {
+    std::size_t rows = 0; // regular rows
+    double f_from = NAN, f_to = NAN, t_from = NAN, t_to = NAN;
+    bool transitions = false; // any of cs..oc recorded
+    double changes[6] = {NAN, NAN, NAN, NAN, NAN, NAN};
+    std::string dominant; // "cs".. or a reason for n/a
+    Trend sliding, fn_sliding, volume;
+    std::string ttest;
+    double ttest_mean = NAN;
+};
+
+const char* const kChanges[6] = {"cs", "sc", "so", "co", "os", "oc"};
+const char* const kChangeArrows[6] = {"C→S", "S→C", "S→O", "C→O", "O→S", "O→C"};
+
+// regular: the regime's regular rows (for the trends and the mean of the t-test); all: every
+// row of its time span, dense ones included, for the sums of the transitions (each row counts
+// the transitions since the previous row in the file, dense rows included: leaving those out
+// would lose the transitions they hold, most of them at the precursors).
+Regime regimeOf(const std::map<std::string, std::vector<double>>& s, const std::vector<std::size_t>& regular,
+                const std::vector<std::size_t>& all) {
+    static const std::vector<double> none;
+    auto col = [&](const char* name) -> const std::vector<double>& {
+        const auto it = s.find(name);
+        return it == s.end() ? none : it->second;
+    };
+    Regime g;
+    g.rows = regular.size();
+    const auto& t = col("t");
+    const auto& fo = col("f_over_f0");
+    if (!regular.empty()) {
+        g.t_from = t[regular.front()];
+        g.t_to = t[regular.back()];
+        g.f_from = fo[regular.front()];
+        g.f_to = fo[regular.back()];
+    }
+    int best = -1;
+    for (int c = 0; c < 6; ++c) {
+        const auto& v = col(kChanges[c]);
+        if (v.empty()) continue;
+        g.transitions = true;
+        double sum = 0;
+        for (std::size_t k : all)
+            if (std::isfinite(v[k])) sum += v[k];
+        g.changes[c] = sum;
+        if (sum > 0 && (best < 0 || sum > g.changes[best])) best = c;
+    }
+    g.dominant = !g.transitions ? kNotRecorded : best >= 0 ? kChanges[best] : "none (no status change)";
+    g.sliding = trendOf(fo, col("sliding"), regular);
+    g.fn_sliding = trendOf(fo, col("fn_sliding_mean"), regular);
+    g.volume = trendOf(fo, col("volume"), regular);
+    const auto& tt = col("ttest");
+    if (tt.empty()) {
+        g.ttest = kNotRecorded;
+    } else {
+        double sum = 0, n = 0;
+        for (std::size_t k : regular)
+            if (std::isfinite(tt[k])) sum += tt[k], ++n;
+        g.ttest_mean = n > 0 ? sum / n : NAN;
+        g.ttest = n == 0 ? "n/a (no t-test value)"
+                  : g.ttest_mean > 0 ? "> 0 (clustered)"
+                  : g.ttest_mean < 0 ? "< 0 (uniform)"
+                                     : "= 0";
+    }
+    return g;
+}
+
+std::string regimeDominantText(const Regime& g) {
+    for (int c = 0; c < 6; ++c)
+        if (g.dominant == kChanges[c]) return fmt::format("{} ({} = {})", kChangeArrows[c], kChanges[c], g.changes[c]);
+    return g.dominant;
+}
+
+std::string jsonString(const std::string& v) {
+    std::string o = "\"";
+    for (char c : v) {
+        if (c == '"' || c == '\\') o += '\\';
+        o += c;
+    }
+    return o + "\"";
+}
+
+std::string regimeJson(const Regime& g) {
+    std::string o = fmt::format("{{\"rows\": {}, \"t_from\": {}, \"t_to\": {}, \"f_over_f0_from\": {}, \"f_over_f0_to\": {}, "
+                                "\"dominant_change\": {}, \"changes\": ",
+                                g.rows, jsonNumber(g.t_from, false), jsonNumber(g.t_to, false),
+                                jsonNumber(g.f_from, false), jsonNumber(g.f_to, false), jsonString(g.dominant));
+    if (!g.transitions) {
+        o += "null";
+    } else {
+        o += "{";
+        bool first = true;
+        for (int c = 0; c < 6; ++c) {
+            if (std::isnan(g.changes[c])) continue;
+            o += fmt::format("{}\"{}\": {}", first ? "" : ", ", kChanges[c], jsonNumber(g.changes[c], true));
+            first = false;
+        }
+        o += "}";
+    }
+    o += fmt::format(", \"sliding\": {}, \"sliding_slope\": {}, \"ttest\": {}, \"ttest_mean\": {}, "
+                     "\"fn_sliding_mean\": {}, \"fn_sliding_mean_slope\": {}, \"volume\": {}, \"volume_slope\": {}}}",
+                     jsonString(g.sliding.word), jsonNumber(g.sliding.slope, false), jsonString(g.ttest),
+                     jsonNumber(g.ttest_mean, false), jsonString(g.fn_sliding.word),
+                     jsonNumber(g.fn_sliding.slope, false), jsonString(g.volume.word),
+                     jsonNumber(g.volume.slope, false));
+    return o;
+}
+
+std::string regimesText(const Regime& a, const Regime& b, bool to_failure) {
+    std::string o = fmt::format("  two regimes (paper Table 1), regular loading rows {}:\n",
+                                to_failure ? "before failure" : "(no failure: to the last row)");
+    auto line = [&](const char* what, const std::string& x, const std::string& y) {
+        o += fmt::format("    {:<24}{:<30}{}\n", what, x, y);
+    };
+    auto span = [](const Regime& g) {
+        return g.rows == 0 ? std::string("no rows") : fmt::format("{:.4f} .. {:.4f}", g.f_from, g.f_to);
+    };
+    line("", "before the max of M_s", "from the max of M_s");
+    line("f/f0", span(a), span(b));
+    line("rows", std::to_string(a.rows), std::to_string(b.rows));
+    line("dominant status change", regimeDominantText(a), regimeDominantText(b));
+    line("M_s", a.sliding.word, b.sliding.word);
+    line("t-test (M_s)", a.ttest, b.ttest);
+    line("<Fn>_sliding", a.fn_sliding.word, b.fn_sliding.word);
+    line("V", a.volume.word, b.volume.word);
+    return o;
+}
+
 } // namespace
 
 std::string runSummary(const std::string& path, bool json) {
     h5::Handle f = openRunFile(path);
     const SceneParams scene = parseScene(readSceneText(f, path), path + ":/scene");
     std::vector<Field> fields;
+    std::optional<std::vector<Precursor>> precursors;
+    std::optional<std::pair<Regime, Regime>> regimes;
+    bool failure_reached = false;
     auto add = [&](std::string key, std::string text, double v, bool is_int = false) {
         fields.push_back({std::move(key), std::move(text), v, is_int});
     };
@@ -55,6 +239,17 @@ std::string runSummary(const std::string& path, bool json) {
     for (const char* name : {"t", "phase", "f_over_f0", "sliding", "strain", "contacts", "ekin"}) {
         const std::string full = std::string("series/") + name;
         if (!h5::exists(f, full)) throw h5::H5Error(fmt::format("not a grainscope run file: /{} missing", full));
+        try {
+            s[name] = h5::readDoubles(f, full);
+        } catch (const h5::H5Error& e) {
+            throw h5::H5Error(fmt::format("/{} cannot be read: {}", full, e.what()));
+        }
+        rows = std::min(rows, s[name].size());
+    }
+    // Columns a scene may leave out (output.series): absent ones stay out of the map.
+    for (const char* name : {"dense", "volume", "fn_sliding_mean", "ttest", "cs", "sc", "so", "co", "os", "oc"}) {
+        const std::string full = std::string("series/") + name;
+        if (!h5::exists(f, full)) continue;
         try {
             s[name] = h5::readDoubles(f, full);
         } catch (const h5::H5Error& e) {
@@ -109,21 +304,84 @@ std::string runSummary(const std::string& path, bool json) {
         else
             add("failure_f_over_f0", "failure: not reached", NAN);
         add("failure_t_load", "", tf);
-        double ms_max = NAN, ms_f = NAN;
+        // The loading rows before failure: all of them (the sums of the transitions) and the
+        // regular ones (dense == 0: extremes, trends and means, which the extra rows of the
+        // trigger around events must not weight).
         const auto& ph = s["phase"];
         const auto& ms = s["sliding"];
         const auto& fo = s["f_over_f0"];
-        // The paper's maximum of M_s comes before failure: search the loading rows before it.
+        const auto dense_it = s.find("dense");
         const double t_fail = eventAttr(f, "failure", "t");
-        for (std::size_t k = 0; k < ms.size() && k < ph.size(); ++k) {
-            if (ph[k] != 2 || (std::isfinite(t_fail) && t[k] >= t_fail)) continue;
+        std::vector<std::size_t> loading, regular;
+        for (std::size_t k = 0; k < t.size(); ++k) {
+            if (ph[k] != 2 || (std::isfinite(t_fail) && !(t[k] < t_fail))) continue;
+            loading.push_back(k);
+            if (dense_it == s.end() || dense_it->second[k] == 0) regular.push_back(k);
+        }
+        // The paper's maximum of M_s comes before failure (the first row reaching it).
+        double ms_max = NAN, ms_f = NAN, ms_t = NAN;
+        std::size_t k_max = 0;
+        for (std::size_t k : regular)
             if (!(ms[k] <= ms_max)) {
                 ms_max = ms[k];
                 ms_f = fo[k];
+                ms_t = t[k];
+                k_max = k;
             }
-        }
-        add("sliding_max", fmt::format("maximum M_s before failure = {} at f/f0 = {:.5f}", ms_max, ms_f), ms_max, true);
+        add("sliding_max",
+            fmt::format("maximum M_s before failure = {} at f/f0 = {:.5f}, t = {:.6g}", ms_max, ms_f, ms_t), ms_max,
+            true);
         add("sliding_max_f_over_f0", "", ms_f);
+        add("sliding_max_t", "", ms_t);
+        // The minimum of the volume during loading (paper Sec. 3.4: it coincides with the maximum of M_s).
+        double v_min = NAN, v_f = NAN, v_t = NAN;
+        const auto vol = s.find("volume");
+        if (vol != s.end())
+            for (std::size_t k : regular)
+                if (!(vol->second[k] >= v_min)) {
+                    v_min = vol->second[k];
+                    v_f = fo[k];
+                    v_t = t[k];
+                }
+        add("volume_min",
+            vol == s.end() ? "minimum volume before failure: n/a (not recorded)"
+                           : fmt::format("minimum volume before failure = {:.8g} at f/f0 = {:.5f}, t = {:.6g}", v_min,
+                                         v_f, v_t),
+            v_min);
+        fields.back().always = vol == s.end();
+        add("volume_min_f_over_f0", "", v_f);
+        add("volume_min_t", "", v_t);
+        // The precursors (/events/precursors) and the first complete one.
+        precursors = readPrecursorTable(f);
+        double p_f = NAN, p_t = NAN;
+        long p_k = -1;
+        if (precursors)
+            for (std::size_t k = 0; k < precursors->size(); ++k)
+                if ((*precursors)[k].complete) {
+                    p_f = (*precursors)[k].f_over_f0;
+                    p_t = (*precursors)[k].t_start;
+                    p_k = static_cast<long>(k);
+                    break;
+                }
+        add("first_precursor_f_over_f0",
+            !precursors ? "first precursor: n/a (no /events/precursors)"
+            : p_k < 0   ? "first precursor: none"
+                        : fmt::format("first precursor at f/f0 = {:.5f}, t = {:.6g} (event {})", p_f, p_t, p_k),
+            p_f);
+        fields.back().always = true;
+        add("first_precursor_t", "", p_t);
+        failure_reached = std::isfinite(t_fail);
+        // Table 1: before the maximum (its row included), and from it to failure. The sums of
+        // transitions split the rows' intervals at the maximum's row: (.., t_max] before, after it after.
+        std::vector<std::size_t> reg_a, reg_b, all_a, all_b;
+        if (std::isfinite(ms_max)) {
+            for (std::size_t k : regular) {
+                if (t[k] <= t[k_max]) reg_a.push_back(k);
+                if (t[k] >= t[k_max]) reg_b.push_back(k);
+            }
+            for (std::size_t k : loading) (t[k] <= t[k_max] ? all_a : all_b).push_back(k);
+        }
+        regimes = std::make_pair(regimeOf(s, reg_a, all_a), regimeOf(s, reg_b, all_b));
         const double e_end = s["strain"].empty() ? NAN : s["strain"].back();
         add("strain_end", fmt::format("strain at the last row = {:.5f}", e_end), e_end);
     }
@@ -138,13 +396,30 @@ std::string runSummary(const std::string& path, bool json) {
         o << "{\n  \"file\": \"" << path << "\",\n  \"scene\": \"" << scene.name << "\",\n  \"type\": \""
           << (biaxial ? "biaxial" : "free") << "\",\n  \"last_stop\": \"" << last_stop << "\"";
         for (const auto& fl : fields) o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
+        if (biaxial) {
+            o << ",\n  \"precursors\": "
+              << (precursors ? precursorListJson(*precursors, failure_reached, "  ") : std::string("null"));
+            o << ",\n  \"regimes\": {\n    \"to_failure\": " << (failure_reached ? "true" : "false")
+              << ",\n    \"before_max\": " << regimeJson(regimes->first)
+              << ",\n    \"after_max\": " << regimeJson(regimes->second) << "\n  }";
+        }
         o << "\n}\n";
     } else {
         o << path << " (" << scene.name << ", " << (biaxial ? "biaxial" : "free") << ", last stop: " << last_stop << ")\n";
         for (const auto& fl : fields) // values that do not exist (yet) are left out of the text
             if (!fl.text.empty() &&
-                (std::isfinite(fl.value) || fl.key == "failure_f_over_f0" || fl.key == "t_checkpoint"))
+                (std::isfinite(fl.value) || fl.always || fl.key == "failure_f_over_f0" || fl.key == "t_checkpoint"))
                 o << "  " << fl.text << "\n";
+        if (biaxial) {
+            if (!precursors)
+                o << "  precursors: not recorded (no /events/precursors)\n";
+            else if (precursors->empty())
+                o << "  precursors: none\n";
+            else
+                o << fmt::format("  precursors ({}):\n", precursors->size())
+                  << precursorListText(*precursors, failure_reached, "    ");
+            o << regimesText(regimes->first, regimes->second, failure_reached);
+        }
     }
     return o.str();
 }
