@@ -21,6 +21,7 @@ add_executable(grainscope_tests
   test_precursors.cpp
   test_modes.cpp
   test_plot.cpp
+  test_events_info.cpp
   helpers.cpp
   run_compare.cpp
 )
