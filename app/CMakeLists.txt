@@ -14,9 +14,14 @@ add_library(grainscope_app STATIC
   modes.cpp
   plot.cpp
   export_csv.cpp
+  frames.cpp
+  render_observer.cpp
+  render_commands.cpp
+  snapshot_state.cpp
+  analysis_commands.cpp
 )
 target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(grainscope_app PUBLIC grainscope_engine tomlplusplus::tomlplusplus fmt::fmt
+target_link_libraries(grainscope_app PUBLIC grainscope_engine grainscope_render tomlplusplus::tomlplusplus fmt::fmt
                       hdf5::hdf5)
 target_compile_definitions(grainscope_app PRIVATE
   GRAINSCOPE_VERSION="${PROJECT_VERSION}"

@@ -121,7 +121,8 @@ std::string newestCheckpoint(hid_t file) {
     return a >= b ? kSlots[0] : kSlots[1];
 }
 
-std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info) {
+std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
+                             const std::function<void(hid_t slot)>& extra) {
     const std::int64_t a = completeSequence(file, kSlots[0]), b = completeSequence(file, kSlots[1]);
     const char* slot = (a == 0 && b == 0) ? kSlots[0] : (a >= b ? kSlots[1] : kSlots[0]);
     info.sequence = std::max(a, b) + 1;
@@ -173,6 +174,7 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info) {
     setAttr(g, "series_rows", info.series_rows);
     setAttr(g, "steps_run", info.steps_run);
     setAttr(g, "wall_seconds", info.wall_seconds);
+    if (extra) extra(g);
     h5::flush(file); // all of the slot is in the file ...
     setAttr(g, "sequence", info.sequence);
     setAttr(g, "complete", std::int64_t(1)); // ... before it is marked complete
@@ -181,7 +183,7 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info) {
     return info.sequence;
 }
 
-State readCheckpoint(hid_t file, CheckpointInfo* info) {
+State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(hid_t slot)>& extra) {
     const std::string slot = newestCheckpoint(file);
     h5::Handle g = h5::openGroup(file, slot);
     State s;
@@ -239,6 +241,7 @@ State readCheckpoint(hid_t file, CheckpointInfo* info) {
         info->wall_seconds = getAttrDouble(g, "wall_seconds");
         info->sequence = getAttrInt(g, "sequence");
     }
+    if (extra) extra(g);
     return s;
 }
 

@@ -8,6 +8,7 @@
 #include "state.h"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace gs {
@@ -23,7 +24,10 @@ struct CheckpointInfo {
 
 // Writes the state into the slot not holding the newest complete checkpoint, flushing the
 // file so that the slot is complete on disk when this returns. Returns the sequence number.
-std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info = {});
+// `extra` writes more into the slot group (the recorder's trigger state) before it is
+// marked complete.
+std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info = {},
+                             const std::function<void(hid_t slot)>& extra = {});
 
 // "checkpoint/a" or "checkpoint/b": the newest complete slot; throws h5::H5Error (naming
 // what is wrong) when there is none.
@@ -32,6 +36,7 @@ std::string newestCheckpoint(hid_t file);
 bool hasCompleteCheckpoint(hid_t file);
 
 // Reads the newest complete checkpoint (throws h5::H5Error when there is none or it is damaged).
-State readCheckpoint(hid_t file, CheckpointInfo* info = nullptr);
+// `extra` reads what writeCheckpoint's extra wrote (given the slot group).
+State readCheckpoint(hid_t file, CheckpointInfo* info = nullptr, const std::function<void(hid_t slot)>& extra = {});
 
 } // namespace gs

@@ -4,7 +4,9 @@
 #include "file_lock.h"
 #include "h5.h"
 #include "h5_journal.h"
+#include "frames.h"
 #include "progress.h"
+#include "render_observer.h"
 #include "recorder.h"
 #include "run_file.h"
 #include "runner.h"
@@ -82,6 +84,20 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
     Progress progress(stderr, isatty(fileno(stderr)) != 0);
     std::vector<Observer*> observers{&rec};
     if (!quiet) observers.push_back(&progress);
+    // The renderer films beside the engine ([render]); a failure to start it is bad input.
+    std::unique_ptr<RenderObserver> film;
+    if (!sim.params().render.views.empty()) {
+        std::string base = rec.path();
+        if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
+        try {
+            film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt());
+            if (!fresh) film->setContext(contextFromFile(rec.file(), sim.params(), sim.state().time));
+        } catch (const std::exception& e) {
+            printError(fmt::format("render: {} (turn filming off with --set render.views=[])", e.what()));
+            return kExitUsage;
+        }
+        observers.push_back(film.get());
+    }
     if (!quiet) {
         std::fprintf(stderr, "grainscope: %s, N = %d, dt = %.4g (t_c/%.3g), writing %s\n", sim.params().name.c_str(),
                      sim.state().particles.size(), sim.dt(), lightestPairContactTime(sim.params()) / sim.dt(),
@@ -98,15 +114,20 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
             rec.writeCheckpoint(sim);
         }
         why = run(sim, observers, control);
+        if (why == StopReason::Done) rec.drain(/*close_event=*/true);
         progress.finish();
+        if (film) film->finish(quiet);
         if (profile) printProfile(sim, wall());
         rec.writeSnapshot(sim);
         rec.writeCheckpoint(sim);
+        if (why != StopReason::Done) rec.drain(/*close_event=*/false);
         rec.finishSegment(sim, why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted");
     } catch (const NumericalError& e) {
         progress.finish();
+        if (film) film->finish(quiet); // the film up to the failure
         printError(e.what());
         try {
+            rec.drain(/*close_event=*/false);
             rec.finishSegment(sim, "numerical failure");
             printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
         } catch (const h5::H5Error& w) {
@@ -120,6 +141,7 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         // last whole commit (h5_journal.h), and resume cuts it back to its checkpoint.
         h5::stopCommits();
         progress.finish();
+        if (film) film->finish(quiet);
         if (!e.ioError()) { // HDF5 found the file inconsistent: damaged under our feet
             printError(fmt::format("{} is damaged: {}; nothing more was written to it", rec.path(), e.what()));
             return kExitUsage;
@@ -215,6 +237,9 @@ int resumeCommand(const ResumeOptions& o) {
         st = readCheckpoint(rec->file(), &info);
         checkCheckpointFitsScene(st, scene, o.file);
         checkAppendable(rec->file(), o.file);
+        // Only once the file is known to be whole: HDF5 itself can crash on some damaged links.
+        rec->setScene(scene);
+        rec->restoreTrigger(h5::openGroup(rec->file(), newestCheckpoint(rec->file())));
     } catch (const LockError& e) {
         printError(fmt::format("cannot resume: {}", e.what()));
         return kExitUsage;

@@ -424,6 +424,7 @@ std::string journalPath(const std::string& path) { return path + ".journal"; }
 void setDurableCommits(bool on) { g_durable = on; }
 
 void stopCommits() { g_stopped = true; }
+bool commitsStopped() { return g_stopped; }
 
 void useJournal(hid_t fapl) {
     static hid_t id = H5FDregister(&kClass);

@@ -34,6 +34,7 @@ void setDurableCommits(bool on);
 // failure (which it may no longer track exactly) is never written; the file stays as of its
 // last whole commit, plus a complete journal if the failure came while applying one.
 void stopCommits();
+bool commitsStopped();
 // FILE.journal
 std::string journalPath(const std::string& path);
 

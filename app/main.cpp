@@ -1,9 +1,16 @@
 // grainscope: soft-sphere DEM of 2D granular assemblies (Welker & McNamara's biaxial test).
+#include "analysis_commands.h"
 #include "commands.h"
+#include "events_command.h"
+#include "export_csv.h"
+#include "h5_journal.h"
+#include "plot.h"
+#include "render_commands.h"
 
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 
 int main(int argc, char** argv) {
     CLI::App app{"grainscope: 2D soft-sphere DEM of granular assemblies under a biaxial load.\n"
@@ -44,6 +51,68 @@ int main(int argc, char** argv) {
                 "Also read every dataset and attribute (snapshots included) and check every checksum; "
                 "exit 2 naming the first damaged object");
 
+    gs::RenderOptions ren;
+    auto* rd = app.add_subcommand("render", "Draw one snapshot of a run file as a view into a PNG");
+    rd->add_option("file", ren.file, "Run file (.h5)")->required();
+    rd->add_option("--view", ren.view, "View: ke, ke-hot, velocity, sliding, boxes, forces, status, rotation, "
+                                       "displacement")->capture_default_str();
+    rd->add_option("--step", ren.step, "The snapshot nearest to this step");
+    rd->add_option("--time", ren.time, "The snapshot nearest to this run time t");
+    rd->add_option("--load", ren.load, "The loading snapshot nearest to this f/f0");
+    rd->add_option("-o,--output", ren.output, "PNG file to write")->required();
+    rd->add_option("--size", ren.size, "WIDTHxHEIGHT (default 1280x720)");
+    rd->add_option("--zoom", ren.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image");
+    rd->add_flag("--no-hud", ren.no_hud, "No HUD panel (the legend stays)");
+
+    gs::MovieOptions mov;
+    auto* mv = app.add_subcommand("movie", "Film a run file's snapshots (one frame each) as an H.264 MP4");
+    mv->add_option("file", mov.file, "Run file (.h5)")->required();
+    mv->add_option("--view", mov.view, "View (as for render)")->capture_default_str();
+    mv->add_option("--from", mov.from, "First run time t (default: the first snapshot)");
+    mv->add_option("--to", mov.to, "Last run time t (default: the last snapshot)");
+    mv->add_option("--fps", mov.fps, "Frames per second")->capture_default_str();
+    mv->add_option("--crf", mov.crf, "x264 constant rate factor, 0 (lossless) .. 51")->capture_default_str();
+    mv->add_option("--preset", mov.preset, "x264 preset (ultrafast .. veryslow)")->capture_default_str();
+    mv->add_option("-o,--output", mov.output, "MP4 file to write")->required();
+    mv->add_option("--size", mov.size, "WIDTHxHEIGHT (default 1280x720)");
+    mv->add_option("--zoom", mov.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image");
+    mv->add_flag("--no-hud", mov.no_hud, "No HUD panel (the legend stays)");
+    mv->add_flag("-q,--quiet", mov.quiet, "No progress");
+
+    gs::PlotOptions plo;
+    std::string plot_size;
+    std::string figure_help = "Figure:";
+    for (const auto& fi : gs::plotFigures()) figure_help += std::string(" ") + fi.name;
+    auto* pl = app.add_subcommand("plot", "Draw one of the paper's figures from a run file (gnuplot: PNG, SVG or PDF)");
+    pl->add_option("file", plo.file, "Run file (.h5)")->required();
+    pl->add_option("--figure", plo.figure, figure_help)->required();
+    pl->add_option("-o,--output", plo.output, "Image to write: .png, .svg or .pdf")->required();
+    pl->add_option("--data", plo.data, "Also write the plotted columns to this text file");
+    pl->add_option("--event", plo.event, "--figure precursor: the row of /events/precursors, from 0");
+    pl->add_option("--size", plot_size, "WIDTHxHEIGHT in pixels (default 800x600; PDF at 100 dpi)");
+
+    std::string export_file, export_dir;
+    auto* ex = app.add_subcommand("export", "Write a run file's series and event tables as CSV files");
+    ex->add_option("file", export_file, "Run file (.h5)")->required();
+    ex->add_option("--csv", export_dir, "Directory to write series.csv and the event tables into")->required();
+
+    gs::ModesOptions mod;
+    bool modes_no_write = false;
+    auto* md = app.add_subcommand("modes", "Lowest eigenvalues of the stiffness matrix K at a snapshot (Spectra)");
+    md->add_option("file", mod.file, "Run file (.h5)")->required();
+    md->add_option("--step", mod.step, "Step of the snapshot")->required();
+    md->add_option("-k", mod.k, "How many of the lowest eigenvalues")->capture_default_str();
+    md->add_flag("--no-write", modes_no_write, "Do not store the lowest eigenvector under the snapshot");
+    md->add_flag("--json", mod.json, "Print JSON");
+
+    gs::EventsOptions evo;
+    bool events_dry = false;
+    auto* evc = app.add_subcommand("events", gs::kEventsHelp);
+    evc->add_option("file", evo.file, "Run file (.h5)")->required();
+    evc->add_option("--set", evo.sets, "Override an [events] parameter for the rebuild, e.g. events.threshold=0.05");
+    evc->add_flag("--dry-run", events_dry, "Print the rebuilt events and the comparison; leave the file as it is");
+    evc->add_flag("--json", evo.json, "Print JSON");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -54,8 +123,34 @@ int main(int argc, char** argv) {
         app.exit(e);
         return gs::kExitUsage;
     }
-    if (r->parsed()) return gs::runCommand(run);
-    if (s->parsed()) return gs::resumeCommand(resume);
-    if (i->parsed()) return gs::infoCommand(info);
-    return gs::kExitUsage;
+    int code = gs::kExitUsage;
+    if (r->parsed()) code = gs::runCommand(run);
+    else if (s->parsed()) code = gs::resumeCommand(resume);
+    else if (i->parsed()) code = gs::infoCommand(info);
+    else if (rd->parsed()) code = gs::renderCommand(ren);
+    else if (mv->parsed()) code = gs::movieCommand(mov);
+    else if (pl->parsed()) {
+        if (!plot_size.empty()) {
+            char x = 0, rest = 0;
+            if (std::sscanf(plot_size.c_str(), "%d%c%d%c", &plo.width, &x, &plo.height, &rest) != 3 || x != 'x') {
+                std::fprintf(stderr, "grainscope: --size %s: expected WIDTHxHEIGHT, e.g. 800x600\n", plot_size.c_str());
+                return gs::kExitUsage;
+            }
+        }
+        code = gs::plotCommand(plo);
+    } else if (ex->parsed()) code = gs::exportCsv(export_file, export_dir);
+    else if (evc->parsed()) {
+        evo.write = !events_dry;
+        code = gs::eventsCommand(evo);
+    } else if (md->parsed()) {
+        mod.write = !modes_no_write;
+        code = gs::modesCommand(mod);
+    }
+    // After a write error or a damaged file nothing more may reach the file, and HDF5's own
+    // clean-up at exit could touch it (or crash on what it holds): leave without it.
+    if (gs::h5::commitsStopped()) {
+        std::fflush(nullptr);
+        std::_Exit(code);
+    }
+    return code;
 }

@@ -12,6 +12,7 @@ namespace gs {
 class Progress : public Observer {
 public:
     Progress(std::FILE* out, bool terminal, double log_every_seconds = 5.0);
+    Needs needs() const override { return kQContacts; } // M_s
     void onTick(const Simulation& sim) override;
     void onSample(const Simulation& sim, const Sample& s) override;
     void onPhase(const Simulation& sim, Phase phase) override;

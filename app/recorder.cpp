@@ -45,11 +45,63 @@ Recorder::Recorder(std::string path, FileLock lock, h5::Handle file)
     : path_(std::move(path)), lock_(std::move(lock)), file_(std::move(file)),
       last_checkpoint_(std::chrono::steady_clock::now()), segment_start_(last_checkpoint_) {}
 
+const std::vector<std::string>& precursorColumns() {
+    static const std::vector<std::string> names = {
+        "t_start", "t_min", "t_end", "f_over_f0", "sliding_before", "sliding_min", "sliding_max_before",
+        "drop_fraction", "ekin_peak", "t_ekin_peak", "stiffness_min", "ttest_max", "complete"};
+    return names;
+}
+
+std::vector<double> precursorRow(const Precursor& p) {
+    return {p.t_start, p.t_min,   p.t_end,       p.f_over_f0,     p.sliding_before, p.sliding_min, p.sliding_max_before,
+            p.drop_fraction, p.ekin_peak, p.t_ekin_peak, p.stiffness_min, p.ttest_max, p.complete ? 1.0 : 0.0};
+}
+
+void Recorder::setScene(const SceneParams& scene) {
+    scene_ = scene;
+    const auto& o = scene.output;
+    if (!o.series.empty()) {
+        // t, step and dense are always there: they say when a row is and whether it is an extra one.
+        for (const char* must : {"t", "step", "dense"})
+            if (std::find(o.series.begin(), o.series.end(), must) == o.series.end()) columns_.push_back(must);
+        columns_.insert(columns_.end(), o.series.begin(), o.series.end());
+    } else if (h5::exists(file_, "series/t")) {
+        // A file recorded before this version's columns existed keeps the columns it has.
+        for (const std::string& n : sampleNames())
+            if (h5::exists(file_, "series/" + n)) columns_.push_back(n);
+    } else {
+        columns_ = sampleNames();
+    }
+    column_index_ = columnIndex(columns_);
+    needs_ = needsOfColumns(columns_) | kQState;
+    has_transitions_ = (needs_ & kQTransitions) != 0;
+    trigger_ = scene.events.precursors && scene.type == SceneType::Biaxial;
+    if (trigger_) {
+        needs_ |= kQContacts | kQEkin; // M_s and E_kin; k and t only when recorded
+        PrecursorParams pp;
+        pp.threshold = scene.events.threshold;
+        pp.recovery = scene.events.recovery;
+        pp.window = scene.events.window;
+        detector_ = std::make_unique<PrecursorDetector>(pp);
+    }
+}
+
 void Recorder::openSeries(std::size_t cut_to) {
     series_group_ = h5::openOrCreateGroup(file_, "series");
-    series_ = std::make_unique<h5::Series>(series_group_, sampleNames(), cut_to);
+    series_ = std::make_unique<h5::Series>(series_group_, columns_, cut_to);
     h5::openOrCreateGroup(file_, "snapshots");
     h5::openOrCreateGroup(file_, "events");
+}
+
+void Recorder::openPrecursors(std::size_t cut_to) {
+    if (!trigger_) return;
+    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
+    precursor_group_ = h5::openOrCreateGroup(ev, "precursors");
+    precursors_ = std::make_unique<h5::Series>(precursor_group_, precursorColumns(), cut_to);
+}
+
+void Recorder::appendPrecursor(const Precursor& p) {
+    precursors_->append(precursorRow(p));
 }
 
 std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneParams& scene) {
@@ -66,7 +118,9 @@ std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneP
         h5::writeString(f, "scene", text);
         h5::setAttr(f, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
         auto r = std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
+        r->setScene(scene);
         r->openSeries(h5::Series::kKeepRows);
+        r->openPrecursors(h5::Series::kKeepRows);
         r->flush();
         return r;
     } catch (...) {
@@ -83,15 +137,28 @@ std::unique_ptr<Recorder> Recorder::open(const std::string& path) {
 
 void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t) {
     openSeries(static_cast<std::size_t>(info.series_rows));
+    openPrecursors(static_cast<std::size_t>(precursor_rows_at_checkpoint_));
     // Snapshots and events of later steps were written after the checkpoint.
     h5::Handle snaps = h5::openGroup(file_, "snapshots");
+    // Dense snapshots still held by the trigger at the checkpoint were written after it (a
+    // stop by --until drains them): they are written again when their turn comes.
+    const std::int64_t held_from = held_snaps_.empty() ? step + 1 : held_snaps_.front().step;
     for (const std::string& name : h5::children(snaps)) {
         const bool ours = name.size() == 10 && name.find_first_not_of("0123456789") == std::string::npos;
-        if (ours && std::stoll(name) > step) h5::remove(snaps, name);
+        if (!ours) continue;
+        const std::int64_t at = std::stoll(name);
+        if (at > step) {
+            h5::remove(snaps, name);
+        } else if (at >= held_from) {
+            h5::Handle g = h5::openGroup(snaps, name);
+            const bool dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
+            g.reset();
+            if (dense) h5::remove(snaps, name);
+        }
     }
     h5::Handle events = h5::openGroup(file_, "events");
     for (const std::string& name : h5::children(events))
-        if (h5::getAttrInt(h5::openGroup(events, name), "step") > step) h5::remove(events, name);
+        if (name != "precursors" && h5::getAttrInt(h5::openGroup(events, name), "step") > step) h5::remove(events, name);
     h5::setAttr(file_, "steps_run", info.steps_run);
     h5::setAttr(file_, "wall_seconds", info.wall_seconds);
     last_checkpoint_time_ = t;
@@ -99,6 +166,9 @@ void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t)
 }
 
 void Recorder::beginSegment(const Simulation& sim) {
+    snap_every_ = snapshotEvery(sim);
+    const Real ds = scene_.output.dense_snapshot_interval;
+    dense_snap_every_ = trigger_ && ds > 0 ? std::max<std::int64_t>(1, std::llround(ds / sim.dt())) : 0;
     segment_start_ = last_checkpoint_ = std::chrono::steady_clock::now();
     segment_step0_ = sim.state().step;
     steps_base_ = h5::getAttrInt(file_, "steps_run");
@@ -113,9 +183,151 @@ double Recorder::segmentSeconds() const {
 
 void Recorder::flush() { h5::flush(file_); }
 
-void Recorder::onSample(const Simulation&, const Sample& s) {
-    series_->append(sampleValues(s));
+void Recorder::writeRow(const Sample& in) {
+    if (in.t <= last_written_t_) return; // never twice, never out of order
+    Sample s = in;
+    if (has_transitions_) {
+        // Since the previous row of the file: rows held and dropped in between are counted.
+        Real* fields[kTransitionCount] = {&s.cs, &s.sc, &s.so, &s.co, &s.os, &s.oc};
+        for (int k = 0; k < kTransitionCount; ++k)
+            *fields[k] = static_cast<Real>(s.transitions_total[k] - written_totals_[k]);
+    }
+    written_totals_ = s.transitions_total;
+    last_written_t_ = s.t;
+    series_->append(sampleValues(s, column_index_));
+}
+
+void Recorder::release(double before) {
+    h5::Handle snaps;
+    while (!held_snaps_.empty() && held_snaps_.front().t < before) {
+        SnapshotData& d = held_snaps_.front();
+        if (kept(d.t)) {
+            if (!snaps.valid()) snaps = h5::openOrCreateGroup(file_, "snapshots");
+            d.dense = true;
+            writeSnapshotData(snaps, d);
+        }
+        held_snaps_.pop_front();
+    }
+    while (!held_rows_.empty() && held_rows_.front().t < before) {
+        const Sample& r = held_rows_.front();
+        if (r.regular || kept(r.t)) writeRow(r);
+        held_rows_.pop_front();
+    }
+}
+
+void Recorder::onSample(const Simulation& sim, const Sample& s) {
+    if (!trigger_) {
+        writeRow(s);
+        flush();
+        return;
+    }
+    const State& st = sim.state();
+    held_rows_.push_back(s);
+    if (dense_snap_every_ > 0 && st.protocol.phase == Phase::Loading && st.step % dense_snap_every_ == 0 &&
+        !(snap_every_ > 0 && st.step % snap_every_ == 0) && st.step != direct_snapshot_step_)
+        held_snaps_.push_back(collectSnapshot(sim));
+    if (s.regular && st.protocol.phase == Phase::Loading && !st.protocol.failed) {
+        PrecursorRow row;
+        row.t = s.t;
+        row.f_over_f0 = s.f_over_f0;
+        row.sliding = s.sliding;
+        row.ekin = s.ekin;
+        row.stiffness = s.stiffness;
+        row.ttest = s.ttest;
+        const PrecursorEvent e = detector_->feed(row);
+        if (e.kind == PrecursorEvent::Kind::Started) {
+            // Keep everything still held (output.pretrigger before now), and all that follows.
+            keep_from_ = std::min(held_rows_.front().t, held_snaps_.empty() ? held_rows_.front().t : held_snaps_.front().t);
+            keep_until_ = std::numeric_limits<double>::infinity();
+        } else if (e.kind == PrecursorEvent::Kind::Ended) {
+            keep_until_ = e.record.t_end + scene_.output.dense_window;
+            appendPrecursor(e.record);
+        }
+    }
+    release(s.t - scene_.output.pretrigger);
     flush();
+}
+
+void Recorder::drain(bool close_event) {
+    if (!trigger_) return;
+    if (!close_event) {
+        release(std::numeric_limits<double>::infinity());
+        flush();
+        return;
+    }
+    if (auto open = detector_->finish()) {
+        keep_until_ = std::max(keep_until_, open->t_end + scene_.output.dense_window);
+        appendPrecursor(*open);
+    }
+    release(std::numeric_limits<double>::infinity());
+    flush();
+}
+
+void Recorder::saveTrigger(hid_t slot) const {
+    if (!trigger_) return;
+    h5::remove(slot, "trigger");
+    h5::Handle g = h5::openOrCreateGroup(slot, "trigger");
+    h5::writeDoubles(g, "detector", detector_->save());
+    h5::setAttr(g, "keep_from", keep_from_);
+    h5::setAttr(g, "keep_until", keep_until_);
+    h5::setAttr(g, "last_written_t", last_written_t_);
+    h5::setAttr(g, "precursor_rows", static_cast<std::int64_t>(precursors_->rows()));
+    std::vector<std::int64_t> totals(written_totals_.begin(), written_totals_.end());
+    h5::writeInts(g, "written_totals", totals);
+    // Held rows: every column of the sample, plus what is not a column.
+    const std::size_t width = sampleNames().size();
+    std::vector<double> rows;
+    std::vector<std::int64_t> extra;
+    for (const Sample& r : held_rows_) {
+        const auto v = sampleValues(r);
+        rows.insert(rows.end(), v.begin(), v.end());
+        extra.push_back(r.measured);
+        extra.push_back(r.regular ? 1 : 0);
+        extra.insert(extra.end(), r.transitions_total.begin(), r.transitions_total.end());
+    }
+    h5::writeDoubles(g, "held_rows", rows, width);
+    h5::writeInts(g, "held_rows_extra", extra, 2 + kTransitionCount);
+    h5::Handle snaps = h5::openOrCreateGroup(g, "held_snapshots");
+    for (const SnapshotData& d : held_snaps_) writeSnapshotData(snaps, d);
+}
+
+void Recorder::restoreTrigger(hid_t slot) {
+    if (!trigger_) return;
+    if (!h5::exists(slot, "trigger"))
+        throw h5::H5Error("its checkpoint has no trigger state (recorded by a grainscope without precursor detection); "
+                          "resume it with the grainscope that recorded it, or rerun with events.precursors = false");
+    h5::Handle g = h5::openGroup(slot, "trigger");
+    try {
+        detector_->restore(h5::readDoubles(g, "detector"));
+    } catch (const std::invalid_argument& e) {
+        throw h5::H5Error(fmt::format("its checkpoint's precursor detector cannot be restored: {}", e.what()));
+    }
+    keep_from_ = h5::getAttrDouble(g, "keep_from");
+    keep_until_ = h5::getAttrDouble(g, "keep_until");
+    last_written_t_ = h5::getAttrDouble(g, "last_written_t");
+    precursor_rows_at_checkpoint_ = h5::getAttrInt(g, "precursor_rows");
+    const auto totals = h5::readInts(g, "written_totals");
+    if (totals.size() != written_totals_.size()) throw h5::H5Error("its checkpoint's trigger state is damaged");
+    std::copy(totals.begin(), totals.end(), written_totals_.begin());
+    const std::size_t width = sampleNames().size();
+    const auto rows = h5::readDoubles(g, "held_rows");
+    const auto extra = h5::readInts(g, "held_rows_extra");
+    const std::size_t n = rows.size() / width;
+    if (rows.size() != n * width || extra.size() != n * (2 + kTransitionCount))
+        throw h5::H5Error("its checkpoint's held rows are damaged");
+    held_rows_.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+        Sample s;
+        setSampleValues(s, std::vector<double>(rows.begin() + k * width, rows.begin() + (k + 1) * width));
+        const std::int64_t* e = &extra[k * (2 + kTransitionCount)];
+        s.measured = static_cast<Needs>(e[0]);
+        s.regular = e[1] != 0;
+        for (int q = 0; q < kTransitionCount; ++q) s.transitions_total[q] = e[2 + q];
+        held_rows_.push_back(s);
+    }
+    held_snaps_.clear();
+    h5::Handle snaps = h5::openGroup(g, "held_snapshots");
+    for (const std::string& name : h5::children(snaps)) held_snaps_.push_back(readSnapshotData(h5::openGroup(snaps, name)));
 }
 
 void Recorder::onTick(const Simulation& sim) {
@@ -129,75 +341,121 @@ void Recorder::onSnapshot(const Simulation& sim) {
     faultPoint("snapshot-end");
 }
 
-void Recorder::writeSnapshot(const Simulation& sim) {
+SnapshotData collectSnapshot(const Simulation& sim) {
     const State& st = sim.state();
     const Particles& p = st.particles;
-    faultPoint("snapshot-begin");
-    h5::Handle snaps = h5::openOrCreateGroup(file_, "snapshots");
-    const std::string name = snapshotName(st.step);
-    h5::remove(snaps, name);
-    h5::Handle g = h5::openOrCreateGroup(snaps, name);
-    h5::setAttr(g, "t", st.time);
-    h5::setAttr(g, "step", st.step);
-    h5::setAttr(g, "f_y", st.walls.f_applied_y);
-    h5::setAttr(g, "f_x", st.walls.f_applied_x);
-    h5::setAttr(g, "phase", std::int64_t(static_cast<int>(st.protocol.phase)));
-
+    SnapshotData d;
+    d.t = st.time;
+    d.step = st.step;
+    d.f_y = st.walls.f_applied_y;
+    d.f_x = st.walls.f_applied_x;
+    d.phase = static_cast<int>(st.protocol.phase);
     // Disks in id order, so that row k is disk k in every snapshot.
     const Index n = p.size();
     std::vector<Index> slot(n);
     for (Index k = 0; k < n; ++k) slot[p.id[k]] = k;
-    std::vector<double> x(2 * n), v(2 * n), theta(n), omega(n), r(n);
+    d.x.resize(2 * n);
+    d.v.resize(2 * n);
+    d.theta.resize(n);
+    d.omega.resize(n);
+    d.r.resize(n);
     for (Index id = 0; id < n; ++id) {
         const Index k = slot[id];
-        x[2 * id] = p.x[k];
-        x[2 * id + 1] = p.y[k];
-        v[2 * id] = p.vx[k];
-        v[2 * id + 1] = p.vy[k];
-        theta[id] = p.theta[k];
-        omega[id] = p.omega[k];
-        r[id] = p.r[k];
+        d.x[2 * id] = p.x[k];
+        d.x[2 * id + 1] = p.y[k];
+        d.v[2 * id] = p.vx[k];
+        d.v[2 * id + 1] = p.vy[k];
+        d.theta[id] = p.theta[k];
+        d.omega[id] = p.omega[k];
+        d.r[id] = p.r[k];
     }
-    h5::writeDoubles(g, "x", x, 2);
-    h5::writeDoubles(g, "v", v, 2);
-    h5::writeDoubles(g, "theta", theta);
-    h5::writeDoubles(g, "omega", omega);
-    h5::writeDoubles(g, "r", r);
     const auto& w = st.walls;
-    h5::writeDoubles(g, "walls", {w.x_left, w.x_right, w.y_bottom, w.y_top});
+    d.walls = {w.x_left, w.x_right, w.y_bottom, w.y_top};
 
     // Touching pairs: ij (ids, i < j), status 0 = C / 1 = S, forces, contact point and
     // the normal from i to j. The force on j is fn n + ft t with t = (-n_y, n_x).
     const PairList& c = st.pairs;
-    std::vector<std::int64_t> ij, status;
-    std::vector<double> fn, ft, point, normal;
     for (Index k = 0; k < c.size(); ++k) {
         if (c.status[k] == ContactStatus::Open) continue;
         Index a = c.i[k], b = c.j[k];
         if (p.id[a] > p.id[b]) std::swap(a, b);
         const Real dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
-        const Real d = std::hypot(dx, dy);
-        const Real nx = dx / d, ny = dy / d;
+        const Real dist = std::hypot(dx, dy);
+        const Real nx = dx / dist, ny = dy / dist;
         // The engine stores ft as the force on slot i along perp((x_i - x_j)/d). Reversing
         // both the normal and the disk flips the sign twice, so with n from the smaller id
         // to the larger, ft is the force on the larger-id disk along perp(n) in either order.
-        const Real along = p.r[a] - Real(0.5) * (p.r[a] + p.r[b] - d);
-        ij.push_back(p.id[a]);
-        ij.push_back(p.id[b]);
-        status.push_back(c.status[k] == ContactStatus::Sliding ? 1 : 0);
-        fn.push_back(c.fn[k]);
-        ft.push_back(c.ft[k]);
-        point.push_back(p.x[a] + along * nx);
-        point.push_back(p.y[a] + along * ny);
-        normal.push_back(nx);
-        normal.push_back(ny);
+        const Real along = p.r[a] - Real(0.5) * (p.r[a] + p.r[b] - dist);
+        d.contact_ij.push_back(p.id[a]);
+        d.contact_ij.push_back(p.id[b]);
+        d.contact_status.push_back(c.status[k] == ContactStatus::Sliding ? 1 : 0);
+        d.contact_fn.push_back(c.fn[k]);
+        d.contact_ft.push_back(c.ft[k]);
+        d.contact_point.push_back(p.x[a] + along * nx);
+        d.contact_point.push_back(p.y[a] + along * ny);
+        d.contact_normal.push_back(nx);
+        d.contact_normal.push_back(ny);
     }
-    h5::writeInts(g, "contact_ij", ij, 2);
-    h5::writeInts(g, "contact_status", status);
-    h5::writeDoubles(g, "contact_fn", fn);
-    h5::writeDoubles(g, "contact_ft", ft);
-    h5::writeDoubles(g, "contact_point", point, 2);
-    h5::writeDoubles(g, "contact_normal", normal, 2);
+    return d;
+}
+
+void writeSnapshotData(hid_t snaps, const SnapshotData& d) {
+    const std::string name = snapshotName(d.step);
+    h5::remove(snaps, name);
+    h5::Handle g = h5::openOrCreateGroup(snaps, name);
+    h5::setAttr(g, "t", d.t);
+    h5::setAttr(g, "step", d.step);
+    h5::setAttr(g, "f_y", d.f_y);
+    h5::setAttr(g, "f_x", d.f_x);
+    h5::setAttr(g, "phase", d.phase);
+    h5::setAttr(g, "dense", std::int64_t(d.dense));
+    h5::writeDoubles(g, "x", d.x, 2);
+    h5::writeDoubles(g, "v", d.v, 2);
+    h5::writeDoubles(g, "theta", d.theta);
+    h5::writeDoubles(g, "omega", d.omega);
+    h5::writeDoubles(g, "r", d.r);
+    h5::writeDoubles(g, "walls", d.walls);
+    h5::writeInts(g, "contact_ij", d.contact_ij, 2);
+    h5::writeInts(g, "contact_status", d.contact_status);
+    h5::writeDoubles(g, "contact_fn", d.contact_fn);
+    h5::writeDoubles(g, "contact_ft", d.contact_ft);
+    h5::writeDoubles(g, "contact_point", d.contact_point, 2);
+    h5::writeDoubles(g, "contact_normal", d.contact_normal, 2);
+}
+
+SnapshotData readSnapshotData(hid_t g) {
+    SnapshotData d;
+    d.t = h5::getAttrDouble(g, "t");
+    d.step = h5::getAttrInt(g, "step");
+    d.f_y = h5::getAttrDouble(g, "f_y");
+    d.f_x = h5::getAttrDouble(g, "f_x");
+    d.phase = h5::getAttrInt(g, "phase");
+    d.dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
+    d.x = h5::readDoubles(g, "x");
+    d.v = h5::readDoubles(g, "v");
+    d.theta = h5::readDoubles(g, "theta");
+    d.omega = h5::readDoubles(g, "omega");
+    d.r = h5::readDoubles(g, "r");
+    d.walls = h5::readDoubles(g, "walls");
+    d.contact_ij = h5::readInts(g, "contact_ij");
+    d.contact_status = h5::readInts(g, "contact_status");
+    d.contact_fn = h5::readDoubles(g, "contact_fn");
+    d.contact_ft = h5::readDoubles(g, "contact_ft");
+    d.contact_point = h5::readDoubles(g, "contact_point");
+    d.contact_normal = h5::readDoubles(g, "contact_normal");
+    const std::size_t n = d.r.size(), m = d.contact_fn.size();
+    if (d.x.size() != 2 * n || d.v.size() != 2 * n || d.theta.size() != n || d.omega.size() != n ||
+        d.walls.size() != 4 || d.contact_ij.size() != 2 * m || d.contact_status.size() != m ||
+        d.contact_ft.size() != m || d.contact_point.size() != 2 * m || d.contact_normal.size() != 2 * m)
+        throw h5::H5Error(fmt::format("snapshot {} has arrays of inconsistent lengths (N = {}, M = {})",
+                                      snapshotName(d.step), n, m));
+    return d;
+}
+
+void Recorder::writeSnapshot(const Simulation& sim) {
+    faultPoint("snapshot-begin");
+    h5::Handle snaps = h5::openOrCreateGroup(file_, "snapshots");
+    writeSnapshotData(snaps, collectSnapshot(sim));
 }
 
 void Recorder::writeCheckpoint(const Simulation& sim) {
@@ -206,7 +464,7 @@ void Recorder::writeCheckpoint(const Simulation& sim) {
     info.series_rows = static_cast<std::int64_t>(series_->rows());
     info.steps_run = steps_base_ + (sim.state().step - segment_step0_);
     info.wall_seconds = wall_base_ + segmentSeconds();
-    gs::writeCheckpoint(file_, sim.state(), info); // flushes
+    gs::writeCheckpoint(file_, sim.state(), info, [this](hid_t slot) { saveTrigger(slot); }); // flushes
     last_checkpoint_ = std::chrono::steady_clock::now();
     last_checkpoint_time_ = sim.state().time;
 }
@@ -226,8 +484,14 @@ void Recorder::onPhase(const Simulation& sim, Phase phase) {
     h5::setAttr(g, "mean_overlap_ratio", meanOverlapRatio(sim));
     h5::setAttr(g, "lx", st.walls.lx());
     h5::setAttr(g, "ly", st.walls.ly());
-    const Sample s = measure(sim);
+    const Sample s = measure(sim, kQContacts);
     h5::setAttr(g, "contacts", s.contacts);
+    // The packing at the end of the preparation: the reference of the rotation and
+    // displacement views, and the first picture of the loading.
+    if (phase == Phase::Loading) {
+        writeSnapshot(sim);
+        direct_snapshot_step_ = st.step; // not held again for the trigger
+    }
     flush();
 }
 

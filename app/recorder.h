@@ -15,11 +15,28 @@
 #include "params.h"
 #include "runner.h"
 
+#include "precursors.h"
+
 #include <chrono>
+#include <deque>
 #include <memory>
+#include <limits>
 #include <string>
 
 namespace gs {
+
+// What a snapshot holds, collected from the state (disks in id order).
+struct SnapshotData {
+    double t = 0, f_x = 0, f_y = 0;
+    std::int64_t step = 0, phase = 0;
+    bool dense = false;
+    std::vector<double> x, v, theta, omega, r, walls;
+    std::vector<std::int64_t> contact_ij, contact_status;
+    std::vector<double> contact_fn, contact_ft, contact_point, contact_normal;
+};
+SnapshotData collectSnapshot(const Simulation& sim);
+void writeSnapshotData(hid_t snapshots_group, const SnapshotData& d);
+SnapshotData readSnapshotData(hid_t group); // the inverse (a group of /snapshots)
 
 class Recorder : public Observer {
 public:
@@ -33,7 +50,13 @@ public:
     // rows beyond info.series_rows, snapshots and events of later steps; the root totals
     // steps_run and wall_seconds go back to the checkpoint's. Then appending may start.
     void rollBack(const CheckpointInfo& info, std::int64_t step, double t);
+    // The scene of an opened file (create() sets it itself): which columns, the trigger.
+    void setScene(const SceneParams& scene);
+    // Reads the trigger's state from a checkpoint slot (readCheckpoint's extra).
+    void restoreTrigger(hid_t slot);
 
+    Needs needs() const override { return needs_; }
+    bool wantsDense() const override { return trigger_; }
     void onSample(const Simulation& sim, const Sample& s) override;
     void onSnapshot(const Simulation& sim) override;
     void onPhase(const Simulation& sim, Phase phase) override;
@@ -47,6 +70,11 @@ public:
     void writeCheckpoint(const Simulation& sim);
     // Adds this segment's wall time and steps to the root attributes and flushes.
     void finishSegment(const Simulation& sim, const std::string& stop);
+    // Rows and snapshots still held for the trigger are written (those it keeps). With
+    // close_event (the run reached its stop condition) an event still open is closed.
+    // A stop by --until, an interrupt or a numerical failure drains after its checkpoint,
+    // which holds them too: resume cuts them off and continues exactly as a straight run.
+    void drain(bool close_event);
     void flush();
 
     bool hasCheckpoint() const { return last_checkpoint_time_ >= 0; }
@@ -59,7 +87,13 @@ public:
 private:
     Recorder(std::string path, FileLock lock, h5::Handle file);
     void openSeries(std::size_t cut_to);
+    void openPrecursors(std::size_t cut_to);
     double segmentSeconds() const;
+    void writeRow(const Sample& s);
+    void release(double before);   // writes or drops the held rows and snapshots older than `before`
+    bool kept(double t) const { return t >= keep_from_ && t <= keep_until_; }
+    void appendPrecursor(const Precursor& p);
+    void saveTrigger(hid_t slot) const;
 
     std::string path_;
     FileLock lock_; // released after file_ is closed (members are destroyed in reverse order)
@@ -71,7 +105,33 @@ private:
     std::int64_t steps_base_ = 0;  // steps_run of the segments before this one
     double wall_base_ = 0;         // wall_seconds of the segments before this one
     double last_checkpoint_time_ = -1; // simulated time of the newest checkpoint (-1: none)
+
+    // What a row holds.
+    SceneParams scene_;
+    std::vector<std::string> columns_;
+    std::vector<int> column_index_;
+    Needs needs_ = kAllNeeds;
+    bool has_transitions_ = true;
+    TransitionCounts written_totals_{}; // cumulative transitions at the last written row
+    double last_written_t_ = -std::numeric_limits<double>::infinity();
+    // The trigger (precursors): rows and dense snapshots are held for output.pretrigger, then
+    // written (regular rows, and dense ones inside [keep_from_, keep_until_]) or dropped.
+    bool trigger_ = false;
+    std::unique_ptr<PrecursorDetector> detector_;
+    std::deque<Sample> held_rows_;
+    std::deque<SnapshotData> held_snaps_;
+    double keep_from_ = std::numeric_limits<double>::infinity();
+    double keep_until_ = -std::numeric_limits<double>::infinity();
+    std::int64_t dense_snap_every_ = 0, snap_every_ = 0;
+    std::int64_t direct_snapshot_step_ = -1; // a snapshot written outside the trigger at this step
+    std::int64_t precursor_rows_at_checkpoint_ = 0;
+    h5::Handle precursor_group_;
+    std::unique_ptr<h5::Series> precursors_;
 };
+
+// Columns of /events/precursors, in order.
+const std::vector<std::string>& precursorColumns();
+std::vector<double> precursorRow(const Precursor& p);
 
 // Snapshot group name: the step, zero-padded to 10 digits.
 std::string snapshotName(std::int64_t step);

@@ -1,5 +1,6 @@
 #include "scene_file.h"
 
+#include "observables.h"
 #include "setup.h"
 #include "simulation.h"
 
@@ -7,6 +8,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -33,8 +35,16 @@ const std::map<std::string, std::set<std::string>> kSchema = {
     {"neighbor", {"skin"}},
     {"checks", {"max_overlap", "energy_tolerance", "interval"}},
     {"run", {"duration"}},
-    {"output", {"sample_interval", "snapshot_interval"}},
+    {"output", {"sample_interval", "snapshot_interval", "series", "dense_interval", "dense_snapshot_interval",
+                "pretrigger", "dense_window"}},
+    {"events", {"precursors", "threshold", "recovery", "window"}},
+    {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "zoom", "on",
+                "pretrigger_frames", "threads"}},
 };
+
+// Views the renderer knows (render/views.h); kept here so that a scene is checked before it runs.
+const std::vector<std::string> kViews = {"ke", "ke-hot", "velocity", "sliding", "boxes", "forces", "status",
+                                         "rotation", "displacement"};
 
 std::string show(const toml::node& n) {
     std::ostringstream s;
@@ -152,6 +162,35 @@ public:
         }
     }
 
+    bool boolean(const std::string& sec, const std::string& key, bool fallback) const {
+        const toml::node* n = node(sec, key);
+        if (!n) return fallback;
+        if (!n->is_boolean()) error(sec, key, fmt::format("= {} has the wrong type: expected true or false", show(*n)));
+        return *n->value<bool>();
+    }
+
+    // An array of strings, each one of `allowed` (any when empty).
+    void words(const std::string& sec, const std::string& key, std::vector<std::string>& out,
+               const std::vector<std::string>& allowed) const {
+        const toml::node* n = node(sec, key);
+        if (!n) return;
+        if (!n->is_array()) error(sec, key, fmt::format("= {} has the wrong type: expected an array of strings", show(*n)));
+        out.clear();
+        std::size_t idx = 0;
+        for (const toml::node& e : *n->as_array()) {
+            if (!e.is_string())
+                error(sec, key, fmt::format("element {} = {} has the wrong type: expected a string", idx, show(e)));
+            const std::string v = *e.value<std::string>();
+            if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
+                std::string list;
+                for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
+                error(sec, key, fmt::format("element {} = \"{}\" is not allowed: expected one of {}", idx, v, list));
+            }
+            out.push_back(v);
+            ++idx;
+        }
+    }
+
     void checkUnknown() const {
         for (const auto& [sec, node] : root_) {
             const std::string s(sec.str());
@@ -183,6 +222,83 @@ private:
 auto positive = [](Real v) { return v > 0 ? std::string() : std::string("> 0"); };
 auto nonNegative = [](Real v) { return v >= 0 ? std::string() : std::string(">= 0"); };
 auto anyReal = [](Real) { return std::string(); };
+
+void readOutputAndEvents(const Reader& r, SceneParams& p) {
+    auto& o = p.output;
+    r.words("output", "series", o.series, {});
+    try {
+        needsOfColumns(o.series);
+    } catch (const std::invalid_argument& e) {
+        r.error("output", "series", e.what());
+    }
+    const Real si = o.sample_interval;
+    // 0 (or absent) = derived from sample_interval.
+    r.real("output", "dense_interval", o.dense_interval, [si](Real v) {
+        return v >= 0 && v <= si ? std::string() : fmt::format("in [0, output.sample_interval = {}] (0 = a tenth of it)", si);
+    });
+    if (o.dense_interval <= 0) o.dense_interval = si / 10;
+    r.real("output", "dense_snapshot_interval", o.dense_snapshot_interval, nonNegative);
+    if (o.dense_snapshot_interval <= 0) o.dense_snapshot_interval = 5 * si;
+    r.real("output", "pretrigger", o.pretrigger, nonNegative);
+    if (o.pretrigger <= 0) o.pretrigger = 50 * si;
+    r.real("output", "dense_window", o.dense_window, nonNegative);
+    if (o.dense_window <= 0) o.dense_window = 50 * si;
+    auto& e = p.events;
+    e.precursors = r.boolean("events", "precursors", p.type == SceneType::Biaxial);
+    r.real("events", "threshold", e.threshold,
+           [](Real v) { return v > 0 && v < 1 ? std::string() : std::string("in (0, 1): a fraction of the maximum of M_s"); });
+    r.real("events", "recovery", e.recovery,
+           [](Real v) { return v > 0 && v <= 1 ? std::string() : std::string("in (0, 1]: a fraction of the drop"); });
+    r.real("events", "window", e.window, positive);
+    if (e.precursors && p.type != SceneType::Biaxial)
+        r.error("events", "precursors", "= true needs a biaxial scene (precursors are detected during loading)");
+}
+
+void readRender(const Reader& r, SceneParams& p) {
+    auto& q = p.render;
+    r.words("render", "views", q.views, kViews);
+    r.real("render", "interval", q.interval, nonNegative);
+    r.integer("render", "every", q.every, [](std::int64_t v) { return v >= 0 ? "" : ">= 0 (0 = use interval)"; });
+    const toml::node* size = r.node("render", "size");
+    if (size) {
+        const std::string v = size->is_string() ? *size->value<std::string>() : std::string();
+        int w = 0, h = 0;
+        char x = 0, rest = 0;
+        if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 || h < 16 ||
+            w > 8192 || h > 8192 || w % 2 || h % 2)
+            r.error("render", "size", fmt::format("= {} is not allowed: expected \"WIDTHxHEIGHT\" with even sizes in "
+                                                  "16 .. 8192, e.g. \"1280x720\"", show(*size)));
+        q.width = w;
+        q.height = h;
+    }
+    std::int64_t v = q.fps;
+    r.integer("render", "fps", v, [](std::int64_t x) { return x >= 1 && x <= 240 ? "" : "in 1 .. 240"; });
+    q.fps = static_cast<int>(v);
+    v = q.crf;
+    r.integer("render", "crf", v, [](std::int64_t x) { return x >= 0 && x <= 51 ? "" : "in 0 .. 51 (x264: 0 lossless, 23 default)"; });
+    q.crf = static_cast<int>(v);
+    q.preset = r.word("render", "preset", q.preset,
+                      {"ultrafast", "superfast", "veryfast", "faster", "fast", "medium", "slow", "slower", "veryslow"});
+    q.movie = r.boolean("render", "movie", q.movie);
+    q.frames = r.boolean("render", "frames", q.frames);
+    q.hud = r.boolean("render", "hud", q.hud);
+    r.array("render", "zoom", q.zoom, false, anyReal);
+    if (!q.zoom.empty() && (q.zoom.size() != 4 || q.zoom[2] <= q.zoom[0] || q.zoom[3] <= q.zoom[1]))
+        r.error("render", "zoom", "is not allowed: expected [x0, y0, x1, y1] with x1 > x0 and y1 > y0 (or leave it out)");
+    q.on = r.word("render", "on", q.on, {"always", "loading", "precursor"});
+    v = q.pretrigger_frames;
+    r.integer("render", "pretrigger_frames", v, [](std::int64_t x) { return x >= 0 && x <= 10000 ? "" : "in 0 .. 10000"; });
+    q.pretrigger_frames = static_cast<int>(v);
+    v = q.threads;
+    r.integer("render", "threads", v, [](std::int64_t x) { return x >= 1 && x <= 64 ? "" : "in 1 .. 64"; });
+    q.threads = static_cast<int>(v);
+    if (!q.views.empty() && q.interval <= 0 && q.every <= 0)
+        r.error("render", "views", "are set but neither render.interval nor render.every is: say how often to draw");
+    if (q.on == "precursor" && !p.events.precursors)
+        r.error("render", "on", "= \"precursor\" needs events.precursors = true");
+    if (!q.views.empty() && !q.movie && !q.frames)
+        r.error("render", "views", "are set but render.movie and render.frames are both false: nothing would be written");
+}
 
 SceneParams read(const toml::table& root, const std::string& origin, const std::set<std::string>& overridden) {
     Reader r(root, origin, overridden);
@@ -285,6 +401,8 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     p.checks.interval = static_cast<int>(interval);
     r.real("output", "sample_interval", p.output.sample_interval, positive);
     r.real("output", "snapshot_interval", p.output.snapshot_interval, nonNegative);
+    readOutputAndEvents(r, p);
+    readRender(r, p);
     return p;
 }
 
@@ -318,6 +436,12 @@ bool validUtf8(std::string_view s) {
         k += len;
     }
     return true;
+}
+
+toml::array toStringArray(const std::vector<std::string>& v) {
+    toml::array a;
+    for (const std::string& x : v) a.push_back(x);
+    return a;
 }
 
 toml::array toArray(const std::vector<Real>& v) {
@@ -415,8 +539,35 @@ std::string sceneToToml(const SceneParams& p) {
     root.insert("checks", toml::table{{"max_overlap", p.checks.max_overlap},
                                       {"energy_tolerance", p.checks.energy_tolerance},
                                       {"interval", static_cast<std::int64_t>(p.checks.interval)}});
-    root.insert("output", toml::table{{"sample_interval", p.output.sample_interval},
-                                      {"snapshot_interval", p.output.snapshot_interval}});
+    const auto& o = p.output;
+    toml::table out{{"sample_interval", o.sample_interval},
+                    {"snapshot_interval", o.snapshot_interval},
+                    {"dense_interval", o.dense_interval},
+                    {"dense_snapshot_interval", o.dense_snapshot_interval},
+                    {"pretrigger", o.pretrigger},
+                    {"dense_window", o.dense_window}};
+    if (!o.series.empty()) out.insert("series", toStringArray(o.series));
+    root.insert("output", std::move(out));
+    root.insert("events", toml::table{{"precursors", p.events.precursors && !free},
+                                      {"threshold", p.events.threshold},
+                                      {"recovery", p.events.recovery},
+                                      {"window", p.events.window}});
+    const auto& q = p.render;
+    toml::table ren{{"interval", q.interval},
+                    {"every", q.every},
+                    {"size", fmt::format("{}x{}", q.width, q.height)},
+                    {"fps", static_cast<std::int64_t>(q.fps)},
+                    {"crf", static_cast<std::int64_t>(q.crf)},
+                    {"preset", q.preset},
+                    {"movie", q.movie},
+                    {"frames", q.frames},
+                    {"hud", q.hud},
+                    {"on", q.on},
+                    {"pretrigger_frames", static_cast<std::int64_t>(q.pretrigger_frames)},
+                    {"threads", static_cast<std::int64_t>(q.threads)}};
+    ren.insert("views", toStringArray(q.views));
+    if (!q.zoom.empty()) ren.insert("zoom", toArray(q.zoom));
+    root.insert("render", std::move(ren));
     std::ostringstream s;
     s << root << "\n";
     return s.str();

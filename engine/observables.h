@@ -3,10 +3,29 @@
 
 #include "simulation.h"
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace gs {
+
+// Observers declare what they need: a row computes only the quantities some observer
+// asked for (the union), so a run that records only t and ekin never pays for the
+// t-test or the stiffness product. Fields nobody asked for are NaN.
+enum Quantity : std::uint32_t {
+    kQState = 1u << 0,       // t, step, phase, t_load, wall forces and box, strain, stress, work
+    kQEkin = 1u << 1,        // ekin (O(N))
+    kQEkinWalls = 1u << 2,
+    kQElastic = 1u << 3,     // e_elastic (O(M))
+    kQContacts = 1u << 4,    // contacts, sliding, fn_mean, fn_sliding_mean (O(M))
+    kQTransitions = 1u << 5, // cs .. oc
+    kQTTest = 1u << 6,       // ttest, ttest_mean, ttest_var, ttest_boxes (O(N + M))
+    kQStiffness = 1u << 7,   // stiffness v.K.v / v.v (O(M), about one force evaluation)
+    kQPower = 1u << 8,       // power of the applied wall forces
+    kQHot = 1u << 9,         // ke_hot_fraction, ke_hot_share (O(N))
+};
+using Needs = std::uint32_t;
+constexpr Needs kAllNeeds = (1u << 10) - 1;
 
 // One row of the time series. Field order = column order of /series.
 struct Sample {
@@ -19,14 +38,39 @@ struct Sample {
     Real fn_mean = 0, fn_sliding_mean = 0;  // NaN when there is none to average
     Real fw_left = 0, fw_right = 0, fw_bottom = 0, fw_top = 0; // disks on the walls
     Real cs = 0, sc = 0, so = 0, co = 0, os = 0, oc = 0;       // transitions since the previous row
+    Real ttest = 0, ttest_mean = 0, ttest_var = 0, ttest_boxes = 0; // paper Eq. 11, sliding contacts
+    Real stiffness = 0;                     // v.K.v / v.v
+    Real power = 0;                         // of the applied wall forces (> 0: walls do work)
+    Real ke_hot_fraction = 0, ke_hot_share = 0; // disks above the mean kinetic energy, their share of it
+    Real dense = 0;                         // 1: an extra row of the trigger's dense interval
+    // Not columns:
+    Needs measured = 0;                     // what this row holds
+    bool regular = true;                    // on the sample_interval grid (or the final row)
+    TransitionCounts transitions_total{};   // cumulative transitions at this row
 };
 
 // Names of the series columns, in the order of sampleValues().
 const std::vector<std::string>& sampleNames();
 std::vector<Real> sampleValues(const Sample& s);
+// The inverse of sampleValues(s) (the columns only).
+void setSampleValues(Sample& s, const std::vector<Real>& values);
+// Values of the columns `index` (positions in sampleNames()).
+std::vector<Real> sampleValues(const Sample& s, const std::vector<int>& index);
+// What the named columns need; throws std::invalid_argument naming an unknown column.
+Needs needsOfColumns(const std::vector<std::string>& names);
+// Positions of the named columns in sampleNames() (throws like needsOfColumns).
+std::vector<int> columnIndex(const std::vector<std::string>& names);
 
-// Measures the state. Transition counts are those accumulated since the last sample.
-Sample measure(const Simulation& sim);
+// Measures the state: only the quantities in `needs` (others are NaN). Transition counts
+// are those accumulated since the last sample.
+Sample measure(const Simulation& sim, Needs needs = kAllNeeds);
+
+// How many times each expensive quantity was evaluated in this process (tests check that
+// nobody pays for what nobody asked for).
+struct EvaluationCounts {
+    std::int64_t ttest = 0, stiffness = 0, hot = 0, elastic = 0;
+};
+EvaluationCounts evaluationCounts();
 
 // Mean overlap / radius over the touching disk pairs (delta / ((r_i + r_j)/2)).
 Real meanOverlapRatio(const Simulation& sim);

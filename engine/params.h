@@ -85,6 +85,42 @@ struct ParticleSpec {
 struct OutputParams {
     Real sample_interval = 0.01;  // time between series rows
     Real snapshot_interval = 0.0; // time between snapshots; 0 = only the final state
+    std::vector<std::string> series; // the /series columns to record; empty = all
+    // The oscilloscope trigger (precursors, see EventParams): rows every dense_interval are
+    // kept in a ring buffer covering `pretrigger` of time; when a precursor starts they are
+    // written, then dense rows (and snapshots every dense_snapshot_interval) until
+    // dense_window after the event's end. 0 = derived (see sceneToToml for the values).
+    Real dense_interval = 0;          // default sample_interval / 10
+    Real dense_snapshot_interval = 0; // default 5 sample_interval
+    Real pretrigger = 0;              // default 50 sample intervals
+    Real dense_window = 0;            // default 50 sample intervals
+};
+
+// Precursors (paper Sec. 4): M_s plunges by at least `threshold` times the maximum of M_s
+// reached before, then recovers by `recovery` times the drop (engine/precursors.h).
+struct EventParams {
+    bool precursors = true; // detect them online (loading phase of biaxial scenes)
+    Real threshold = 0.10;
+    Real recovery = 0.5;
+    Real window = 1.0;      // how far back [time] the peak before a drop is looked for
+};
+
+// What the renderer films (read by the app's render observer; the engine ignores it).
+struct RenderParams {
+    std::vector<std::string> views;   // empty = rendering off
+    Real interval = 0;                // simulated time between frames (0: use every)
+    std::int64_t every = 0;           // steps between frames (0 and interval 0: off)
+    int width = 1280, height = 720;
+    int fps = 30;
+    int crf = 23;
+    std::string preset = "veryfast";
+    bool movie = true;                // one MP4 per view beside the run file
+    bool frames = false;              // numbered PNGs per view
+    bool hud = true;
+    std::vector<Real> zoom;           // empty or {x0, y0, x1, y1}
+    std::string on = "always";        // "always" | "precursor" | "loading"
+    int pretrigger_frames = 30;
+    int threads = 1;                  // llvmpipe and x264 threads of the render thread
 };
 
 // Everything a run needs, as resolved from a scene file and its overrides.
@@ -102,6 +138,8 @@ struct SceneParams {
     NeighborParams neighbor;
     CheckParams checks;
     OutputParams output;
+    EventParams events;
+    RenderParams render;
     Real duration = 1.0; // free scenes: simulated time
 };
 

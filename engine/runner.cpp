@@ -17,15 +17,33 @@ std::int64_t snapshotEvery(const Simulation& sim) {
     return every * std::max<std::int64_t>(1, std::llround(s / (every * sim.dt())));
 }
 
-void sampleNow(Simulation& sim, const std::vector<Observer*>& observers) {
-    const Sample s = measure(sim);
-    for (Observer* o : observers) o->onSample(sim, s);
+std::int64_t denseEvery(const Simulation& sim) {
+    const OutputParams& o = sim.params().output;
+    const Real dense = o.dense_interval > 0 ? o.dense_interval : o.sample_interval / 10;
+    return std::max<std::int64_t>(1, std::llround(dense / sim.dt()));
+}
+
+void sampleNow(Simulation& sim, const std::vector<Observer*>& observers, bool regular) {
+    Needs needs = 0;
+    for (Observer* o : observers)
+        if (regular || o->wantsDense()) needs |= o->needs();
+    Sample s = measure(sim, needs);
+    s.regular = regular;
+    s.dense = regular ? 0 : 1;
+    for (Observer* o : observers)
+        if (regular || o->wantsDense()) o->onSample(sim, s);
     sim.mutableState().transitions_sample.fill(0);
 }
 
 StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const RunControl& control) {
     const std::int64_t every = sampleEvery(sim);
     const std::int64_t snap = snapshotEvery(sim);
+    bool dense_wanted = false;
+    for (Observer* o : observers) dense_wanted = dense_wanted || o->wantsDense();
+    const std::int64_t dense = dense_wanted ? denseEvery(sim) : 0;
+    std::vector<std::pair<Observer*, std::int64_t>> periodic;
+    for (Observer* o : observers)
+        if (const std::int64_t e = o->stepEvery(sim); e > 0) periodic.emplace_back(o, e);
     while (!sim.done()) {
         if (sim.state().time >= control.until - Real(0.5) * sim.dt()) return StopReason::Until;
         if (control.interrupt && control.interrupt->load(std::memory_order_relaxed))
@@ -41,8 +59,11 @@ StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const R
         if (st.protocol.failed && !failed_before)
             for (Observer* o : observers) o->onFailure(sim);
         if (st.step % every == 0 || sim.done()) sampleNow(sim, observers);
+        else if (dense > 0 && st.step % dense == 0) sampleNow(sim, observers, /*regular=*/false);
         if (snap > 0 && st.step % snap == 0 && !sim.done())
             for (Observer* o : observers) o->onSnapshot(sim);
+        for (const auto& [o, e] : periodic)
+            if (st.step % e == 0) o->onEvery(sim);
         // Last: everything of this step has been told, so a checkpoint taken here is whole.
         if (st.step % kTickSteps == 0)
             for (Observer* o : observers) o->onTick(sim);

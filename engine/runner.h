@@ -16,7 +16,13 @@ namespace gs {
 class Observer {
 public:
     virtual ~Observer() = default;
-    // A series row (every output.sample_interval).
+    // The quantities this observer reads from a row (observables.h); a row computes the
+    // union of what its observers need, nothing more.
+    virtual Needs needs() const { return 0; }
+    // Whether it wants the extra rows of the dense interval (output.dense_interval) between
+    // the regular ones; those reach onSample with Sample::regular == false.
+    virtual bool wantsDense() const { return false; }
+    // A series row (every output.sample_interval, and every dense interval for those who want it).
     virtual void onSample(const Simulation&, const Sample&) {}
     // A snapshot moment (every output.snapshot_interval, and at the end).
     virtual void onSnapshot(const Simulation&) {}
@@ -28,6 +34,10 @@ public:
     // and events): cheap bookkeeping such as a progress line, or a periodic checkpoint, which
     // taken here holds the state between two steps with all output of the first written.
     virtual void onTick(const Simulation&) {}
+    // Every stepEvery() steps (0 = never), after the row and snapshot of the step and before
+    // onTick: a renderer's frames.
+    virtual std::int64_t stepEvery(const Simulation&) const { return 0; }
+    virtual void onEvery(const Simulation&) {}
 };
 
 constexpr std::int64_t kTickSteps = 128;
@@ -42,13 +52,15 @@ struct RunControl {
 // Steps between series rows and between snapshots (0 = none until the end).
 std::int64_t sampleEvery(const Simulation& sim);
 std::int64_t snapshotEvery(const Simulation& sim);
+// Steps between the dense rows of the trigger (output.dense_interval), at least 1.
+std::int64_t denseEvery(const Simulation& sim);
 
 // Runs until the scene's stop condition, `until` or an interrupt. Samples at step 0
 // of a fresh run are the caller's business (see sampleNow). A NumericalError
 // propagates to the caller.
 StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const RunControl& control);
 
-// Emits a series row now and resets the per-row transition counters.
-void sampleNow(Simulation& sim, const std::vector<Observer*>& observers);
+// Emits a series row now (regular unless told) and resets the per-row transition counters.
+void sampleNow(Simulation& sim, const std::vector<Observer*>& observers, bool regular = true);
 
 } // namespace gs

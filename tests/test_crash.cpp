@@ -244,8 +244,13 @@ TEST_F(Crash, ASecondWriterIsRefusedWhileReadersGoOn) {
     EXPECT_NE(r.output.find("biaxial_small"), std::string::npos) << r.output;
     std::system(("kill -INT " + pid).c_str());
     for (int i = 0; i < 200 && std::system(("kill -0 " + pid + " 2>/dev/null").c_str()) == 0; ++i) usleep(50000);
-    // Once it has stopped, the file is free again.
-    r = test::runCommand(kGs + " resume " + file + " --until 0.2 --quiet");
+    // Once it has stopped, the file is free again (resumed a little past its checkpoint,
+    // wherever the interrupt found it on a loaded machine).
+    r = test::runCommand(kGs + " info " + file + " --json");
+    const auto at = r.output.find("\"t_checkpoint\": ");
+    ASSERT_NE(at, std::string::npos) << r.output;
+    const double t_checkpoint = std::stod(r.output.substr(at + 16));
+    r = test::runCommand(kGs + " resume " + file + " --until " + std::to_string(t_checkpoint + 0.02) + " --quiet");
     EXPECT_EQ(r.code, 0) << r.output;
 }
 

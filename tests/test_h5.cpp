@@ -52,6 +52,7 @@ TEST(H5, RecorderWritesSeriesAndSnapshotThatReadBack) {
             for (int j = 0; j < 50; ++j) sim.step();
             rows.push_back(measure(sim));
             rec->onSample(sim, rows.back());
+            sim.mutableState().transitions_sample.fill(0); // as sampleNow does: counts per row
         }
         rec->writeSnapshot(sim);
     }

@@ -1,0 +1,171 @@
+#include "render_observer.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace gs {
+
+namespace {
+render::RenderSettings renderSettings(const RenderParams& q) {
+    render::RenderSettings r;
+    r.width = q.width;
+    r.height = q.height;
+    r.hud = q.hud;
+    if (q.zoom.size() == 4) {
+        r.has_zoom = true;
+        r.zx0 = q.zoom[0];
+        r.zy0 = q.zoom[1];
+        r.zx1 = q.zoom[2];
+        r.zy1 = q.zoom[3];
+    }
+    return r;
+}
+} // namespace
+
+RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base, double dt)
+    : scene_(scene), base_(base) {
+    const RenderParams& q = scene.render;
+    every_ = q.every > 0 ? q.every : std::max<std::int64_t>(1, std::llround(q.interval / dt));
+    for (const std::string& v : q.views) views_.push_back(render::parseView(v));
+    ctx_.title = scene.name;
+    precursor_mode_ = q.on == "precursor";
+    render::PipelineSettings ps;
+    ps.render = renderSettings(q);
+    ps.movie.fps = q.fps;
+    ps.movie.crf = q.crf;
+    ps.movie.preset = q.preset;
+    ps.movie.threads = q.threads;
+    ps.lp_threads = q.threads;
+    for (render::View v : views_) {
+        render::ViewOutput out;
+        out.view = v;
+        const std::string name(render::viewName(v));
+        if (q.frames && !precursor_mode_) {
+            out.png_dir = base + "-" + name;
+            written_.push_back(out.png_dir + "/");
+        }
+        if (q.movie && !precursor_mode_) {
+            out.movie_path = base + "-" + name + ".mp4";
+            written_.push_back(out.movie_path);
+        }
+        needs_ |= render::needsOf(v);
+        ps.outputs.push_back(out);
+    }
+    if (precursor_mode_) {
+        PrecursorParams pp;
+        pp.threshold = scene.events.threshold;
+        pp.recovery = scene.events.recovery;
+        pp.window = scene.events.window;
+        detector_ = std::make_unique<PrecursorDetector>(pp);
+        ps.outputs.clear(); // segments only
+    }
+    pipeline_ = std::make_unique<render::RenderPipeline>(std::move(ps));
+}
+
+RenderObserver::~RenderObserver() = default;
+
+void RenderObserver::fail(const std::exception& e) {
+    // The run matters more than its film: report, stop filming, go on.
+    std::fprintf(stderr, "grainscope: render: %s; filming stopped, the run goes on\n", e.what());
+    failed_ = true;
+}
+
+void RenderObserver::submit(render::Frame&& f) {
+    if (failed_) return;
+    try {
+        if (pipeline_->submit(std::move(f))) ++submitted_;
+    } catch (const std::exception& e) {
+        fail(e);
+    }
+}
+
+void RenderObserver::onPhase(const Simulation& sim, Phase phase) {
+    if (phase != Phase::Loading) return;
+    ctx_.setReference(collectSnapshot(sim));
+}
+
+void RenderObserver::onSample(const Simulation& sim, const Sample& s) {
+    if (!s.regular) return;
+    const State& st = sim.state();
+    if (st.protocol.phase != Phase::Loading) return;
+    ctx_.history.push_back({static_cast<float>(s.f_over_f0), static_cast<float>(s.sliding), static_cast<float>(s.ekin)});
+    if (!precursor_mode_ || failed_ || st.protocol.failed) return;
+    PrecursorRow row;
+    row.t = s.t;
+    row.f_over_f0 = s.f_over_f0;
+    row.sliding = s.sliding;
+    row.ekin = s.ekin;
+    row.stiffness = std::numeric_limits<double>::quiet_NaN();
+    row.ttest = std::numeric_limits<double>::quiet_NaN();
+    const PrecursorEvent e = detector_->feed(row);
+    try {
+        if (e.kind == PrecursorEvent::Kind::Started) {
+            for (render::View v : views_) {
+                const std::string path = fmt::format("{}-precursor-{:02d}-{}.mp4", base_, events_, render::viewName(v));
+                pipeline_->openMovie(v, path);
+                written_.push_back(path);
+            }
+            ++events_;
+            filming_event_ = true;
+            event_end_ = std::numeric_limits<double>::infinity();
+            while (!ring_.empty()) { // the pre-trigger frames, before the onset was known
+                submit(std::move(ring_.front()));
+                ring_.pop_front();
+            }
+        } else if (e.kind == PrecursorEvent::Kind::Ended) {
+            event_end_ = e.record.t_end + scene_.output.dense_window;
+        }
+    } catch (const std::exception& ex) {
+        fail(ex);
+    }
+}
+
+void RenderObserver::onEvery(const Simulation& sim) {
+    if (failed_) return;
+    const State& st = sim.state();
+    if (scene_.render.on == "loading" && st.protocol.phase != Phase::Loading) return;
+    render::Frame f = buildFrame(collectSnapshot(sim), scene_, needs_, ctx_);
+    if (!precursor_mode_) {
+        submit(std::move(f));
+        return;
+    }
+    if (filming_event_) {
+        submit(std::move(f));
+        if (st.time > event_end_) {
+            try {
+                for (render::View v : views_) pipeline_->closeMovie(v);
+            } catch (const std::exception& ex) {
+                fail(ex);
+            }
+            filming_event_ = false;
+        }
+        return;
+    }
+    ring_.push_back(std::move(f));
+    while (static_cast<int>(ring_.size()) > scene_.render.pretrigger_frames) ring_.pop_front();
+}
+
+void RenderObserver::finish(bool quiet) {
+    if (finished_) return;
+    finished_ = true;
+    try {
+        if (filming_event_)
+            for (render::View v : views_) pipeline_->closeMovie(v);
+        pipeline_->close();
+    } catch (const std::exception& e) {
+        fail(e);
+    }
+    if (!quiet && !written_.empty()) {
+        std::fprintf(stderr, "grainscope: filmed %lld frames:", submitted_);
+        for (const std::string& w : written_) std::fprintf(stderr, " %s", w.c_str());
+        std::fprintf(stderr, "\n");
+    } else if (!quiet && precursor_mode_) {
+        std::fprintf(stderr, "grainscope: no precursor to film\n");
+    }
+}
+
+} // namespace gs
