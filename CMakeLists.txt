@@ -58,6 +58,9 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# Spectra (Debian libspectra-dev) is header-only: `grainscope modes` needs it.
+find_path(GS_SPECTRA_INCLUDE Spectra/SymEigsShiftSolver.h REQUIRED
+          DOC "Spectra headers (Debian package libspectra-dev; tools/install-deps installs it)")
 
 # Version and commit recorded in every run file.
 execute_process(COMMAND git rev-parse --short=12 HEAD
