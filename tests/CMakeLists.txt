@@ -22,6 +22,7 @@ add_executable(grainscope_tests
   test_modes.cpp
   test_plot.cpp
   test_events_info.cpp
+  test_render_cli.cpp
   test_observables.cpp
   helpers.cpp
   run_compare.cpp
