@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
     auto* rd = app.add_subcommand("render", "Draw one snapshot of a run file as a view into a PNG");
     rd->add_option("file", ren.file, "Run file (.h5)")->required();
     rd->add_option("--view", ren.view, "View: ke, ke-hot, velocity, sliding, boxes, forces, status, rotation, "
-                                       "displacement")->capture_default_str();
+                                       "displacement, or mode (the lowest eigenvector of K stored by `modes`)")->capture_default_str();
     rd->add_option("--step", ren.step, "The snapshot nearest to this step");
     rd->add_option("--time", ren.time, "The snapshot nearest to this run time t");
     rd->add_option("--load", ren.load, "The loading snapshot nearest to this f/f0");
@@ -127,7 +127,10 @@ int main(int argc, char** argv) {
     if (r->parsed()) code = gs::runCommand(run);
     else if (s->parsed()) code = gs::resumeCommand(resume);
     else if (i->parsed()) code = gs::infoCommand(info);
-    else if (rd->parsed()) code = gs::renderCommand(ren);
+    else if (rd->parsed()) {
+        ren.has_step = rd->count("--step") > 0;
+        code = gs::renderCommand(ren);
+    }
     else if (mv->parsed()) code = gs::movieCommand(mov);
     else if (pl->parsed()) {
         if (!plot_size.empty()) {

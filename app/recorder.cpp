@@ -168,7 +168,9 @@ void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t)
 void Recorder::beginSegment(const Simulation& sim) {
     snap_every_ = snapshotEvery(sim);
     const Real ds = scene_.output.dense_snapshot_interval;
-    dense_snap_every_ = trigger_ && ds > 0 ? std::max<std::int64_t>(1, std::llround(ds / sim.dt())) : 0;
+    // A whole number of dense rows (a held snapshot is taken at a row).
+    const std::int64_t rows = denseEvery(sim);
+    dense_snap_every_ = trigger_ && ds > 0 ? rows * std::max<std::int64_t>(1, std::llround(ds / (rows * sim.dt()))) : 0;
     segment_start_ = last_checkpoint_ = std::chrono::steady_clock::now();
     segment_step0_ = sim.state().step;
     steps_base_ = h5::getAttrInt(file_, "steps_run");
@@ -242,6 +244,13 @@ void Recorder::onSample(const Simulation& sim, const Sample& s) {
         } else if (e.kind == PrecursorEvent::Kind::Ended) {
             keep_until_ = e.record.t_end + scene_.output.dense_window;
             appendPrecursor(e.record);
+        }
+    } else if (s.regular && st.protocol.failed && detector_->active()) {
+        // Failure: the detector is fed no more rows, so an event still open ends here
+        // (complete = 0), as `grainscope events` closes it at the last row before failure.
+        if (auto open = detector_->finish()) {
+            keep_until_ = open->t_end + scene_.output.dense_window;
+            appendPrecursor(*open);
         }
     }
     release(s.t - scene_.output.pretrigger);

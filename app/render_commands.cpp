@@ -121,7 +121,8 @@ int guarded(const std::string& file, F&& body) {
         std::fprintf(stderr, "grainscope: %s\n", e.what());
         return kExitUsage;
     } catch (const h5::H5Error& e) {
-        std::fprintf(stderr, "grainscope: %s: %s\n", file.c_str(), e.what());
+        const std::string m = e.what();
+        std::fprintf(stderr, "grainscope: %s\n", m.rfind(file, 0) == 0 ? m.c_str() : (file + ": " + m).c_str());
         return kExitUsage;
     } catch (const SceneError& e) {
         std::fprintf(stderr, "grainscope: %s\n", e.what());
@@ -139,10 +140,14 @@ int guarded(const std::string& file, F&& body) {
 
 int renderCommand(const RenderOptions& o) {
     return guarded(o.file, [&] {
-        const render::View view = render::parseView(o.view);
+        // "mode": the lowest eigenvector of K stored by `grainscope modes`, drawn as arrows.
+        const bool mode = o.view == "mode";
+        const render::View view = mode ? render::View::Velocity : render::parseView(o.view);
         checkOutput(o.output, ".png");
-        const int given = (o.step >= 0) + std::isfinite(o.time) + std::isfinite(o.load);
+        const bool by_step = o.has_step || o.step >= 0;
+        const int given = by_step + std::isfinite(o.time) + std::isfinite(o.load);
         if (given != 1) throw UsageError("give exactly one of --step, --time and --load");
+        if (by_step && o.step < 0) throw UsageError(fmt::format("--step {}: a step is >= 0", o.step));
         render::RenderSettings rs = settingsFrom(o);
         h5::Handle f = openRunFile(o.file);
         const SceneParams scene = parseScene(readSceneText(f, o.file), o.file + ":/scene");
@@ -152,10 +157,10 @@ int renderCommand(const RenderOptions& o) {
         const SnapInfo* best = nullptr;
         double lo, hi, want;
         auto key = [&](const SnapInfo& s) {
-            return o.step >= 0 ? static_cast<double>(s.step) : std::isfinite(o.time) ? s.t : s.f_over_f0;
+            return by_step ? static_cast<double>(s.step) : std::isfinite(o.time) ? s.t : s.f_over_f0;
         };
-        const char* what = o.step >= 0 ? "--step" : std::isfinite(o.time) ? "--time" : "--load";
-        want = o.step >= 0 ? static_cast<double>(o.step) : std::isfinite(o.time) ? o.time : o.load;
+        const char* what = by_step ? "--step" : std::isfinite(o.time) ? "--time" : "--load";
+        want = by_step ? static_cast<double>(o.step) : std::isfinite(o.time) ? o.time : o.load;
         std::vector<const SnapInfo*> pool;
         for (const SnapInfo& s : snaps)
             if (std::isfinite(o.load) ? s.phase == 2 : true) pool.push_back(&s);
@@ -174,7 +179,22 @@ int renderCommand(const RenderOptions& o) {
             if (!best || std::abs(key(*s) - want) < std::abs(key(*best) - want)) best = s;
         const SnapshotData d = readSnapshotData(h5::openGroup(f, "snapshots/" + best->name));
         FrameContext ctx = contextFromFile(f, scene, d.t);
-        const render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
+        render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
+        if (mode) {
+            h5::Handle g = h5::openGroup(f, "snapshots/" + best->name);
+            if (!h5::exists(g, "mode_vector"))
+                throw UsageError(fmt::format("{}: snapshot step {} holds no mode: run `grainscope modes {} --step {}` first",
+                                             o.file, best->step, o.file, best->step));
+            const auto u = h5::readDoubles(g, "mode_vector");
+            const auto lambda = h5::readDoubles(g, "mode_eigenvalues");
+            if (u.size() != 3 * d.r.size())
+                throw UsageError(fmt::format("{}: snapshot step {} has a mode_vector of the wrong size", o.file, best->step));
+            for (std::size_t k = 0; k < d.r.size(); ++k) {
+                frame.vx[k] = static_cast<float>(u[3 * k]);
+                frame.vy[k] = static_cast<float>(u[3 * k + 1]);
+            }
+            frame.vector_label = fmt::format("mode of K, {:.4g}", lambda.empty() ? 0.0 : lambda.front());
+        }
         render::Renderer r(rs);
         render::writePng(o.output, r.draw(frame, view));
         std::fprintf(stderr, "grainscope: %s: view %s of snapshot step %lld (t = %.6g%s) -> %s\n", o.file.c_str(),
@@ -191,6 +211,7 @@ int movieCommand(const MovieOptions& o) {
         checkOutput(o.output, ".mp4");
         render::RenderSettings rs = settingsFrom(o);
         if (o.fps < 1 || o.fps > 240) throw UsageError(fmt::format("--fps {}: must be in 1 .. 240", o.fps));
+        if (o.from > o.to) throw UsageError(fmt::format("--from {} is after --to {}", o.from, o.to));
         h5::Handle f = openRunFile(o.file);
         const SceneParams scene = parseScene(readSceneText(f, o.file), o.file + ":/scene");
         const auto snaps = listSnapshots(f, scene);

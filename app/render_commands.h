@@ -15,6 +15,7 @@ struct PictureOptions {
 };
 
 struct RenderOptions : PictureOptions {
+    bool has_step = false; // --step given (any value: a negative one is refused)
     long long step = -1;
     double time = std::numeric_limits<double>::quiet_NaN();
     double load = std::numeric_limits<double>::quiet_NaN(); // f/f0

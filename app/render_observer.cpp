@@ -93,7 +93,12 @@ void RenderObserver::onSample(const Simulation& sim, const Sample& s) {
     const State& st = sim.state();
     if (st.protocol.phase != Phase::Loading) return;
     ctx_.history.push_back({static_cast<float>(s.f_over_f0), static_cast<float>(s.sliding), static_cast<float>(s.ekin)});
-    if (!precursor_mode_ || failed_ || st.protocol.failed) return;
+    if (!precursor_mode_ || failed_) return;
+    if (st.protocol.failed) { // no more rows for the detector: an open event ends here
+        if (detector_->active())
+            if (auto open = detector_->finish()) event_end_ = open->t_end + scene_.output.dense_window;
+        return;
+    }
     PrecursorRow row;
     row.t = s.t;
     row.f_over_f0 = s.f_over_f0;
@@ -112,10 +117,7 @@ void RenderObserver::onSample(const Simulation& sim, const Sample& s) {
             ++events_;
             filming_event_ = true;
             event_end_ = std::numeric_limits<double>::infinity();
-            while (!ring_.empty()) { // the pre-trigger frames, before the onset was known
-                submit(std::move(ring_.front()));
-                ring_.pop_front();
-            }
+            for (const render::Frame& f : ring_) submit(render::Frame(f)); // before the onset was known
         } else if (e.kind == PrecursorEvent::Kind::Ended) {
             event_end_ = e.record.t_end + scene_.output.dense_window;
         }
@@ -133,20 +135,22 @@ void RenderObserver::onEvery(const Simulation& sim) {
         submit(std::move(f));
         return;
     }
-    if (filming_event_) {
-        submit(std::move(f));
-        if (st.time > event_end_) {
-            try {
-                for (render::View v : views_) pipeline_->closeMovie(v);
-            } catch (const std::exception& ex) {
-                fail(ex);
-            }
-            filming_event_ = false;
-        }
-        return;
+    // The ring always holds the last frames, also while a film runs: an event that starts
+    // during the previous one's film opens with its own pre-trigger frames.
+    if (scene_.render.pretrigger_frames > 0) {
+        ring_.push_back(f);
+        while (static_cast<int>(ring_.size()) > scene_.render.pretrigger_frames) ring_.pop_front();
     }
-    ring_.push_back(std::move(f));
-    while (static_cast<int>(ring_.size()) > scene_.render.pretrigger_frames) ring_.pop_front();
+    if (!filming_event_) return;
+    submit(std::move(f));
+    if (st.time > event_end_) {
+        try {
+            for (render::View v : views_) pipeline_->closeMovie(v);
+        } catch (const std::exception& ex) {
+            fail(ex);
+        }
+        filming_event_ = false;
+    }
 }
 
 void RenderObserver::finish(bool quiet) {

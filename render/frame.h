@@ -64,6 +64,7 @@ struct Frame {
     // the history up to this frame, for the HUD plots
     std::vector<HudPoint> history;
     std::string title;                // e.g. the scene name
+    std::string vector_label;         // velocity view: what the arrows are, when not velocities
 };
 
 } // namespace gs::render

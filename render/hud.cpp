@@ -158,7 +158,8 @@ void drawPanel(const Frame& f, View v, const PixelRect& r) {
     if (!f.title.empty()) ImGui::Text("%s  [%s]", f.title.c_str(), std::string(viewName(v)).c_str());
     else ImGui::Text("[%s]", std::string(viewName(v)).c_str());
     ImGui::Text("t = %.6g   step %lld", f.t, static_cast<long long>(f.step));
-    ImGui::Text("f/f0 = %.4f   strain = %.3e", f.f_over_f0, f.strain);
+    ImGui::Text("f/f0 = %.4f", f.f_over_f0);
+    ImGui::Text("strain = %.4g", f.strain);
     ImGui::Text("M_s = %lld of %lld contacts", static_cast<long long>(f.sliding_count),
                 static_cast<long long>(f.contacts_count));
     ImGui::Text("E_kin = %.4e", f.ekin);

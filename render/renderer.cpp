@@ -347,10 +347,11 @@ private:
             if (len < min_len) continue;
             arrow(f_.x[i], f_.y[i], f_.x[i] + ax, f_.y[i] + ay, 1.2f, kArrow);
         }
-        s_.legend.title = "velocity";
+        const bool other = !f_.vector_label.empty();
+        s_.legend.title = other ? f_.vector_label : "velocity";
         s_.legend.swatches.push_back({LegendSwatch::Shape::Arrow, kArrow, static_cast<float>(d * m_.scale),
                                       "= 1 mean diameter"});
-        s_.legend.notes.push_back("= |v| " + num(p99) + " (99th percentile)");
+        s_.legend.notes.push_back((other ? "= |u| " : "= |v| ") + num(p99) + " (99th percentile)");
     }
     void arrow(double x0, double y0, double x1, double y1, float w, Rgb8 c) {
         s_.lines.push_back(seg(x0, y0, x1, y1, w, c));

@@ -37,6 +37,14 @@ if "$gs" export "$run" --csv "$tmp" >/dev/null && [ -f "$tmp/precursors.csv" ] &
     [ "$(wc -l <"$tmp/precursors.csv")" -gt 1 ]; then
     "$gs" plot "$run" --figure precursor --event 0 -o "$out/precursor-0.png" --data "$out/precursor-0.dat" \
         --size 640x720 || failed=1
+    # At N = 1024 the noise of M_s (about sqrt(M_s)) alone can reach the paper's 10 % drop: also
+    # the first event whose drop is at least 20 %, the kind the paper's figures show.
+    big=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "drop_fraction") c = i; next }
+                   c && $c >= 0.2 { print NR - 2; exit }' "$tmp/precursors.csv")
+    if [ -n "$big" ]; then
+        "$gs" plot "$run" --figure precursor --event "$big" -o "$out/precursor-large.png" \
+            --data "$out/precursor-large.dat" --size 640x720 || failed=1
+    fi
 else
     echo "make.sh: $run has no precursor events: no close-up"
 fi
