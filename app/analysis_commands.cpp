@@ -62,6 +62,8 @@ int modesCommand(const ModesOptions& o) {
                         o.step, d.t, dofs);
             for (std::size_t k = 0; k < modes.eigenvalues.size(); ++k)
                 std::printf("%s%.10g", k ? ", " : "", modes.eigenvalues[k]);
+            std::printf("], \"zero_modes\": %d, \"nonzero\": [", modes.zero_modes);
+            for (std::size_t k = 0; k < modes.nonzero.size(); ++k) std::printf("%s%.10g", k ? ", " : "", modes.nonzero[k]);
             std::printf("], \"seconds\": %.3f}\n", seconds);
         } else {
             std::printf("%s, snapshot step %lld (t = %.6g, f/f0 = %.5g): %zu degrees of freedom, %zu lowest eigenvalues "
@@ -71,6 +73,12 @@ int modesCommand(const ModesOptions& o) {
             for (std::size_t k = 0; k < modes.eigenvalues.size(); ++k)
                 std::printf("  lambda_%zu = %.8g%s\n", k, modes.eigenvalues[k],
                             modes.eigenvalues[k] < 0 ? "  (negative: unstable direction)" : "");
+            if (modes.zero_modes > 0) {
+                std::printf("  %d exact zero modes (disks without contacts, spins without friction); the lowest of "
+                            "the rest:", modes.zero_modes);
+                for (double v : modes.nonzero) std::printf(" %.8g", v);
+                std::printf("\n");
+            }
         }
         if (o.write && modes.lowest_vector.size() >= 3 * n) {
             // Per disk in id order: (ux, uy, rbar * omega) of the lowest mode.

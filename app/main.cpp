@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cerrno>
 #include <cstdlib>
 
 int main(int argc, char** argv) {
@@ -56,7 +57,9 @@ int main(int argc, char** argv) {
     rd->add_option("file", ren.file, "Run file (.h5)")->required();
     rd->add_option("--view", ren.view, "View: ke, ke-hot, velocity, sliding, boxes, forces, status, rotation, "
                                        "displacement, or mode (the lowest eigenvector of K stored by `modes`)")->capture_default_str();
-    rd->add_option("--step", ren.step, "The snapshot nearest to this step");
+    std::string ren_step;
+    rd->add_option("--step", ren_step, "The snapshot nearest to this step (decimal; leading zeros as in the "
+                                       "snapshot names are fine)");
     rd->add_option("--time", ren.time, "The snapshot nearest to this run time t");
     rd->add_option("--load", ren.load, "The loading snapshot nearest to this f/f0");
     rd->add_option("-o,--output", ren.output, "PNG file to write")->required();
@@ -100,7 +103,9 @@ int main(int argc, char** argv) {
     bool modes_no_write = false;
     auto* md = app.add_subcommand("modes", "Lowest eigenvalues of the stiffness matrix K at a snapshot (Spectra)");
     md->add_option("file", mod.file, "Run file (.h5)")->required();
-    md->add_option("--step", mod.step, "Step of the snapshot")->required();
+    std::string mod_step;
+    md->add_option("--step", mod_step, "Step of the snapshot (decimal; leading zeros as in the snapshot names are fine)")
+        ->required();
     md->add_option("-k", mod.k, "How many of the lowest eigenvalues")->capture_default_str();
     md->add_flag("--no-write", modes_no_write, "Do not store the lowest eigenvector under the snapshot");
     md->add_flag("--json", mod.json, "Print JSON");
@@ -123,12 +128,24 @@ int main(int argc, char** argv) {
         app.exit(e);
         return gs::kExitUsage;
     }
+    // Steps are decimal whatever their leading zeros (snapshot names are zero-padded).
+    auto decimal = [](const std::string& text, long long& out) {
+        char* end = nullptr;
+        errno = 0;
+        out = std::strtoll(text.c_str(), &end, 10);
+        if (text.empty() || *end != '\0' || errno != 0) {
+            std::fprintf(stderr, "grainscope: --step %s: expected a whole number\n", text.c_str());
+            return false;
+        }
+        return true;
+    };
     int code = gs::kExitUsage;
     if (r->parsed()) code = gs::runCommand(run);
     else if (s->parsed()) code = gs::resumeCommand(resume);
     else if (i->parsed()) code = gs::infoCommand(info);
     else if (rd->parsed()) {
         ren.has_step = rd->count("--step") > 0;
+        if (ren.has_step && !decimal(ren_step, ren.step)) return gs::kExitUsage;
         code = gs::renderCommand(ren);
     }
     else if (mv->parsed()) code = gs::movieCommand(mov);
@@ -146,6 +163,7 @@ int main(int argc, char** argv) {
         evo.write = !events_dry;
         code = gs::eventsCommand(evo);
     } else if (md->parsed()) {
+        if (!decimal(mod_step, mod.step)) return gs::kExitUsage;
         mod.write = !modes_no_write;
         code = gs::modesCommand(mod);
     }

@@ -139,6 +139,8 @@ Modes lowestModes(const SpMat& K, int k) {
     std::merge(values.begin(), values.end(), zeros.begin(), zeros.end(), std::back_inserter(all));
     all.resize(std::min<std::size_t>(all.size(), static_cast<std::size_t>(k)));
     m.eigenvalues = all;
+    m.zero_modes = static_cast<int>(empty.size());
+    m.nonzero = values;
     m.lowest_vector.assign(static_cast<std::size_t>(n), 0.0);
     if (!values.empty() && (empty.empty() || values[0] < 0)) {
         for (int q = 0; q < nk; ++q) m.lowest_vector[keep[q]] = vector0[q];

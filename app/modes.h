@@ -14,6 +14,8 @@ namespace gs {
 struct Modes {
     std::vector<double> eigenvalues;   // the k lowest (algebraic) eigenvalues of (K + K^T)/2, ascending
     std::vector<double> lowest_vector; // unit eigenvector of eigenvalues[0], in K's layout
+    int zero_modes = 0;                // degrees of freedom with an empty row of K: exact zeros
+    std::vector<double> nonzero;       // the k lowest eigenvalues of the rest (ascending)
     double shift = 0;                  // the shift sigma used (below the whole spectrum)
     int factorizations = 0;            // Cholesky factorizations tried to find the shift
     int iterations = 0;                // restarts of the Lanczos iteration

@@ -2,7 +2,10 @@
 
 #include "contact_law.h"
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <utility>
 #include <unordered_map>
 
 namespace gs {
@@ -52,7 +55,15 @@ Simulation simulationFromSnapshot(const SnapshotData& d, const SceneParams& scen
     PairList& pl = st.pairs;
     const std::size_t m = d.contact_fn.size();
     std::unordered_map<std::uint64_t, std::size_t> index;
-    for (std::size_t q = 0; q < m; ++q) {
+    // rebuildPairs (in the Simulation constructor) re-attaches the history only from a list
+    // sorted by (i, j); the snapshot lists the contacts in the engine's slot order.
+    std::vector<std::size_t> order(m);
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::sort(order.begin(), order.end(), [&d](std::size_t u, std::size_t v) {
+        return std::pair(d.contact_ij[2 * u], d.contact_ij[2 * u + 1]) <
+               std::pair(d.contact_ij[2 * v], d.contact_ij[2 * v + 1]);
+    });
+    for (const std::size_t q : order) {
         const Index i = static_cast<Index>(d.contact_ij[2 * q]), j = static_cast<Index>(d.contact_ij[2 * q + 1]);
         const Real dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j];
         const Real dist = std::hypot(dx, dy);

@@ -24,6 +24,7 @@ add_executable(grainscope_tests
   test_events_info.cpp
   test_render_cli.cpp
   test_observables.cpp
+  test_snapshot_state.cpp
   helpers.cpp
   run_compare.cpp
 )
