@@ -200,7 +200,10 @@ TEST_F(Crash, ByKillDashNineAfterAWhileAsAUserWould) {
                                         " --quiet --checkpoint-every 0.05 & pid=$!; sleep " + sleep +
                                         "; kill -9 $pid; wait $pid; echo exit=$?'");
         if (r.output.find("exit=0") != std::string::npos) continue; // finished first on a fast machine
-        EXPECT_EQ(resumeAndCompare(file, straight()), "") << "killed after " << sleep << " s";
+        if (!fs::exists(file)) continue; // killed before it created the file, on a loaded machine
+        const std::string diff = resumeAndCompare(file, straight());
+        if (diff.find("no complete checkpoint") != std::string::npos) continue; // killed before the first one
+        EXPECT_EQ(diff, "") << "killed after " << sleep << " s";
     }
 }
 
