@@ -199,7 +199,8 @@ void Recorder::writeRow(const Sample& in) {
     series_->append(sampleValues(s, column_index_));
 }
 
-void Recorder::release(double before) {
+bool Recorder::release(double before) {
+    bool regular = false;
     h5::Handle snaps;
     while (!held_snaps_.empty() && held_snaps_.front().t < before) {
         SnapshotData& d = held_snaps_.front();
@@ -213,8 +214,18 @@ void Recorder::release(double before) {
     while (!held_rows_.empty() && held_rows_.front().t < before) {
         const Sample& r = held_rows_.front();
         if (r.regular || kept(r.t)) writeRow(r);
+        regular = regular || r.regular;
         held_rows_.pop_front();
     }
+    return regular;
+}
+
+bool Recorder::wantsDense(const Simulation& sim) const {
+    if (!trigger_) return false;
+    const State& st = sim.state();
+    if (st.protocol.phase != Phase::Loading) return false;
+    // After failure no event starts; dense rows matter only inside a window still open.
+    return !st.protocol.failed || st.time <= keep_until_;
 }
 
 void Recorder::onSample(const Simulation& sim, const Sample& s) {
@@ -253,8 +264,9 @@ void Recorder::onSample(const Simulation& sim, const Sample& s) {
             appendPrecursor(*open);
         }
     }
-    release(s.t - scene_.output.pretrigger);
-    flush();
+    // One commit per regular row that reached the file (as without the trigger); kept dense
+    // rows go with the next one.
+    if (release(s.t - scene_.output.pretrigger)) flush();
 }
 
 void Recorder::drain(bool close_event) {

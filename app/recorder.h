@@ -56,7 +56,9 @@ public:
     void restoreTrigger(hid_t slot);
 
     Needs needs() const override { return needs_; }
-    bool wantsDense() const override { return trigger_; }
+    bool mayWantDense() const override { return trigger_; }
+    // During the loading, until the last event's window after failure has passed.
+    bool wantsDense(const Simulation& sim) const override;
     void onSample(const Simulation& sim, const Sample& s) override;
     void onSnapshot(const Simulation& sim) override;
     void onPhase(const Simulation& sim, Phase phase) override;
@@ -90,7 +92,9 @@ private:
     void openPrecursors(std::size_t cut_to);
     double segmentSeconds() const;
     void writeRow(const Sample& s);
-    void release(double before);   // writes or drops the held rows and snapshots older than `before`
+    // Writes or drops the held rows and snapshots older than `before`; true when a regular row
+    // was among them.
+    bool release(double before);
     bool kept(double t) const { return t >= keep_from_ && t <= keep_until_; }
     void appendPrecursor(const Precursor& p);
     void saveTrigger(hid_t slot) const;

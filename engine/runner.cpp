@@ -25,13 +25,19 @@ std::int64_t denseEvery(const Simulation& sim) {
 
 void sampleNow(Simulation& sim, const std::vector<Observer*>& observers, bool regular) {
     Needs needs = 0;
-    for (Observer* o : observers)
-        if (regular || o->wantsDense()) needs |= o->needs();
+    bool wanted = regular;
+    std::vector<char> told(observers.size(), regular ? 1 : 0);
+    for (std::size_t k = 0; k < observers.size(); ++k) {
+        if (!regular && observers[k]->wantsDense(sim)) told[k] = 1;
+        if (told[k]) needs |= observers[k]->needs();
+        wanted = wanted || told[k];
+    }
+    if (!wanted) return; // a dense row nobody wants: not measured, the row counters go on
     Sample s = measure(sim, needs);
     s.regular = regular;
     s.dense = regular ? 0 : 1;
-    for (Observer* o : observers)
-        if (regular || o->wantsDense()) o->onSample(sim, s);
+    for (std::size_t k = 0; k < observers.size(); ++k)
+        if (told[k]) observers[k]->onSample(sim, s);
     sim.mutableState().transitions_sample.fill(0);
 }
 
@@ -39,7 +45,7 @@ StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const R
     const std::int64_t every = sampleEvery(sim);
     const std::int64_t snap = snapshotEvery(sim);
     bool dense_wanted = false;
-    for (Observer* o : observers) dense_wanted = dense_wanted || o->wantsDense();
+    for (Observer* o : observers) dense_wanted = dense_wanted || o->mayWantDense();
     const std::int64_t dense = dense_wanted ? denseEvery(sim) : 0;
     std::vector<std::pair<Observer*, std::int64_t>> periodic;
     for (Observer* o : observers)

@@ -19,9 +19,13 @@ public:
     // The quantities this observer reads from a row (observables.h); a row computes the
     // union of what its observers need, nothing more.
     virtual Needs needs() const { return 0; }
-    // Whether it wants the extra rows of the dense interval (output.dense_interval) between
-    // the regular ones; those reach onSample with Sample::regular == false.
-    virtual bool wantsDense() const { return false; }
+    // Whether it may want the extra rows of the dense interval (output.dense_interval)
+    // between the regular ones during this run, and whether it wants the one due now (a
+    // dense row nobody wants is not measured); those reach onSample with Sample::regular ==
+    // false. The answer must depend on the state and the observer's own state only, so that
+    // a resumed run measures the same rows.
+    virtual bool mayWantDense() const { return false; }
+    virtual bool wantsDense(const Simulation&) const { return false; }
     // A series row (every output.sample_interval, and every dense interval for those who want it).
     virtual void onSample(const Simulation&, const Sample&) {}
     // A snapshot moment (every output.snapshot_interval, and at the end).
