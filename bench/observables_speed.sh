@@ -19,15 +19,15 @@ now() { date +%s.%N; }
 echo "# $(date -u +%FT%TZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), nproc=$(nproc), loadavg=$(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# old $OLD, new $NEW, REPS=$REPS"
 OLDCOLS='["t","step","phase","t_load","f_x","f_y","f_over_f0","lx","ly","volume","strain","stress","ekin","ekin_walls","e_elastic","work","contacts","sliding","fn_mean","fn_sliding_mean","fw_left","fw_right","fw_bottom","fw_top","cs","sc","so","co","os","oc"]'
-# biaxial_tiny: 256 disks, half of it loading (rows every 0.01); biaxial_small to t = 60:
-# preparation and 10 time units of loading at N = 1024. Filming off in both.
+# biaxial_tiny: 256 disks, half of it loading (rows every 0.01); biaxial_small to t = 55:
+# preparation and 5 time units of loading at N = 1024. Filming off in both.
 # The old build does not know [render]: the scenes without it.
 for sc in biaxial_tiny biaxial_small; do
   sed '/^# The movie of the loading/,$d; /^\[render\]/,$d' "$HERE/scenes/$sc.toml" > "$WORK/$sc.toml"
 done
 WORKLOADS=(
   "tiny|$WORK/biaxial_tiny.toml"
-  "small60|$WORK/biaxial_small.toml --until 60"
+  "small55|$WORK/biaxial_small.toml --until 55"
 )
 for w in "${WORKLOADS[@]}"; do
   name=${w%%|*}; args=${w#*|}

@@ -40,6 +40,6 @@ o=$(median < "$WORK/off"); f=$(median < "$WORK/film"); d=$(median < "$WORK/dense
 printf "off   %8.2f s\nfilm  %8.2f s (%d frames)   film/off  %.4f\ndense %8.2f s (%d frames)   dense/off %.4f\n" \
   "$o" "$f" "$nf" "$(echo "$f / $o" | bc -l)" "$d" "$nd" "$(echo "$d / $o" | bc -l)"
 per=$(echo "($d - $o) / $nd" | bc -l)
-printf "engine time per frame: %.4f s; ticks per time unit here: %.1f s of wall time\n" "$per" "$(echo "$o / $T" | bc -l)"
+printf "engine time per frame: %.4f s; wall time per unit of simulated time: %.1f s\n" "$per" "$(echo "$o / $T" | bc -l)"
 printf "900-frame film of the paper's loading (77 time units): slowdown %.2f %%\n" \
   "$(echo "100 * 900 * $per / (77 * $o / $T)" | bc -l)"
