@@ -58,7 +58,11 @@ trap 'rm -rf "$tmp"' EXIT
 
 echo "$me: $run at f/f0 = $load (maximum of M_s), $size, into $out/"
 for view in "${views[@]}"; do
-    "$gs" render "$run" --view "$view" --load "$load" --size "$size" -o "$tmp/$view.png" ||
+    # At this size the HUD would hide a third of the packing: only the ke still keeps it.
+    hud=--no-hud
+    [ "$view" = ke ] && hud=
+    # shellcheck disable=SC2086
+    "$gs" render "$run" --view "$view" --load "$load" --size "$size" $hud -o "$tmp/$view.png" ||
         die "rendering view $view of $run failed (see above)"
 done
 "$gs" render "$run" --view sliding --load "$load" --size "$size" --zoom "$zoom" --no-hud -o "$tmp/sliding-zoom.png" ||
