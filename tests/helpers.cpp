@@ -1,7 +1,14 @@
 #include "helpers.h"
 
-#include <filesystem>
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 
 namespace gs::test {
 
@@ -11,6 +18,33 @@ std::string scratchDir(const std::string& name) {
     fs::remove_all(p);
     fs::create_directories(p);
     return p.string();
+}
+
+std::string sharedRun(const std::string& args) {
+    namespace fs = std::filesystem;
+    const fs::path dir = fs::temp_directory_path() / ("grainscope_shared_runs_" + std::to_string(getuid()));
+    fs::create_directories(dir);
+    std::error_code ec;
+    const auto size = fs::file_size(grainscope(), ec);
+    const auto when = fs::last_write_time(grainscope(), ec).time_since_epoch().count();
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : args + "|" + grainscope() + "|" + std::to_string(size) + "|" + std::to_string(when)) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    char key[17];
+    std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(h));
+    const std::string file = (dir / (std::string(key) + ".h5")).string();
+    const std::string done = (dir / (std::string(key) + ".done")).string();
+    const int lock = ::open((dir / (std::string(key) + ".lock")).c_str(), O_RDWR | O_CREAT, 0644);
+    if (lock >= 0) ::flock(lock, LOCK_EX);
+    if (!fs::exists(done)) {
+        const auto r = runCommand(grainscope() + " run " + args + " -o " + file + " --force --quiet");
+        if (r.code == 0) std::ofstream(done) << args << "\n";
+        else ADD_FAILURE() << "recording " << file << " (" << args << ") failed (" << r.code << "):\n" << r.output;
+    }
+    if (lock >= 0) ::close(lock); // releases the lock
+    return file;
 }
 
 } // namespace gs::test

@@ -76,4 +76,11 @@ inline std::string sourceDir() { return GRAINSCOPE_SOURCE_DIR; }
 // A fresh scratch directory for one test.
 std::string scratchDir(const std::string& name);
 
+// `grainscope run ARGS -o FILE --quiet`, recorded once for all the test processes of this
+// build (ctest runs every test in a process of its own, and a recording is what makes the
+// end-to-end tests slow under the sanitizers): cached by ARGS and the binary's size and
+// time, under a lock, in the system's temporary directory. Read the file (and the movies
+// beside it) only; copy it to change it. Fails the calling test when the run fails.
+std::string sharedRun(const std::string& args);
+
 } // namespace gs::test

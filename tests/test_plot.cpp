@@ -96,10 +96,7 @@ protected:
     static void SetUpTestSuite() {
         if (!dir_.empty()) return; // once for Plot and Export
         dir_ = test::scratchDir("plot");
-        recorded_ = dir_ + "/tiny.h5";
-        const auto r = test::runCommand(test::grainscope() + " run " + test::sourceDir() +
-                                        "/scenes/biaxial_tiny.toml -o " + recorded_ + " --quiet");
-        ASSERT_EQ(r.code, 0) << r.output;
+        recorded_ = test::sharedRun(test::sourceDir() + "/scenes/biaxial_tiny.toml");
         full_ = dir_ + "/full.h5";
         fs::copy_file(recorded_, full_, fs::copy_options::overwrite_existing);
         h5::silenceErrors();

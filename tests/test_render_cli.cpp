@@ -99,19 +99,19 @@ protected:
         static const std::string d = test::scratchDir("render_cli");
         return d;
     }
+    // Recorded once for every test process of the build (test::sharedRun); read only.
     static const std::string& filmed() {
-        static const std::string file =
-            record(dir(), "filmed",
-                   "--set output.snapshot_interval=0.5 --set 'render.views=[\"ke\",\"sliding\"]' "
-                   "--set render.interval=0.25 --set 'render.on=\"loading\"' --set 'render.size=\"320x240\"' "
-                   "--set render.frames=true");
+        static const std::string file = test::sharedRun(
+            tinyScene() + " --set output.snapshot_interval=0.5 --set 'render.views=[\"ke\",\"sliding\"]' "
+                          "--set render.interval=0.25 --set 'render.on=\"loading\"' --set 'render.size=\"320x240\"' "
+                          "--set render.frames=true");
         return file;
     }
     static const RunFacts& facts() {
         static const RunFacts f = readFacts(filmed());
         return f;
     }
-    static std::string base() { return dir() + "/filmed"; }
+    static std::string base() { return filmed().substr(0, filmed().size() - 3); }
 };
 
 TEST_F(RenderCli, LiveMoviesHoldEveryFrameOfTheLoading) {
