@@ -112,7 +112,9 @@ int main(int argc, char** argv) {
 
     gs::EventsOptions evo;
     bool events_dry = false;
-    auto* evc = app.add_subcommand("events", gs::kEventsHelp);
+    auto* evc = app.add_subcommand("events", "Rebuild the precursor table offline from the series (the rule and rows "
+                                             "of the online detector)");
+    evc->footer(gs::kEventsHelp);
     evc->add_option("file", evo.file, "Run file (.h5)")->required();
     evc->add_option("--set", evo.sets, "Override an [events] parameter for the rebuild, e.g. events.threshold=0.05");
     evc->add_flag("--dry-run", events_dry, "Print the rebuilt events and the comparison; leave the file as it is");
