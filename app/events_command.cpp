@@ -41,24 +41,6 @@ std::string cell(double v, const char* spec) {
     return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : "n/a";
 }
 
-Precursor fromRow(const std::vector<double>& v) {
-    Precursor p;
-    p.t_start = v[0];
-    p.t_min = v[1];
-    p.t_end = v[2];
-    p.f_over_f0 = v[3];
-    p.sliding_before = v[4];
-    p.sliding_min = v[5];
-    p.sliding_max_before = v[6];
-    p.drop_fraction = v[7];
-    p.ekin_peak = v[8];
-    p.t_ekin_peak = v[9];
-    p.stiffness_min = v[10];
-    p.ttest_max = v[11];
-    p.complete = v[12] != 0;
-    return p;
-}
-
 bool sameValue(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
 
 void printError(const std::string& msg) { std::fprintf(stderr, "grainscope: %s\n", msg.c_str()); }
@@ -175,7 +157,7 @@ std::optional<std::vector<Precursor>> readPrecursorTable(hid_t file) {
         for (std::size_t c = 0; c < names.size(); ++c)
             if (!cols[c].empty()) v[c] = cols[c][k];
         if (cols.back().empty()) v.back() = 1; // no `complete` column: every event closed
-        out.push_back(fromRow(v));
+        out.push_back(precursorFromRow(v));
     }
     return out;
 }

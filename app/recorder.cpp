@@ -45,16 +45,52 @@ Recorder::Recorder(std::string path, FileLock lock, h5::Handle file)
     : path_(std::move(path)), lock_(std::move(lock)), file_(std::move(file)),
       last_checkpoint_(std::chrono::steady_clock::now()), segment_start_(last_checkpoint_) {}
 
+namespace {
+// The columns of /events/precursors and the fields they hold, in one table (`complete`, a
+// bool, is the last column: 1 or 0).
+struct PrecursorColumn {
+    const char* name;
+    double Precursor::*field;
+};
+const PrecursorColumn kPrecursorColumns[] = {
+    {"t_start", &Precursor::t_start},
+    {"t_min", &Precursor::t_min},
+    {"t_end", &Precursor::t_end},
+    {"f_over_f0", &Precursor::f_over_f0},
+    {"sliding_before", &Precursor::sliding_before},
+    {"sliding_min", &Precursor::sliding_min},
+    {"sliding_max_before", &Precursor::sliding_max_before},
+    {"drop_fraction", &Precursor::drop_fraction},
+    {"ekin_peak", &Precursor::ekin_peak},
+    {"t_ekin_peak", &Precursor::t_ekin_peak},
+    {"stiffness_min", &Precursor::stiffness_min},
+    {"ttest_max", &Precursor::ttest_max},
+};
+} // namespace
+
 const std::vector<std::string>& precursorColumns() {
-    static const std::vector<std::string> names = {
-        "t_start", "t_min", "t_end", "f_over_f0", "sliding_before", "sliding_min", "sliding_max_before",
-        "drop_fraction", "ekin_peak", "t_ekin_peak", "stiffness_min", "ttest_max", "complete"};
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> v;
+        for (const auto& c : kPrecursorColumns) v.emplace_back(c.name);
+        v.emplace_back("complete");
+        return v;
+    }();
     return names;
 }
 
 std::vector<double> precursorRow(const Precursor& p) {
-    return {p.t_start, p.t_min,   p.t_end,       p.f_over_f0,     p.sliding_before, p.sliding_min, p.sliding_max_before,
-            p.drop_fraction, p.ekin_peak, p.t_ekin_peak, p.stiffness_min, p.ttest_max, p.complete ? 1.0 : 0.0};
+    std::vector<double> v;
+    for (const auto& c : kPrecursorColumns) v.push_back(p.*(c.field));
+    v.push_back(p.complete ? 1.0 : 0.0);
+    return v;
+}
+
+Precursor precursorFromRow(const std::vector<double>& v) {
+    Precursor p;
+    std::size_t k = 0;
+    for (const auto& c : kPrecursorColumns) p.*(c.field) = v.at(k++);
+    p.complete = v.at(k) != 0;
+    return p;
 }
 
 void Recorder::setScene(const SceneParams& scene) {
@@ -362,6 +398,32 @@ void Recorder::onSnapshot(const Simulation& sim) {
     faultPoint("snapshot-end");
 }
 
+namespace {
+// The datasets of a snapshot group and the SnapshotData arrays they hold (cols: 0 = 1-D).
+template <class T>
+struct SnapshotArray {
+    const char* name;
+    std::vector<T> SnapshotData::*field;
+    std::size_t cols;
+};
+const SnapshotArray<double> kSnapshotDoubles[] = {
+    {"x", &SnapshotData::x, 2},
+    {"v", &SnapshotData::v, 2},
+    {"theta", &SnapshotData::theta, 0},
+    {"omega", &SnapshotData::omega, 0},
+    {"r", &SnapshotData::r, 0},
+    {"walls", &SnapshotData::walls, 0},
+    {"contact_fn", &SnapshotData::contact_fn, 0},
+    {"contact_ft", &SnapshotData::contact_ft, 0},
+    {"contact_point", &SnapshotData::contact_point, 2},
+    {"contact_normal", &SnapshotData::contact_normal, 2},
+};
+const SnapshotArray<std::int64_t> kSnapshotInts[] = {
+    {"contact_ij", &SnapshotData::contact_ij, 2},
+    {"contact_status", &SnapshotData::contact_status, 0},
+};
+} // namespace
+
 SnapshotData collectSnapshot(const Simulation& sim) {
     const State& st = sim.state();
     const Particles& p = st.particles;
@@ -430,18 +492,8 @@ void writeSnapshotData(hid_t snaps, const SnapshotData& d) {
     h5::setAttr(g, "f_x", d.f_x);
     h5::setAttr(g, "phase", d.phase);
     h5::setAttr(g, "dense", std::int64_t(d.dense));
-    h5::writeDoubles(g, "x", d.x, 2);
-    h5::writeDoubles(g, "v", d.v, 2);
-    h5::writeDoubles(g, "theta", d.theta);
-    h5::writeDoubles(g, "omega", d.omega);
-    h5::writeDoubles(g, "r", d.r);
-    h5::writeDoubles(g, "walls", d.walls);
-    h5::writeInts(g, "contact_ij", d.contact_ij, 2);
-    h5::writeInts(g, "contact_status", d.contact_status);
-    h5::writeDoubles(g, "contact_fn", d.contact_fn);
-    h5::writeDoubles(g, "contact_ft", d.contact_ft);
-    h5::writeDoubles(g, "contact_point", d.contact_point, 2);
-    h5::writeDoubles(g, "contact_normal", d.contact_normal, 2);
+    for (const auto& a : kSnapshotDoubles) h5::writeDoubles(g, a.name, d.*(a.field), a.cols);
+    for (const auto& a : kSnapshotInts) h5::writeInts(g, a.name, d.*(a.field), a.cols);
 }
 
 SnapshotData readSnapshotData(hid_t g) {
@@ -452,18 +504,8 @@ SnapshotData readSnapshotData(hid_t g) {
     d.f_x = h5::getAttrDouble(g, "f_x");
     d.phase = h5::getAttrInt(g, "phase");
     d.dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
-    d.x = h5::readDoubles(g, "x");
-    d.v = h5::readDoubles(g, "v");
-    d.theta = h5::readDoubles(g, "theta");
-    d.omega = h5::readDoubles(g, "omega");
-    d.r = h5::readDoubles(g, "r");
-    d.walls = h5::readDoubles(g, "walls");
-    d.contact_ij = h5::readInts(g, "contact_ij");
-    d.contact_status = h5::readInts(g, "contact_status");
-    d.contact_fn = h5::readDoubles(g, "contact_fn");
-    d.contact_ft = h5::readDoubles(g, "contact_ft");
-    d.contact_point = h5::readDoubles(g, "contact_point");
-    d.contact_normal = h5::readDoubles(g, "contact_normal");
+    for (const auto& a : kSnapshotDoubles) d.*(a.field) = h5::readDoubles(g, a.name);
+    for (const auto& a : kSnapshotInts) d.*(a.field) = h5::readInts(g, a.name);
     const std::size_t n = d.r.size(), m = d.contact_fn.size();
     if (d.x.size() != 2 * n || d.v.size() != 2 * n || d.theta.size() != n || d.omega.size() != n ||
         d.walls.size() != 4 || d.contact_ij.size() != 2 * m || d.contact_status.size() != m ||

@@ -136,6 +136,7 @@ private:
 // Columns of /events/precursors, in order.
 const std::vector<std::string>& precursorColumns();
 std::vector<double> precursorRow(const Precursor& p);
+Precursor precursorFromRow(const std::vector<double>& row); // the inverse
 
 // Snapshot group name: the step, zero-padded to 10 digits.
 std::string snapshotName(std::int64_t step);

@@ -369,7 +369,9 @@ TEST(EnergyBalance, DashpotsDissipateWhatTheBalanceMisses) {
         const Real tol = dt / (2 * tc) * b.dissipated + std::abs(b.lag) + std::abs(b.kicks) + b.crossings;
         EXPECT_NEAR(D, b.dissipated, tol) << "dt = " << dt << ", t_c = " << tc;
         const Real rel = std::abs(D - b.dissipated) / b.dissipated;
-        if (rel_prev > 0) EXPECT_LT(rel, 0.75 * rel_prev); // converges with dt
+        if (rel_prev > 0) {
+            EXPECT_LT(rel, 0.75 * rel_prev); // converges with dt
+        }
         rel_prev = rel;
     }
 }
