@@ -56,11 +56,14 @@ struct LoadParams {
 };
 
 enum class Scheme { Verlet };
+enum class Precision { Double, Float };
 
 struct IntegratorParams {
     Scheme scheme = Scheme::Verlet;
     Real steps_per_contact = 50.0; // dt = t_c / steps_per_contact when dt is not given
     Real dt = 0.0;                 // explicit time step; 0 = derived from the lightest pair
+    int threads = 0;               // engine worker threads; 0 = OMP_NUM_THREADS if set, else all cores
+    Precision precision = Precision::Double; // of the pair kernel (the state stays double)
 };
 
 struct NeighborParams {
@@ -74,7 +77,17 @@ struct CheckParams {
     int interval = 100;          // steps between the O(N) checks (NaN, energy balance)
 };
 
-enum class SceneType { Biaxial, Free };
+enum class SceneType { Biaxial, Free, Periodic };
+
+// Periodic box without walls (the LAMMPS peer workload): the disks come in `particles`
+// (read from a packing file by the scene loader), the box is [x_lo, x_lo + lx) x
+// [y_lo, y_lo + ly), and its height changes at a constant engineering strain rate
+// (LAMMPS `fix deform 1 y erate R remap x`): ly(t) = ly(0) (1 + erate_y t), the disks'
+// positions remapped affinely about the box centre every step, velocities untouched.
+struct PeriodicParams {
+    Real x_lo = 0, y_lo = 0, lx = 1, ly = 1;
+    Real erate_y = 0; // [1/time]; < 0 compresses
+};
 
 // Explicit disks for verification scenes (no walls).
 struct ParticleSpec {
@@ -130,6 +143,7 @@ struct SceneParams {
     unsigned long long seed = 1;
     PackingParams packing;
     ParticleSpec particles;
+    PeriodicParams periodic;
     ContactParams contact;
     WallParams walls;
     PrepareParams prepare;
@@ -140,7 +154,7 @@ struct SceneParams {
     OutputParams output;
     EventParams events;
     RenderParams render;
-    Real duration = 1.0; // free scenes: simulated time
+    Real duration = 1.0; // free and periodic scenes: simulated time
 };
 
 } // namespace gs

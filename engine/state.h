@@ -48,6 +48,12 @@ struct Walls {
     Real ly() const { return y_top - y_bottom; }
 };
 
+// The periodic box of periodic scenes (absent otherwise): [x_lo, x_lo + lx) x [y_lo, y_lo + ly).
+struct Box {
+    bool periodic = false;
+    Real x_lo = 0, y_lo = 0, lx = 1, ly = 1;
+};
+
 enum class ContactStatus : std::uint8_t { Closed = 0, Sliding = 1, Open = 2 };
 
 // Transition counters; index with transitionIndex().
@@ -85,6 +91,7 @@ struct ProtocolState {
 struct State {
     Particles particles;
     Walls walls;
+    Box box;
     PairList pairs;
     ProtocolState protocol;
     Real time = 0;
