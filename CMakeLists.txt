@@ -12,6 +12,23 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(GRAINSCOPE_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 add_compile_options(-Wall -Wextra)
+# GCC 12 warns inside its own AVX-512 headers when Eigen uses them (-march=native here).
+add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wno-maybe-uninitialized>)
+
+# Instruction set (README "Building"): "native" (default) builds for this machine's CPU
+# (AVX-512 here); "portable" for any x86-64; any other value is passed to -march=.
+# The engine's results do not depend on it: it compiles without floating-point
+# contraction (no FMA), so vectorised and scalar code round alike.
+set(GRAINSCOPE_ARCH "native" CACHE STRING "Target instruction set: native, portable or a -march= value")
+if(GRAINSCOPE_ARCH STREQUAL "portable")
+  set(GRAINSCOPE_ARCH_FLAGS -march=x86-64 -mtune=generic)
+elseif(GRAINSCOPE_ARCH)
+  set(GRAINSCOPE_ARCH_FLAGS -march=${GRAINSCOPE_ARCH})
+endif()
+# No contraction into FMA anywhere: with -march=native GCC would otherwise fuse a*b + c
+# in some places and not in others, and results would depend on the instruction set.
+add_compile_options(${GRAINSCOPE_ARCH_FLAGS} -ffp-contract=off)
+message(STATUS "grainscope: instruction set ${GRAINSCOPE_ARCH} (${GRAINSCOPE_ARCH_FLAGS})")
 
 # Checking builds (README "Sanitizers and fuzzing"), each in its own build directory:
 #   -DGRAINSCOPE_SANITIZE=address  AddressSanitizer + UndefinedBehaviorSanitizer (UB aborts)

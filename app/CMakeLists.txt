@@ -33,3 +33,6 @@ target_link_libraries(grainscope PRIVATE grainscope_app CLI11::CLI11)
 # Micro-benchmark: cost of each analysis per evaluation relative to one engine step (bench/results/*-observables-cost.txt).
 add_executable(grainscope_bench_observables ${CMAKE_SOURCE_DIR}/bench/observables_cost.cpp)
 target_link_libraries(grainscope_bench_observables PRIVATE grainscope_app)
+# Micro-benchmark: time per stage of the step on a recorded state (bench/step_stages.cpp).
+add_executable(grainscope_bench_step ${CMAKE_SOURCE_DIR}/bench/step_stages.cpp)
+target_link_libraries(grainscope_bench_step PRIVATE grainscope_app)

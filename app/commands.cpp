@@ -69,13 +69,15 @@ void printProfile(const Simulation& sim, double wall) {
     const double total = p.predict + p.neighbors + p.forces + p.integrate + p.checks;
     auto pct = [&](double v) { return total > 0 ? 100.0 * v / total : 0.0; };
     std::fprintf(stderr,
-                 "profile: %lld steps in %.2f s (%.0f steps/s, %.3g particle-steps/s, %.1f ns per particle-step)\n"
-                 "  predict %5.1f %%  neighbours %5.1f %% (%lld rebuilds)  forces %5.1f %%  integrate %5.1f %%  "
-                 "checks %5.1f %%  outside the step %.1f %%\n",
+                 "profile: %lld steps in %.2f s (%.0f steps/s, %.3g particle-steps/s, %.1f ns per particle-step, "
+                 "%d thread%s)\n"
+                 "  predict %5.1f %%  neighbours %5.1f %% (%lld rebuilds)  forces %5.1f %% (pairs %.1f %%, per disk %.1f %%)  "
+                 "integrate %5.1f %%  checks %5.1f %%  outside the step %.1f %%\n",
                  static_cast<long long>(p.steps), wall, p.steps / wall, p.steps * sim.state().particles.size() / wall,
-                 1e9 * wall / (static_cast<double>(p.steps) * sim.state().particles.size()), pct(p.predict),
-                 pct(p.neighbors), static_cast<long long>(sim.state().pairs.rebuilds), pct(p.forces), pct(p.integrate),
-                 pct(p.checks), wall > 0 ? 100.0 * (wall - total) / wall : 0.0);
+                 1e9 * wall / (static_cast<double>(p.steps) * sim.state().particles.size()), sim.threads(),
+                 sim.threads() == 1 ? "" : "s", pct(p.predict), pct(p.neighbors),
+                 static_cast<long long>(sim.state().pairs.rebuilds), pct(p.forces), pct(p.pairs), pct(p.forces - p.pairs),
+                 pct(p.integrate), pct(p.checks), wall > 0 ? 100.0 * (wall - total) / wall : 0.0);
 }
 
 int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh, bool profile) {

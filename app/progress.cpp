@@ -13,6 +13,7 @@ const char* phaseName(Phase p) {
     case Phase::ParticleDamping: return "prepare:grain-damping";
     case Phase::Loading: return "loading";
     case Phase::Free: return "free";
+    case Phase::Fire: return "prepare:fire";
     }
     return "?";
 }

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <ctime>
 #include <filesystem>
@@ -366,16 +367,21 @@ void Recorder::restoreTrigger(hid_t slot) {
     const auto totals = h5::readInts(g, "written_totals");
     if (totals.size() != written_totals_.size()) throw h5::H5Error("its checkpoint's trigger state is damaged");
     std::copy(totals.begin(), totals.end(), written_totals_.begin());
-    const std::size_t width = sampleNames().size();
     const auto rows = h5::readDoubles(g, "held_rows");
     const auto extra = h5::readInts(g, "held_rows_extra");
-    const std::size_t n = rows.size() / width;
-    if (rows.size() != n * width || extra.size() != n * (2 + kTransitionCount))
+    const std::size_t n = extra.size() / (2 + kTransitionCount);
+    // A row holds every column of its grainscope version; later versions append columns
+    // (an older checkpoint's rows are shorter: the new columns are NaN).
+    const std::size_t width = n > 0 ? rows.size() / n : sampleNames().size();
+    if (extra.size() != n * (2 + kTransitionCount) || rows.size() != n * width || width > sampleNames().size() ||
+        width + 1 < sampleNames().size())
         throw h5::H5Error("its checkpoint's held rows are damaged");
     held_rows_.clear();
     for (std::size_t k = 0; k < n; ++k) {
         Sample s;
-        setSampleValues(s, std::vector<double>(rows.begin() + k * width, rows.begin() + (k + 1) * width));
+        std::vector<double> v(rows.begin() + k * width, rows.begin() + (k + 1) * width);
+        v.resize(sampleNames().size(), std::numeric_limits<double>::quiet_NaN());
+        setSampleValues(s, v);
         const std::int64_t* e = &extra[k * (2 + kTransitionCount)];
         s.measured = static_cast<Needs>(e[0]);
         s.regular = e[1] != 0;

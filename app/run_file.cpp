@@ -131,6 +131,9 @@ void checkAppendable(hid_t file, const std::string& path) {
     for (const char* group : {"series", "snapshots", "events", "checkpoint"})
         if (!h5::exists(file, group)) throw h5::H5Error(fmt::format("not a grainscope run file: /{} missing", group));
     for (const std::string& name : sampleNames()) {
+        // Columns added after a file's grainscope version: the run keeps the columns it has.
+        const bool later = name == "pressure";
+        if (later && !h5::exists(file, "series/" + name)) continue;
         if (!h5::exists(file, "series/" + name))
             throw h5::H5Error(fmt::format("not a grainscope run file: /series/{} missing", name));
         try {

@@ -29,7 +29,8 @@ const std::map<std::string, std::set<std::string>> kSchema = {
     {"particles", {"x", "y", "r", "vx", "vy", "omega", "density"}},
     {"contact", {"kn", "kt", "gamma_n", "gamma_t", "mu"}},
     {"walls", {"mass", "f0"}},
-    {"prepare", {"method", "global_damping_time", "particle_damping_time", "global_damping", "particle_damping"}},
+    {"prepare", {"method", "global_damping_time", "particle_damping_time", "global_damping", "particle_damping",
+                 "fire_time", "fire_ekin", "fire_alpha", "fire_f_alpha", "fire_n_min"}},
     {"load", {"alpha", "ramp_time", "stop_strain", "failure_strain", "max_time"}},
     {"integrator", {"scheme", "steps_per_contact", "dt"}},
     {"neighbor", {"skin"}},
@@ -338,7 +339,17 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
         r.real("packing", "box", p.packing.box, positive);
         r.real("walls", "mass", p.walls.mass, positive);
         r.real("walls", "f0", p.walls.f0, positive);
-        r.word("prepare", "method", "dynamic", {"dynamic"});
+        p.prepare.method = r.word("prepare", "method", "dynamic", {"dynamic", "fire"}) == "fire" ? PrepareMethod::Fire
+                                                                                              : PrepareMethod::Dynamic;
+        r.real("prepare", "fire_time", p.prepare.fire_time, positive);
+        r.real("prepare", "fire_ekin", p.prepare.fire_ekin, positive);
+        r.real("prepare", "fire_alpha", p.prepare.fire_alpha,
+               [](Real v) { return v > 0 && v < 1 ? std::string() : std::string("in (0, 1)"); });
+        r.real("prepare", "fire_f_alpha", p.prepare.fire_f_alpha,
+               [](Real v) { return v > 0 && v < 1 ? std::string() : std::string("in (0, 1)"); });
+        std::int64_t n_min = p.prepare.fire_n_min;
+        r.integer("prepare", "fire_n_min", n_min, [](std::int64_t v) { return v >= 0 && v <= 1000000 ? "" : "in 0 .. 1e6"; });
+        p.prepare.fire_n_min = static_cast<int>(n_min);
         r.real("prepare", "global_damping_time", p.prepare.global_damping_time, nonNegative);
         r.real("prepare", "particle_damping_time", p.prepare.particle_damping_time, nonNegative);
         r.real("prepare", "global_damping", p.prepare.global_damping, nonNegative);
@@ -521,11 +532,19 @@ std::string sceneToToml(const SceneParams& p) {
                                            {"density", k.density}, {"v_init", k.v_init}, {"box", k.box}});
         root.insert("walls", toml::table{{"mass", p.walls.mass}, {"f0", p.walls.f0}});
         const auto& pr = p.prepare;
-        root.insert("prepare", toml::table{{"method", "dynamic"},
-                                           {"global_damping_time", pr.global_damping_time},
-                                           {"particle_damping_time", pr.particle_damping_time},
-                                           {"global_damping", pr.global_damping},
-                                           {"particle_damping", pr.particle_damping}});
+        toml::table prep{{"method", pr.method == PrepareMethod::Fire ? "fire" : "dynamic"},
+                         {"global_damping_time", pr.global_damping_time},
+                         {"particle_damping_time", pr.particle_damping_time},
+                         {"global_damping", pr.global_damping},
+                         {"particle_damping", pr.particle_damping}};
+        if (pr.method == PrepareMethod::Fire) {
+            prep.insert("fire_time", pr.fire_time);
+            prep.insert("fire_ekin", pr.fire_ekin);
+            prep.insert("fire_alpha", pr.fire_alpha);
+            prep.insert("fire_f_alpha", pr.fire_f_alpha);
+            prep.insert("fire_n_min", static_cast<std::int64_t>(pr.fire_n_min));
+        }
+        root.insert("prepare", std::move(prep));
         const auto& l = p.load;
         root.insert("load", toml::table{{"alpha", l.alpha}, {"ramp_time", l.ramp_time}, {"stop_strain", l.stop_strain},
                                         {"failure_strain", l.failure_strain}, {"max_time", l.max_time}});

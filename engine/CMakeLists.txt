@@ -5,6 +5,8 @@ add_library(grainscope_engine STATIC
   setup.cpp
   neighbor.cpp
   simulation.cpp
+  kernels.cpp
+  parallel.cpp
   observables.cpp
   analysis.cpp
   stiffness.cpp
@@ -12,12 +14,18 @@ add_library(grainscope_engine STATIC
   runner.cpp
 )
 target_include_directories(grainscope_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The kernels vectorise (sqrt without errno, selects that may evaluate both sides, 512-bit
+# vectors where the CPU has them) and round exactly as scalar code would (no contraction
+# into FMA, set for every target): results are the same for every instruction set.
+target_compile_options(grainscope_engine PRIVATE -fno-math-errno -fno-trapping-math -mprefer-vector-width=512)
 target_link_libraries(grainscope_engine PUBLIC Eigen3::Eigen)
+find_package(Threads REQUIRED)
+target_link_libraries(grainscope_engine PRIVATE Threads::Threads)
 
 # Enforce the layering: the engine's link interface holds nothing but Eigen.
 get_target_property(_engine_links grainscope_engine LINK_LIBRARIES)
 foreach(_lib IN LISTS _engine_links)
-  if(NOT _lib STREQUAL "Eigen3::Eigen")
+  if(NOT _lib STREQUAL "Eigen3::Eigen" AND NOT _lib MATCHES "Threads::Threads")
     message(FATAL_ERROR "engine/ may depend on Eigen and the standard library only, not ${_lib}")
   endif()
 endforeach()

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 namespace gs {
 
@@ -66,8 +68,14 @@ Real maxDisplacementSquared(const Particles& p, const PairList& pairs) {
     return m;
 }
 
-void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
+void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const Box* box) {
     const Index n = p.size();
+    const bool periodic = box && box->periodic;
+    if (periodic) // wrap into [lo, lo + l)
+        for (Index k = 0; k < n; ++k) {
+            p.x[k] -= box->lx * std::floor((p.x[k] - box->x_lo) / box->lx);
+            p.y[k] -= box->ly * std::floor((p.y[k] - box->y_lo) / box->ly);
+        }
     // 1. Set the old list aside. It is sorted by (i, j), so the pairs of old slot i form
     //    row i: rows[i] .. rows[i + 1].
     PairList old;
@@ -87,7 +95,23 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
     Real rmax = 0;
     for (Index k = 0; k < n; ++k) rmax = std::max(rmax, p.r[k]);
     const Real range = 2 * rmax + skin;
-    Grid g = makeGrid(p, range);
+    Grid g;
+    if (periodic) {
+        g.x0 = box->x_lo;
+        g.y0 = box->y_lo;
+        g.nx = static_cast<int>(box->lx / range);
+        g.ny = static_cast<int>(box->ly / range);
+        if (g.nx < 3 || g.ny < 3)
+            throw std::invalid_argument("periodic box " + std::to_string(box->lx) + " x " + std::to_string(box->ly) +
+                                        " is smaller than three neighbour cells of 2 r_max + skin = " +
+                                        std::to_string(range) + " along a side");
+        g.h = std::max(box->lx / g.nx, box->ly / g.ny); // cellOf uses one size: the larger, cells stay >= range
+        g.nx = std::max(1, static_cast<int>(box->lx / g.h));
+        g.ny = std::max(1, static_cast<int>(box->ly / g.h));
+    } else {
+        g = makeGrid(p, range);
+    }
+    const Real lx = periodic ? box->lx : 0, ly = periodic ? box->ly : 0;
     const int ncell = g.nx * g.ny;
 
     // 2. Counting sort of the disks by cell.
@@ -118,16 +142,22 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
         const int c = cell[a];
         const int cx = c % g.nx, cy = c / g.nx;
         for (int oy = -1; oy <= 1; ++oy) {
-            const int yy = cy + oy;
-            if (yy < 0 || yy >= g.ny) continue;
+            int yy = cy + oy;
+            if (periodic) yy = (yy + g.ny) % g.ny;
+            else if (yy < 0 || yy >= g.ny) continue;
             for (int ox = -1; ox <= 1; ++ox) {
-                const int xx = cx + ox;
-                if (xx < 0 || xx >= g.nx) continue;
+                int xx = cx + ox;
+                if (periodic) xx = (xx + g.nx) % g.nx;
+                else if (xx < 0 || xx >= g.nx) continue;
                 const int cc = yy * g.nx + xx;
                 for (Index s = start[cc]; s < start[cc + 1]; ++s) {
                     const Index b = order[s];
                     if (b <= a) continue;
-                    const Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
+                    Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
+                    if (periodic) {
+                        dx -= lx * std::nearbyint(dx / lx);
+                        dy -= ly * std::nearbyint(dy / ly);
+                    }
                     const Real cut = p.r[a] + p.r[b] + skin;
                     if (dx * dx + dy * dy < cut * cut) {
                         pairs.i.push_back(a);
@@ -168,6 +198,7 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder) {
     pairs.x_ref = p.x;
     pairs.y_ref = p.y;
     ++pairs.rebuilds;
+    ++pairs.version;
 }
 
 void permuteParticles(Particles& p, PairList& pairs, const std::vector<Index>& perm) {
@@ -205,6 +236,7 @@ void permuteParticles(Particles& p, PairList& pairs, const std::vector<Index>& p
     reorderBy(pairs.status);
     reorderBy(pairs.fn);
     reorderBy(pairs.ft);
+    ++pairs.version;
 }
 
 std::vector<std::pair<Id, Id>> bruteForcePairs(const Particles& p, Real skin) {

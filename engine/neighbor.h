@@ -17,7 +17,9 @@ Real maxDisplacementSquared(const Particles& p, const PairList& pairs);
 
 // Rebuilds pairs for range r_i + r_j + skin. When reorder is true the particles are
 // permuted into cell order first. History (spring, status) of touching pairs survives.
-void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder);
+// With a periodic box the disks are first wrapped into it and pairs are found across its
+// sides (minimum image); the box must be at least three cells of 2 r_max + skin wide.
+void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const Box* box = nullptr);
 
 // Moves the disks to new slots (new slot k takes old slot perm[k]) and renumbers the
 // pair list to match, history included.

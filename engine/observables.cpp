@@ -58,6 +58,7 @@ const Column kColumns[] = {
     {"ke_hot_fraction", &Sample::ke_hot_fraction, kQHot},
     {"ke_hot_share", &Sample::ke_hot_share, kQHot},
     {"dense", &Sample::dense, kQState},
+    {"pressure", &Sample::pressure, kQContacts},
 };
 
 std::atomic<std::int64_t> g_ttest{0}, g_stiffness{0}, g_hot{0}, g_elastic{0};
@@ -149,6 +150,11 @@ Sample measure(const Simulation& sim, Needs needs) {
             s.fw_bottom = w.f_bottom;
             s.fw_top = w.f_top;
         }
+        if (st.box.periodic) {
+            s.lx = st.box.lx;
+            s.ly = st.box.ly;
+            s.volume = s.lx * s.ly;
+        }
     } else {
         s.t = st.time; // every row knows when it is
         s.step = static_cast<Real>(st.step);
@@ -176,6 +182,7 @@ Sample measure(const Simulation& sim, Needs needs) {
         s.sliding = static_cast<Real>(ms);
         s.fn_mean = m > 0 ? fsum / m : nan;
         s.fn_sliding_mean = ms > 0 ? fsum_s / ms : nan;
+        s.pressure = contactPressure(sim);
     }
     if (needs & kQTransitions) {
         const auto& tr = st.transitions_sample;
@@ -206,6 +213,27 @@ Sample measure(const Simulation& sim, Needs needs) {
         s.ke_hot_share = h.share;
     }
     return s;
+}
+
+Real contactPressure(const Simulation& sim) {
+    const State& st = sim.state();
+    const auto& p = st.particles;
+    const auto& c = st.pairs;
+    const bool periodic = st.box.periodic;
+    const Real lx = periodic ? st.box.lx : st.walls.lx(), ly = periodic ? st.box.ly : st.walls.ly();
+    if (!periodic && !st.walls.present) return std::numeric_limits<Real>::quiet_NaN();
+    Real sum = 0;
+    for (Index k = 0; k < c.size(); ++k) {
+        if (c.status[k] == ContactStatus::Open) continue;
+        const Index a = c.i[k], b = c.j[k];
+        Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
+        if (periodic) {
+            dx -= lx * std::nearbyint(dx / lx);
+            dy -= ly * std::nearbyint(dy / ly);
+        }
+        sum += c.fn[k] * std::sqrt(dx * dx + dy * dy);
+    }
+    return sum / (2 * lx * ly);
 }
 
 Real meanOverlapRatio(const Simulation& sim) {

@@ -17,7 +17,7 @@ enum Quantity : std::uint32_t {
     kQEkin = 1u << 1,        // ekin (O(N))
     kQEkinWalls = 1u << 2,
     kQElastic = 1u << 3,     // e_elastic (O(M))
-    kQContacts = 1u << 4,    // contacts, sliding, fn_mean, fn_sliding_mean (O(M))
+    kQContacts = 1u << 4,    // contacts, sliding, fn_mean, fn_sliding_mean, pressure (O(M))
     kQTransitions = 1u << 5, // cs .. oc
     kQTTest = 1u << 6,       // ttest, ttest_mean, ttest_var, ttest_boxes (O(N + M))
     kQStiffness = 1u << 7,   // stiffness v.K.v / v.v (O(M), about one force evaluation)
@@ -43,6 +43,7 @@ struct Sample {
     Real power = 0;                         // of the applied wall forces (> 0: walls do work)
     Real ke_hot_fraction = 0, ke_hot_share = 0; // disks above the mean kinetic energy, their share of it
     Real dense = 0;                         // 1: an extra row of the trigger's dense interval
+    Real pressure = 0;                      // contact virial (s_xx + s_yy)/2 over the box area
     // Not columns:
     Needs measured = 0;                     // what this row holds
     bool regular = true;                    // on the sample_interval grid (or the final row)
@@ -71,6 +72,10 @@ struct EvaluationCounts {
     std::int64_t ttest = 0, stiffness = 0, hot = 0, elastic = 0;
 };
 EvaluationCounts evaluationCounts();
+
+// Pressure of the disk-disk contacts: sum of fn d over the contacts / (2 area of the box);
+// the periodic box or the walls' box (NaN for scenes with neither).
+Real contactPressure(const Simulation& sim);
 
 // Mean overlap / radius over the touching disk pairs (delta / ((r_i + r_j)/2)).
 Real meanOverlapRatio(const Simulation& sim);

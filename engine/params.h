@@ -34,7 +34,7 @@ struct PackingParams {
     Real box = 1.0; // side of the initial square box
 };
 
-enum class PrepareMethod { Dynamic };
+enum class PrepareMethod { Dynamic, Fire };
 
 // Frictionless preparation (paper Sec. 2.4): compression under f0 with a damping of the
 // centre-of-mass motion, then a damping of every grain's own motion, then friction on.
@@ -44,6 +44,14 @@ struct PrepareParams {
     Real particle_damping_time = 40.0; // duration of stage 1 [time]
     Real global_damping = 1.0;         // stage 0 rate c_g: F_i = -c_g m_i V_cm [1/time]
     Real particle_damping = 1.0;       // stage 1 rate c_p: F_i = -c_p m_i v_i, T_i = -c_p I_i w_i [1/time]
+    // method = Fire: one frictionless FIRE minimisation (Bitzek et al. 2006) under f0 instead
+    // of both stages, at the run's time step, until the kinetic energy of disks and walls
+    // falls below fire_ekin (or fire_time has passed); then loading starts.
+    Real fire_time = 50.0;   // longest minimisation [time]
+    Real fire_ekin = 1e-12;  // converged: total kinetic energy below this
+    Real fire_alpha = 0.1;   // initial mixing
+    Real fire_f_alpha = 0.99;
+    int fire_n_min = 5;      // steps of uphill-free motion before the mixing shrinks
 };
 
 // Loading (paper Sec. 2.5): f_y(t) = f0 + alpha t after a parabolic start over ramp_time.

@@ -51,7 +51,7 @@ void deriveRadii(PackingParams& p) {
 State makeInitialState(const SceneParams& sp) {
     State s;
     Particles& p = s.particles;
-    if (sp.type == SceneType::Free) {
+    if (sp.type != SceneType::Biaxial) {
         const auto& q = sp.particles;
         p.resize(static_cast<Index>(q.x.size()));
         for (Index k = 0; k < p.size(); ++k) {
@@ -64,6 +64,13 @@ State makeInitialState(const SceneParams& sp) {
         }
         setMass(p, q.density);
         s.protocol.phase = Phase::Free;
+        if (sp.type == SceneType::Periodic) {
+            s.box.periodic = true;
+            s.box.x_lo = sp.periodic.x_lo;
+            s.box.y_lo = sp.periodic.y_lo;
+            s.box.lx = sp.periodic.lx;
+            s.box.ly = sp.periodic.ly;
+        }
         return s;
     }
 
@@ -105,7 +112,8 @@ State makeInitialState(const SceneParams& sp) {
     s.walls.y_bottom = 0;
     s.walls.x_right = pk.box;
     s.walls.y_top = pk.box;
-    s.protocol.phase = Phase::GlobalDamping;
+    s.protocol.phase = sp.prepare.method == PrepareMethod::Fire ? Phase::Fire : Phase::GlobalDamping;
+    s.protocol.fire_alpha = sp.prepare.fire_alpha;
     return s;
 }
 

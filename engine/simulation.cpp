@@ -2,11 +2,14 @@
 
 #include "contact_law.h"
 #include "neighbor.h"
+#include "parallel.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 namespace gs {
 
@@ -19,7 +22,7 @@ double secondsSince(Clock::time_point t0) {
 }
 
 Real smallestRadius(const SceneParams& p) {
-    if (p.type == SceneType::Free) {
+    if (p.type != SceneType::Biaxial) {
         Real r = std::numeric_limits<Real>::infinity();
         for (Real v : p.particles.r) r = std::min(r, v);
         return r;
@@ -28,18 +31,7 @@ Real smallestRadius(const SceneParams& p) {
 }
 
 Real sceneDensity(const SceneParams& p) {
-    return p.type == SceneType::Free ? p.particles.density : p.packing.density;
-}
-
-int transitionIndex(ContactStatus from, ContactStatus to) {
-    using S = ContactStatus;
-    if (from == S::Closed && to == S::Sliding) return kCS;
-    if (from == S::Sliding && to == S::Closed) return kSC;
-    if (from == S::Sliding && to == S::Open) return kSO;
-    if (from == S::Closed && to == S::Open) return kCO;
-    if (from == S::Open && to == S::Sliding) return kOS;
-    if (from == S::Open && to == S::Closed) return kOC;
-    return -1;
+    return p.type != SceneType::Biaxial ? p.particles.density : p.packing.density;
 }
 
 } // namespace
@@ -64,10 +56,15 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
     Real rmax = 0;
     for (Real r : state_.particles.r) rmax = std::max(rmax, r);
     skin_ = params_.neighbor.skin * rmax;
+    threads_ = resolveThreads(params_.integrator.threads);
+    pool_ = WorkerPool::shared(threads_);
+    pair_stats_.resize(threads_);
+    touches_.resize(threads_);
+    range_max_.resize(threads_);
     updateDrive(state_.time);
     if (!forces_valid) {
-        rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true);
-        computeForces(/*spring_dt=*/0); // initial forces: springs of touching pairs start at 0
+        rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true, &state_.box);
+        computeForces(/*spring_dt=*/0, /*kick=*/false); // initial forces: springs of touching pairs start at 0
         state_.energy0 = kineticEnergy() + wallKineticEnergy() + elasticEnergy();
     }
 }
@@ -87,11 +84,13 @@ void Simulation::step() {
     profile_.neighbors += secondsSince(t0);
 
     t0 = Clock::now();
-    computeForces(dt_);
+    computeForces(dt_, /*kick=*/true);
     profile_.forces += secondsSince(t0);
 
     t0 = Clock::now();
     integrate();
+    if (state_.protocol.phase == Phase::Fire) relax();
+    deform();
     advanceProtocol();
     profile_.integrate += secondsSince(t0);
 
@@ -119,12 +118,15 @@ void Simulation::updateDrive(Real t) {
     auto& w = state_.walls;
     auto& pr = state_.protocol;
     drive_ = Drive{};
-    if (params_.type == SceneType::Free) {
+    if (params_.type != SceneType::Biaxial) {
         drive_.mu = params_.contact.mu;
         return;
     }
     w.f_applied_x = params_.walls.f0;
     switch (pr.phase) {
+    case Phase::Fire:
+        w.f_applied_y = params_.walls.f0;
+        break;
     case Phase::GlobalDamping:
         drive_.global_damping = params_.prepare.global_damping;
         w.f_applied_y = params_.walls.f0;
@@ -141,29 +143,74 @@ void Simulation::updateDrive(Real t) {
     }
 }
 
-// predict: v += dt/2 f/m, x += dt v for disks and movable walls. Reads f; writes v, x, work.
+template <class F>
+void Simulation::forEachRange(std::int64_t n, F&& fn) {
+    const int parts = threads_;
+    pool_->run([&](int t) {
+        std::int64_t b, e;
+        splitRange(n, parts, t, b, e);
+        fn(t, static_cast<Index>(b), static_cast<Index>(e));
+    });
+}
+
+// predict: v += dt/2 f/m, x += dt v for disks and movable walls. Reads f; writes v, x, work;
+// finds the fastest disk and the largest displacement since the last rebuild.
 void Simulation::predict() {
     auto& p = state_.particles;
     const Real h = Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
-    Real m2 = 0;
-    Index fastest = 0;
-    for (Index k = 0; k < n; ++k) {
-        const Real im = 1 / p.mass[k];
-        p.vx[k] += h * p.fx[k] * im;
-        p.vy[k] += h * p.fy[k] * im;
-        p.omega[k] += h * p.torque[k] / p.inertia[k];
-        p.x[k] += dt * p.vx[k];
-        p.y[k] += dt * p.vy[k];
-        p.theta[k] += dt * p.omega[k];
-        const Real v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
-        if (v2 > m2) {
-            m2 = v2;
-            fastest = k;
+    forEachRange(n, [&](int t, Index k0, Index k1) {
+        Real* __restrict x = p.x.data();
+        Real* __restrict y = p.y.data();
+        Real* __restrict vx = p.vx.data();
+        Real* __restrict vy = p.vy.data();
+        Real* __restrict th = p.theta.data();
+        Real* __restrict w = p.omega.data();
+        const Real* __restrict fx = p.fx.data();
+        const Real* __restrict fy = p.fy.data();
+        const Real* __restrict tq = p.torque.data();
+        const Real* __restrict m = p.mass.data();
+        const Real* __restrict in = p.inertia.data();
+        const Real* __restrict xr = state_.pairs.x_ref.data();
+        const Real* __restrict yr = state_.pairs.y_ref.data();
+        // Maxima as integers: the bits of a double >= 0 order as the number does (and NaN
+        // above infinity), and integer maxima vectorise.
+        std::int64_t m2 = 0, ref2 = 0;
+        for (Index k = k0; k < k1; ++k) {
+            const Real im = 1 / m[k];
+            vx[k] += h * fx[k] * im;
+            vy[k] += h * fy[k] * im;
+            w[k] += h * tq[k] / in[k];
+            x[k] += dt * vx[k];
+            y[k] += dt * vy[k];
+            th[k] += dt * w[k];
+            const Real v2 = vx[k] * vx[k] + vy[k] * vy[k];
+            const Real ex = x[k] - xr[k], ey = y[k] - yr[k];
+            const Real e2 = ex * ex + ey * ey;
+            const std::int64_t bv = std::bit_cast<std::int64_t>(v2), be = std::bit_cast<std::int64_t>(e2);
+            m2 = bv > m2 ? bv : m2;
+            ref2 = be > ref2 ? be : ref2;
         }
+        range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2), 0};
+    });
+    Real m2 = 0, ref2 = 0;
+    for (int t = 0; t < threads_; ++t) {
+        const RangeMax& r = range_max_[t];
+        m2 = std::max(m2, r.v2);
+        ref2 = std::max(ref2, r.ref2);
     }
     max_step_disp2_ = m2 * dt * dt;
-    fastest_ = n > 0 ? p.id[fastest] : -1;
+    max_ref_disp2_ = ref2;
+    fastest_ = -1;
+    if (max_step_disp2_ > skin_ * skin_ || !(m2 == m2)) { // on the way to a failure: which disk
+        for (Index k = 0; k < n; ++k) {
+            const Real v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
+            if (v2 == m2 || !(v2 == v2)) {
+                fastest_ = p.id[k];
+                break;
+            }
+        }
+    }
     auto& w = state_.walls;
     if (w.present) {
         const Real im = 1 / params_.walls.mass;
@@ -178,8 +225,10 @@ void Simulation::predict() {
 // neighbours: rebuild (and reorder) only past half the skin. Reads x; writes pairs.
 void Simulation::updateNeighbors() {
     const Real half = Real(0.5) * skin_;
-    if (maxDisplacementSquared(state_.particles, state_.pairs) > half * half)
-        rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true);
+    if (max_ref_disp2_ > half * half) {
+        rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true, &state_.box);
+        max_ref_disp2_ = 0;
+    }
 }
 
 void Simulation::permuteParticles(const std::vector<Index>& perm) {
@@ -187,138 +236,172 @@ void Simulation::permuteParticles(const std::vector<Index>& perm) {
 }
 
 void Simulation::rebuildNeighbors(bool reorder) {
-    rebuildPairs(state_.particles, state_.pairs, skin_, reorder);
+    rebuildPairs(state_.particles, state_.pairs, skin_, reorder, &state_.box);
+    max_ref_disp2_ = 0;
 }
 
-// forces: pair contacts, wall contacts, preparation damping. Reads x, v; writes f, pairs.
-void Simulation::computeForces(Real spring_dt) {
-    auto& p = state_.particles;
-    std::fill(p.fx.begin(), p.fx.end(), Real(0));
-    std::fill(p.fy.begin(), p.fy.end(), Real(0));
-    std::fill(p.torque.begin(), p.torque.end(), Real(0));
-    computePairForces(spring_dt);
-    computeWallForces();
-    applyDamping();
+// forces: pair contacts, wall contacts, preparation damping, and (kick) the disks' second
+// half kick. Reads x, v; writes f, v, pairs.
+void Simulation::computeForces(Real spring_dt, bool kick) {
+    auto& c = state_.pairs;
+    if (scratch_.version != c.version || scratch_.size != c.size())
+        kernel::buildIncidence(c, state_.particles.size(), scratch_);
+    kernel::PairStats total;
+    const auto t0 = Clock::now();
+    if (params_.integrator.precision == Precision::Float)
+        pairPass<float>(spring_dt, total);
+    else
+        pairPass<double>(spring_dt, total);
+    profile_.pairs += secondsSince(t0);
+    for (int t = 0; t < kTransitionCount; ++t) {
+        state_.transitions[t] += total.count[t];
+        state_.transitions_sample[t] += total.count[t];
+    }
+    max_overlap_excess_ = 0;
+    if (total.over > 0) findWorstPair(); // sets max_overlap_excess_ > 0
+    accumulatePass(kick);
 }
 
-void Simulation::computePairForces(Real spring_dt) {
+template <class T>
+void Simulation::pairPass(Real spring_dt, kernel::PairStats& total) {
     auto& p = state_.particles;
     auto& c = state_.pairs;
     const ContactParams& cp = params_.contact;
-    const Real mu = drive_.mu, dt = spring_dt, max_ov = params_.checks.max_overlap;
-    max_overlap_excess_ = 0;
-    const Index m = c.size();
-    for (Index k = 0; k < m; ++k) {
-        const Index a = c.i[k], b = c.j[k];
-        const Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
-        const Real rs = p.r[a] + p.r[b];
-        const Real d2 = dx * dx + dy * dy;
-        const ContactStatus before = c.status[k];
-        if (d2 >= rs * rs) {
-            if (before != ContactStatus::Open) {
-                ++state_.transitions[transitionIndex(before, ContactStatus::Open)];
-                ++state_.transitions_sample[transitionIndex(before, ContactStatus::Open)];
-                c.status[k] = ContactStatus::Open;
-                c.spring[k] = c.fn[k] = c.ft[k] = 0;
-            }
-            continue;
+    const Real mu = drive_.mu, max_ov = params_.checks.max_overlap;
+    kernel::Geometry g;
+    const bool periodic = state_.box.periodic;
+    if (periodic) {
+        g.lx = state_.box.lx;
+        g.ly = state_.box.ly;
+        g.inv_lx = 1 / g.lx;
+        g.inv_ly = 1 / g.ly;
+    }
+    forEachRange(c.size(), [&](int t, Index k0, Index k1) {
+        kernel::PairStats& st = pair_stats_[t];
+        st = {};
+        if (mu > 0) {
+            if (periodic) kernel::pairPass<T, true, true>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
+            else kernel::pairPass<T, true, false>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
+        } else {
+            if (periodic) kernel::pairPass<T, false, true>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
+            else kernel::pairPass<T, false, false>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
         }
-        const Real d = std::sqrt(d2);
-        PairKinematics kin{dx / d, dy / d, d, rs - d, p.vx[a] - p.vx[b], p.vy[a] - p.vy[b],
-                           p.omega[a], p.omega[b], p.r[a], p.r[b]};
-        const Real excess = kin.delta - max_ov * std::min(p.r[a], p.r[b]);
-        if (excess > max_overlap_excess_) {
-            max_overlap_excess_ = excess;
-            worst_pair_ = k;
-        }
-        const PairForce f = computePairForce(cp, mu, kin, c.spring[k], dt);
-        if (f.status != before) {
-            const int t = transitionIndex(before, f.status);
-            ++state_.transitions[t];
-            ++state_.transitions_sample[t];
-        }
-        c.status[k] = f.status;
-        c.spring[k] = f.spring;
-        c.fn[k] = f.fn;
-        c.ft[k] = f.ft;
-        // force on a: fn n + ft t, t = (-ny, nx); on b the opposite.
-        const Real fx = f.fn * kin.nx - f.ft * kin.ny;
-        const Real fy = f.fn * kin.ny + f.ft * kin.nx;
-        p.fx[a] += fx;
-        p.fy[a] += fy;
-        p.fx[b] -= fx;
-        p.fy[b] -= fy;
-        const Real la = leverArm(p.r[a], p.r[b], d);
-        p.torque[a] -= la * f.ft;
-        p.torque[b] -= (d - la) * f.ft;
+    });
+    for (int t = 0; t < threads_; ++t) {
+        for (int q = 0; q < kTransitionCount; ++q) total.count[q] += pair_stats_[t].count[q];
+        total.over += pair_stats_[t].over;
     }
 }
 
-void Simulation::computeWallForces() {
+// The first pair with the largest overlap beyond checks.max_overlap (only on the way to a failure).
+void Simulation::findWorstPair() {
+    const auto& p = state_.particles;
+    const auto& c = state_.pairs;
+    Real worst = 0;
+    worst_pair_ = 0;
+    for (Index k = 0; k < c.size(); ++k) {
+        if (c.status[k] == ContactStatus::Open) continue;
+        const Index a = c.i[k], b = c.j[k];
+        const Real rs = p.r[a] + p.r[b];
+        const Real excess = c.fn[k] >= 0 ? rs - std::sqrt(std::pow(p.x[a] - p.x[b], 2) + std::pow(p.y[a] - p.y[b], 2)) -
+                                               params_.checks.max_overlap * std::min(p.r[a], p.r[b])
+                                         : 0;
+        if (excess > worst) {
+            worst = excess;
+            worst_pair_ = k;
+        }
+    }
+    max_overlap_excess_ = worst;
+}
+
+// The sum of `value(k)` over k in [0, n), in fixed chunks of 8192 added in order: the same
+// for every thread count (and a plain serial sum when n <= 8192).
+namespace {
+constexpr std::int64_t kReduceChunk = 8192;
+}
+
+void Simulation::accumulatePass(bool kick) {
+    auto& p = state_.particles;
+    const Index n = p.size();
+    kernel::AccumulateInput in;
+    in.walls = &state_.walls;
+    in.contact = params_.contact;
+    in.half_dt = Real(0.5) * dt_;
+    kernel::Damping damping = kernel::Damping::None;
+    if (drive_.global_damping > 0) {
+        damping = kernel::Damping::Global;
+        // Momentum and mass in fixed chunks, added in chunk order.
+        const std::int64_t chunks = (n + kReduceChunk - 1) / kReduceChunk;
+        partial_.assign(static_cast<std::size_t>(3 * chunks), 0);
+        forEachRange(chunks, [&](int, Index c0, Index c1) {
+            for (Index q = c0; q < c1; ++q) {
+                Real mx = 0, my = 0, mt = 0;
+                const Index e = static_cast<Index>(std::min<std::int64_t>(n, (q + 1) * kReduceChunk));
+                for (Index k = static_cast<Index>(q * kReduceChunk); k < e; ++k) {
+                    mx += p.mass[k] * p.vx[k];
+                    my += p.mass[k] * p.vy[k];
+                    mt += p.mass[k];
+                }
+                partial_[3 * q] = mx;
+                partial_[3 * q + 1] = my;
+                partial_[3 * q + 2] = mt;
+            }
+        });
+        Real mx = 0, my = 0, mt = 0;
+        for (std::int64_t q = 0; q < chunks; ++q) {
+            mx += partial_[3 * q];
+            my += partial_[3 * q + 1];
+            mt += partial_[3 * q + 2];
+        }
+        in.cx = drive_.global_damping * mx / mt;
+        in.cy = drive_.global_damping * my / mt;
+    } else if (drive_.particle_damping > 0) {
+        damping = kernel::Damping::Particle;
+        in.c = drive_.particle_damping;
+    }
+    const bool friction = drive_.mu > 0, walls = state_.walls.present;
+    forEachRange(n, [&](int t, Index a0, Index a1) {
+        auto& touches = touches_[t];
+        touches.clear();
+        // Compile-time variants: friction (torques), walls, damping kind, kick.
+        auto run = [&](auto fr, auto wl, auto kk) {
+            constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
+            switch (damping) {
+            case kernel::Damping::None: kernel::accumulate<F, W, kernel::Damping::None, K>(p, scratch_, in, a0, a1, touches); break;
+            case kernel::Damping::Global: kernel::accumulate<F, W, kernel::Damping::Global, K>(p, scratch_, in, a0, a1, touches); break;
+            case kernel::Damping::Particle: kernel::accumulate<F, W, kernel::Damping::Particle, K>(p, scratch_, in, a0, a1, touches); break;
+            }
+        };
+        using Y = std::true_type;
+        using N = std::false_type;
+        if (friction) {
+            if (walls) kick ? run(Y{}, Y{}, Y{}) : run(Y{}, Y{}, N{});
+            else kick ? run(Y{}, N{}, Y{}) : run(Y{}, N{}, N{});
+        } else {
+            if (walls) kick ? run(N{}, Y{}, Y{}) : run(N{}, Y{}, N{});
+            else kick ? run(N{}, N{}, Y{}) : run(N{}, N{}, N{});
+        }
+    });
     auto& w = state_.walls;
     if (!w.present) return;
-    auto& p = state_.particles;
-    const ContactParams& cp = params_.contact;
-    // Force of one wall on a disk from the overlap and its rate of growth (0 without overlap).
-    auto press = [&cp](Real delta, Real rate) { return delta > 0 ? wallNormalForce(cp, delta, rate) : Real(0); };
+    // Wall totals over the touching disks in slot order (the others add exact zeros).
     Real fl = 0, fr = 0, fb = 0, ft = 0;
-    const Index n = p.size();
-    for (Index k = 0; k < n; ++k) {
-        const Real r = p.r[k];
-        const Real left = press(r - (p.x[k] - w.x_left), -p.vx[k]);
-        const Real right = press(r - (w.x_right - p.x[k]), p.vx[k] - w.v_right);
-        const Real bottom = press(r - (p.y[k] - w.y_bottom), -p.vy[k]);
-        const Real top = press(r - (w.y_top - p.y[k]), p.vy[k] - w.v_top);
-        p.fx[k] += left - right;
-        p.fy[k] += bottom - top;
-        fl += left;
-        fr += right;
-        fb += bottom;
-        ft += top;
-    }
+    for (int t = 0; t < threads_; ++t)
+        for (const auto& q : touches_[t]) {
+            fl += q.left;
+            fr += q.right;
+            fb += q.bottom;
+            ft += q.top;
+        }
     w.f_left = fl;
     w.f_right = fr;
     w.f_bottom = fb;
     w.f_top = ft;
 }
 
-void Simulation::applyDamping() {
-    auto& p = state_.particles;
-    const Index n = p.size();
-    if (drive_.global_damping > 0) {
-        Real mx = 0, my = 0, mt = 0;
-        for (Index k = 0; k < n; ++k) {
-            mx += p.mass[k] * p.vx[k];
-            my += p.mass[k] * p.vy[k];
-            mt += p.mass[k];
-        }
-        const Real cx = drive_.global_damping * mx / mt, cy = drive_.global_damping * my / mt;
-        for (Index k = 0; k < n; ++k) {
-            p.fx[k] -= cx * p.mass[k];
-            p.fy[k] -= cy * p.mass[k];
-        }
-    }
-    if (drive_.particle_damping > 0) {
-        const Real c = drive_.particle_damping;
-        for (Index k = 0; k < n; ++k) {
-            p.fx[k] -= c * p.mass[k] * p.vx[k];
-            p.fy[k] -= c * p.mass[k] * p.vy[k];
-            p.torque[k] -= c * p.inertia[k] * p.omega[k];
-        }
-    }
-}
-
-// integrate: second half kick. Reads f; writes v.
+// integrate: the walls' second half kick (the disks' is in the accumulate pass).
 void Simulation::integrate() {
-    auto& p = state_.particles;
     const Real h = Real(0.5) * dt_;
-    const Index n = p.size();
-    for (Index k = 0; k < n; ++k) {
-        const Real im = 1 / p.mass[k];
-        p.vx[k] += h * p.fx[k] * im;
-        p.vy[k] += h * p.fy[k] * im;
-        p.omega[k] += h * p.torque[k] / p.inertia[k];
-    }
     auto& w = state_.walls;
     if (w.present) {
         const Real im = 1 / params_.walls.mass;
@@ -327,16 +410,113 @@ void Simulation::integrate() {
     }
 }
 
+// relax: FIRE (Bitzek et al. 2006) at a fixed time step on the disks' and the movable
+// walls' velocities: moving downhill (P = F.v > 0) the velocity is turned towards the
+// force, v <- (1 - a) v + a |v| F/|F|, and after fire_n_min such steps the mixing a
+// shrinks; uphill, everything stops and a starts again. Sums in fixed chunks (the same for
+// every thread count).
+void Simulation::relax() {
+    auto& p = state_.particles;
+    auto& w = state_.walls;
+    auto& pr = state_.protocol;
+    const Index n = p.size();
+    const std::int64_t chunks = (n + kReduceChunk - 1) / kReduceChunk;
+    partial_.assign(static_cast<std::size_t>(4 * chunks), 0);
+    forEachRange(chunks, [&](int, Index c0, Index c1) {
+        for (Index q = c0; q < c1; ++q) {
+            Real pw = 0, v2 = 0, f2 = 0, ek = 0;
+            const Index e = static_cast<Index>(std::min<std::int64_t>(n, (q + 1) * kReduceChunk));
+            for (Index k = static_cast<Index>(q * kReduceChunk); k < e; ++k) {
+                pw += p.fx[k] * p.vx[k] + p.fy[k] * p.vy[k];
+                v2 += p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
+                f2 += p.fx[k] * p.fx[k] + p.fy[k] * p.fy[k];
+                ek += p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) + p.inertia[k] * p.omega[k] * p.omega[k];
+            }
+            partial_[4 * q] = pw;
+            partial_[4 * q + 1] = v2;
+            partial_[4 * q + 2] = f2;
+            partial_[4 * q + 3] = ek;
+        }
+    });
+    Real pw = 0, v2 = 0, f2 = 0, ek = 0;
+    for (std::int64_t q = 0; q < chunks; ++q) {
+        pw += partial_[4 * q];
+        v2 += partial_[4 * q + 1];
+        f2 += partial_[4 * q + 2];
+        ek += partial_[4 * q + 3];
+    }
+    Real fwx = 0, fwy = 0;
+    if (w.present) {
+        fwx = w.f_right - w.f_applied_x;
+        fwy = w.f_top - w.f_applied_y;
+        pw += fwx * w.v_right + fwy * w.v_top;
+        v2 += w.v_right * w.v_right + w.v_top * w.v_top;
+        f2 += fwx * fwx + fwy * fwy;
+        ek += params_.walls.mass * (w.v_right * w.v_right + w.v_top * w.v_top);
+    }
+    fire_ekin_ = Real(0.5) * ek;
+    const PrepareParams& q = params_.prepare;
+    if (pw > 0) {
+        const Real a = pr.fire_alpha;
+        const Real s = f2 > 0 ? a * std::sqrt(v2 / f2) : 0;
+        forEachRange(n, [&](int, Index k0, Index k1) {
+            for (Index k = k0; k < k1; ++k) {
+                p.vx[k] = (1 - a) * p.vx[k] + s * p.fx[k];
+                p.vy[k] = (1 - a) * p.vy[k] + s * p.fy[k];
+            }
+        });
+        if (w.present) {
+            w.v_right = (1 - a) * w.v_right + s * fwx;
+            w.v_top = (1 - a) * w.v_top + s * fwy;
+        }
+        if (++pr.fire_positive > q.fire_n_min) pr.fire_alpha *= q.fire_f_alpha;
+    } else {
+        forEachRange(n, [&](int, Index k0, Index k1) {
+            std::fill(p.vx.begin() + k0, p.vx.begin() + k1, Real(0));
+            std::fill(p.vy.begin() + k0, p.vy.begin() + k1, Real(0));
+            std::fill(p.omega.begin() + k0, p.omega.begin() + k1, Real(0));
+        });
+        w.v_right = w.v_top = 0;
+        pr.fire_alpha = q.fire_alpha;
+        pr.fire_positive = 0;
+    }
+}
+
+// deform: the periodic box's height follows ly(t) = ly(0) (1 + erate_y t); the disks'
+// positions are remapped affinely about the box centre (LAMMPS `remap x`).
+void Simulation::deform() {
+    auto& b = state_.box;
+    if (!b.periodic || params_.periodic.erate_y == 0) return;
+    const Real t = state_.time + dt_;
+    const Real ly = params_.periodic.ly * (1 + params_.periodic.erate_y * t);
+    const Real yc = b.y_lo + Real(0.5) * b.ly;
+    const Real scale = ly / b.ly;
+    auto& p = state_.particles;
+    forEachRange(p.size(), [&](int, Index k0, Index k1) {
+        for (Index k = k0; k < k1; ++k) p.y[k] = yc + (p.y[k] - yc) * scale;
+    });
+    b.ly = ly;
+    b.y_lo = yc - Real(0.5) * ly;
+}
+
 // protocol: time, phases, strain, failure and stop conditions.
 void Simulation::advanceProtocol() {
     state_.time += dt_;
     ++state_.step;
     auto& pr = state_.protocol;
     const Real t = state_.time;
-    if (params_.type == SceneType::Free) {
+    if (params_.type != SceneType::Biaxial) {
         pr.phase = Phase::Free;
         if (t >= params_.duration - Real(0.5) * dt_) pr.done = true;
         return;
+    }
+    if (pr.phase == Phase::Fire &&
+        ((fire_ekin_ < params_.prepare.fire_ekin && pr.fire_positive > params_.prepare.fire_n_min) ||
+         t >= params_.prepare.fire_time - Real(0.5) * dt_)) {
+        pr.phase = Phase::Loading;
+        pr.t_load_start = t;
+        pr.lx0 = state_.walls.lx();
+        pr.ly0 = state_.walls.ly();
     }
     const Real t1 = params_.prepare.global_damping_time;
     const Real t2 = t1 + params_.prepare.particle_damping_time;

@@ -4,17 +4,26 @@
 //   predict   half kick and drift of disks and walls          (reads f, writes v, x)
 //   drive     protocol sets applied wall forces, damping and friction for t + dt
 //   neighbours rebuild the Verlet list past half the skin      (reads x, writes pairs)
-//   forces    pairs, walls, damping                           (reads x, v, writes f, pairs)
-//   integrate second half kick                                (reads f, writes v)
+//   forces    pairs, walls, damping, and the disks' second half kick
+//                                                             (reads x, v, writes f, v, pairs)
+//   integrate the walls' second half kick; the periodic box's deformation
 //   protocol  strain, failure and stop conditions             (reads walls)
+//
+// The loops run on integrator.threads worker threads; a given thread count gives
+// bit-identical results (see parallel.h), and so far every thread count gives the
+// same results as one thread.
 #pragma once
 
+#include "kernels.h"
 #include "params.h"
 #include "state.h"
 
 #include <chrono>
+#include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace gs {
 
@@ -28,6 +37,7 @@ public:
 // Wall-clock seconds spent in each stage.
 struct StepProfile {
     double predict = 0, neighbors = 0, forces = 0, integrate = 0, checks = 0;
+    double pairs = 0; // the pair pass, part of forces (the rest: sums per disk, walls, damping, kick)
     std::int64_t steps = 0;
 };
 
@@ -37,6 +47,8 @@ struct Drive {
     Real global_damping = 0;    // c_g (damps the centre-of-mass velocity)
     Real particle_damping = 0;  // c_p (damps each disk's velocity and spin)
 };
+
+class WorkerPool;
 
 class Simulation {
 public:
@@ -52,6 +64,7 @@ public:
     Real dt() const { return dt_; }
     Real skin() const { return skin_; }
     const StepProfile& profile() const { return profile_; }
+    int threads() const { return threads_; }
     const Drive& drive() const { return drive_; }
 
     // Applied vertical force of the biaxial load at loading time tl.
@@ -76,12 +89,17 @@ private:
     void updateDrive(Real t);
     void predict();
     void updateNeighbors();
-    void computeForces(Real spring_dt);
-    void computePairForces(Real spring_dt);
-    void computeWallForces();
-    void applyDamping();
+    void computeForces(Real spring_dt, bool kick);
+    template <class T>
+    void pairPass(Real spring_dt, kernel::PairStats& total);
+    void accumulatePass(bool kick);
     void integrate();
+    void relax();
+    void deform();
     void advanceProtocol();
+    void findWorstPair();
+    template <class F>
+    void forEachRange(std::int64_t n, F&& fn); // fn(t, begin, end) on the worker threads
 
     [[noreturn]] void fail(const std::string& what) const;
 
@@ -95,7 +113,18 @@ private:
     Id fastest_ = -1;         // the disk that made it
     Real max_overlap_excess_ = 0;
     Index worst_pair_ = -1;
+    Real max_ref_disp2_ = 0;  // largest squared displacement since the last rebuild
+    Real fire_ekin_ = std::numeric_limits<Real>::infinity(); // kinetic energy at the last FIRE step
     StepProfile profile_;
+    // Derived data and per-thread buffers (not state).
+    int threads_ = 1;
+    std::shared_ptr<WorkerPool> pool_;
+    kernel::PairScratch scratch_;
+    std::vector<kernel::PairStats> pair_stats_;
+    std::vector<std::vector<kernel::WallTouch>> touches_;
+    struct RangeMax { Real v2 = 0, ref2 = 0; Index fastest = 0; };
+    std::vector<RangeMax> range_max_;
+    std::vector<Real> partial_; // chunk sums of fixed-size reductions
 };
 
 // Time step of a scene: integrator.dt, or t_c / steps_per_contact with t_c the

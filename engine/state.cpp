@@ -31,6 +31,7 @@ void PairList::clear() {
     status.clear();
     fn.clear();
     ft.clear();
+    ++version;
 }
 
 } // namespace gs

@@ -70,13 +70,14 @@ struct PairList {
     std::vector<Real> fn, ft;                 // last normal (>= 0) and tangential force
     std::vector<Real> x_ref, y_ref;           // particle positions at the last rebuild (per slot)
     std::int64_t rebuilds = 0;
+    std::uint64_t version = 0;                // changes with every change of (i, j): rebuilds, permutations
 
     Index size() const { return static_cast<Index>(i.size()); }
     void clear();
 };
 
 // The loading protocol's own state (biaxial scenes).
-enum class Phase : int { GlobalDamping = 0, ParticleDamping = 1, Loading = 2, Free = 3 };
+enum class Phase : int { GlobalDamping = 0, ParticleDamping = 1, Loading = 2, Free = 3, Fire = 4 };
 
 struct ProtocolState {
     Phase phase = Phase::GlobalDamping;
@@ -86,6 +87,9 @@ struct ProtocolState {
     Real t_failure = 0, f_over_f0_failure = 0;
     std::int64_t step_failure = 0;
     bool done = false;         // stop condition reached
+    // FIRE preparation (Phase::Fire): the mixing and the steps since the last uphill step.
+    Real fire_alpha = 0;
+    std::int64_t fire_positive = 0;
 };
 
 struct State {

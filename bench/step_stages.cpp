@@ -1,0 +1,94 @@
+// Time per stage of the step on a recorded state: the newest checkpoint of a run file is
+// loaded and stepped (nothing is recorded), so that changes to the kernels can be timed
+// without the recorder and with many repetitions.
+//
+//   grainscope_bench_step RUN.h5 [--steps K] [--reps R] [--threads T] [--float]
+//
+// Prints, per repetition of K steps, ns per particle-step of the whole step and of each
+// stage; then the minimum and the median over the R repetitions. Every repetition starts
+// from the same checkpoint.
+#include "checkpoint.h"
+#include "h5.h"
+#include "run_file.h"
+#include "scene_file.h"
+#include "simulation.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+using namespace gs;
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: %s RUN.h5 [--steps K] [--reps R] [--threads T] [--float]\n", argv[0]);
+        return 2;
+    }
+    const std::string path = argv[1];
+    int steps = 2000, reps = 5, threads = 1;
+    bool single = false;
+    for (int k = 2; k < argc; ++k) {
+        const std::string a = argv[k];
+        if (a == "--steps" && k + 1 < argc) steps = std::atoi(argv[++k]);
+        else if (a == "--reps" && k + 1 < argc) reps = std::atoi(argv[++k]);
+        else if (a == "--threads" && k + 1 < argc) threads = std::atoi(argv[++k]);
+        else if (a == "--float") single = true;
+        else {
+            std::fprintf(stderr, "unknown argument %s\n", a.c_str());
+            return 2;
+        }
+    }
+    h5::silenceErrors();
+    SceneParams scene;
+    State st;
+    {
+        h5::Handle f = h5::openFile(path, false);
+        scene = parseScene(readSceneText(f, path), path + ":/scene");
+        st = readCheckpoint(f);
+    }
+    scene.integrator.threads = threads;
+    if (single) scene.integrator.precision = Precision::Float;
+    scene.checks.interval = 0;
+    struct Row {
+        double total, predict, neighbors, pairs, perdisk, rest;
+    };
+    std::vector<Row> rows;
+    const double n = st.particles.size();
+    std::printf("# %s: N = %.0f, %d pairs, %d steps x %d reps, %d threads, %s\n", path.c_str(), n, st.pairs.size(),
+                steps, reps, threads, single ? "float" : "double");
+    std::printf("# ns per particle-step: total predict neighbours pairs per-disk rest\n");
+    for (int r = 0; r < reps; ++r) {
+        Simulation sim(scene, st, /*forces_valid=*/true);
+        for (int k = 0; k < 20; ++k) sim.step(); // warm caches and threads
+        const StepProfile p0 = sim.profile();
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int k = 0; k < steps; ++k) sim.step();
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const StepProfile& p = sim.profile();
+        const double u = 1e9 / (n * steps);
+        Row row{wall * u,
+                (p.predict - p0.predict) * u,
+                (p.neighbors - p0.neighbors) * u,
+                (p.pairs - p0.pairs) * u,
+                (p.forces - p0.forces - (p.pairs - p0.pairs)) * u,
+                0};
+        row.rest = row.total - row.predict - row.neighbors - row.pairs - row.perdisk;
+        rows.push_back(row);
+        std::printf("rep %d: %.2f %.2f %.2f %.2f %.2f %.2f\n", r, row.total, row.predict, row.neighbors, row.pairs,
+                    row.perdisk, row.rest);
+    }
+    auto stat = [&](double Row::*m, bool med) {
+        std::vector<double> v;
+        for (const Row& r : rows) v.push_back(r.*m);
+        std::sort(v.begin(), v.end());
+        return med ? v[v.size() / 2] : v.front();
+    };
+    for (bool med : {false, true})
+        std::printf("%s: %.2f %.2f %.2f %.2f %.2f %.2f  (%.3g particle-steps/s)\n", med ? "median" : "min",
+                    stat(&Row::total, med), stat(&Row::predict, med), stat(&Row::neighbors, med), stat(&Row::pairs, med),
+                    stat(&Row::perdisk, med), stat(&Row::rest, med), 1e9 / stat(&Row::total, med));
+    return 0;
+}

@@ -1,0 +1,77 @@
+#include "parallel.h"
+
+#include <cstdlib>
+#include <map>
+#include <mutex>
+#include <string>
+
+namespace gs {
+
+int resolveThreads(int n) {
+    if (n > 0) return n;
+    if (const char* env = std::getenv("OMP_NUM_THREADS")) {
+        char* end = nullptr;
+        const long v = std::strtol(env, &end, 10);
+        if (end != env && v > 0 && v <= 1024) return static_cast<int>(v);
+    }
+    const unsigned hw = std::thread::hardware_concurrency();
+    return hw > 0 ? static_cast<int>(hw) : 1;
+}
+
+WorkerPool::WorkerPool(int threads) : threads_(threads < 1 ? 1 : threads) {
+    for (int t = 1; t < threads_; ++t) workers_.emplace_back([this, t] { work(t); });
+}
+
+WorkerPool::~WorkerPool() {
+    stop_.store(true, std::memory_order_release);
+    generation_.fetch_add(1, std::memory_order_acq_rel);
+    generation_.notify_all();
+    for (auto& w : workers_) w.join();
+}
+
+// The caller publishes the job with a new generation; each worker runs its part and
+// counts down `pending_`; the caller runs part 0 and waits for the count to reach 0.
+void WorkerPool::dispatch() {
+    pending_.store(threads_ - 1, std::memory_order_relaxed);
+    generation_.fetch_add(1, std::memory_order_acq_rel);
+    generation_.notify_all();
+    job_(arg_, 0);
+    for (int spin = 0; pending_.load(std::memory_order_acquire) != 0; ++spin) {
+        if (spin > 20000) {
+            int left = pending_.load(std::memory_order_acquire);
+            if (left != 0) pending_.wait(left, std::memory_order_acquire);
+        }
+    }
+}
+
+void WorkerPool::work(int t) {
+    std::uint32_t seen = 0;
+    for (;;) {
+        // Spin a little (the next step comes within microseconds), then sleep.
+        std::uint32_t g = generation_.load(std::memory_order_acquire);
+        for (int spin = 0; g == seen && spin < 20000; ++spin) g = generation_.load(std::memory_order_acquire);
+        while (g == seen) {
+            generation_.wait(seen, std::memory_order_acquire);
+            g = generation_.load(std::memory_order_acquire);
+        }
+        seen = g;
+        if (stop_.load(std::memory_order_acquire)) return;
+        job_(arg_, t);
+        if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
+    }
+}
+
+std::shared_ptr<WorkerPool> WorkerPool::shared(int threads) {
+    static std::mutex m;
+    static std::map<int, std::weak_ptr<WorkerPool>> pools;
+    std::lock_guard<std::mutex> lock(m);
+    auto& slot = pools[threads];
+    auto pool = slot.lock();
+    if (!pool) {
+        pool = std::make_shared<WorkerPool>(threads);
+        slot = pool;
+    }
+    return pool;
+}
+
+} // namespace gs
