@@ -18,6 +18,7 @@ add_library(grainscope_app STATIC
   render_observer.cpp
   render_commands.cpp
   snapshot_state.cpp
+  lammps_data.cpp
   analysis_commands.cpp
 )
 target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

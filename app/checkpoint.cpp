@@ -58,6 +58,14 @@ void forEachWallScalar(W& w, F&& f) {
     f("f_applied_y", w.f_applied_y);
 }
 
+template <class B, class F>
+void forEachBoxScalar(B& b, F&& f) {
+    f("x_lo", b.x_lo);
+    f("y_lo", b.y_lo);
+    f("lx", b.lx);
+    f("ly", b.ly);
+}
+
 const char* kTransitionNames[kTransitionCount] = {"cs", "sc", "so", "co", "os", "oc"};
 const char* kSlots[2] = {"checkpoint/a", "checkpoint/b"};
 
@@ -99,6 +107,10 @@ void validate(const State& s, const std::string& slot) {
         if (!(s.particles.r[k] > 0) || !(s.particles.mass[k] > 0) || !(s.particles.inertia[k] > 0))
             bad(fmt::format("disk slot {} has radius {}, mass {}, inertia {}", k, s.particles.r[k],
                             s.particles.mass[k], s.particles.inertia[k]));
+    if (s.box.periodic && !(std::isfinite(s.box.x_lo) && std::isfinite(s.box.y_lo) && s.box.lx > 0 && s.box.ly > 0 &&
+                            std::isfinite(s.box.lx) && std::isfinite(s.box.ly)))
+        bad(fmt::format("the periodic box is x_lo = {}, y_lo = {}, lx = {}, ly = {}", s.box.x_lo, s.box.y_lo, s.box.lx,
+                        s.box.ly));
     const int phase = static_cast<int>(s.protocol.phase);
     if (phase < 0 || phase > 3) bad(fmt::format("phase = {}", phase));
     if (s.step < 0 || !std::isfinite(s.time)) bad(fmt::format("step = {}, time = {}", s.step, s.time));
@@ -151,6 +163,8 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
 
     setAttr(g, "walls_present", std::int64_t(s.walls.present));
     forEachWallScalar(s.walls, [&](const char* name, const Real& v) { setAttr(g, std::string("wall_") + name, v); });
+    setAttr(g, "box_periodic", std::int64_t(s.box.periodic));
+    forEachBoxScalar(s.box, [&](const char* name, const Real& v) { setAttr(g, std::string("box_") + name, v); });
 
     const ProtocolState& pr = s.protocol;
     setAttr(g, "phase", std::int64_t(static_cast<int>(pr.phase)));
@@ -214,6 +228,11 @@ State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(
 
     s.walls.present = getAttrInt(g, "walls_present") != 0;
     forEachWallScalar(s.walls, [&](const char* name, Real& v) { v = getAttrDouble(g, std::string("wall_") + name); });
+    // The box (absent from files of before periodic scenes: no box).
+    if (h5::hasAttr(g, "box_periodic")) {
+        s.box.periodic = getAttrInt(g, "box_periodic") != 0;
+        forEachBoxScalar(s.box, [&](const char* name, Real& v) { v = getAttrDouble(g, std::string("box_") + name); });
+    }
 
     ProtocolState& pr = s.protocol;
     pr.phase = static_cast<Phase>(getAttrInt(g, "phase"));

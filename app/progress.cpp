@@ -52,7 +52,8 @@ void Progress::print(const Simulation& sim) {
     // Time left to the scene's time limit (the run may end earlier, at stop_strain).
     Real t_end;
     bool upper = false;
-    if (p.type == SceneType::Free) {
+    const bool walls = p.type == SceneType::Biaxial;
+    if (!walls) {
         t_end = p.duration;
     } else {
         t_end = p.prepare.global_damping_time + p.prepare.particle_damping_time + p.load.max_time;
@@ -60,9 +61,10 @@ void Progress::print(const Simulation& sim) {
     }
     const double eta = sps > 0 ? (t_end - st.time) / sim.dt() / sps : NAN;
     std::string line;
-    if (p.type == SceneType::Free) {
-        line = fmt::format("{} t={:.4g}/{:.4g} steps/s={:.0f} ETA {}", phaseName(st.protocol.phase), st.time, t_end,
-                           sps, duration(eta));
+    if (!walls) { // free and periodic scenes: no walls, no load
+        const char* phase = p.type == SceneType::Periodic ? "periodic" : phaseName(st.protocol.phase);
+        line = fmt::format("{} t={:.4g}/{:.4g} step={} steps/s={:.0f} particle-steps/s={:.3g} ETA {}", phase, st.time,
+                           t_end, st.step, sps, sps * st.particles.size(), duration(eta));
     } else {
         line = fmt::format("{} t={:.4g} f/f0={:.4f} strain={:.5f} M_s={:.0f} steps/s={:.0f} particle-steps/s={:.3g} ETA {}{}",
                            phaseName(st.protocol.phase), st.time, st.walls.f_applied_y / p.walls.f0, sim.strain(),

@@ -454,6 +454,11 @@ SnapshotData collectSnapshot(const Simulation& sim) {
     }
     const auto& w = st.walls;
     d.walls = {w.x_left, w.x_right, w.y_bottom, w.y_top};
+    d.periodic = st.box.periodic;
+    d.box[0] = st.box.x_lo;
+    d.box[1] = st.box.y_lo;
+    d.box[2] = st.box.lx;
+    d.box[3] = st.box.ly;
 
     // Touching pairs: ij (ids, i < j), status 0 = C / 1 = S, forces, contact point and
     // the normal from i to j. The force on j is fn n + ft t with t = (-n_y, n_x).
@@ -494,6 +499,7 @@ void writeSnapshotData(hid_t snaps, const SnapshotData& d) {
     h5::setAttr(g, "dense", std::int64_t(d.dense));
     for (const auto& a : kSnapshotDoubles) h5::writeDoubles(g, a.name, d.*(a.field), a.cols);
     for (const auto& a : kSnapshotInts) h5::writeInts(g, a.name, d.*(a.field), a.cols);
+    if (d.periodic) h5::writeDoubles(g, "box", std::vector<double>(d.box, d.box + 4));
 }
 
 SnapshotData readSnapshotData(hid_t g) {
@@ -506,6 +512,14 @@ SnapshotData readSnapshotData(hid_t g) {
     d.dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
     for (const auto& a : kSnapshotDoubles) d.*(a.field) = h5::readDoubles(g, a.name);
     for (const auto& a : kSnapshotInts) d.*(a.field) = h5::readInts(g, a.name);
+    if (h5::exists(g, "box")) { // periodic scenes only
+        const std::vector<double> box = h5::readDoubles(g, "box");
+        if (box.size() != 4)
+            throw h5::H5Error(fmt::format("snapshot {}: box has {} values, expected 4 (x_lo, y_lo, lx, ly)",
+                                          snapshotName(d.step), box.size()));
+        d.periodic = true;
+        std::copy(box.begin(), box.end(), d.box);
+    }
     const std::size_t n = d.r.size(), m = d.contact_fn.size();
     if (d.x.size() != 2 * n || d.v.size() != 2 * n || d.theta.size() != n || d.omega.size() != n ||
         d.walls.size() != 4 || d.contact_ij.size() != 2 * m || d.contact_status.size() != m ||

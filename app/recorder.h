@@ -33,6 +33,8 @@ struct SnapshotData {
     std::vector<double> x, v, theta, omega, r, walls;
     std::vector<std::int64_t> contact_ij, contact_status;
     std::vector<double> contact_fn, contact_ft, contact_point, contact_normal;
+    bool periodic = false;  // periodic scenes: the box (dataset `box`, absent otherwise)
+    double box[4] = {0, 0, 1, 1}; // x_lo, y_lo, lx, ly
 };
 SnapshotData collectSnapshot(const Simulation& sim);
 void writeSnapshotData(hid_t snapshots_group, const SnapshotData& d);

@@ -143,12 +143,14 @@ void checkAppendable(hid_t file, const std::string& path) {
 }
 
 void checkCheckpointFitsScene(const State& s, const SceneParams& scene, const std::string& path) {
-    const std::size_t n = scene.type == SceneType::Biaxial ? static_cast<std::size_t>(scene.packing.n)
-                                                          : scene.particles.x.size();
+    const std::size_t n = scene.type == SceneType::Free ? scene.particles.x.size()
+                                                        : static_cast<std::size_t>(scene.packing.n);
     if (static_cast<std::size_t>(s.particles.size()) != n)
         throw h5::H5Error(fmt::format("{}: the checkpoint holds {} disks, but /scene has {}", path, s.particles.size(), n));
     if (s.walls.present != (scene.type == SceneType::Biaxial))
         throw h5::H5Error(fmt::format("{}: the checkpoint's walls do not match the scene type", path));
+    if (s.box.periodic != (scene.type == SceneType::Periodic))
+        throw h5::H5Error(fmt::format("{}: the checkpoint's periodic box does not match the scene type", path));
 }
 
 } // namespace gs

@@ -230,7 +230,9 @@ std::string runSummary(const std::string& path, bool json) {
         fields.push_back({std::move(key), std::move(text), v, is_int});
     };
     const bool biaxial = scene.type == SceneType::Biaxial;
-    const double n = biaxial ? scene.packing.n : static_cast<double>(scene.particles.x.size());
+    const bool periodic = scene.type == SceneType::Periodic;
+    const char* type = biaxial ? "biaxial" : periodic ? "periodic" : "free";
+    const double n = scene.type == SceneType::Free ? static_cast<double>(scene.particles.x.size()) : scene.packing.n;
 
     // A running grainscope may have flushed one column a row ahead of another: read the
     // rows all columns have.
@@ -247,7 +249,8 @@ std::string runSummary(const std::string& path, bool json) {
         rows = std::min(rows, s[name].size());
     }
     // Columns a scene may leave out (output.series): absent ones stay out of the map.
-    for (const char* name : {"dense", "volume", "fn_sliding_mean", "ttest", "cs", "sc", "so", "co", "os", "oc"}) {
+    for (const char* name :
+         {"dense", "volume", "fn_sliding_mean", "ttest", "cs", "sc", "so", "co", "os", "oc", "pressure"}) {
         const std::string full = std::string("series/") + name;
         if (!h5::exists(f, full)) continue;
         try {
@@ -258,9 +261,15 @@ std::string runSummary(const std::string& path, bool json) {
         rows = std::min(rows, s[name].size());
     }
     for (auto& [name, v] : s) v.resize(rows);
-    double t_checkpoint = NAN;
-    if (hasCompleteCheckpoint(f)) // throws when a slot is damaged
-        t_checkpoint = h5::getAttrDouble(h5::openGroup(f, newestCheckpoint(f)), "time");
+    double t_checkpoint = NAN, box_lx = NAN, box_ly = NAN;
+    if (hasCompleteCheckpoint(f)) { // throws when a slot is damaged
+        h5::Handle g = h5::openGroup(f, newestCheckpoint(f));
+        t_checkpoint = h5::getAttrDouble(g, "time");
+        if (h5::hasAttr(g, "box_periodic") && h5::getAttrInt(g, "box_periodic") != 0) {
+            box_lx = h5::getAttrDouble(g, "box_lx");
+            box_ly = h5::getAttrDouble(g, "box_ly");
+        }
+    }
     const auto& t = s["t"];
     const double t_end = t.empty() ? 0 : t.back();
     const double wall = h5::hasAttr(f, "wall_seconds") ? h5::getAttrDouble(f, "wall_seconds") : NAN;
@@ -277,6 +286,17 @@ std::string runSummary(const std::string& path, bool json) {
     add("t_checkpoint",
         std::isfinite(t_checkpoint) ? fmt::format("checkpoint at t = {:.6g}", t_checkpoint) : "no complete checkpoint",
         t_checkpoint);
+    if (periodic) {
+        add("box_lx", fmt::format("periodic box at the checkpoint = {:.8g} x {:.8g} (at the start {:.8g} x {:.8g}, "
+                                  "erate_y = {:g})",
+                                  box_lx, box_ly, scene.periodic.lx, scene.periodic.ly, scene.periodic.erate_y),
+            box_lx);
+        add("box_ly", "", box_ly);
+    }
+    if (const auto pr = s.find("pressure"); pr != s.end() && !pr->second.empty()) {
+        const double p_end = pr->second.back();
+        add("pressure_end", fmt::format("pressure at the last row = {:.8g}", p_end), p_end);
+    }
     if (biaxial) {
         const double t1 = eventAttr(f, "particle_damping_start", "t");
         const double t2 = eventAttr(f, "loading_start", "t");
@@ -394,7 +414,7 @@ std::string runSummary(const std::string& path, bool json) {
     std::ostringstream o;
     if (json) {
         o << "{\n  \"file\": \"" << path << "\",\n  \"scene\": \"" << scene.name << "\",\n  \"type\": \""
-          << (biaxial ? "biaxial" : "free") << "\",\n  \"last_stop\": \"" << last_stop << "\"";
+          << type << "\",\n  \"last_stop\": \"" << last_stop << "\"";
         for (const auto& fl : fields) o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
         if (biaxial) {
             o << ",\n  \"precursors\": "
@@ -405,7 +425,7 @@ std::string runSummary(const std::string& path, bool json) {
         }
         o << "\n}\n";
     } else {
-        o << path << " (" << scene.name << ", " << (biaxial ? "biaxial" : "free") << ", last stop: " << last_stop << ")\n";
+        o << path << " (" << scene.name << ", " << type << ", last stop: " << last_stop << ")\n";
         for (const auto& fl : fields) // values that do not exist (yet) are left out of the text
             if (!fl.text.empty() &&
                 (std::isfinite(fl.value) || fl.always || fl.key == "failure_f_over_f0" || fl.key == "t_checkpoint"))

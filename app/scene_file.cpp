@@ -1,15 +1,18 @@
 #include "scene_file.h"
 
+#include "lammps_data.h"
 #include "observables.h"
 #include "setup.h"
 #include "simulation.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -25,22 +28,30 @@ namespace {
 // Known keys per section; anything else is an error.
 const std::map<std::string, std::set<std::string>> kSchema = {
     {"scene", {"type", "name", "seed"}},
-    {"packing", {"n", "r_min", "r_max", "density", "v_init", "box"}},
+    {"packing", {"n", "r_min", "r_max", "density", "v_init", "box", "file", "format", "x_lo", "y_lo", "lx", "ly"}},
     {"particles", {"x", "y", "r", "vx", "vy", "omega", "density"}},
     {"contact", {"kn", "kt", "gamma_n", "gamma_t", "mu"}},
     {"walls", {"mass", "f0"}},
     {"prepare", {"method", "global_damping_time", "particle_damping_time", "global_damping", "particle_damping"}},
     {"load", {"alpha", "ramp_time", "stop_strain", "failure_strain", "max_time"}},
-    {"integrator", {"scheme", "steps_per_contact", "dt"}},
+    {"integrator", {"scheme", "steps_per_contact", "dt", "threads", "precision"}},
     {"neighbor", {"skin"}},
     {"checks", {"max_overlap", "energy_tolerance", "interval"}},
-    {"run", {"duration"}},
+    {"run", {"duration", "steps"}},
+    {"deform", {"erate_y"}},
     {"output", {"sample_interval", "snapshot_interval", "series", "dense_interval", "dense_snapshot_interval",
                 "pretrigger", "dense_window"}},
     {"events", {"precursors", "threshold", "recovery", "window"}},
     {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "zoom", "on",
                 "pretrigger_frames", "threads"}},
 };
+
+// [packing] keys by scene type: a biaxial scene's random packing, a periodic scene's file.
+// The periodic scene's n .. ly are derived from the file: sceneToToml writes them so that a
+// run file's scene describes its packing without the file (resume restores the disks from
+// the checkpoint); loadScene checks them against the file when it reads it.
+const std::set<std::string> kBiaxialPackingKeys = {"n", "r_min", "r_max", "density", "v_init", "box"};
+const std::vector<std::string> kPeriodicDerivedKeys = {"n", "r_min", "r_max", "density", "x_lo", "y_lo", "lx", "ly"};
 
 // Views the renderer knows (render/views.h); kept here so that a scene is checked before it runs.
 const std::vector<std::string> kViews = {"ke", "ke-hot", "velocity", "sliding", "boxes", "forces", "status",
@@ -254,6 +265,74 @@ void readOutputAndEvents(const Reader& r, SceneParams& p) {
         r.error("events", "precursors", "= true needs a biaxial scene (precursors are detected during loading)");
 }
 
+// A periodic scene: the packing file and what was derived from it, the box's deformation.
+void readPeriodic(const Reader& r, const toml::table& root, const std::string& origin, SceneParams& p) {
+    for (const char* s : {"walls", "prepare", "load"})
+        if (root.get(s))
+            throw SceneError(fmt::format("{}: [{}] belongs to biaxial scenes, this scene has type = \"periodic\" "
+                                         "(a periodic box has no walls and no preparation)", origin, s));
+    if (root.get("particles"))
+        throw SceneError(fmt::format("{}: [particles] belongs to free scenes, this scene has type = \"periodic\" "
+                                     "(its disks come from [packing] file)", origin));
+    for (const char* k : {"v_init", "box"})
+        if (r.has("packing", k))
+            r.error("packing", k, "belongs to biaxial scenes (a random packing), this scene has type = \"periodic\"");
+    auto& q = p.periodic;
+    q.packing_file = r.word("packing", "file", "", {}, /*required=*/true);
+    if (q.packing_file.empty()) r.error("packing", "file", "= \"\" is not allowed: expected the path of a packing file");
+    q.packing_format = r.word("packing", "format", "lammps", {"lammps"});
+    // The derived keys: all or none.
+    std::vector<std::string> given, missing;
+    for (const auto& k : kPeriodicDerivedKeys) (r.has("packing", k) ? given : missing).push_back(k);
+    if (!given.empty() && !missing.empty())
+        r.error("packing", missing.front(),
+                fmt::format("missing: the keys derived from the packing file ({}) come all together (as the resolved "
+                            "scene of a run file has them) or not at all (they are read from the file)",
+                            fmt::join(kPeriodicDerivedKeys, ", ")));
+    if (!given.empty()) {
+        auto& k = p.packing;
+        std::int64_t n = 0;
+        r.integer("packing", "n", n, [](std::int64_t v) { return v > 0 && v <= 50'000'000 ? "" : "in 1 .. 5e7"; });
+        k.n = static_cast<int>(n);
+        r.real("packing", "r_min", k.r_min, positive);
+        r.real("packing", "r_max", k.r_max, positive);
+        if (k.r_min > k.r_max)
+            r.error("packing", "r_min", fmt::format("= {} is out of range: must be <= r_max = {}", k.r_min, k.r_max));
+        r.real("packing", "density", k.density, positive);
+        r.real("packing", "x_lo", q.x_lo, anyReal);
+        r.real("packing", "y_lo", q.y_lo, anyReal);
+        r.real("packing", "lx", q.lx, positive);
+        r.real("packing", "ly", q.ly, positive);
+    } else {
+        p.packing.n = 0; // not known until the file is read
+        p.packing.r_min = p.packing.r_max = 0;
+    }
+    p.particles.density = p.packing.density;
+    r.real("deform", "erate_y", q.erate_y, anyReal);
+}
+
+// [run] of free and periodic scenes: duration, or steps (duration = steps * dt).
+void readRun(const Reader& r, SceneParams& p) {
+    const bool has_steps = r.has("run", "steps");
+    if (has_steps && r.has("run", "duration"))
+        r.error("run", "steps", "and [run] duration are both given: give one (steps means duration = steps * dt)");
+    if (!has_steps) {
+        r.real("run", "duration", p.duration, positive, /*required=*/true);
+    } else {
+        std::int64_t steps = 0;
+        r.integer("run", "steps", steps, [](std::int64_t v) { return v >= 1 && v <= 1'000'000'000'000 ? "" : "in 1 .. 1e12"; });
+        const Real dt = timeStep(p);
+        if (!(dt > 0) || !std::isfinite(dt))
+            r.error("run", "steps", "needs the time step, which is not known here (the packing file has not been "
+                                    "read): give [run] duration or [integrator] dt");
+        p.duration = static_cast<Real>(steps) * dt;
+    }
+    if (p.type == SceneType::Periodic && p.periodic.erate_y * p.duration <= -1)
+        r.error("deform", "erate_y", fmt::format("= {} is out of range: the box height would reach 0 at t = {:.6g}, "
+                                                 "before the end of the run (t = {:.6g})",
+                                                 p.periodic.erate_y, -1 / p.periodic.erate_y, p.duration));
+}
+
 void readRender(const Reader& r, SceneParams& p) {
     auto& q = p.render;
     r.words("render", "views", q.views, kViews);
@@ -304,8 +383,8 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     Reader r(root, origin, overridden);
     r.checkUnknown();
     SceneParams p;
-    const std::string type = r.word("scene", "type", "", {"biaxial", "free"}, /*required=*/true);
-    p.type = type == "free" ? SceneType::Free : SceneType::Biaxial;
+    const std::string type = r.word("scene", "type", "", {"biaxial", "free", "periodic"}, /*required=*/true);
+    p.type = type == "free" ? SceneType::Free : type == "periodic" ? SceneType::Periodic : SceneType::Biaxial;
     p.name = r.word("scene", "name", type, {});
     // The name makes the file name runs/<name>.h5. No control characters: they have no place
     // there, and toml++ 3.3 writes a string holding a newline and ''' as a multi-line
@@ -324,6 +403,13 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
         for (const char* s : {"particles", "run"})
             if (root.get(s))
                 throw SceneError(fmt::format("{}: [{}] belongs to free scenes, this scene has type = \"biaxial\"", origin, s));
+        if (root.get("deform"))
+            throw SceneError(fmt::format("{}: [deform] belongs to periodic scenes, this scene has type = \"biaxial\"", origin));
+        if (const toml::node* pk = root.get("packing"); pk && pk->is_table())
+            for (const auto& [key, _] : *pk->as_table())
+                if (!kBiaxialPackingKeys.count(std::string(key.str())))
+                    r.error("packing", std::string(key.str()),
+                            "belongs to periodic scenes (a packing read from a file), this scene has type = \"biaxial\"");
         std::int64_t n = 0;
         r.integer("packing", "n", n, [](std::int64_t v) { return v > 0 && v <= 50'000'000 ? "" : "in 1 .. 5e7"; },
                   /*required=*/true);
@@ -348,10 +434,14 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
         r.real("load", "stop_strain", p.load.stop_strain, positive);
         r.real("load", "failure_strain", p.load.failure_strain, positive);
         r.real("load", "max_time", p.load.max_time, positive);
+    } else if (p.type == SceneType::Periodic) {
+        readPeriodic(r, root, origin, p);
     } else {
         for (const char* s : {"packing", "walls", "prepare", "load"})
             if (root.get(s))
                 throw SceneError(fmt::format("{}: [{}] belongs to biaxial scenes, this scene has type = \"free\"", origin, s));
+        if (root.get("deform"))
+            throw SceneError(fmt::format("{}: [deform] belongs to periodic scenes, this scene has type = \"free\"", origin));
         auto& q = p.particles;
         r.array("particles", "x", q.x, true, anyReal);
         r.array("particles", "y", q.y, true, anyReal);
@@ -378,7 +468,6 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
                     r.error("particles", "x", fmt::format("disks {} and {} overlap (distance {}, radii {} + {}): "
                                                           "free scenes must start without overlap", a, b, d, q.r[a], q.r[b]));
             }
-        r.real("run", "duration", p.duration, positive, /*required=*/true);
     }
     r.real("contact", "kn", p.contact.kn, positive);
     p.contact.kt = p.contact.kn;
@@ -391,6 +480,15 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     r.real("integrator", "steps_per_contact", p.integrator.steps_per_contact,
            [](Real v) { return v >= 1 ? std::string() : std::string(">= 1"); });
     r.real("integrator", "dt", p.integrator.dt, positive);
+    std::int64_t threads = p.integrator.threads;
+    r.integer("integrator", "threads", threads, [](std::int64_t v) {
+        return v >= 0 && v <= 256 ? "" : "in 0 .. 256 (0 = OMP_NUM_THREADS when it is set, else all cores)";
+    });
+    p.integrator.threads = static_cast<int>(threads);
+    p.integrator.precision = r.word("integrator", "precision", "double", {"double", "float"}) == "float"
+                                 ? Precision::Float
+                                 : Precision::Double;
+    if (p.type != SceneType::Biaxial) readRun(r, p);
     r.real("neighbor", "skin", p.neighbor.skin, positive);
     r.real("checks", "max_overlap", p.checks.max_overlap, positive);
     r.real("checks", "energy_tolerance", p.checks.energy_tolerance, positive);
@@ -460,7 +558,11 @@ Override parseOverride(const std::string& text) {
     return {text.substr(0, dot), text.substr(dot + 1, eq - dot - 1), text.substr(eq + 1)};
 }
 
-SceneParams parseScene(const std::string& text, const std::string& origin, const std::vector<Override>& overrides) {
+namespace {
+
+// The TOML of a scene with the overrides applied; `overridden` collects "section.key".
+toml::table parseRoot(const std::string& text, const std::string& origin, const std::vector<Override>& overrides,
+                      std::set<std::string>& overridden) {
     toml::table root;
     try {
         root = toml::parse(text, origin);
@@ -468,7 +570,6 @@ SceneParams parseScene(const std::string& text, const std::string& origin, const
         const auto& b = e.source().begin;
         throw SceneError(fmt::format("{}:{}:{}: TOML syntax error: {}", origin, b.line, b.column, e.description()));
     }
-    std::set<std::string> overridden;
     for (const Override& o : overrides) {
         toml::table value;
         try {
@@ -490,6 +591,67 @@ SceneParams parseScene(const std::string& text, const std::string& origin, const
         sec->as_table()->insert_or_assign(o.key, *value.get("v"));
         overridden.insert(o.section + "." + o.key);
     }
+    return root;
+}
+
+// A periodic scene's packing file: read, its path made absolute (a relative path is taken
+// from the scene file's directory, or from the working directory when it comes from --set),
+// and what is derived from it put into [packing] (checked against what the scene says
+// where it says it already: the resolved scene of a run file). Returns the disks.
+ParticleSpec loadPackingFile(toml::table& root, const std::string& path, const std::set<std::string>& overridden) {
+    namespace fs = std::filesystem;
+    const toml::node* type = root.get("scene") && root.get("scene")->is_table() ? root["scene"]["type"].node() : nullptr;
+    if (!type || type->value<std::string>() != std::optional<std::string>("periodic")) return {};
+    toml::node* pk = root.get("packing");
+    if (!pk || !pk->is_table()) return {}; // read() names what is missing
+    toml::table& t = *pk->as_table();
+    const toml::node* file = t.get("file");
+    if (!file || !file->is_string() || file->value<std::string>()->empty()) return {};
+    const toml::node* format = t.get("format");
+    if (format && format->value<std::string>() != std::optional<std::string>("lammps")) return {};
+    const bool from_set = overridden.count("packing.file") > 0;
+    const std::string where = from_set ? std::string("--set packing.file") : fmt::format("{}: [packing] file", path);
+    fs::path f = *file->value<std::string>();
+    if (f.is_relative() && !from_set) f = fs::path(path).parent_path() / f;
+    std::error_code ec;
+    fs::path abs = fs::absolute(f, ec);
+    if (ec) abs = f;
+    abs = abs.lexically_normal();
+    LammpsData d;
+    try {
+        d = readLammpsData(abs.string());
+    } catch (const LammpsDataError& e) {
+        throw SceneError(fmt::format("{} = \"{}\": {}", where, *file->value<std::string>(), e.what()));
+    }
+    Real r_min = d.particles.r.front(), r_max = r_min;
+    for (Real v : d.particles.r) r_min = std::min(r_min, v), r_max = std::max(r_max, v);
+    const std::pair<const char*, double> derived[] = {
+        {"r_min", r_min}, {"r_max", r_max}, {"density", d.particles.density}, {"x_lo", d.x_lo},
+        {"y_lo", d.y_lo}, {"lx", d.lx()},   {"ly", d.ly()}};
+    const auto n = static_cast<std::int64_t>(d.ids.size());
+    auto differs = [&](const char* key, const std::string& given, const std::string& found) {
+        throw SceneError(fmt::format("{}: [packing] {} = {}, but {} has {}: the packing file is not the one this "
+                                     "scene was resolved with (leave out [packing] {} to take the file as it is)",
+                                     overridden.count(std::string("packing.") + key) ? "--set" : path, key, given,
+                                     abs.string(), found, fmt::join(kPeriodicDerivedKeys, ", ")));
+    };
+    if (const toml::node* v = t.get("n"); v && v->is_integer() && *v->value<std::int64_t>() != n)
+        differs("n", fmt::format("{}", *v->value<std::int64_t>()), fmt::format("{} disks", n));
+    for (const auto& [key, value] : derived)
+        if (const toml::node* v = t.get(key); v && (v->is_floating_point() || v->is_integer()) &&
+                                               *v->value<double>() != value)
+            differs(key, fmt::format("{}", *v->value<double>()), fmt::format("{}", value));
+    t.insert_or_assign("file", abs.string());
+    t.insert_or_assign("n", n);
+    for (const auto& [key, value] : derived) t.insert_or_assign(key, value);
+    return std::move(d.particles);
+}
+
+} // namespace
+
+SceneParams parseScene(const std::string& text, const std::string& origin, const std::vector<Override>& overrides) {
+    std::set<std::string> overridden;
+    const toml::table root = parseRoot(text, origin, overrides, overridden);
     return read(root, origin, overridden);
 }
 
@@ -498,13 +660,19 @@ SceneParams loadScene(const std::string& path, const std::vector<Override>& over
     if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));
     std::stringstream ss;
     ss << in.rdbuf();
-    return parseScene(ss.str(), path, overrides);
+    std::set<std::string> overridden;
+    toml::table root = parseRoot(ss.str(), path, overrides, overridden);
+    ParticleSpec disks = loadPackingFile(root, path, overridden);
+    SceneParams p = read(root, path, overridden);
+    if (p.type == SceneType::Periodic) p.particles = std::move(disks);
+    return p;
 }
 
 std::string sceneToToml(const SceneParams& p) {
     toml::table root;
     const bool free = p.type == SceneType::Free;
-    root.insert("scene", toml::table{{"type", free ? "free" : "biaxial"},
+    const bool periodic = p.type == SceneType::Periodic;
+    root.insert("scene", toml::table{{"type", free ? "free" : periodic ? "periodic" : "biaxial"},
                                      {"name", p.name},
                                      {"seed", static_cast<std::int64_t>(p.seed)}});
     if (free) {
@@ -514,6 +682,25 @@ std::string sceneToToml(const SceneParams& p) {
         if (!q.vy.empty()) t.insert("vy", toArray(q.vy));
         if (!q.omega.empty()) t.insert("omega", toArray(q.omega));
         root.insert("particles", std::move(t));
+        root.insert("run", toml::table{{"duration", p.duration}});
+    } else if (periodic) {
+        // The file reference and what was derived from it, not the disks: a resumed run takes
+        // them from its checkpoint, and `run` on this text reads the file again (and checks it).
+        const auto& q = p.periodic;
+        toml::table t{{"file", q.packing_file}, {"format", q.packing_format}};
+        if (p.packing.n > 0) {
+            const auto& k = p.packing;
+            t.insert("n", static_cast<std::int64_t>(k.n));
+            t.insert("r_min", k.r_min);
+            t.insert("r_max", k.r_max);
+            t.insert("density", k.density);
+            t.insert("x_lo", q.x_lo);
+            t.insert("y_lo", q.y_lo);
+            t.insert("lx", q.lx);
+            t.insert("ly", q.ly);
+        }
+        root.insert("packing", std::move(t));
+        root.insert("deform", toml::table{{"erate_y", q.erate_y}});
         root.insert("run", toml::table{{"duration", p.duration}});
     } else {
         const auto& k = p.packing;
@@ -532,7 +719,10 @@ std::string sceneToToml(const SceneParams& p) {
     }
     const auto& c = p.contact;
     root.insert("contact", toml::table{{"kn", c.kn}, {"kt", c.kt}, {"gamma_n", c.gamma_n}, {"gamma_t", c.gamma_t}, {"mu", c.mu}});
-    toml::table integ{{"scheme", "verlet"}, {"steps_per_contact", p.integrator.steps_per_contact}};
+    toml::table integ{{"scheme", "verlet"},
+                      {"steps_per_contact", p.integrator.steps_per_contact},
+                      {"threads", static_cast<std::int64_t>(p.integrator.threads)},
+                      {"precision", p.integrator.precision == Precision::Float ? "float" : "double"}};
     if (p.integrator.dt > 0) integ.insert("dt", p.integrator.dt);
     root.insert("integrator", std::move(integ));
     root.insert("neighbor", toml::table{{"skin", p.neighbor.skin}});
@@ -548,7 +738,7 @@ std::string sceneToToml(const SceneParams& p) {
                     {"dense_window", o.dense_window}};
     if (!o.series.empty()) out.insert("series", toStringArray(o.series));
     root.insert("output", std::move(out));
-    root.insert("events", toml::table{{"precursors", p.events.precursors && !free},
+    root.insert("events", toml::table{{"precursors", p.events.precursors && p.type == SceneType::Biaxial},
                                       {"threshold", p.events.threshold},
                                       {"recovery", p.events.recovery},
                                       {"window", p.events.window}});

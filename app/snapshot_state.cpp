@@ -48,6 +48,13 @@ Simulation simulationFromSnapshot(const SnapshotData& d, const SceneParams& scen
     } else {
         st.protocol.phase = Phase::Free;
     }
+    if (d.periodic) {
+        st.box.periodic = true;
+        st.box.x_lo = d.box[0];
+        st.box.y_lo = d.box[1];
+        st.box.lx = d.box[2];
+        st.box.ly = d.box[3];
+    }
     st.time = d.t;
     st.step = d.step;
     // The touching pairs with their springs recovered from the recorded tangential forces.

@@ -87,6 +87,10 @@ enum class SceneType { Biaxial, Free, Periodic };
 struct PeriodicParams {
     Real x_lo = 0, y_lo = 0, lx = 1, ly = 1;
     Real erate_y = 0; // [1/time]; < 0 compresses
+    // Where the disks and the box came from (read by the app's scene loader; the engine
+    // ignores them): an absolute path and its format ("lammps").
+    std::string packing_file;
+    std::string packing_format = "lammps";
 };
 
 // Explicit disks for verification scenes (no walls).
