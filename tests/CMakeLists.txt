@@ -25,6 +25,7 @@ add_executable(grainscope_tests
   test_render_cli.cpp
   test_observables.cpp
   test_snapshot_state.cpp
+  test_lammps_data.cpp
   helpers.cpp
   run_compare.cpp
 )

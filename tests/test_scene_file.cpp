@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 namespace gs {
 namespace {
@@ -96,7 +97,16 @@ TEST(SceneFile, ResolvedTomlRoundTrips) {
     for (const auto& e : fs::directory_iterator(test::sourceDir() + "/scenes")) {
         if (e.path().extension() != ".toml") continue;
         ++count;
-        const SceneParams p = loadScene(e.path().string());
+        // A periodic scene reads its packing file: the suite's own small one, not the peer's
+        // (which lives outside the repository).
+        std::vector<Override> o;
+        if (e.path().filename().string().rfind("lammps", 0) == 0) {
+            const std::string data = test::scratchDir("roundtrip_packing") + "/p.data";
+            std::ofstream(data) << "title\n\n2 atoms\n0 1 xlo xhi\n0 1 ylo yhi\n\nAtoms # sphere\n\n"
+                                   "1 1 0.1 15 0.25 0.5 0\n2 1 0.1 15 0.75 0.5 0\n";
+            o.push_back(parseOverride("packing.file=" + data));
+        }
+        const SceneParams p = loadScene(e.path().string(), o);
         const std::string text = sceneToToml(p);
         const SceneParams q = parseScene(text, "resolved");
         EXPECT_EQ(sceneToToml(q), text) << e.path();
