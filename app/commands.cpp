@@ -175,6 +175,8 @@ int runCommand(const RunOptions& o) {
         for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
         scene = loadScene(o.scene, overrides);
         initial = makeInitialState(scene);
+        if (scene.type == SceneType::Periodic && !initial.box.periodic)
+            throw SetupError("this build's engine cannot run periodic scenes yet (makeInitialState made no periodic box)");
     } catch (const SceneError& e) {
         printError(e.what());
         return kExitUsage;
