@@ -12,6 +12,7 @@ HERE="$(cd "$(dirname "$0")/.." && pwd)"
 GS="$HERE/build/app/grainscope"
 REPS=${REPS:-5}; SPAN=${SPAN:-0.05}; NSTEPS_LMP=${NSTEPS_LMP:-5000}
 WORK=${WORK:-$(mktemp -d -t grainscope-bench.XXXX)}
+mkdir -p "$WORK"
 SIZES=("$@"); [ ${#SIZES[@]} -gt 0 ] || SIZES=(1024 16384)
 [ -x "$GS" ] || { echo "build first: cmake -S . -B build && cmake --build build -j2" >&2; exit 2; }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
