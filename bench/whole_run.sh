@@ -70,7 +70,7 @@ for rep in $(seq "$REPS"); do
   else
     segment "$rep" loading "$GSBIN" resume "$f" --quiet --profile
   fi
-  "$GSBIN" info "$f" | grep -E "N = |failure|steps/s|wall time" | sed "s/^/# run $rep:/"
+  "$GSBIN" info "$f" | grep -E "^  (N = |failure at|failure:|steps/s|wall time)" | sed "s/^/# run $rep:/"
 done
 
 # name rep steps wall steps_per_s particle_steps_per_s ns
