@@ -2,6 +2,7 @@
 // order, the density rule, the errors with their line numbers, the scene's validation and
 // round trip, and the box in checkpoints and snapshots.
 #include "checkpoint.h"
+#include "commands.h"
 #include "h5.h"
 #include "helpers.h"
 #include "lammps_data.h"
@@ -483,6 +484,42 @@ TEST(PeriodicSnapshot, CarriesTheBox) {
     EXPECT_FALSE(h5::exists(f, "snapshots/" + snapshotName(13) + "/box"));
     const SnapshotData o = readSnapshotData(h5::openGroup(f, "snapshots/" + snapshotName(13)));
     EXPECT_FALSE(o.periodic);
+}
+
+// `info` on the run file of a periodic scene: a free run's file given a periodic /scene
+// and a box in its checkpoint (the engine's periodic kernel is not needed for the reader).
+TEST(PeriodicInfo, SummarisesWithoutWallQuantities) {
+    h5::silenceErrors();
+    const std::string dir = test::scratchDir("periodic_info");
+    const std::string file = dir + "/r.h5";
+    const auto r = test::runCommand(test::grainscope() + " run " + test::sourceDir() +
+                                    "/scenes/pair_head_on.toml -o " + file + " --quiet");
+    ASSERT_EQ(r.code, 0) << r.output;
+    writeFile(dir + "/pk.data", dataText({{1, 0.02, 1.0, 0.0}, {2, 0.02, 1.5, 0.0}}));
+    writeFile(dir + "/scene.toml", kPeriodicScene);
+    const std::string text = sceneToToml(loadScene(dir + "/scene.toml"));
+    {
+        h5::Handle f = h5::openFile(file, true);
+        h5::remove(f, "scene");
+        h5::writeString(f, "scene", text);
+        h5::setAttr(f, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
+        h5::Handle g = h5::openGroup(f, newestCheckpoint(f));
+        h5::setAttr(g, "box_periodic", std::int64_t(1));
+        h5::setAttr(g, "box_lx", 2.0);
+        h5::setAttr(g, "box_ly", 1.75);
+    }
+    const std::string summary = runSummary(file, false);
+    expectMentions(summary, {"periodic", "N = 2", "periodic box at the checkpoint = 2 x 1.75", "erate_y = -0.003",
+                             "steps run"});
+    EXPECT_EQ(summary.find("f/f0"), std::string::npos) << summary;
+    EXPECT_EQ(summary.find("preparation"), std::string::npos) << summary;
+    const std::string json = runSummary(file, true);
+    expectMentions(json, {"\"type\": \"periodic\"", "\"n\": 2", "\"box_ly\": 1.75"});
+    // resume checks the checkpoint against the scene: the box matches, the number of disks too.
+    h5::Handle f = h5::openFile(file, false);
+    State st = readCheckpoint(f);
+    EXPECT_TRUE(st.box.periodic);
+    EXPECT_NO_THROW(checkCheckpointFitsScene(st, parseScene(readSceneText(f, file), "s"), file));
 }
 
 } // namespace
