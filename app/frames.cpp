@@ -72,6 +72,11 @@ render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const 
         f.f_over_f0 = d.f_y / scene.walls.f0;
         if (ctx.has_reference && ctx.lx0 > 0 && ctx.ly0 > 0)
             f.strain = (f.x_right - f.x_left - ctx.lx0) / ctx.lx0 - (f.y_top - f.y_bottom - ctx.ly0) / ctx.ly0;
+    } else if (d.periodic) { // the periodic box frames the picture
+        f.x_left = d.box[0];
+        f.x_right = d.box[0] + d.box[2];
+        f.y_bottom = d.box[1];
+        f.y_top = d.box[1] + d.box[3];
     } else {
         double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
         for (std::size_t k = 0; k < n; ++k) {
