@@ -117,6 +117,9 @@ inline std::string checkRoundTrip(const SceneParams& p) {
 inline void setUpAndStep(const SceneParams& p, int steps = 20) {
     if (p.type == SceneType::Biaxial && p.packing.n > 256) return;
     if (p.type == SceneType::Free && p.particles.x.size() > 64) return;
+    // A periodic scene's disks come from its packing file, which parseScene does not read
+    // (loadScene does): there is nothing to set up.
+    if (p.type == SceneType::Periodic) return;
     try {
         Simulation sim(p, makeInitialState(p));
         for (int k = 0; k < steps && !sim.done(); ++k) sim.step();
