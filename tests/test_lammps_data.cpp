@@ -318,6 +318,15 @@ TEST(PeriodicScene, BadPackingFileIsASceneErrorNamingBoth) {
     expectMentions(loadError(s.scene), {"scene.toml: [packing] file = \"pk.data\"", "pk.data:13:", "expected 7 or 10"});
 }
 
+TEST(PeriodicScene, RunRefusesABadPackingFileWithExitCode2) {
+    const SceneDir s = writeScene("periodic_cli");
+    writeFile(s.data, replaced(dataText(kAtoms), "3 atoms", "4 atoms"));
+    const auto r = test::runCommand(test::grainscope() + " run " + s.scene + " -o " + s.dir + "/r.h5 --quiet");
+    EXPECT_EQ(r.code, 2) << r.output;
+    expectMentions(r.output, {"[packing] file", "pk.data", "4 atoms", "3 lines"});
+    EXPECT_FALSE(std::filesystem::exists(s.dir + "/r.h5"));
+}
+
 TEST(PeriodicScene, ValidationNamesKeyAndValue) {
     const std::string base = kPeriodicScene;
     expectMentions(parseError("[scene]\ntype = \"periodic\"\n[run]\nduration = 1\n"),
