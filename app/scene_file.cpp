@@ -279,7 +279,12 @@ void readPeriodic(const Reader& r, const toml::table& root, const std::string& o
             r.error("packing", k, "belongs to biaxial scenes (a random packing), this scene has type = \"periodic\"");
     auto& q = p.periodic;
     q.packing_file = r.word("packing", "file", "", {}, /*required=*/true);
-    if (q.packing_file.empty()) r.error("packing", "file", "= \"\" is not allowed: expected the path of a packing file");
+    // No control characters, as in scene.name: the run file's TOML must hold the path.
+    if (q.packing_file.empty() || std::any_of(q.packing_file.begin(), q.packing_file.end(), [](char c) {
+            return static_cast<unsigned char>(c) < 0x20 || c == 0x7F;
+        }))
+        r.error("packing", "file", fmt::format("= \"{}\" is not allowed: expected the path of a packing file (without "
+                                               "control characters)", q.packing_file));
     q.packing_format = r.word("packing", "format", "lammps", {"lammps"});
     // The derived keys: all or none.
     std::vector<std::string> given, missing;

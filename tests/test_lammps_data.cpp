@@ -340,6 +340,8 @@ TEST(PeriodicScene, ValidationNamesKeyAndValue) {
     expectMentions(parseError(replaced(base, "format = \"lammps\"", "format = \"xyz\"")),
                    {"[packing] format", "\"xyz\"", "\"lammps\""});
     expectMentions(parseError(replaced(base, "file = \"pk.data\"", "file = \"\"")), {"[packing] file", "path"});
+    expectMentions(parseError(replaced(base, "file = \"pk.data\"", "file = \"a\\nb'''c\"")),
+                   {"[packing] file", "control characters"});
     expectMentions(parseError(replaced(base, "steps = 150", "steps = 150\nduration = 1")),
                    {"[run] steps", "duration", "one"});
     expectMentions(parseError(replaced(base, "steps = 150", "steps = 0")), {"[run] steps", "= 0", "1 .. 1e12"});

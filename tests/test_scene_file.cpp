@@ -112,7 +112,8 @@ TEST(SceneFile, ResolvedTomlRoundTrips) {
         EXPECT_EQ(sceneToToml(q), text) << e.path();
         EXPECT_EQ(q.packing.r_max, p.packing.r_max);
         EXPECT_EQ(q.contact.gamma_t, p.contact.gamma_t);
-        EXPECT_EQ(q.particles.x, p.particles.x);
+        if (p.type != SceneType::Periodic) EXPECT_EQ(q.particles.x, p.particles.x); // periodic: from the file
+        else EXPECT_EQ(q.packing.n, static_cast<int>(p.particles.x.size()));
         EXPECT_EQ(q.load.alpha, p.load.alpha);
     }
     EXPECT_GE(count, 5);
