@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 namespace gs {
 namespace {
@@ -96,13 +97,23 @@ TEST(SceneFile, ResolvedTomlRoundTrips) {
     for (const auto& e : fs::directory_iterator(test::sourceDir() + "/scenes")) {
         if (e.path().extension() != ".toml") continue;
         ++count;
-        const SceneParams p = loadScene(e.path().string());
+        // A periodic scene reads its packing file: the suite's own small one, not the peer's
+        // (which lives outside the repository).
+        std::vector<Override> o;
+        if (e.path().filename().string().rfind("lammps", 0) == 0) {
+            const std::string data = test::scratchDir("roundtrip_packing") + "/p.data";
+            std::ofstream(data) << "title\n\n2 atoms\n0 1 xlo xhi\n0 1 ylo yhi\n\nAtoms # sphere\n\n"
+                                   "1 1 0.1 15 0.25 0.5 0\n2 1 0.1 15 0.75 0.5 0\n";
+            o.push_back(parseOverride("packing.file=" + data));
+        }
+        const SceneParams p = loadScene(e.path().string(), o);
         const std::string text = sceneToToml(p);
         const SceneParams q = parseScene(text, "resolved");
         EXPECT_EQ(sceneToToml(q), text) << e.path();
         EXPECT_EQ(q.packing.r_max, p.packing.r_max);
         EXPECT_EQ(q.contact.gamma_t, p.contact.gamma_t);
-        EXPECT_EQ(q.particles.x, p.particles.x);
+        if (p.type != SceneType::Periodic) EXPECT_EQ(q.particles.x, p.particles.x); // periodic: from the file
+        else EXPECT_EQ(q.packing.n, static_cast<int>(p.particles.x.size()));
         EXPECT_EQ(q.load.alpha, p.load.alpha);
     }
     EXPECT_GE(count, 5);

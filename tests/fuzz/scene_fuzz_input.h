@@ -80,7 +80,12 @@ inline bool sameScene(const SceneParams& a, const SceneParams& b) {
            sameBits(a.checks.energy_tolerance, b.checks.energy_tolerance) &&
            a.checks.interval == b.checks.interval &&
            sameBits(a.output.sample_interval, b.output.sample_interval) &&
-           sameBits(a.output.snapshot_interval, b.output.snapshot_interval) && sameBits(a.duration, b.duration);
+           sameBits(a.output.snapshot_interval, b.output.snapshot_interval) && sameBits(a.duration, b.duration) &&
+           a.integrator.threads == b.integrator.threads && a.integrator.precision == b.integrator.precision &&
+           a.periodic.packing_file == b.periodic.packing_file && a.periodic.packing_format == b.periodic.packing_format &&
+           sameBits(a.periodic.x_lo, b.periodic.x_lo) && sameBits(a.periodic.y_lo, b.periodic.y_lo) &&
+           sameBits(a.periodic.lx, b.periodic.lx) && sameBits(a.periodic.ly, b.periodic.ly) &&
+           sameBits(a.periodic.erate_y, b.periodic.erate_y);
 }
 
 // What `grainscope run` does with the input: the --set arguments parsed, then the scene
@@ -112,6 +117,9 @@ inline std::string checkRoundTrip(const SceneParams& p) {
 inline void setUpAndStep(const SceneParams& p, int steps = 20) {
     if (p.type == SceneType::Biaxial && p.packing.n > 256) return;
     if (p.type == SceneType::Free && p.particles.x.size() > 64) return;
+    // A periodic scene's disks come from its packing file, which parseScene does not read
+    // (loadScene does): there is nothing to set up.
+    if (p.type == SceneType::Periodic) return;
     try {
         Simulation sim(p, makeInitialState(p));
         for (int k = 0; k < steps && !sim.done(); ++k) sim.step();
