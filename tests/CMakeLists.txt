@@ -26,6 +26,7 @@ add_executable(grainscope_tests
   test_observables.cpp
   test_snapshot_state.cpp
   test_lammps_data.cpp
+  test_kernels.cpp
   helpers.cpp
   run_compare.cpp
 )

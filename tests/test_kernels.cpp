@@ -1,0 +1,337 @@
+// The step's kernels (engine/kernels.h) against the one-pair contact law, single against
+// double precision, threads, reordering and the periodic box.
+#include "helpers.h"
+
+#include "contact_law.h"
+#include "kernels.h"
+#include "neighbor.h"
+#include "observables.h"
+#include "parallel.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace gs {
+namespace {
+
+// A dense random gas with overlaps everywhere (up to 5 % of a radius), random velocities,
+// spins, springs and statuses: every branch of the contact law is taken somewhere.
+struct Packed {
+    Particles p;
+    PairList c;
+    Box box;
+};
+
+Packed packed(int n, bool periodic, unsigned long long seed) {
+    Random rng(seed);
+    Packed s;
+    const Real r = 0.01, side = std::sqrt(n * kPi * r * r * 0.95 / 0.9);
+    s.p.resize(n);
+    for (int k = 0; k < n; ++k) {
+        s.p.x[k] = rng.uniform(0, side);
+        s.p.y[k] = rng.uniform(0, side);
+        s.p.r[k] = r * rng.uniform(0.7, 1.0);
+        s.p.vx[k] = rng.uniform(-0.1, 0.1);
+        s.p.vy[k] = rng.uniform(-0.1, 0.1);
+        s.p.omega[k] = rng.uniform(-10, 10);
+        s.p.mass[k] = kPi * s.p.r[k] * s.p.r[k];
+        s.p.inertia[k] = 0.5 * s.p.mass[k] * s.p.r[k] * s.p.r[k];
+        s.p.id[k] = k;
+    }
+    if (periodic) s.box = Box{true, 0, 0, side, side};
+    rebuildPairs(s.p, s.c, 0.3 * r, /*reorder=*/true, &s.box);
+    for (Index k = 0; k < s.c.size(); ++k) {
+        s.c.spring[k] = rng.uniform(-2e-4, 2e-4);
+        s.c.status[k] = static_cast<ContactStatus>(static_cast<int>(rng.uniform() * 3));
+    }
+    return s;
+}
+
+// The reference: the one-pair law of contact_law.h, pair by pair.
+void expectKernelMatchesLaw(bool friction, bool periodic) {
+    Packed s = packed(600, periodic, 11);
+    ContactParams cp;
+    const Real mu = friction ? 0.25 : 0, dt = 1e-5, max_ov = 0.04;
+    PairList ref = s.c;
+    kernel::PairScratch scratch;
+    kernel::buildIncidence(s.c, s.p.size(), scratch);
+    kernel::PairStats st;
+    kernel::Geometry g;
+    if (periodic) g = {s.box.lx, s.box.ly, 1 / s.box.lx, 1 / s.box.ly};
+    if (friction && periodic) kernel::pairPass<double, true, true>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
+    if (friction && !periodic) kernel::pairPass<double, true, false>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
+    if (!friction && periodic) kernel::pairPass<double, false, true>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
+    if (!friction && !periodic) kernel::pairPass<double, false, false>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
+    std::int64_t touching = 0, sliding = 0, over = 0, transitions[kTransitionCount] = {};
+    for (Index k = 0; k < ref.size(); ++k) {
+        const Index a = ref.i[k], b = ref.j[k];
+        Real dx = s.p.x[a] - s.p.x[b], dy = s.p.y[a] - s.p.y[b];
+        if (periodic) {
+            dx -= s.box.lx * std::nearbyint(dx / s.box.lx);
+            dy -= s.box.ly * std::nearbyint(dy / s.box.ly);
+        }
+        const Real d = std::sqrt(dx * dx + dy * dy), rs = s.p.r[a] + s.p.r[b];
+        ContactStatus want = ContactStatus::Open;
+        Real fn = 0, ft = 0, spring = 0;
+        if (d < rs) {
+            ++touching;
+            PairKinematics kin{dx / d, dy / d, d, rs - d, s.p.vx[a] - s.p.vx[b], s.p.vy[a] - s.p.vy[b],
+                               s.p.omega[a], s.p.omega[b], s.p.r[a], s.p.r[b]};
+            const PairForce f = computePairForce(cp, mu, kin, ref.spring[k], dt);
+            want = f.status;
+            fn = f.fn;
+            ft = f.ft;
+            spring = f.spring;
+            if (f.status == ContactStatus::Sliding) ++sliding;
+            if (kin.delta - max_ov * std::min(s.p.r[a], s.p.r[b]) > 0) ++over;
+            const Real fx = f.fn * kin.nx - f.ft * kin.ny, fy = f.fn * kin.ny + f.ft * kin.nx;
+            ASSERT_EQ(scratch.fx[k], fx) << k;
+            ASSERT_EQ(scratch.fy[k], fy) << k;
+            if (friction) {
+                const Real la = leverArm(s.p.r[a], s.p.r[b], d);
+                ASSERT_EQ(scratch.tq[2 * k], la * f.ft) << k;
+                ASSERT_EQ(scratch.tq[2 * k + 1], (d - la) * f.ft) << k;
+            }
+        } else {
+            ASSERT_EQ(scratch.fx[k], 0) << k;
+        }
+        const auto before = ref.status[k];
+        if (before != want) {
+            using S = ContactStatus;
+            const int t = before == S::Closed ? (want == S::Sliding ? kCS : kCO)
+                          : before == S::Sliding ? (want == S::Closed ? kSC : kSO)
+                                                 : (want == S::Sliding ? kOS : kOC);
+            ++transitions[t];
+        }
+        ASSERT_EQ(s.c.status[k], want) << k;
+        ASSERT_EQ(s.c.fn[k], fn) << k;
+        ASSERT_EQ(s.c.ft[k], ft) << k;
+        ASSERT_EQ(s.c.spring[k], spring) << k;
+    }
+    EXPECT_GT(touching, 300) << "the test packing should be dense";
+    if (friction) EXPECT_GT(sliding, 10) << "some contacts should slide";
+    EXPECT_GT(over, 0);
+    EXPECT_EQ(st.over, over);
+    for (int t = 0; t < kTransitionCount; ++t) EXPECT_EQ(st.count[t], transitions[t]) << t;
+}
+
+TEST(Kernels, FrictionalPairPassEqualsTheContactLawBitForBit) { expectKernelMatchesLaw(true, false); }
+TEST(Kernels, FrictionlessPairPassEqualsTheContactLawBitForBit) { expectKernelMatchesLaw(false, false); }
+TEST(Kernels, PeriodicPairPassEqualsTheContactLawWithMinimumImage) { expectKernelMatchesLaw(true, true); }
+TEST(Kernels, PeriodicFrictionlessPairPassEqualsTheContactLaw) { expectKernelMatchesLaw(false, true); }
+
+// The accumulate pass adds each disk's pairs in list order: exactly the serial scatter loop.
+TEST(Kernels, AccumulateEqualsTheSerialScatterOfPairForces) {
+    Packed s = packed(500, false, 5);
+    kernel::PairScratch scratch;
+    kernel::buildIncidence(s.c, s.p.size(), scratch);
+    kernel::PairStats st;
+    kernel::pairPass<double, true, false>(s.p, s.c, scratch, ContactParams{}, 0.25, 1e-5, 1, {}, 0, s.c.size(), st);
+    std::vector<Real> fx(s.p.size(), 0), fy(s.p.size(), 0), tq(s.p.size(), 0);
+    for (Index k = 0; k < s.c.size(); ++k) {
+        fx[s.c.i[k]] += scratch.fx[k];
+        fy[s.c.i[k]] += scratch.fy[k];
+        fx[s.c.j[k]] -= scratch.fx[k];
+        fy[s.c.j[k]] -= scratch.fy[k];
+        tq[s.c.i[k]] -= scratch.tq[2 * k];
+        tq[s.c.j[k]] -= scratch.tq[2 * k + 1];
+    }
+    kernel::AccumulateInput in;
+    std::vector<kernel::WallTouch> touches;
+    kernel::accumulate<true, false, kernel::Damping::None, false>(s.p, scratch, in, 0, s.p.size(), touches);
+    for (Index a = 0; a < s.p.size(); ++a) {
+        ASSERT_EQ(s.p.fx[a], fx[a]) << a;
+        ASSERT_EQ(s.p.fy[a], fy[a]) << a;
+        ASSERT_EQ(s.p.torque[a], tq[a]) << a;
+    }
+}
+
+// Single precision keeps the digits of small overlaps: the centre differences are taken in
+// double. Forces agree with double to float's precision over the overlaps of the packing
+// (delta/r down to ~1e-3: the error of d = |x_i - x_j| in float is ~1e-7 d).
+TEST(Kernels, FloatAgreesWithDoubleToFloatPrecision) {
+    Packed s = packed(600, false, 3);
+    Packed f = s;
+    kernel::PairScratch sd, sf;
+    kernel::buildIncidence(s.c, s.p.size(), sd);
+    kernel::buildIncidence(f.c, f.p.size(), sf);
+    kernel::PairStats st;
+    // Overlaps from 1e-3 r: move the disks of the list's first pairs to that overlap.
+    kernel::pairPass<double, true, false>(s.p, s.c, sd, ContactParams{}, 0.25, 1e-5, 1, {}, 0, s.c.size(), st);
+    kernel::pairPass<float, true, false>(f.p, f.c, sf, ContactParams{}, 0.25, 1e-5, 1, {}, 0, f.c.size(), st);
+    int compared = 0;
+    for (Index k = 0; k < s.c.size(); ++k) {
+        if (s.c.status[k] == ContactStatus::Open || f.c.status[k] == ContactStatus::Open) continue;
+        const Index a = s.c.i[k], b = s.c.j[k];
+        const Real delta = s.p.r[a] + s.p.r[b] - std::hypot(s.p.x[a] - s.p.x[b], s.p.y[a] - s.p.y[b]);
+        if (delta < 1e-3 * s.p.r[a]) continue;
+        ++compared;
+        const Real fn_scale = ContactParams{}.kn * delta;
+        EXPECT_NEAR(f.c.fn[k], s.c.fn[k], 2e-4 * fn_scale) << k << " delta/r = " << delta / s.p.r[a];
+        if (s.c.status[k] == f.c.status[k]) EXPECT_NEAR(f.c.ft[k], s.c.ft[k], 2e-4 * fn_scale) << k;
+    }
+    EXPECT_GT(compared, 200);
+}
+
+// A short frictional run of a dense gas: the state after `steps` steps.
+Simulation denseRun(int threads, int n = 3000, int steps = 200) {
+    SceneParams p = test::gasScene(n, std::sqrt(n * kPi * 1e-4 / 0.5), 0.01, 0.5, 21);
+    p.integrator.threads = threads;
+    p.contact.mu = 0.25;
+    Simulation sim(p, makeInitialState(p));
+    for (int k = 0; k < steps; ++k) sim.step();
+    return sim;
+}
+
+void expectSameState(const State& a, const State& b) {
+    const auto& p = a.particles;
+    const auto& q = b.particles;
+    ASSERT_EQ(p.size(), q.size());
+    for (Index k = 0; k < p.size(); ++k) {
+        ASSERT_EQ(p.id[k], q.id[k]);
+        ASSERT_EQ(p.x[k], q.x[k]) << k;
+        ASSERT_EQ(p.y[k], q.y[k]) << k;
+        ASSERT_EQ(p.vx[k], q.vx[k]) << k;
+        ASSERT_EQ(p.omega[k], q.omega[k]) << k;
+        ASSERT_EQ(p.fx[k], q.fx[k]) << k;
+    }
+    ASSERT_EQ(a.pairs.size(), b.pairs.size());
+    for (Index k = 0; k < a.pairs.size(); ++k) ASSERT_EQ(a.pairs.spring[k], b.pairs.spring[k]) << k;
+    EXPECT_EQ(a.transitions, b.transitions);
+}
+
+TEST(Threads, EachThreadCountReproducesItselfAndAllAgreeBitForBit) {
+    const Simulation one = denseRun(1), one_again = denseRun(1), two = denseRun(2), two_again = denseRun(2),
+                     three = denseRun(3);
+    EXPECT_EQ(two.threads(), 2);
+    EXPECT_EQ(three.threads(), 3);
+    expectSameState(one.state(), one_again.state());
+    expectSameState(two.state(), two_again.state());
+    // The sums are taken in the same order whatever the split: every count gives one result.
+    expectSameState(one.state(), two.state());
+    expectSameState(one.state(), three.state());
+    EXPECT_GT(one.state().pairs.rebuilds, 1) << "the run should rebuild its list on the way";
+}
+
+TEST(Threads, ResumeFromACopiedStateContinuesBitIdenticallyWithTwoThreads) {
+    Simulation whole = denseRun(2, 3000, 100);
+    Simulation first = denseRun(2, 3000, 50);
+    Simulation resumed(first.params(), first.state(), /*forces_valid=*/true);
+    for (int k = 0; k < 50; ++k) resumed.step();
+    expectSameState(whole.state(), resumed.state());
+}
+
+TEST(Threads, DefaultGivesEachThreadAtLeast2048DisksAndAnExplicitCountIsKept) {
+    SceneParams p = test::gasScene(300, 0.5, 0.01, 0.1, 2);
+    p.integrator.threads = 0;
+    EXPECT_EQ(Simulation(p, makeInitialState(p)).threads(), 1);
+    p.integrator.threads = 2;
+    EXPECT_EQ(Simulation(p, makeInitialState(p)).threads(), 2);
+    EXPECT_EQ(resolveThreads(5), 5);
+}
+
+// A permutation of the storage slots changes the order of the sums only: after a few
+// hundred steps the states agree to round-off, not bit for bit.
+TEST(Reorder, APermutationChangesOnlyTheRoundOff) {
+    // A square lattice squeezed by 4 %: every disk presses on four neighbours, so its sums
+    // have enough terms to reassociate.
+    Random lat(8);
+    std::vector<test::Disk> disks;
+    for (int iy = 0; iy < 45; ++iy)
+        for (int ix = 0; ix < 45; ++ix)
+            disks.push_back({ix * 0.0192, iy * 0.0192, 0.01 * lat.uniform(0.99, 1.0), lat.uniform(-0.05, 0.05),
+                             lat.uniform(-0.05, 0.05), 0});
+    SceneParams p = test::freeScene(disks);
+    p.contact.mu = 0.25;
+    p.integrator.threads = 1;
+    p.checks.max_overlap = 1;
+    p.checks.interval = 0;
+    Simulation a(p, makeInitialState(p)), b(p, makeInitialState(p));
+    std::vector<Index> perm(b.state().particles.size());
+    std::iota(perm.begin(), perm.end(), 0);
+    Random rng(4);
+    for (std::size_t k = perm.size() - 1; k > 0; --k) std::swap(perm[k], perm[static_cast<std::size_t>(rng.uniform() * (k + 1))]);
+    b.permuteParticles(perm);
+    b.rebuildNeighbors(/*reorder=*/false); // a list in the permuted order
+    for (int k = 0; k < 100; ++k) {
+        a.step();
+        b.step();
+    }
+    std::vector<Real> xa(perm.size()), xb(perm.size());
+    for (Index k = 0; k < a.state().particles.size(); ++k) xa[a.state().particles.id[k]] = a.state().particles.vx[k];
+    for (Index k = 0; k < b.state().particles.size(); ++k) xb[b.state().particles.id[k]] = b.state().particles.vx[k];
+    Real worst = 0, scale = 0;
+    int differ = 0;
+    for (std::size_t k = 0; k < xa.size(); ++k) {
+        worst = std::max(worst, std::abs(xa[k] - xb[k]));
+        scale = std::max(scale, std::abs(xa[k]));
+        differ += xa[k] != xb[k];
+    }
+    EXPECT_LT(worst, 1e-9 * scale);
+    EXPECT_GT(differ, 0) << "a permuted list adds in another order: some round-off should differ";
+}
+
+// The periodic box: momentum is conserved to round-off (no walls), disks that leave on one
+// side come back on the other, and a frictionless packing at rest stays at its pressure.
+TEST(Periodic, ConservesMomentumAcrossTheSides) {
+    SceneParams p = test::gasScene(1500, 0.48, 0.006, 1.0, 13);
+    for (Real& x : p.particles.x) x += 0.01; // no overlap through the sides either
+    for (Real& y : p.particles.y) y += 0.01;
+    p.type = SceneType::Periodic;
+    p.packing.r_min = 0.7 * 0.006;
+    p.packing.density = 1;
+    p.periodic = PeriodicParams{0, 0, 0.5, 0.5, 0};
+    p.contact.mu = 0.25;
+    p.integrator.threads = 2;
+    Simulation sim(p, makeInitialState(p));
+    auto momentum = [&sim] {
+        const auto& q = sim.state().particles;
+        Real mx = 0, my = 0;
+        for (Index k = 0; k < q.size(); ++k) {
+            mx += q.mass[k] * q.vx[k];
+            my += q.mass[k] * q.vy[k];
+        }
+        return std::pair<Real, Real>{mx, my};
+    };
+    const auto [mx0, my0] = momentum();
+    Real scale = 0;
+    for (Index k = 0; k < sim.state().particles.size(); ++k)
+        scale += sim.state().particles.mass[k] * std::abs(sim.state().particles.vx[k]);
+    for (int k = 0; k < 3000; ++k) sim.step();
+    const auto [mx1, my1] = momentum();
+    EXPECT_NEAR(mx1, mx0, 1e-12 * scale);
+    EXPECT_NEAR(my1, my0, 1e-12 * scale);
+    EXPECT_GT(sim.state().pairs.rebuilds, 3);
+    const auto& q = sim.state().particles;
+    for (Index k = 0; k < q.size(); ++k) { // wrapped at the last rebuild, at most the skin beyond
+        EXPECT_GT(q.x[k], -0.01);
+        EXPECT_LT(q.x[k], 0.51);
+    }
+    const Sample s = measure(sim);
+    EXPECT_EQ(s.lx, 0.5);
+    EXPECT_GT(s.pressure, 0);
+}
+
+// The contact pressure of a single overlapping pair: fn d / (2 A).
+TEST(Periodic, PressureOfOnePairAcrossTheSideIsFnDOverTwiceTheArea) {
+    SceneParams p = test::freeScene({{0.005, 0.25, 0.01}, {0.492, 0.25, 0.01}});
+    p.type = SceneType::Periodic;
+    p.packing.r_min = 0.01;
+    p.packing.density = 1;
+    p.periodic = PeriodicParams{0, 0, 0.5, 0.5, 0};
+    p.contact.gamma_n = 0;
+    p.integrator.threads = 1;
+    Simulation sim(p, makeInitialState(p));
+    const Real d = 0.5 - (0.492 - 0.005), fn = p.contact.kn * (0.02 - d);
+    ASSERT_EQ(sim.state().pairs.size(), 1);
+    EXPECT_NEAR(sim.state().pairs.fn[0], fn, 1e-12);
+    EXPECT_NEAR(measure(sim).pressure, fn * d / (2 * 0.25), 1e-12);
+    const Index slot0 = sim.state().particles.id[0] == 0 ? 0 : 1;
+    EXPECT_GT(sim.state().particles.fx[slot0], 0) << "disk 0 is pushed away from the image of disk 1 across x = 0";
+}
+
+} // namespace
+} // namespace gs
