@@ -112,7 +112,7 @@ void validate(const State& s, const std::string& slot) {
         bad(fmt::format("the periodic box is x_lo = {}, y_lo = {}, lx = {}, ly = {}", s.box.x_lo, s.box.y_lo, s.box.lx,
                         s.box.ly));
     const int phase = static_cast<int>(s.protocol.phase);
-    if (phase < 0 || phase > 3) bad(fmt::format("phase = {}", phase));
+    if (phase < 0 || phase > 4) bad(fmt::format("phase = {}", phase));
     if (s.step < 0 || !std::isfinite(s.time)) bad(fmt::format("step = {}, time = {}", s.step, s.time));
 }
 
@@ -176,6 +176,8 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     setAttr(g, "f_over_f0_failure", pr.f_over_f0_failure);
     setAttr(g, "step_failure", pr.step_failure);
     setAttr(g, "done", std::int64_t(pr.done));
+    setAttr(g, "fire_alpha", pr.fire_alpha);
+    setAttr(g, "fire_positive", pr.fire_positive);
 
     setAttr(g, "time", s.time);
     setAttr(g, "step", s.step);
@@ -244,6 +246,10 @@ State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(
     pr.f_over_f0_failure = getAttrDouble(g, "f_over_f0_failure");
     pr.step_failure = getAttrInt(g, "step_failure");
     pr.done = getAttrInt(g, "done") != 0;
+    if (h5::hasAttr(g, "fire_alpha")) { // FIRE preparation (files before it have none)
+        pr.fire_alpha = getAttrDouble(g, "fire_alpha");
+        pr.fire_positive = getAttrInt(g, "fire_positive");
+    }
 
     s.time = getAttrDouble(g, "time");
     s.step = getAttrInt(g, "step");

@@ -177,8 +177,6 @@ int runCommand(const RunOptions& o) {
         for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
         scene = loadScene(o.scene, overrides);
         initial = makeInitialState(scene);
-        if (scene.type == SceneType::Periodic && !initial.box.periodic)
-            throw SetupError("this build's engine cannot run periodic scenes yet (makeInitialState made no periodic box)");
     } catch (const SceneError& e) {
         printError(e.what());
         return kExitUsage;
@@ -217,7 +215,9 @@ int runCommand(const RunOptions& o) {
     rec->checkpoint_every = o.checkpoint_every;
     int code;
     {
-        Simulation sim(scene, std::move(initial));
+        // While filming, the render thread keeps render.threads cores busy (docs/performance.md).
+        Simulation sim(scene, std::move(initial), /*forces_valid=*/false,
+                       scene.render.views.empty() ? 0 : scene.render.threads);
         RunControl control;
         control.until = o.until;
         code = execute(sim, *rec, control, o.quiet, /*fresh=*/true, o.profile);
@@ -276,7 +276,8 @@ int resumeCommand(const ResumeOptions& o) {
     }
     int code;
     {
-        Simulation sim(scene, std::move(st), /*forces_valid=*/true);
+        Simulation sim(scene, std::move(st), /*forces_valid=*/true,
+                       scene.render.views.empty() ? 0 : scene.render.threads);
         RunControl control;
         control.until = o.until;
         code = execute(sim, *rec, control, o.quiet, /*fresh=*/false, o.profile);

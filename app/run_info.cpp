@@ -303,13 +303,20 @@ std::string runSummary(const std::string& path, bool json) {
         const double d0 = std::isfinite(t1) ? t1 : t_end;
         const double d1 = std::isfinite(t2) ? t2 - t1 : (std::isfinite(t1) ? t_end - t1 : 0);
         const double d2 = std::isfinite(t2) ? t_end - t2 : 0;
-        add("duration_global_damping", fmt::format("phase 0 (global damping): {:.6g}", d0), d0);
-        add("duration_grain_damping", fmt::format("phase 1 (grain damping):  {:.6g}", d1), d1);
-        add("duration_loading", fmt::format("phase 2 (loading):        {:.6g}", d2), d2);
         const double e1 = eventAttr(f, "particle_damping_start", "ekin");
         const double e2 = eventAttr(f, "loading_start", "ekin");
-        add("ekin_after_global_damping", fmt::format("ekin after global damping = {:.3g}", e1), e1);
-        add("ekin_after_grain_damping", fmt::format("ekin after grain damping = {:.3g}", e2), e2);
+        if (scene.prepare.method == PrepareMethod::Fire) {
+            const double df = std::isfinite(t2) ? t2 : t_end;
+            add("duration_fire", fmt::format("phase 4 (FIRE preparation): {:.6g}", df), df);
+            add("duration_loading", fmt::format("phase 2 (loading):          {:.6g}", d2), d2);
+            add("ekin_after_fire", fmt::format("ekin after FIRE = {:.3g}", e2), e2);
+        } else {
+            add("duration_global_damping", fmt::format("phase 0 (global damping): {:.6g}", d0), d0);
+            add("duration_grain_damping", fmt::format("phase 1 (grain damping):  {:.6g}", d1), d1);
+            add("duration_loading", fmt::format("phase 2 (loading):        {:.6g}", d2), d2);
+            add("ekin_after_global_damping", fmt::format("ekin after global damping = {:.3g}", e1), e1);
+            add("ekin_after_grain_damping", fmt::format("ekin after grain damping = {:.3g}", e2), e2);
+        }
         const double ov = eventAttr(f, "loading_start", "mean_overlap_ratio");
         add("mean_overlap_ratio_prepared", fmt::format("mean overlap / r at the end of preparation = {:.4g}", ov), ov);
         const double m0 = eventAttr(f, "loading_start", "contacts");

@@ -17,7 +17,7 @@
 #      run) MIN_STEPS (200) THREADS (1) PEER (../shared/peers/lammps) WORK (scratch, created)
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")/.." && pwd)"
-GSBIN="$HERE/build/app/grainscope"
+GSBIN=${GSBIN:-$HERE/build/app/grainscope}
 SCENE="$HERE/scenes/lammps_compression.toml"
 PEER="$(cd "${PEER:-$HERE/../shared/peers/lammps}" && pwd)"
 BASE_N=${BASE_N:-1024}; K=${K:-"1 2 4 8 16 32"}; REPS=${REPS:-3}; NWARM=${NWARM:-500}

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -53,20 +54,22 @@ int main(int argc, char** argv) {
     if (single) scene.integrator.precision = Precision::Float;
     scene.checks.interval = 0;
     struct Row {
-        double total, predict, neighbors, pairs, perdisk, rest;
+        double total, predict, neighbors, pairs, perdisk, rest, cpu;
     };
     std::vector<Row> rows;
     const double n = st.particles.size();
     std::printf("# %s: N = %.0f, %d pairs, %d steps x %d reps, %d threads, %s\n", path.c_str(), n, st.pairs.size(),
                 steps, reps, threads, single ? "float" : "double");
-    std::printf("# ns per particle-step: total predict neighbours pairs per-disk rest\n");
+    std::printf("# ns per particle-step (wall): total predict neighbours pairs per-disk rest; cpu: CPU time of all threads\n");
     for (int r = 0; r < reps; ++r) {
         Simulation sim(scene, st, /*forces_valid=*/true);
         for (int k = 0; k < 20; ++k) sim.step(); // warm caches and threads
         const StepProfile p0 = sim.profile();
         const auto t0 = std::chrono::steady_clock::now();
+        const std::clock_t c0 = std::clock();
         for (int k = 0; k < steps; ++k) sim.step();
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double cpu = double(std::clock() - c0) / CLOCKS_PER_SEC;
         const StepProfile& p = sim.profile();
         const double u = 1e9 / (n * steps);
         Row row{wall * u,
@@ -74,11 +77,12 @@ int main(int argc, char** argv) {
                 (p.neighbors - p0.neighbors) * u,
                 (p.pairs - p0.pairs) * u,
                 (p.forces - p0.forces - (p.pairs - p0.pairs)) * u,
-                0};
+                0,
+                cpu * u};
         row.rest = row.total - row.predict - row.neighbors - row.pairs - row.perdisk;
         rows.push_back(row);
-        std::printf("rep %d: %.2f %.2f %.2f %.2f %.2f %.2f\n", r, row.total, row.predict, row.neighbors, row.pairs,
-                    row.perdisk, row.rest);
+        std::printf("rep %d: %.2f %.2f %.2f %.2f %.2f %.2f  cpu %.2f\n", r, row.total, row.predict, row.neighbors,
+                    row.pairs, row.perdisk, row.rest, row.cpu);
     }
     auto stat = [&](double Row::*m, bool med) {
         std::vector<double> v;
@@ -87,8 +91,9 @@ int main(int argc, char** argv) {
         return med ? v[v.size() / 2] : v.front();
     };
     for (bool med : {false, true})
-        std::printf("%s: %.2f %.2f %.2f %.2f %.2f %.2f  (%.3g particle-steps/s)\n", med ? "median" : "min",
-                    stat(&Row::total, med), stat(&Row::predict, med), stat(&Row::neighbors, med), stat(&Row::pairs, med),
-                    stat(&Row::perdisk, med), stat(&Row::rest, med), 1e9 / stat(&Row::total, med));
+        std::printf("%s: %.2f %.2f %.2f %.2f %.2f %.2f  cpu %.2f (all threads)  (%.3g particle-steps/s)\n",
+                    med ? "median" : "min", stat(&Row::total, med), stat(&Row::predict, med), stat(&Row::neighbors, med),
+                    stat(&Row::pairs, med), stat(&Row::perdisk, med), stat(&Row::rest, med), stat(&Row::cpu, med),
+                    1e9 / stat(&Row::total, med));
     return 0;
 }

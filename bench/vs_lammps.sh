@@ -21,7 +21,7 @@
 #      LAMMPS=0 (grainscope only)
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")/.." && pwd)"
-GSBIN="$HERE/build/app/grainscope"
+GSBIN=${GSBIN:-$HERE/build/app/grainscope}
 SCENE="$HERE/scenes/lammps_compression.toml"
 PEER="$(cd "${PEER:-$HERE/../shared/peers/lammps}" && pwd)"
 REPS=${REPS:-5}; NWARM=${NWARM:-2000}; NSTEPS=${NSTEPS:-20000}; ERATE=${ERATE:-0.003}

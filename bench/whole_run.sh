@@ -15,7 +15,7 @@
 #      overrides) WORK (scratch directory, created when missing)
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")/.." && pwd)"
-GSBIN="$HERE/build/app/grainscope"
+GSBIN=${GSBIN:-$HERE/build/app/grainscope}
 SCENE="${1:-$HERE/scenes/biaxial_small.toml}"
 THREADS=${THREADS:-1}; REPS=${REPS:-1}
 WORK=${WORK:-$(mktemp -d -t gs-whole-run.XXXX)}

@@ -1,13 +1,19 @@
 // The force kernels of the step, specialised at compile time for what a phase models.
 //
-// The pair pass computes every listed pair on its own (no writes to the disks), so it
-// runs on any number of threads and the compiler can vectorise it: gathers of the two
-// disks, then straight-line arithmetic with selects instead of branches. Each pair
-// stores its force on i and both torques in arrays parallel to the list.
+// The pair pass walks the list in blocks of kBlock pairs. Within a block the contact law
+// runs as straight-line arithmetic with selects instead of branches on doubles (or floats)
+// only, so that the compiler vectorises it (gathers of the two disks); its results stay in
+// small arrays in the first-level cache. A scalar loop then adds each pair's force to its
+// two disks, in list order: exactly the serial scatter loop, so one thread gives the
+// results of the plain loop bit for bit.
 //
-// The accumulate pass then sums, for each disk, its pairs in list order (exactly the
-// order of a serial scatter loop, so the result does not depend on the thread count),
-// adds the walls and the preparation damping, and gives the second half kick.
+// Threads own contiguous ranges of disks and the pairs whose i is theirs (the list is
+// sorted by i). A pair whose j lies beyond the range adds its share to the thread's spill
+// (one entry per disk between the range's end and the farthest j), which the next range
+// adds after its own pairs: a given thread count gives one result, whatever the scheduling.
+//
+// The per-disk pass then adds the spill, the walls and the preparation damping, and gives
+// the second half kick.
 //
 // Internal to the engine (simulation.cpp and the kernel tests).
 #pragma once
@@ -16,23 +22,28 @@
 #include "params.h"
 #include "state.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
 
 namespace gs::kernel {
 
-// Per-pair results of the last pair pass (not state: recomputed from the state).
+constexpr Index kBlock = 128;
+
+// Derived from the pair list (not state): row[a] .. row[a + 1] are the pairs whose i is a.
 struct PairScratch {
-    std::vector<Real> fx, fy;   // force on i (j gets the opposite)
-    std::vector<Real> tq;       // torques: tq[2k] on i, tq[2k + 1] on j (torque -= tq)
-    // Incidence of the list: the pairs of disk a are inc[first[a]] .. inc[first[a + 1] - 1],
-    // each as 2k (a is pair k's i) or 2k + 1 (a is its j), in increasing k: the order in
-    // which a serial loop over the pairs would add them.
-    std::vector<Index> first, inc;
-    std::vector<std::int32_t> code;   // status after the pass (0 C, 1 S, 2 O), before it is stored
+    std::vector<Index> row;
     std::uint64_t version = ~0ull; // pairs.version of the list described
     Index size = -1;               // its size
+};
+
+// Forces on the disks [base, base + fx.size()) from pairs of the range before them.
+struct Spill {
+    Index base = 0;
+    std::vector<Real> fx, fy, tq;
+    Index k0 = -1, k1 = -1;        // the pairs it was sized for
+    std::uint64_t version = ~0ull; // of the list
 };
 
 // What one range of the pair pass found.
@@ -42,40 +53,46 @@ struct PairStats {
 };
 
 struct Geometry {
-    Real lx = 0, ly = 0;         // periodic box (Periodic kernels)
+    Real lx = 0, ly = 0; // periodic box (Periodic kernels)
     Real inv_lx = 0, inv_ly = 0;
 };
 
-// Pair pass over [k0, k1). T is the arithmetic of the contact law (double or float);
-// the centre differences are taken in double first, so that float keeps the digits of
-// overlaps of 1e-3 r (the difference of two positions of order 1 would lose them).
+// Per-pair results of one block, in the first-level cache.
+struct Block {
+    alignas(64) Real fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock];
+    alignas(64) std::int32_t code[kBlock];
+};
+
+// The contact law of pairs [k0, k1) (at most kBlock of them) into `out`; writes the
+// pairs' spring, fn and ft. T is the arithmetic (double or float); the centre differences
+// are taken in double first, so that float keeps the digits of overlaps of 1e-3 r.
 template <class T, bool Friction, bool Periodic>
-void pairPass(const Particles& p, PairList& c, PairScratch& s, const ContactParams& cp, Real mu, Real dt,
-              Real max_overlap, const Geometry& g, Index k0, Index k1, PairStats& st) {
-    const Index* __restrict I = c.i.data();
-    const Index* __restrict J = c.j.data();
+inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactParams& cp, Real mu, Real dt,
+                                 Real max_overlap, const Geometry& g, Index k0, Index k1, Block& out) {
+    const Index* __restrict I = c.i.data() + k0;
+    const Index* __restrict J = c.j.data() + k0;
     const Real* __restrict x = p.x.data();
     const Real* __restrict y = p.y.data();
     const Real* __restrict vx = p.vx.data();
     const Real* __restrict vy = p.vy.data();
     const Real* __restrict w = p.omega.data();
     const Real* __restrict r = p.r.data();
-    Real* __restrict spring = c.spring.data();
-    Real* __restrict fn_out = c.fn.data();
-    Real* __restrict ft_out = c.ft.data();
-    std::uint8_t* __restrict status = reinterpret_cast<std::uint8_t*>(c.status.data());
-    Real* __restrict pfx = s.fx.data();
-    Real* __restrict pfy = s.fy.data();
-    Real* __restrict ptq = s.tq.data();
+    Real* __restrict spring = c.spring.data() + k0;
+    Real* __restrict fn_out = c.fn.data() + k0;
+    Real* __restrict ft_out = c.ft.data() + k0;
+    Real* __restrict bfx = out.fx;
+    Real* __restrict bfy = out.fy;
+    Real* __restrict bti = out.ti;
+    Real* __restrict btj = out.tj;
+    std::int32_t* __restrict code = out.code;
     const T kn = T(cp.kn), kt = T(cp.kt), gn = T(cp.gamma_n), gt = T(cp.gamma_t), muT = T(mu), dtT = T(dt);
-    const T mov = T(max_overlap);
-    std::int32_t* __restrict code = s.code.data();
-    std::int64_t over = 0;
+    const T mov = T(max_overlap), inv_kt = T(1) / kt;
     constexpr std::int32_t C = 0, S = 1, O = 2;
-    // 1. The contact law, on doubles (or floats) only: one vector width for the whole loop.
+    std::int64_t over = 0;
+    const Index m = k1 - k0;
 #pragma GCC ivdep // pairs write only their own slots; the gathers read the disks
-    for (Index k = k0; k < k1; ++k) {
-        const Index a = I[k], b = J[k];
+    for (Index q = 0; q < m; ++q) {
+        const Index a = I[q], b = J[q];
         Real dxd = x[a] - x[b], dyd = y[a] - y[b];
         if constexpr (Periodic) {
             dxd -= g.lx * std::nearbyint(dxd * g.inv_lx);
@@ -86,8 +103,8 @@ void pairPass(const Particles& p, PairList& c, PairScratch& s, const ContactPara
         const T rs = ra + rb;
         const T d2 = dx * dx + dy * dy;
         const bool touch = d2 < rs * rs;
-        const T d = std::sqrt(d2);
-        const T nx = dx / d, ny = dy / d;
+        const T d = std::sqrt(d2), inv_d = T(1) / d;
+        const T nx = dx * inv_d, ny = dy * inv_d;
         const T delta = rs - d;
         const T dvx = T(vx[a]) - T(vx[b]), dvy = T(vy[a]) - T(vy[b]);
         const T vn = dvx * nx + dvy * ny;
@@ -101,46 +118,138 @@ void pairPass(const Particles& p, PairList& c, PairScratch& s, const ContactPara
         if constexpr (Friction) {
             const T tx = -ny, ty = nx;
             const T vt = dvx * tx + dvy * ty;
-            const T rate = -ra * T(w[a]) - rb * T(w[b]) + rs / d * vt;
-            T sp = T(spring[k]) + rate * dtT;
+            const T rate = -ra * T(w[a]) - rb * T(w[b]) + rs * inv_d * vt;
+            T sp = T(spring[q]) + rate * dtT;
             T f = -kt * sp - gt * rate;
             const T limit = muT * fn;
             const bool slide = std::abs(f) > limit;
             const T fcap = std::copysign(limit, f);
-            const T spcap = -(fcap + gt * rate) / kt;
+            const T spcap = -(fcap + gt * rate) * inv_kt;
             f = slide ? fcap : f;
             sp = slide ? spcap : sp;
             ft = touch ? f : T(0);
-            spring[k] = touch ? Real(sp) : Real(0);
+            spring[q] = touch ? Real(sp) : Real(0);
             after = touch ? (slide ? S : C) : O;
-            const T la = d * ra / rs;
-            ptq[2 * k] = Real(la * ft);
-            ptq[2 * k + 1] = Real((d - la) * ft);
+            const T la = d * (ra / rs);
+            bti[q] = Real(la * ft);
+            btj[q] = Real((d - la) * ft);
+            bfx[q] = Real(fn * nx - ft * ny);
+            bfy[q] = Real(fn * ny + ft * nx);
         } else {
-            spring[k] = 0;
+            spring[q] = 0;
+            bfx[q] = Real(fn * nx);
+            bfy[q] = Real(fn * ny);
         }
-        code[k] = after;
-        fn_out[k] = Real(fn);
-        ft_out[k] = Real(ft);
-        if constexpr (Friction) {
-            pfx[k] = Real(fn * nx - ft * ny);
-            pfy[k] = Real(fn * ny + ft * nx);
-        } else {
-            pfx[k] = Real(fn * nx);
-            pfy[k] = Real(fn * ny);
-        }
+        code[q] = after;
+        fn_out[q] = Real(fn);
+        ft_out[q] = Real(ft);
     }
-    // 2. The status and its transitions, on small integers.
+    return over;
+}
+
+// Pair pass of one thread: the disks [a0, a1) and their pairs [k0, k1) = row[a0] .. row[a1].
+// Sets the disks' fx, fy (and torque) to the sum of their pairs of this range in list
+// order; shares of disks beyond a1 go to `spill` (base a1, sized for the farthest j).
+// Blocks hold whole disks (at most kBlock pairs), so that the sum of each disk's own pairs
+// runs in a register: a sum in memory would chain every pair to the store before it.
+template <class T, bool Friction, bool Periodic>
+void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& cp, Real mu, Real dt,
+              Real max_overlap, const Geometry& g, Index a0, Index a1, Spill& spill, PairStats& st) {
+    Real* __restrict fx = p.fx.data();
+    Real* __restrict fy = p.fy.data();
+    Real* __restrict tq = p.torque.data();
+    const Index* __restrict J = c.j.data();
+    std::uint8_t* __restrict status = reinterpret_cast<std::uint8_t*>(c.status.data());
+    const Index k0 = row[a0], k1 = row[a1];
+    for (Index a = a0; a < a1; ++a) fx[a] = fy[a] = tq[a] = 0;
+    // The farthest j beyond the range: found once per list (and range), not every step.
+    if (spill.version != c.version || spill.base != a1 || spill.k0 != k0 || spill.k1 != k1) {
+        Index span = 0;
+        for (Index k = k0; k < k1; ++k) span = J[k] - a1 + 1 > span ? J[k] - a1 + 1 : span;
+        spill.base = a1;
+        spill.k0 = k0;
+        spill.k1 = k1;
+        spill.version = c.version;
+        spill.fx.resize(static_cast<std::size_t>(span));
+        spill.fy.resize(static_cast<std::size_t>(span));
+        spill.tq.resize(static_cast<std::size_t>(span));
+    }
+    std::fill(spill.fx.begin(), spill.fx.end(), Real(0));
+    std::fill(spill.fy.begin(), spill.fy.end(), Real(0));
+    std::fill(spill.tq.begin(), spill.tq.end(), Real(0));
+    Real* __restrict sfx = spill.fx.data() - a1; // indexed by disk
+    Real* __restrict sfy = spill.fy.data() - a1;
+    Real* __restrict stq = spill.tq.data() - a1;
     std::int64_t cs = 0, sc = 0, so = 0, co = 0, os = 0, oc = 0;
-    for (Index k = k0; k < k1; ++k) {
-        const std::int32_t before = status[k], after = code[k];
-        status[k] = static_cast<std::uint8_t>(after);
-        cs += (before == C) & (after == S);
-        sc += (before == S) & (after == C);
-        so += (before == S) & (after == O);
-        co += (before == C) & (after == O);
-        os += (before == O) & (after == S);
-        oc += (before == O) & (after == C);
+    constexpr std::int32_t C = 0, S = 1, O = 2;
+    Block blk;
+    Index d0 = a0;
+    while (d0 < a1) {
+        // The disks [d0, d1) whose pairs fit in one block (a disk has far fewer than kBlock).
+        Index d1 = d0 + 1;
+        while (d1 < a1 && row[d1 + 1] - row[d0] <= kBlock) ++d1;
+        const Index b0 = row[d0], b1 = row[d1];
+        if (b1 - b0 > kBlock) { // one disk with more pairs than a block: in pieces, in order
+            for (Index q0 = b0; q0 < b1; q0 += kBlock) {
+                const Index q1 = q0 + kBlock < b1 ? q0 + kBlock : b1;
+                st.over += contactBlock<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, q0, q1, blk);
+                for (Index k = q0; k < q1; ++k) {
+                    const Index q = k - q0, a = d0, b = J[k];
+                    fx[a] += blk.fx[q];
+                    fy[a] += blk.fy[q];
+                    if constexpr (Friction) tq[a] -= blk.ti[q];
+                    Real* ox = b < a1 ? fx : sfx;
+                    Real* oy = b < a1 ? fy : sfy;
+                    Real* ot = b < a1 ? tq : stq;
+                    ox[b] -= blk.fx[q];
+                    oy[b] -= blk.fy[q];
+                    if constexpr (Friction) ot[b] -= blk.tj[q];
+                    const std::int32_t before = status[k], after = blk.code[q];
+                    cs += (before == C) & (after == S);
+                    sc += (before == S) & (after == C);
+                    so += (before == S) & (after == O);
+                    co += (before == C) & (after == O);
+                    os += (before == O) & (after == S);
+                    oc += (before == O) & (after == C);
+                    status[k] = static_cast<std::uint8_t>(after);
+                }
+            }
+            d0 = d1;
+            continue;
+        }
+        st.over += contactBlock<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, b0, b1, blk);
+        for (Index a = d0; a < d1; ++a) {
+            Real sx = fx[a], sy = fy[a], st_ = tq[a];
+            for (Index k = row[a]; k < row[a + 1]; ++k) {
+                const Index q = k - b0, b = J[k];
+                sx += blk.fx[q];
+                sy += blk.fy[q];
+                if constexpr (Friction) st_ -= blk.ti[q];
+                if (b < a1) [[likely]] {
+                    fx[b] -= blk.fx[q];
+                    fy[b] -= blk.fy[q];
+                    if constexpr (Friction) tq[b] -= blk.tj[q];
+                } else {
+                    sfx[b] -= blk.fx[q];
+                    sfy[b] -= blk.fy[q];
+                    if constexpr (Friction) stq[b] -= blk.tj[q];
+                }
+            }
+            fx[a] = sx;
+            fy[a] = sy;
+            tq[a] = st_;
+        }
+        for (Index k = b0; k < b1; ++k) {
+            const std::int32_t before = status[k], after = blk.code[k - b0];
+            cs += (before == C) & (after == S);
+            sc += (before == S) & (after == C);
+            so += (before == S) & (after == O);
+            co += (before == C) & (after == O);
+            os += (before == O) & (after == S);
+            oc += (before == O) & (after == C);
+            status[k] = static_cast<std::uint8_t>(after);
+        }
+        d0 = d1;
     }
     st.count[kCS] += cs;
     st.count[kSC] += sc;
@@ -148,7 +257,6 @@ void pairPass(const Particles& p, PairList& c, PairScratch& s, const ContactPara
     st.count[kCO] += co;
     st.count[kOS] += os;
     st.count[kOC] += oc;
-    st.over += over;
 }
 
 enum class Damping { None, Global, Particle };
@@ -159,25 +267,31 @@ struct WallTouch {
     Real left, right, bottom, top;
 };
 
-// What the accumulate pass needs besides the arrays.
+// Adds the shares that `s` holds for the disks [a0, a1).
+inline void accumulateSpill(Particles& p, const Spill& s, Index a0, Index a1, bool torque) {
+    const Index b = s.base > a0 ? s.base : a0;
+    const Index e = a1 < s.base + static_cast<Index>(s.fx.size()) ? a1 : s.base + static_cast<Index>(s.fx.size());
+    for (Index a = b; a < e; ++a) {
+        p.fx[a] += s.fx[a - s.base];
+        p.fy[a] += s.fy[a - s.base];
+        if (torque) p.torque[a] += s.tq[a - s.base];
+    }
+}
+
+// What the per-disk pass needs besides the arrays.
 struct AccumulateInput {
     const Walls* walls = nullptr;
+    const Spill* spill = nullptr; // of the range before (or none)
     ContactParams contact;
     Real cx = 0, cy = 0;  // global damping: c_g V_cm (force per unit mass)
     Real c = 0;           // particle damping rate
     Real half_dt = 0;     // kick: v += half_dt f / m
 };
 
-// Accumulate pass over the disks [a0, a1): pair sums in list order, walls, damping, and
-// (Kick) the second half kick. Wall contacts are appended to `touches` in slot order.
+// Per-disk pass over the disks [a0, a1): the spill of the range before, the walls, the
+// damping and (Kick) the second half kick. Wall contacts go to `touches` in slot order.
 template <bool Friction, bool HasWalls, Damping D, bool Kick>
-void accumulate(Particles& p, const PairScratch& s, const AccumulateInput& in, Index a0, Index a1,
-                std::vector<WallTouch>& touches) {
-    const Index* __restrict first = s.first.data();
-    const Index* __restrict inc = s.inc.data();
-    const Real* __restrict pfx = s.fx.data();
-    const Real* __restrict pfy = s.fy.data();
-    const Real* __restrict ptq = s.tq.data();
+void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std::vector<WallTouch>& touches) {
     const ContactParams cp = in.contact;
     const Real* __restrict x = p.x.data();
     const Real* __restrict y = p.y.data();
@@ -190,19 +304,12 @@ void accumulate(Particles& p, const PairScratch& s, const AccumulateInput& in, I
     Real* __restrict fxo = p.fx.data();
     Real* __restrict fyo = p.fy.data();
     Real* __restrict tqo = p.torque.data();
+    if (in.spill) accumulateSpill(p, *in.spill, a0, a1, Friction);
     const Real half_dt = in.half_dt, cx = in.cx, cy = in.cy, c = in.c;
     Walls wl{};
     if constexpr (HasWalls) wl = *in.walls;
     for (Index a = a0; a < a1; ++a) {
-        Real fx = 0, fy = 0, tq = 0;
-        const Index e1 = first[a + 1];
-        for (Index e = first[a]; e < e1; ++e) {
-            const Index q = inc[e], k = q >> 1;
-            const Real sign = Real(1 - 2 * (q & 1)); // j receives the opposite force: x + (-y) == x - y
-            fx += sign * pfx[k];
-            fy += sign * pfy[k];
-            if constexpr (Friction) tq -= ptq[q];
-        }
+        Real fx = fxo[a], fy = fyo[a], tq = tqo[a];
         if constexpr (HasWalls) {
             const Real ra = r[a];
             const Real dl = ra - (x[a] - wl.x_left), dr = ra - (wl.x_right - x[a]);
@@ -241,7 +348,7 @@ void accumulate(Particles& p, const PairScratch& s, const AccumulateInput& in, I
     }
 }
 
-// Builds the incidence of the list (row, jrow, jpair) for n disks.
-void buildIncidence(const PairList& c, Index n, PairScratch& s);
+// row[a] .. row[a + 1]: the pairs whose i is disk a, for n disks.
+void buildRows(const PairList& c, Index n, PairScratch& s);
 
 } // namespace gs::kernel

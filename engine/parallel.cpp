@@ -1,11 +1,21 @@
 #include "parallel.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <map>
 #include <mutex>
 #include <string>
 
 namespace gs {
+
+namespace {
+// Waiting threads spin this many loads (some microseconds) before they sleep. Longer spins
+// were measured to hurt on this VM: when its second vCPU is busy on the host, a spinning
+// thread only delays the one it waits for. No PAUSE instruction in the loop: hypervisors
+// take a vCPU that keeps pausing off its core (measured: 0.6 ms per hand-over).
+constexpr int kSpins = 20000;
+inline void pause() {}
+} // namespace
 
 int resolveThreads(int n) {
     if (n > 0) return n;
@@ -16,6 +26,11 @@ int resolveThreads(int n) {
     }
     const unsigned hw = std::thread::hardware_concurrency();
     return hw > 0 ? static_cast<int>(hw) : 1;
+}
+
+int defaultThreads(std::int64_t disks, int reserved) {
+    const int cores = std::max(1, resolveThreads(0) - std::max(0, reserved));
+    return std::max(1, std::min(cores, static_cast<int>(disks / kDisksPerThread)));
 }
 
 WorkerPool::WorkerPool(int threads) : threads_(threads < 1 ? 1 : threads) {
@@ -37,10 +52,12 @@ void WorkerPool::dispatch() {
     generation_.notify_all();
     job_(arg_, 0);
     for (int spin = 0; pending_.load(std::memory_order_acquire) != 0; ++spin) {
-        if (spin > 20000) {
-            int left = pending_.load(std::memory_order_acquire);
-            if (left != 0) pending_.wait(left, std::memory_order_acquire);
+        if (spin < kSpins) {
+            pause();
+            continue;
         }
+        const int left = pending_.load(std::memory_order_acquire);
+        if (left != 0) pending_.wait(left, std::memory_order_acquire);
     }
 }
 
@@ -49,7 +66,10 @@ void WorkerPool::work(int t) {
     for (;;) {
         // Spin a little (the next step comes within microseconds), then sleep.
         std::uint32_t g = generation_.load(std::memory_order_acquire);
-        for (int spin = 0; g == seen && spin < 20000; ++spin) g = generation_.load(std::memory_order_acquire);
+        for (int spin = 0; g == seen && spin < kSpins; ++spin) {
+            pause();
+            g = generation_.load(std::memory_order_acquire);
+        }
         while (g == seen) {
             generation_.wait(seen, std::memory_order_acquire);
             g = generation_.load(std::memory_order_acquire);

@@ -19,6 +19,14 @@ namespace gs {
 // (a positive integer), else std::thread::hardware_concurrency() (at least 1).
 int resolveThreads(int n);
 
+// Below this many disks per thread a step is too short for the hand-over between threads
+// to pay (measured: bench/results/*-threads.txt).
+constexpr int kDisksPerThread = 2048;
+
+// The default of integrator.threads = 0: resolveThreads(0) less `reserved` cores (the
+// renderer's while filming), at most one thread per kDisksPerThread disks, at least 1.
+int defaultThreads(std::int64_t disks, int reserved = 0);
+
 class WorkerPool {
 public:
     explicit WorkerPool(int threads);

@@ -59,7 +59,9 @@ StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const R
         sim.step();
         const State& st = sim.state();
         // Every phase entered, also those a zero-length stage skipped within one step.
-        if (st.protocol.phase != before && before != Phase::Free)
+        if (st.protocol.phase != before && before == Phase::Fire) // FIRE goes straight to loading
+            for (Observer* o : observers) o->onPhase(sim, st.protocol.phase);
+        else if (st.protocol.phase != before && before != Phase::Free)
             for (int ph = static_cast<int>(before) + 1; ph <= static_cast<int>(st.protocol.phase); ++ph)
                 for (Observer* o : observers) o->onPhase(sim, static_cast<Phase>(ph));
         if (st.protocol.failed && !failed_before)

@@ -70,6 +70,16 @@ State makeInitialState(const SceneParams& sp) {
             s.box.y_lo = sp.periodic.y_lo;
             s.box.lx = sp.periodic.lx;
             s.box.ly = sp.periodic.ly;
+            Real rmax = 0;
+            for (Real r : q.r) rmax = std::max(rmax, r);
+            const Real cell = 2 * rmax + sp.neighbor.skin * rmax;
+            if (sp.periodic.lx < 3 * cell || sp.periodic.ly < 3 * cell) {
+                std::ostringstream m;
+                m << "the periodic box " << sp.periodic.lx << " x " << sp.periodic.ly
+                  << " is too small for disks of r_max = " << rmax << ": each side needs at least three neighbour cells"
+                  << " of 2 r_max + skin = " << cell << ", so at least " << 3 * cell;
+                throw SetupError(m.str());
+            }
         }
         return s;
     }

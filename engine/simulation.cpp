@@ -21,8 +21,10 @@ double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// Free scenes list their disks; biaxial and periodic scenes give the packing's radii
+// (periodic: derived from the packing file, kept in the run file's scene for resume).
 Real smallestRadius(const SceneParams& p) {
-    if (p.type != SceneType::Biaxial) {
+    if (p.type == SceneType::Free) {
         Real r = std::numeric_limits<Real>::infinity();
         for (Real v : p.particles.r) r = std::min(r, v);
         return r;
@@ -31,10 +33,11 @@ Real smallestRadius(const SceneParams& p) {
 }
 
 Real sceneDensity(const SceneParams& p) {
-    return p.type != SceneType::Biaxial ? p.particles.density : p.packing.density;
+    return p.type == SceneType::Free ? p.particles.density : p.packing.density;
 }
 
 } // namespace
+
 
 Real lightestPairContactTime(const SceneParams& p) {
     const Real r = smallestRadius(p);
@@ -49,16 +52,18 @@ Real timeStep(const SceneParams& p) {
     return lightestPairContactTime(p) / p.integrator.steps_per_contact;
 }
 
-Simulation::Simulation(const SceneParams& params, State state, bool forces_valid)
+Simulation::Simulation(const SceneParams& params, State state, bool forces_valid, int reserved_threads)
     : params_(params), state_(std::move(state)) {
     dt_ = timeStep(params_);
     t_c_ = lightestPairContactTime(params_);
     Real rmax = 0;
     for (Real r : state_.particles.r) rmax = std::max(rmax, r);
     skin_ = params_.neighbor.skin * rmax;
-    threads_ = resolveThreads(params_.integrator.threads);
+    threads_ = params_.integrator.threads > 0 ? params_.integrator.threads
+                                              : defaultThreads(state_.particles.size(), reserved_threads);
     pool_ = WorkerPool::shared(threads_);
     pair_stats_.resize(threads_);
+    spills_.resize(threads_);
     touches_.resize(threads_);
     range_max_.resize(threads_);
     updateDrive(state_.time);
@@ -245,7 +250,7 @@ void Simulation::rebuildNeighbors(bool reorder) {
 void Simulation::computeForces(Real spring_dt, bool kick) {
     auto& c = state_.pairs;
     if (scratch_.version != c.version || scratch_.size != c.size())
-        kernel::buildIncidence(c, state_.particles.size(), scratch_);
+        kernel::buildRows(c, state_.particles.size(), scratch_);
     kernel::PairStats total;
     const auto t0 = Clock::now();
     if (params_.integrator.precision == Precision::Float)
@@ -276,15 +281,17 @@ void Simulation::pairPass(Real spring_dt, kernel::PairStats& total) {
         g.inv_lx = 1 / g.lx;
         g.inv_ly = 1 / g.ly;
     }
-    forEachRange(c.size(), [&](int t, Index k0, Index k1) {
+    forEachRange(p.size(), [&](int t, Index a0, Index a1) {
         kernel::PairStats& st = pair_stats_[t];
         st = {};
+        kernel::Spill& sp = spills_[t];
+        const Index* row = scratch_.row.data();
         if (mu > 0) {
-            if (periodic) kernel::pairPass<T, true, true>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
-            else kernel::pairPass<T, true, false>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
+            if (periodic) kernel::pairPass<T, true, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
+            else kernel::pairPass<T, true, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
         } else {
-            if (periodic) kernel::pairPass<T, false, true>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
-            else kernel::pairPass<T, false, false>(p, c, scratch_, cp, mu, spring_dt, max_ov, g, k0, k1, st);
+            if (periodic) kernel::pairPass<T, false, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
+            else kernel::pairPass<T, false, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
         }
     });
     for (int t = 0; t < threads_; ++t) {
@@ -363,13 +370,17 @@ void Simulation::accumulatePass(bool kick) {
     forEachRange(n, [&](int t, Index a0, Index a1) {
         auto& touches = touches_[t];
         touches.clear();
+        kernel::AccumulateInput mine = in;
+        // Shares of the ranges before this one (their pairs reaching into it), in range order.
+        for (int u = 0; u + 1 < t; ++u) kernel::accumulateSpill(p, spills_[u], a0, a1, friction);
+        mine.spill = t > 0 ? &spills_[t - 1] : nullptr;
         // Compile-time variants: friction (torques), walls, damping kind, kick.
         auto run = [&](auto fr, auto wl, auto kk) {
             constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
             switch (damping) {
-            case kernel::Damping::None: kernel::accumulate<F, W, kernel::Damping::None, K>(p, scratch_, in, a0, a1, touches); break;
-            case kernel::Damping::Global: kernel::accumulate<F, W, kernel::Damping::Global, K>(p, scratch_, in, a0, a1, touches); break;
-            case kernel::Damping::Particle: kernel::accumulate<F, W, kernel::Damping::Particle, K>(p, scratch_, in, a0, a1, touches); break;
+            case kernel::Damping::None: kernel::accumulate<F, W, kernel::Damping::None, K>(p, mine, a0, a1, touches); break;
+            case kernel::Damping::Global: kernel::accumulate<F, W, kernel::Damping::Global, K>(p, mine, a0, a1, touches); break;
+            case kernel::Damping::Particle: kernel::accumulate<F, W, kernel::Damping::Particle, K>(p, mine, a0, a1, touches); break;
             }
         };
         using Y = std::true_type;
@@ -577,9 +588,15 @@ Real Simulation::elasticEnergy() const {
     const auto& c = state_.pairs;
     const ContactParams& cp = params_.contact;
     Real e = 0;
+    const Box& box = state_.box;
     for (Index k = 0; k < c.size(); ++k) {
         const Index a = c.i[k], b = c.j[k];
-        const Real d = std::hypot(p.x[a] - p.x[b], p.y[a] - p.y[b]);
+        Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
+        if (box.periodic) {
+            dx -= box.lx * std::nearbyint(dx / box.lx);
+            dy -= box.ly * std::nearbyint(dy / box.ly);
+        }
+        const Real d = std::hypot(dx, dy);
         const Real delta = p.r[a] + p.r[b] - d;
         if (delta <= 0) continue;
         e += cp.kn * delta * delta + cp.kt * c.spring[k] * c.spring[k];
@@ -608,6 +625,9 @@ void Simulation::checkState() const {
                 fail("non-finite position or velocity of disk " + std::to_string(p.id[k]));
         fail("non-finite wall position or velocity");
     }
+    // A deforming periodic box does work on the disks that is not counted (it would cost a
+    // sum over the contacts every step): no energy balance there, the other checks stay.
+    if (state_.box.periodic && params_.periodic.erate_y != 0) return;
     const Real e = kineticEnergy() + wallKineticEnergy() + elasticEnergy();
     const Real allowed = state_.energy0 + state_.work;
     const Real scale = std::abs(state_.energy0) + std::abs(state_.work);

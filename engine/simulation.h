@@ -54,7 +54,9 @@ class Simulation {
 public:
     // `state` must hold the disks (and walls for biaxial scenes); forces are computed
     // at once unless `forces_valid` (a restored checkpoint) says they already are.
-    Simulation(const SceneParams& params, State state, bool forces_valid = false);
+    // `reserved_threads`: cores that something else beside the engine keeps busy (the
+    // renderer's thread while filming); the default thread count leaves them free.
+    Simulation(const SceneParams& params, State state, bool forces_valid = false, int reserved_threads = 0);
 
     void step();
 
@@ -121,6 +123,7 @@ private:
     std::shared_ptr<WorkerPool> pool_;
     kernel::PairScratch scratch_;
     std::vector<kernel::PairStats> pair_stats_;
+    std::vector<kernel::Spill> spills_;
     std::vector<std::vector<kernel::WallTouch>> touches_;
     struct RangeMax { Real v2 = 0, ref2 = 0; Index fastest = 0; };
     std::vector<RangeMax> range_max_;

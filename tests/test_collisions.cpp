@@ -24,12 +24,13 @@ struct Measured {
     Real e, duration, dt;
 };
 
-Measured headOn(Real gamma) {
+Measured headOn(Real gamma, Precision precision = Precision::Double, Real steps_per_contact = 2000) {
     const Real r = 0.01, v = 0.1;
     SceneParams p = test::freeScene({{-r - 1e-4, 0, r, v, 0}, {r + 1e-4, 0, r, -v, 0}}, 0.01);
     p.contact.gamma_n = p.contact.gamma_t = gamma;
     p.contact.mu = 0.25;
-    p.integrator.steps_per_contact = 2000;
+    p.integrator.steps_per_contact = steps_per_contact;
+    p.integrator.precision = precision;
     Simulation sim(p, makeInitialState(p));
     int force_steps = 0;
     while (!sim.done()) {
@@ -59,6 +60,20 @@ TEST_P(HeadOn, RestitutionAndDurationMatchTheExactSolution) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Damping, HeadOn, ::testing::Values(0.0, 0.02, 0.05, 0.19, 0.4));
+
+// Single precision: the restitution of the paper's pair at the run's time step (t_c/50) and
+// at a fine one moves by far less than the time step itself moves it.
+TEST(HeadOnFloat, RestitutionInFloatAgreesWithDoubleToFloatPrecision) {
+    const Real m = kPi * 0.01 * 0.01;
+    const Real e_exact = exactCollision(1600, 0.19, m / 2).first;
+    for (Real spc : {50.0, 2000.0}) {
+        const Measured d = headOn(0.19, Precision::Double, spc), f = headOn(0.19, Precision::Float, spc);
+        std::printf("steps_per_contact %g: e exact %.7f, double %.7f (error %.2e), float %.7f (error %.2e)\n", spc,
+                    e_exact, d.e, d.e - e_exact, f.e, f.e - e_exact);
+        EXPECT_NEAR(f.e, d.e, 1e-5) << spc;
+        EXPECT_EQ(f.duration, d.duration) << spc;
+    }
+}
 
 TEST(Collision, ObliqueGrossSlidingGivesMuImpulseRatioAndSpin) {
     const Real r = 0.01, vn = 0.05, vt = 0.15, mu = 0.25; // vt > 3 mu (1 + e) vn <= 0.075

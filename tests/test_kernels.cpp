@@ -56,15 +56,21 @@ void expectKernelMatchesLaw(bool friction, bool periodic) {
     ContactParams cp;
     const Real mu = friction ? 0.25 : 0, dt = 1e-5, max_ov = 0.04;
     PairList ref = s.c;
-    kernel::PairScratch scratch;
-    kernel::buildIncidence(s.c, s.p.size(), scratch);
     kernel::PairStats st;
+    kernel::Spill spill;
     kernel::Geometry g;
     if (periodic) g = {s.box.lx, s.box.ly, 1 / s.box.lx, 1 / s.box.ly};
-    if (friction && periodic) kernel::pairPass<double, true, true>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
-    if (friction && !periodic) kernel::pairPass<double, true, false>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
-    if (!friction && periodic) kernel::pairPass<double, false, true>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
-    if (!friction && !periodic) kernel::pairPass<double, false, false>(s.p, s.c, scratch, cp, mu, dt, max_ov, g, 0, s.c.size(), st);
+    const Index n = s.p.size();
+    kernel::PairScratch rows;
+    kernel::buildRows(s.c, n, rows);
+    const Index* row = rows.row.data();
+    if (friction && periodic) kernel::pairPass<double, true, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
+    if (friction && !periodic) kernel::pairPass<double, true, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
+    if (!friction && periodic) kernel::pairPass<double, false, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
+    if (!friction && !periodic) kernel::pairPass<double, false, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
+    EXPECT_TRUE(spill.fx.empty()) << "one range: nothing beyond it";
+    // The serial scatter of the one-pair law, in list order.
+    std::vector<Real> fx(n, 0), fy(n, 0), tq(n, 0);
     std::int64_t touching = 0, sliding = 0, over = 0, transitions[kTransitionCount] = {};
     for (Index k = 0; k < ref.size(); ++k) {
         const Index a = ref.i[k], b = ref.j[k];
@@ -78,7 +84,7 @@ void expectKernelMatchesLaw(bool friction, bool periodic) {
         Real fn = 0, ft = 0, spring = 0;
         if (d < rs) {
             ++touching;
-            PairKinematics kin{dx / d, dy / d, d, rs - d, s.p.vx[a] - s.p.vx[b], s.p.vy[a] - s.p.vy[b],
+            PairKinematics kin{dx * (1 / d), dy * (1 / d), d, rs - d, s.p.vx[a] - s.p.vx[b], s.p.vy[a] - s.p.vy[b],
                                s.p.omega[a], s.p.omega[b], s.p.r[a], s.p.r[b]};
             const PairForce f = computePairForce(cp, mu, kin, ref.spring[k], dt);
             want = f.status;
@@ -87,16 +93,14 @@ void expectKernelMatchesLaw(bool friction, bool periodic) {
             spring = f.spring;
             if (f.status == ContactStatus::Sliding) ++sliding;
             if (kin.delta - max_ov * std::min(s.p.r[a], s.p.r[b]) > 0) ++over;
-            const Real fx = f.fn * kin.nx - f.ft * kin.ny, fy = f.fn * kin.ny + f.ft * kin.nx;
-            ASSERT_EQ(scratch.fx[k], fx) << k;
-            ASSERT_EQ(scratch.fy[k], fy) << k;
-            if (friction) {
-                const Real la = leverArm(s.p.r[a], s.p.r[b], d);
-                ASSERT_EQ(scratch.tq[2 * k], la * f.ft) << k;
-                ASSERT_EQ(scratch.tq[2 * k + 1], (d - la) * f.ft) << k;
-            }
-        } else {
-            ASSERT_EQ(scratch.fx[k], 0) << k;
+            const Real px = f.fn * kin.nx - f.ft * kin.ny, py = f.fn * kin.ny + f.ft * kin.nx;
+            fx[a] += px;
+            fy[a] += py;
+            fx[b] -= px;
+            fy[b] -= py;
+            const Real la = leverArm(s.p.r[a], s.p.r[b], d);
+            tq[a] -= la * f.ft;
+            tq[b] -= (d - la) * f.ft;
         }
         const auto before = ref.status[k];
         if (before != want) {
@@ -111,8 +115,15 @@ void expectKernelMatchesLaw(bool friction, bool periodic) {
         ASSERT_EQ(s.c.ft[k], ft) << k;
         ASSERT_EQ(s.c.spring[k], spring) << k;
     }
+    for (Index a = 0; a < n; ++a) {
+        ASSERT_EQ(s.p.fx[a], fx[a]) << a;
+        ASSERT_EQ(s.p.fy[a], fy[a]) << a;
+        ASSERT_EQ(s.p.torque[a], tq[a]) << a;
+    }
     EXPECT_GT(touching, 300) << "the test packing should be dense";
-    if (friction) EXPECT_GT(sliding, 10) << "some contacts should slide";
+    if (friction) {
+        EXPECT_GT(sliding, 10) << "some contacts should slide";
+    }
     EXPECT_GT(over, 0);
     EXPECT_EQ(st.over, over);
     for (int t = 0; t < kTransitionCount; ++t) EXPECT_EQ(st.count[t], transitions[t]) << t;
@@ -123,29 +134,25 @@ TEST(Kernels, FrictionlessPairPassEqualsTheContactLawBitForBit) { expectKernelMa
 TEST(Kernels, PeriodicPairPassEqualsTheContactLawWithMinimumImage) { expectKernelMatchesLaw(true, true); }
 TEST(Kernels, PeriodicFrictionlessPairPassEqualsTheContactLaw) { expectKernelMatchesLaw(false, true); }
 
-// The accumulate pass adds each disk's pairs in list order: exactly the serial scatter loop.
-TEST(Kernels, AccumulateEqualsTheSerialScatterOfPairForces) {
-    Packed s = packed(500, false, 5);
-    kernel::PairScratch scratch;
-    kernel::buildIncidence(s.c, s.p.size(), scratch);
+// Two ranges: the first's pairs reaching into the second go to its spill, and the sums
+// agree with one range to round-off (the spill is added after the second range's own pairs).
+TEST(Kernels, TwoRangesWithASpillAgreeWithOneRange) {
+    Packed one = packed(600, false, 5), two = one;
+    kernel::PairScratch rows;
+    kernel::buildRows(two.c, two.p.size(), rows);
     kernel::PairStats st;
-    kernel::pairPass<double, true, false>(s.p, s.c, scratch, ContactParams{}, 0.25, 1e-5, 1, {}, 0, s.c.size(), st);
-    std::vector<Real> fx(s.p.size(), 0), fy(s.p.size(), 0), tq(s.p.size(), 0);
-    for (Index k = 0; k < s.c.size(); ++k) {
-        fx[s.c.i[k]] += scratch.fx[k];
-        fy[s.c.i[k]] += scratch.fy[k];
-        fx[s.c.j[k]] -= scratch.fx[k];
-        fy[s.c.j[k]] -= scratch.fy[k];
-        tq[s.c.i[k]] -= scratch.tq[2 * k];
-        tq[s.c.j[k]] -= scratch.tq[2 * k + 1];
-    }
-    kernel::AccumulateInput in;
-    std::vector<kernel::WallTouch> touches;
-    kernel::accumulate<true, false, kernel::Damping::None, false>(s.p, scratch, in, 0, s.p.size(), touches);
-    for (Index a = 0; a < s.p.size(); ++a) {
-        ASSERT_EQ(s.p.fx[a], fx[a]) << a;
-        ASSERT_EQ(s.p.fy[a], fy[a]) << a;
-        ASSERT_EQ(s.p.torque[a], tq[a]) << a;
+    kernel::Spill s1, s2, s3;
+    const Index n = one.p.size(), h = n / 2;
+    const Index* row = rows.row.data();
+    kernel::pairPass<double, true, false>(one.p, one.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, s1, st);
+    kernel::pairPass<double, true, false>(two.p, two.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, 0, h, s2, st);
+    kernel::pairPass<double, true, false>(two.p, two.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, h, n, s3, st);
+    EXPECT_FALSE(s2.fx.empty()) << "pairs of the first half reach into the second";
+    EXPECT_TRUE(s3.fx.empty());
+    kernel::accumulateSpill(two.p, s2, h, n, true);
+    for (Index a = 0; a < n; ++a) {
+        ASSERT_NEAR(two.p.fx[a], one.p.fx[a], 1e-12 * (1 + std::abs(one.p.fx[a]))) << a;
+        ASSERT_NEAR(two.p.torque[a], one.p.torque[a], 1e-12 * (1 + std::abs(one.p.torque[a]))) << a;
     }
 }
 
@@ -155,13 +162,13 @@ TEST(Kernels, AccumulateEqualsTheSerialScatterOfPairForces) {
 TEST(Kernels, FloatAgreesWithDoubleToFloatPrecision) {
     Packed s = packed(600, false, 3);
     Packed f = s;
-    kernel::PairScratch sd, sf;
-    kernel::buildIncidence(s.c, s.p.size(), sd);
-    kernel::buildIncidence(f.c, f.p.size(), sf);
     kernel::PairStats st;
-    // Overlaps from 1e-3 r: move the disks of the list's first pairs to that overlap.
-    kernel::pairPass<double, true, false>(s.p, s.c, sd, ContactParams{}, 0.25, 1e-5, 1, {}, 0, s.c.size(), st);
-    kernel::pairPass<float, true, false>(f.p, f.c, sf, ContactParams{}, 0.25, 1e-5, 1, {}, 0, f.c.size(), st);
+    kernel::Spill sp;
+    const Index n = s.p.size();
+    kernel::PairScratch rows;
+    kernel::buildRows(s.c, n, rows);
+    kernel::pairPass<double, true, false>(s.p, s.c, rows.row.data(), ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, sp, st);
+    kernel::pairPass<float, true, false>(f.p, f.c, rows.row.data(), ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, sp, st);
     int compared = 0;
     for (Index k = 0; k < s.c.size(); ++k) {
         if (s.c.status[k] == ContactStatus::Open || f.c.status[k] == ContactStatus::Open) continue;
@@ -171,7 +178,9 @@ TEST(Kernels, FloatAgreesWithDoubleToFloatPrecision) {
         ++compared;
         const Real fn_scale = ContactParams{}.kn * delta;
         EXPECT_NEAR(f.c.fn[k], s.c.fn[k], 2e-4 * fn_scale) << k << " delta/r = " << delta / s.p.r[a];
-        if (s.c.status[k] == f.c.status[k]) EXPECT_NEAR(f.c.ft[k], s.c.ft[k], 2e-4 * fn_scale) << k;
+        if (s.c.status[k] == f.c.status[k]) {
+            EXPECT_NEAR(f.c.ft[k], s.c.ft[k], 2e-4 * fn_scale) << k;
+        }
     }
     EXPECT_GT(compared, 200);
 }
@@ -203,16 +212,20 @@ void expectSameState(const State& a, const State& b) {
     EXPECT_EQ(a.transitions, b.transitions);
 }
 
-TEST(Threads, EachThreadCountReproducesItselfAndAllAgreeBitForBit) {
+TEST(Threads, EachThreadCountReproducesItselfBitForBit) {
     const Simulation one = denseRun(1), one_again = denseRun(1), two = denseRun(2), two_again = denseRun(2),
-                     three = denseRun(3);
+                     three = denseRun(3), three_again = denseRun(3);
+    expectSameState(three.state(), three_again.state());
     EXPECT_EQ(two.threads(), 2);
     EXPECT_EQ(three.threads(), 3);
     expectSameState(one.state(), one_again.state());
     expectSameState(two.state(), two_again.state());
-    // The sums are taken in the same order whatever the split: every count gives one result.
-    expectSameState(one.state(), two.state());
-    expectSameState(one.state(), three.state());
+    // Other counts add the shares across a range boundary in another order: round-off only.
+    const auto& p1 = one.state().particles;
+    const auto& p3 = three.state().particles;
+    Real worst = 0;
+    for (Index k = 0; k < p1.size(); ++k) worst = std::max(worst, std::abs(p1.x[k] - p3.x[k]));
+    EXPECT_LT(worst, 1e-9);
     EXPECT_GT(one.state().pairs.rebuilds, 1) << "the run should rebuild its list on the way";
 }
 
@@ -283,7 +296,7 @@ TEST(Periodic, ConservesMomentumAcrossTheSides) {
     p.type = SceneType::Periodic;
     p.packing.r_min = 0.7 * 0.006;
     p.packing.density = 1;
-    p.periodic = PeriodicParams{0, 0, 0.5, 0.5, 0};
+    p.periodic.lx = p.periodic.ly = 0.5;
     p.contact.mu = 0.25;
     p.integrator.threads = 2;
     Simulation sim(p, makeInitialState(p));
@@ -321,7 +334,7 @@ TEST(Periodic, PressureOfOnePairAcrossTheSideIsFnDOverTwiceTheArea) {
     p.type = SceneType::Periodic;
     p.packing.r_min = 0.01;
     p.packing.density = 1;
-    p.periodic = PeriodicParams{0, 0, 0.5, 0.5, 0};
+    p.periodic.lx = p.periodic.ly = 0.5;
     p.contact.gamma_n = 0;
     p.integrator.threads = 1;
     Simulation sim(p, makeInitialState(p));
