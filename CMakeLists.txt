@@ -75,6 +75,10 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# grainscope step: JSON results (Debian nlohmann-json3-dev) and the prompt's line editing (libedit-dev).
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 # Spectra (Debian libspectra-dev) is header-only: `grainscope modes` needs it.
 find_path(GS_SPECTRA_INCLUDE Spectra/SymEigsShiftSolver.h REQUIRED
           DOC "Spectra headers (Debian package libspectra-dev; tools/install-deps installs it)")

@@ -20,10 +20,14 @@ add_library(grainscope_app STATIC
   snapshot_state.cpp
   lammps_data.cpp
   analysis_commands.cpp
+  param_changes.cpp
+  console/expression.cpp
+  console/session.cpp
+  console/step_command.cpp
 )
-target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/console)
 target_link_libraries(grainscope_app PUBLIC grainscope_engine grainscope_render tomlplusplus::tomlplusplus fmt::fmt
-                      hdf5::hdf5)
+                      hdf5::hdf5 nlohmann_json::nlohmann_json PkgConfig::LIBEDIT)
 target_compile_definitions(grainscope_app PRIVATE
   GRAINSCOPE_VERSION="${PROJECT_VERSION}"
   GRAINSCOPE_GIT_COMMIT="${GRAINSCOPE_GIT_COMMIT}")

@@ -176,6 +176,7 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     setAttr(g, "f_over_f0_failure", pr.f_over_f0_failure);
     setAttr(g, "step_failure", pr.step_failure);
     setAttr(g, "done", std::int64_t(pr.done));
+    if (pr.load_offset != 0) setAttr(g, "load_offset", pr.load_offset); // a change of load.alpha
 
     setAttr(g, "time", s.time);
     setAttr(g, "step", s.step);
@@ -244,6 +245,7 @@ State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(
     pr.f_over_f0_failure = getAttrDouble(g, "f_over_f0_failure");
     pr.step_failure = getAttrInt(g, "step_failure");
     pr.done = getAttrInt(g, "done") != 0;
+    pr.load_offset = h5::hasAttr(g, "load_offset") ? getAttrDouble(g, "load_offset") : 0;
 
     s.time = getAttrDouble(g, "time");
     s.step = getAttrInt(g, "step");

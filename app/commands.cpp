@@ -4,6 +4,7 @@
 #include "file_lock.h"
 #include "h5.h"
 #include "h5_journal.h"
+#include "param_changes.h"
 #include "frames.h"
 #include "progress.h"
 #include "render_observer.h"
@@ -231,18 +232,26 @@ int resumeCommand(const ResumeOptions& o) {
     h5::silenceErrors();
     h5::setDurableCommits(o.durable);
     std::unique_ptr<Recorder> rec;
-    SceneParams scene;
+    SceneParams scene, changed;
     State st;
     CheckpointInfo info;
     try {
         checkRunFilePath(o.file);
         rec = Recorder::open(o.file);
         scene = parseScene(readSceneText(rec->file(), o.file), o.file + ":/scene");
+        // --set: what may change mid-run, from the checkpoint on (the recorder and /scene
+        // take the new values; the simulation derives them from the old, see setParams).
+        changed = scene;
+        if (!o.sets.empty()) {
+            std::vector<Override> overrides;
+            for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
+            changed = changedScene(scene, overrides, "--set");
+        }
         st = readCheckpoint(rec->file(), &info);
         checkCheckpointFitsScene(st, scene, o.file);
         checkAppendable(rec->file(), o.file);
         // Only once the file is known to be whole: HDF5 itself can crash on some damaged links.
-        rec->setScene(scene);
+        rec->setScene(changed);
         rec->restoreTrigger(h5::openGroup(rec->file(), newestCheckpoint(rec->file())));
     } catch (const LockError& e) {
         printError(fmt::format("cannot resume: {}", e.what()));
@@ -268,6 +277,7 @@ int resumeCommand(const ResumeOptions& o) {
     rec->checkpoint_every = o.checkpoint_every;
     try {
         rec->rollBack(info, st.step, st.time);
+        if (!o.sets.empty()) rec->updateScene(changed);
     } catch (const h5::H5Error& e) {
         h5::stopCommits();
         printError(fmt::format("{}: cannot cut the file back to its checkpoint at t = {:.6g}: {}", o.file, st.time,
@@ -277,6 +287,14 @@ int resumeCommand(const ResumeOptions& o) {
     int code;
     {
         Simulation sim(scene, std::move(st), /*forces_valid=*/true);
+        if (!o.sets.empty()) {
+            const Real dt0 = sim.dt();
+            sim.setParams(changed);
+            if (!o.quiet)
+                std::fprintf(stderr, "grainscope: --set %s from t = %.6g on%s\n", fmt::format("{}", fmt::join(o.sets, ", ")).c_str(),
+                             sim.state().time,
+                             sim.dt() != dt0 ? fmt::format(" (dt {:.6g} -> {:.6g})", dt0, sim.dt()).c_str() : "");
+        }
         RunControl control;
         control.until = o.until;
         code = execute(sim, *rec, control, o.quiet, /*fresh=*/false, o.profile);

@@ -26,6 +26,7 @@ int runCommand(const RunOptions& o);
 
 struct ResumeOptions {
     std::string file;
+    std::vector<std::string> sets;  // section.key=value: what may change mid-run (param_changes.h)
     double until = std::numeric_limits<double>::infinity(); // the run's time t
     bool quiet = false;
     bool profile = false;

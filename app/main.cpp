@@ -1,6 +1,7 @@
 // grainscope: soft-sphere DEM of 2D granular assemblies (Welker & McNamara's biaxial test).
 #include "analysis_commands.h"
 #include "commands.h"
+#include "console/step_command.h"
 #include "events_command.h"
 #include "export_csv.h"
 #include "h5_journal.h"
@@ -37,6 +38,9 @@ int main(int argc, char** argv) {
     auto* s = app.add_subcommand("resume", "Continue a run from its checkpoint, appending to the same file");
     s->add_option("file", resume.file, "Run file (.h5)")->required();
     s->add_option("--until", resume.until, "Stop at this run time t (as in /series/t); default: the scene's own stop");
+    s->add_option("--set", resume.sets,
+                  "Change a parameter from the checkpoint on: section.key=value (repeatable; what may change mid-run: "
+                  "load.alpha, integrator.dt, damping, checks, output and render settings; docs/console.md)");
     s->add_flag("-q,--quiet", resume.quiet, "No progress line and no summary");
     s->add_flag("--profile", resume.profile, "Print the time spent in each stage of the step at the end");
     s->add_option("--checkpoint-every", resume.checkpoint_every, "Wall-clock seconds between checkpoints")
@@ -120,6 +124,18 @@ int main(int argc, char** argv) {
     evc->add_flag("--dry-run", events_dry, "Print the rebuilt events and the comparison; leave the file as it is");
     evc->add_flag("--json", evo.json, "Print JSON");
 
+    gs::StepOptions step;
+    auto* st = app.add_subcommand("step", "The console: advance a run step by step, look, draw, mark and rewind, "
+                                          "change parameters (a prompt, a script or JSON)");
+    st->footer(gs::kStepHelp);
+    st->add_option("target", step.target, "Scene file (.toml) to start, or run file (.h5) to continue from its "
+                                          "checkpoint (the file itself is not changed)")->required();
+    st->add_option("--script", step.script, "Read the commands from this file instead of standard input");
+    st->add_option("--set", step.sets, "Override a scene value when the session opens: section.key=value (repeatable)");
+    st->add_flag("--json", step.json, "Print one JSON object per command result, one a line");
+    st->add_flag("--keep-going", step.keep_going, "In a script, go on after a failed command (exit 2 at the end)");
+    st->add_flag("--echo", step.echo, "Print each command of a script after the prompt before its result (transcripts)");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -144,6 +160,7 @@ int main(int argc, char** argv) {
     int code = gs::kExitUsage;
     if (r->parsed()) code = gs::runCommand(run);
     else if (s->parsed()) code = gs::resumeCommand(resume);
+    else if (st->parsed()) code = gs::stepCommand(step);
     else if (i->parsed()) code = gs::infoCommand(info);
     else if (rd->parsed()) {
         ren.has_step = rd->count("--step") > 0;

@@ -176,10 +176,17 @@ void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t)
     openSeries(static_cast<std::size_t>(info.series_rows));
     openPrecursors(static_cast<std::size_t>(precursor_rows_at_checkpoint_));
     // Snapshots and events of later steps were written after the checkpoint.
+    cutSnapshotsAndEvents(step, held_snaps_.empty() ? step + 1 : held_snaps_.front().step);
+    h5::setAttr(file_, "steps_run", info.steps_run);
+    h5::setAttr(file_, "wall_seconds", info.wall_seconds);
+    last_checkpoint_time_ = t;
+    flush(); // the cut reaches the file before anything new is written
+}
+
+void Recorder::cutSnapshotsAndEvents(std::int64_t step, std::int64_t held_from) {
     h5::Handle snaps = h5::openGroup(file_, "snapshots");
     // Dense snapshots still held by the trigger at the checkpoint were written after it (a
     // stop by --until drains them): they are written again when their turn comes.
-    const std::int64_t held_from = held_snaps_.empty() ? step + 1 : held_snaps_.front().step;
     for (const std::string& name : h5::children(snaps)) {
         const bool ours = name.size() == 10 && name.find_first_not_of("0123456789") == std::string::npos;
         if (!ours) continue;
@@ -196,10 +203,53 @@ void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t)
     h5::Handle events = h5::openGroup(file_, "events");
     for (const std::string& name : h5::children(events))
         if (name != "precursors" && h5::getAttrInt(h5::openGroup(events, name), "step") > step) h5::remove(events, name);
-    h5::setAttr(file_, "steps_run", info.steps_run);
-    h5::setAttr(file_, "wall_seconds", info.wall_seconds);
-    last_checkpoint_time_ = t;
-    flush(); // the cut reaches the file before anything new is written
+}
+
+void Recorder::writeSceneText(const SceneParams& scene) {
+    const std::string text = sceneToToml(scene);
+    h5::writeString(file_, "scene", text);
+    h5::setAttr(file_, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
+}
+
+void Recorder::updateScene(const SceneParams& scene) {
+    scene_ = scene;
+    writeSceneText(scene);
+    flush();
+}
+
+RecorderMark Recorder::mark(const Simulation& sim) const {
+    RecorderMark m;
+    m.step = sim.state().step;
+    m.t = sim.state().time;
+    m.series_rows = static_cast<std::int64_t>(series_->rows());
+    m.precursor_rows = precursors_ ? static_cast<std::int64_t>(precursors_->rows()) : 0;
+    m.scene = scene_;
+    if (detector_) m.detector = detector_->save();
+    m.held_rows = held_rows_;
+    m.held_snaps = held_snaps_;
+    m.keep_from = keep_from_;
+    m.keep_until = keep_until_;
+    m.last_written_t = last_written_t_;
+    m.written_totals = written_totals_;
+    m.direct_snapshot_step = direct_snapshot_step_;
+    return m;
+}
+
+void Recorder::rewind(const RecorderMark& m) {
+    openSeries(static_cast<std::size_t>(m.series_rows));
+    openPrecursors(static_cast<std::size_t>(m.precursor_rows));
+    cutSnapshotsAndEvents(m.step, m.held_snaps.empty() ? m.step + 1 : m.held_snaps.front().step);
+    if (detector_) detector_->restore(m.detector);
+    held_rows_ = m.held_rows;
+    held_snaps_ = m.held_snaps;
+    keep_from_ = m.keep_from;
+    keep_until_ = m.keep_until;
+    last_written_t_ = m.last_written_t;
+    written_totals_ = m.written_totals;
+    direct_snapshot_step_ = m.direct_snapshot_step;
+    scene_ = m.scene;
+    writeSceneText(m.scene);
+    flush();
 }
 
 void Recorder::beginSegment(const Simulation& sim) {

@@ -40,6 +40,21 @@ SnapshotData collectSnapshot(const Simulation& sim);
 void writeSnapshotData(hid_t snapshots_group, const SnapshotData& d);
 SnapshotData readSnapshotData(hid_t group); // the inverse (a group of /snapshots)
 
+// Where a recorder stands in its file, with its trigger's whole state: what `grainscope
+// step`'s `mark` keeps in memory and `rewind` returns to (Recorder::rewind cuts the file back).
+struct RecorderMark {
+    std::int64_t step = 0;
+    double t = 0;
+    std::int64_t series_rows = 0, precursor_rows = 0;
+    SceneParams scene;
+    std::vector<double> detector; // PrecursorDetector::save (empty without the trigger)
+    std::deque<Sample> held_rows;
+    std::deque<SnapshotData> held_snaps;
+    double keep_from = 0, keep_until = 0, last_written_t = 0;
+    TransitionCounts written_totals{};
+    std::int64_t direct_snapshot_step = -1;
+};
+
 class Recorder : public Observer {
 public:
     // A new run file; fails at once (before any simulation) when it cannot be written or
@@ -56,6 +71,16 @@ public:
     void setScene(const SceneParams& scene);
     // Reads the trigger's state from a checkpoint slot (readCheckpoint's extra).
     void restoreTrigger(hid_t slot);
+    // Parameters changed mid-run (param_changes.h): the output cadences and windows change
+    // from now on, /scene is rewritten (with its checksum); the columns and the detector stay.
+    void updateScene(const SceneParams& scene);
+    const SceneParams& scene() const { return scene_; }
+
+    // The recorder's state between two steps of `sim` (after every notification of the step).
+    RecorderMark mark(const Simulation& sim) const;
+    // Back to a mark of this file: rows, precursor rows, snapshots and events written after
+    // it are removed, the trigger's state and /scene are the mark's.
+    void rewind(const RecorderMark& m);
 
     Needs needs() const override { return needs_; }
     bool mayWantDense() const override { return trigger_; }
@@ -92,6 +117,10 @@ private:
     Recorder(std::string path, FileLock lock, h5::Handle file);
     void openSeries(std::size_t cut_to);
     void openPrecursors(std::size_t cut_to);
+    // Removes the snapshots of steps after `step`, the dense ones from `held_from` on (held
+    // at that moment: written again when their turn comes), and the events after `step`.
+    void cutSnapshotsAndEvents(std::int64_t step, std::int64_t held_from);
+    void writeSceneText(const SceneParams& scene);
     double segmentSeconds() const;
     void writeRow(const Sample& s);
     // Writes or drops the held rows and snapshots older than `before`; true when a regular row

@@ -7,6 +7,7 @@ add_library(grainscope_engine STATIC
   simulation.cpp
   kernels.cpp
   parallel.cpp
+  simulation_params.cpp
   observables.cpp
   analysis.cpp
   stiffness.cpp

@@ -543,8 +543,9 @@ Real Simulation::loadForce(Real tl) const {
     const LoadParams& l = params_.load;
     const Real f0 = params_.walls.f0;
     if (tl <= 0) return f0;
-    if (tl < l.ramp_time) return f0 + l.alpha * tl * tl / (2 * l.ramp_time);
-    return f0 + l.alpha * (tl - Real(0.5) * l.ramp_time);
+    const Real offset = state_.protocol.load_offset; // a change of load.alpha (setParams)
+    if (tl < l.ramp_time) return f0 + l.alpha * tl * tl / (2 * l.ramp_time) + offset;
+    return f0 + l.alpha * (tl - Real(0.5) * l.ramp_time) + offset;
 }
 
 Real Simulation::strain() const {

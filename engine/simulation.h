@@ -82,6 +82,13 @@ public:
     // Moves disks to other storage slots (new slot k takes old slot perm[k]).
     void permuteParticles(const std::vector<Index>& perm);
 
+    // Changes the parameters between two steps (grainscope step's `set`, resume --set):
+    // the time step is derived again, and a change of load.alpha keeps the applied load
+    // continuous (the rate changes from now on; ProtocolState::load_offset). The caller
+    // allows only what may change mid-run (app/param_changes.h): not N, radii, masses,
+    // stiffnesses, the skin or the scene type. Implemented in simulation_params.cpp.
+    void setParams(const SceneParams& params);
+
     // The O(N) checks (NaN, energy balance); throws NumericalError.
     void checkState() const;
 

@@ -90,6 +90,9 @@ struct ProtocolState {
     // FIRE preparation (Phase::Fire): the mixing and the steps since the last uphill step.
     Real fire_alpha = 0;
     std::int64_t fire_positive = 0;
+    // Added to the load law f_y(t) so that it stays continuous when load.alpha changes
+    // mid-run (Simulation::setParams); 0 for a run that never changed it.
+    Real load_offset = 0;
 };
 
 struct State {

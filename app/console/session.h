@@ -1,0 +1,135 @@
+// The console's command layer: one Session holds a simulation, its recording and the
+// console's own bookkeeping, and executes command lines, returning structured results. The
+// prompt, the script runner and --json (console/step_command.cpp) are thin layers over
+// execute(); a future workbench calls the same API.
+//
+// The session records like `grainscope run`: into a scratch run file (a copy of FILE.h5
+// when started from one) with the same recorder, so the rows, snapshots, events and the
+// trigger are those of a straight run, and `save FILE.h5` writes a file that `grainscope
+// resume` continues. `mark` keeps the simulation (a value type), the console's bookkeeping
+// and the recorder's state in memory; `rewind` returns to them bit-identically and cuts the
+// scratch file back.
+#pragma once
+
+#include "expression.h"
+#include "frames.h"
+#include "params.h"
+#include "precursors.h"
+#include "recorder.h"
+#include "simulation.h"
+
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gs::render {
+class Renderer;
+class MovieWriter;
+} // namespace gs::render
+
+namespace gs {
+
+// What a command did. `data` holds the documented fields of each command (docs/console.md);
+// --json prints {"command", "ok", "text", ...data} or {"command", "ok": false, "error"}.
+struct CommandResult {
+    std::string command; // the command word ("" for an empty line)
+    bool ok = true;
+    std::string text;    // for people: what the prompt prints
+    std::string error;   // the message when !ok
+    nlohmann::json data = nlohmann::json::object();
+    bool quit = false;   // `quit`: the session ends
+    bool interrupted = false; // an advance stopped by SIGINT (Ctrl-C)
+    nlohmann::json toJson() const;
+};
+
+class SessionError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// The console's bookkeeping along the run: a value, copied by `mark`.
+struct SessionLog {
+    Extremes extremes;                      // of the regular rows (and of the steps an `until` evaluated)
+    Sample last;                            // the last regular row
+    bool has_last = false;
+    std::optional<PrecursorDetector> detector; // fed the regular loading rows before failure, like the recorder's
+    std::vector<Precursor> precursors;      // ended (and closed at failure)
+    bool precursor_open = false;
+    Precursor open;                         // the open one, when precursor_open
+    int started = 0;                        // precursors confirmed so far
+    FrameContext ctx;                       // the loading's reference and the HUD history
+};
+
+class Session {
+public:
+    // From a scene file (with --set style overrides) or a run file (its checkpoint; the
+    // file itself is never changed). Throws SessionError with a message for the user.
+    static std::unique_ptr<Session> open(const std::string& target, const std::vector<std::string>& sets = {});
+    ~Session();
+    Session(const Session&) = delete;
+    Session& operator=(const Session&) = delete;
+
+    // Executes one command line; never throws for a bad command (ok = false, error).
+    CommandResult execute(const std::string& line);
+
+    // Set to stop the advance in progress at the next step (the SIGINT handler does).
+    std::atomic<bool>& interruptFlag() { return interrupt_; }
+
+    const Simulation& simulation() const { return *sim_; }
+    const std::string& recordingPath() const { return rec_path_; }
+    // The help text: every command, or one.
+    static std::string help(const std::string& command = "");
+    static std::vector<std::string> commandNames();
+
+private:
+    Session() = default;
+    struct Mark;
+    struct Picture;
+    class Watch;
+
+    CommandResult run(const std::string& word, const std::vector<std::string>& args, const std::string& rest);
+    CommandResult advance(const std::string& word, const std::vector<std::string>& args, const std::string& rest);
+    CommandResult show();
+    CommandResult get(const std::string& rest);
+    CommandResult events();
+    CommandResult contactsNear(const std::vector<std::string>& args);
+    CommandResult grain(const std::vector<std::string>& args);
+    CommandResult view(const std::vector<std::string>& args);
+    CommandResult zoom(const std::vector<std::string>& args);
+    CommandResult snap(const std::vector<std::string>& args);
+    CommandResult record(const std::vector<std::string>& args);
+    CommandResult mark(const std::vector<std::string>& args);
+    CommandResult rewind(const std::vector<std::string>& args);
+    CommandResult save(const std::vector<std::string>& args);
+    CommandResult walk(const std::string& word, const std::vector<std::string>& args, const std::string& rest);
+    CommandResult set(const std::vector<std::string>& args);
+
+    void startRecording(const SceneParams& scene, bool fresh);
+    void startBranch();
+    void rebuildLog(double t);
+    void onRegularRow(const Sample& s, Phase phase, bool failed);
+    nlohmann::json where() const;
+    std::string whereText() const;
+    void ensureRenderer();
+    void addMovieFrame();
+
+    SceneParams scene_;
+    std::unique_ptr<Simulation> sim_;
+    std::unique_ptr<Recorder> rec_;
+    std::string scratch_dir_, rec_path_;
+    int branch_ = 0;            // which recording (a walk to a snapshot starts a new one)
+    bool at_snapshot_ = false;  // the state was rebuilt from a snapshot (next/prev/goto)
+    std::int64_t snapshot_step_ = -1;
+    bool broken_ = false;       // a numerical failure: the state is unusable until rewind/goto
+    SessionLog log_;
+    std::map<std::string, std::unique_ptr<Mark>> marks_;
+    std::unique_ptr<Picture> pic_;
+    std::atomic<bool> interrupt_{false};
+};
+
+} // namespace gs

@@ -1,0 +1,21 @@
+// Simulation::setParams: parameters changed between two steps (kept apart from the step's
+// own file, simulation.cpp).
+#include "simulation.h"
+
+namespace gs {
+
+void Simulation::setParams(const SceneParams& params) {
+    ProtocolState& pr = state_.protocol;
+    // The applied load of now, under the old law; the new law is shifted to start from it.
+    const bool loading = params_.type == SceneType::Biaxial && pr.phase == Phase::Loading;
+    const Real tl = state_.time - pr.t_load_start;
+    const Real before = loading ? loadForce(tl) : 0;
+    params_ = params;
+    if (loading && tl > 0) pr.load_offset += before - loadForce(tl);
+    dt_ = timeStep(params_);
+    t_c_ = lightestPairContactTime(params_);
+    // The drive of the next step is set by step() itself (updateDrive of t + dt); the forces
+    // of now were computed under the old parameters, as a Verlet step expects.
+}
+
+} // namespace gs
