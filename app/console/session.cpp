@@ -238,10 +238,14 @@ std::string makeScratchDir() {
 bool looksLikeHdf5(const std::string& path) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return false;
-    unsigned char sig[8] = {};
-    const bool ok = std::fread(sig, 1, 8, f) == 8 && sig[0] == 0x89 && sig[1] == 'H' && sig[2] == 'D' && sig[3] == 'F';
+    // The HDF5 signature at 0 or after a user block (grainscope's is 512 bytes).
+    unsigned char head[520] = {};
+    const std::size_t n = std::fread(head, 1, sizeof head, f);
     std::fclose(f);
-    return ok;
+    auto at = [&](std::size_t o) {
+        return n >= o + 4 && head[o] == 0x89 && head[o + 1] == 'H' && head[o + 2] == 'D' && head[o + 3] == 'F';
+    };
+    return at(0) || at(512);
 }
 } // namespace
 
@@ -1116,6 +1120,13 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
         std::int64_t step;
         double t;
     };
+    if ((word == "next" || word == "prev") && !args.empty()) throw CommandError(fmt::format("{}: takes no arguments", word));
+    std::string a = rest;
+    a.erase(std::remove(a.begin(), a.end(), ' '), a.end());
+    double want = 0;
+    const bool by_t = a.rfind("t=", 0) == 0, by_step = a.rfind("step=", 0) == 0;
+    if (word == "goto" && ((!by_t && !by_step) || !parseNumber(a.substr(by_t ? 2 : 5), want)))
+        throw CommandError("goto: expected `goto t=T` (run time) or `goto step=S`");
     std::vector<Snap> snaps;
     hid_t f = rec_->file();
     if (h5::exists(f, "snapshots")) {
@@ -1134,7 +1145,6 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
     const std::int64_t now = sim_->state().step;
     const Snap* pick = nullptr;
     if (word == "next") {
-        if (!args.empty()) throw CommandError("next: takes no arguments");
         for (const Snap& s : snaps)
             if (s.step > now) {
                 pick = &s;
@@ -1143,18 +1153,11 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
         if (!pick) throw CommandError(fmt::format("next: no snapshot after step {} (the last is step {}, t = {:.6f})", now,
                                                   snaps.back().step, snaps.back().t));
     } else if (word == "prev") {
-        if (!args.empty()) throw CommandError("prev: takes no arguments");
         for (const Snap& s : snaps)
             if (s.step < now) pick = &s;
         if (!pick) throw CommandError(fmt::format("prev: no snapshot before step {} (the first is step {}, t = {:.6f})",
                                                   now, snaps.front().step, snaps.front().t));
     } else {
-        std::string a = rest;
-        a.erase(std::remove(a.begin(), a.end(), ' '), a.end());
-        double want = 0;
-        const bool by_t = a.rfind("t=", 0) == 0, by_step = a.rfind("step=", 0) == 0;
-        if ((!by_t && !by_step) || !parseNumber(a.substr(by_t ? 2 : 5), want))
-            throw CommandError("goto: expected `goto t=T` (run time) or `goto step=S`");
         for (const Snap& s : snaps)
             if (!pick || std::abs((by_t ? s.t : double(s.step)) - want) < std::abs((by_t ? pick->t : double(pick->step)) - want))
                 pick = &s;

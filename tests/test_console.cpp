@@ -1,0 +1,425 @@
+// grainscope step, the console (app/console/): the Session command layer in process, and the
+// command line (scripts, --json, a terminal) as a user drives it.
+#include "helpers.h"
+#include "run_compare.h"
+
+#include "h5.h"
+#include "observables.h"
+#include "precursors.h"
+#include "recorder.h"
+#include "run_file.h"
+#include "runner.h"
+#include "scene_file.h"
+#include "session.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace gs {
+namespace {
+
+using json = nlohmann::json;
+namespace fs = std::filesystem;
+
+std::string tinyScene() { return test::sourceDir() + "/scenes/biaxial_tiny.toml"; }
+
+CommandResult ok(Session& s, const std::string& line) {
+    CommandResult r = s.execute(line);
+    EXPECT_TRUE(r.ok) << line << ": " << r.error;
+    return r;
+}
+
+// Every array of the state, bit for bit.
+void expectSameState(const State& a, const State& b) {
+    const Particles &p = a.particles, &q = b.particles;
+    auto same = [](const auto& u, const auto& v, const char* what) {
+        ASSERT_EQ(u.size(), v.size()) << what;
+        for (std::size_t k = 0; k < u.size(); ++k) ASSERT_TRUE(u[k] == v[k]) << what << "[" << k << "]";
+    };
+    same(p.x, q.x, "x");
+    same(p.y, q.y, "y");
+    same(p.vx, q.vx, "vx");
+    same(p.vy, q.vy, "vy");
+    same(p.theta, q.theta, "theta");
+    same(p.omega, q.omega, "omega");
+    same(p.fx, q.fx, "fx");
+    same(p.fy, q.fy, "fy");
+    same(p.torque, q.torque, "torque");
+    same(p.id, q.id, "id");
+    same(a.pairs.i, b.pairs.i, "pair_i");
+    same(a.pairs.j, b.pairs.j, "pair_j");
+    same(a.pairs.spring, b.pairs.spring, "pair_spring");
+    same(a.pairs.status, b.pairs.status, "pair_status");
+    same(a.pairs.fn, b.pairs.fn, "pair_fn");
+    same(a.pairs.ft, b.pairs.ft, "pair_ft");
+    same(a.pairs.x_ref, b.pairs.x_ref, "x_ref");
+    EXPECT_EQ(a.walls.x_right, b.walls.x_right);
+    EXPECT_EQ(a.walls.y_top, b.walls.y_top);
+    EXPECT_EQ(a.walls.v_right, b.walls.v_right);
+    EXPECT_EQ(a.walls.v_top, b.walls.v_top);
+    EXPECT_EQ(a.walls.f_applied_y, b.walls.f_applied_y);
+    EXPECT_EQ(a.time, b.time);
+    EXPECT_EQ(a.step, b.step);
+    EXPECT_EQ(a.work, b.work);
+    EXPECT_EQ(a.transitions, b.transitions);
+}
+
+TEST(Console, MarkRewindStepsAgainBitIdentically) {
+    auto s = Session::open(tinyScene());
+    ok(*s, "until phase >= 2");
+    ok(*s, "run 0.7"); // into the loading, where contacts slide
+    const State at_mark = s->simulation().state();
+    ok(*s, "mark a");
+    ok(*s, "step 3000");
+    const State first = s->simulation().state();
+    ASSERT_NE(first.step, at_mark.step);
+    ASSERT_NE(first.particles.x, at_mark.particles.x); // the step did move the disks
+    ok(*s, "rewind a");
+    expectSameState(s->simulation().state(), at_mark);
+    ok(*s, "step 3000");
+    expectSameState(s->simulation().state(), first);
+}
+
+TEST(Console, RewindCutsTheRecordingBackToTheMark) {
+    const std::string dir = test::scratchDir("console_rewind_file");
+    // Straight: to the same moment without marks; the other goes further, rewinds and comes again.
+    {
+        auto s = Session::open(tinyScene());
+        ok(*s, "until phase >= 2");
+        ok(*s, "run 1.5");
+        ok(*s, "save " + dir + "/straight.h5");
+    }
+    {
+        auto s = Session::open(tinyScene());
+        ok(*s, "until phase >= 2");
+        ok(*s, "run 0.5");
+        ok(*s, "mark m");
+        ok(*s, "run 2.5"); // past the end of the other: rows, snapshots and precursors to cut
+        ok(*s, "rewind m");
+        ok(*s, "run 1.0");
+        ok(*s, "save " + dir + "/rewound.h5");
+    }
+    std::vector<std::string> diffs;
+    for (const std::string& d : test::runFileDifferences(dir + "/straight.h5", dir + "/rewound.h5"))
+        if (d.find("steps_run") == std::string::npos) diffs.push_back(d); // the rewound one ran more steps
+    EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences, the first: " << diffs.front();
+}
+
+TEST(Console, UntilStopsAtTheFirstStepWhereItsConditionHolds) {
+    auto s = Session::open(tinyScene());
+    ok(*s, "until phase >= 2");
+    ok(*s, "mark start");
+    // Between two rows (sample_interval = 0.01 is ~155 steps): not the next sample.
+    const double want = s->simulation().state().time + 0.123456;
+    CommandResult r = ok(*s, fmt::format("until t >= {:.17g}", want));
+    EXPECT_EQ(r.data["stopped"], "condition");
+    const std::int64_t n = r.data["steps"];
+    ASSERT_GT(n, 1);
+    const double t_stop = s->simulation().state().time;
+    EXPECT_GE(t_stop, want);
+    EXPECT_NE(s->simulation().state().step % sampleEvery(s->simulation()), 0);
+    ok(*s, "rewind start");
+    ok(*s, fmt::format("step {}", n - 1));
+    EXPECT_LT(s->simulation().state().time, want);
+
+    // With max() over the run so far: a drop of M_s below 0.9 of its largest value.
+    ok(*s, "rewind start");
+    ok(*s, "until sliding >= 40");
+    ok(*s, "mark loaded");
+    r = ok(*s, "until sliding < 0.9 * max(sliding)");
+    ASSERT_EQ(r.data["stopped"], "condition");
+    const std::int64_t m = r.data["steps"];
+    const double at = ok(*s, "get sliding").data["value"], peak = ok(*s, "get max(sliding)").data["value"];
+    EXPECT_LT(at, 0.9 * peak);
+    ok(*s, "rewind loaded");
+    if (m > 1) ok(*s, fmt::format("step {}", m - 1));
+    // One step earlier it did not hold (the maximum then is at most the final one).
+    const double before = ok(*s, "get sliding").data["value"];
+    const double peak_before = ok(*s, "get max(sliding)").data["value"];
+    EXPECT_GE(before, 0.9 * peak_before);
+}
+
+TEST(Console, UntilPrecursorStopsAtTheFirstPrecursorOfARecordedRun) {
+    const std::string file = test::sharedRun(tinyScene());
+    // Where the recorded run's detector confirmed its first precursor: the same rule fed the
+    // file's regular loading rows before failure.
+    h5::silenceErrors();
+    h5::Handle f = openRunFile(file);
+    const auto t = h5::readDoubles(f, "series/t"), phase = h5::readDoubles(f, "series/phase"),
+               dense = h5::readDoubles(f, "series/dense"), ms = h5::readDoubles(f, "series/sliding"),
+               ekin = h5::readDoubles(f, "series/ekin"), fo = h5::readDoubles(f, "series/f_over_f0");
+    const auto first = h5::readDoubles(f, "events/precursors/t_start");
+    ASSERT_FALSE(first.empty()) << "the tiny run has no precursor to stop at";
+    const SceneParams scene = parseScene(readSceneText(f, file), file);
+    PrecursorDetector det({scene.events.threshold, scene.events.recovery, scene.events.window});
+    double t_confirm = NAN;
+    for (std::size_t k = 0; k < t.size() && std::isnan(t_confirm); ++k) {
+        if (phase[k] != 2 || dense[k] != 0) continue;
+        if (det.feed({t[k], fo[k], ms[k], ekin[k], NAN, NAN}).kind == PrecursorEvent::Kind::Started) t_confirm = t[k];
+    }
+    ASSERT_FALSE(std::isnan(t_confirm));
+
+    auto s = Session::open(tinyScene());
+    const CommandResult r = ok(*s, "until precursor");
+    EXPECT_EQ(r.data["stopped"], "precursor");
+    EXPECT_EQ(r.data["precursor"]["index"], 0);
+    EXPECT_DOUBLE_EQ(r.data["precursor"]["t_start"].get<double>(), first[0]);
+    EXPECT_NEAR(s->simulation().state().time, t_confirm, 0.5 * s->simulation().dt());
+    // And the next one is the file's second.
+    if (first.size() > 1) {
+        const CommandResult r2 = ok(*s, "until precursor");
+        EXPECT_DOUBLE_EQ(r2.data["precursor"]["t_start"].get<double>(), first[1]);
+    }
+}
+
+TEST(Console, SetChangesTheRateFromNowOnAndRefusesWhatMayNotChange) {
+    auto s = Session::open(tinyScene());
+    ok(*s, "until phase >= 2");
+    ok(*s, "run 1");
+    const double f_before = s->simulation().state().walls.f_applied_y;
+    const double dt0 = s->simulation().dt();
+    const CommandResult r = ok(*s, "set load.alpha 0.05");
+    EXPECT_EQ(r.data["key"], "load.alpha");
+    EXPECT_EQ(r.data["new"], "0.05");
+    ok(*s, "step 100");
+    // Continuous, and rising at the new rate (0.05 instead of 0.2).
+    const double f_after = s->simulation().state().walls.f_applied_y;
+    EXPECT_NEAR(f_after - f_before, 0.05 * 100 * dt0, 1e-9);
+    ok(*s, "set integrator.steps_per_contact 60");
+    EXPECT_NEAR(s->simulation().dt(), dt0 / 2, 1e-15);
+    for (const char* bad : {"set packing.n 5", "set scene.type free", "set contact.kn 10", "set output.series [\"t\"]",
+                            "set events.threshold 0.2", "set packing.r_max 0.1"}) {
+        const CommandResult b = s->execute(bad);
+        EXPECT_FALSE(b.ok) << bad;
+        EXPECT_NE(b.error.find("may not change in the middle of a run"), std::string::npos) << b.error;
+    }
+    const CommandResult v = s->execute("set integrator.dt -1");
+    EXPECT_FALSE(v.ok);
+    EXPECT_NE(v.error.find("integrator"), std::string::npos) << v.error;
+}
+
+// Each bad command gives its own message and the session goes on.
+TEST(Console, BadCommandsEachGiveTheirMessage) {
+    auto s = Session::open(tinyScene());
+    const std::pair<const char*, const char*> cases[] = {
+        {"frobnicate", "unknown command 'frobnicate'"},
+        {"step", "expected `step N`"},
+        {"step -3", "N >= 1"},
+        {"run x", "expected `run T`"},
+        {"until", "expected `until EXPR`"},
+        {"until foo >= 1", "unknown quantity 'foo'"},
+        {"until sliding", "needs a comparison"},
+        {"until sliding >= ", "expression ends"},
+        {"until (sliding >= 1", "expected ')'"},
+        {"until sqrt(ekin) > 1", "unknown function 'sqrt'"},
+        {"get", "expected `get EXPR`"},
+        {"view rotation", "needs the start of the loading"},
+        {"view nope", "nope"},
+        {"view mode", "grainscope modes"},
+        {"zoom 1 1 0 0", "x1 > x0"},
+        {"snap picture.jpg", "must end in .png"},
+        {"snap /no/such/dir/a.png", "does not exist"},
+        {"record stop", "nothing is being recorded"},
+        {"rewind nowhere", "no such mark"},
+        {"grain 100000", "no such disk"},
+        {"contacts near 0 0", "contacts near X Y R"},
+        {"goto x=1", "goto t=T"},
+        {"save out.txt", "must end in .h5"},
+        {"help nosuch", "no such command"},
+        {"set packing.n 12", "may not change"},
+    };
+    for (const auto& [line, want] : cases) {
+        const CommandResult r = s->execute(line);
+        EXPECT_FALSE(r.ok) << line;
+        EXPECT_NE(r.error.find(want), std::string::npos) << line << " -> " << r.error;
+    }
+    // The session goes on.
+    EXPECT_TRUE(s->execute("step 10").ok);
+    EXPECT_EQ(s->simulation().state().step, 10);
+}
+
+TEST(Console, WalksTheSnapshotsOfARecordedFile) {
+    const std::string file = test::sharedRun(tinyScene());
+    auto s = Session::open(file);
+    const double t_end = s->simulation().state().time;
+    CommandResult r = ok(*s, "goto t=6");
+    EXPECT_NEAR(s->simulation().state().time, 6.0, 0.05);
+    const std::int64_t at = s->simulation().state().step;
+    r = ok(*s, "next");
+    EXPECT_GT(s->simulation().state().step, at);
+    EXPECT_NEAR(s->simulation().state().time, 7.0, 0.6);
+    r = ok(*s, "prev");
+    EXPECT_EQ(s->simulation().state().step, at);
+    // The run's rows up to here are the bookkeeping: max() is that of the file up to t = 6.
+    const double peak = ok(*s, "get max(sliding)").data["value"];
+    EXPECT_GT(peak, 0);
+    // Advancing from a snapshot records a branch; the file itself is not changed.
+    ok(*s, "step 50");
+    EXPECT_EQ(s->simulation().state().step, at + 50);
+    EXPECT_LT(s->simulation().state().time, t_end);
+}
+
+// --- the command line -------------------------------------------------------------------
+
+std::string writeScript(const std::string& dir, const std::string& name, const std::string& text) {
+    const std::string path = dir + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+}
+
+TEST(ConsoleCli, JsonHasTheDocumentedFieldsOfEveryCommand) {
+    const std::string dir = test::scratchDir("console_json");
+    const std::string script = writeScript(dir, "all.gs",
+                                           "help\n"
+                                           "step 20\n"
+                                           "until phase >= 2\n"
+                                           "run 0.3\n"
+                                           "show\n"
+                                           "get sliding / max(sliding)\n"
+                                           "events\n"
+                                           "contacts near 0.35 0.35 0.05\n"
+                                           "grain 7\n"
+                                           "set render.size 320x240\n"
+                                           "view forces\n"
+                                           "zoom 0.1 0.1 0.5 0.5\n"
+                                           "snap " + dir + "/a.png\n"
+                                           "zoom off\n"
+                                           "record " + dir + "/m.mp4 every 200\n"
+                                           "mark m\n"
+                                           "step 1000\n"
+                                           "record stop\n"
+                                           "rewind m\n"
+                                           "save " + dir + "/s.h5\n"
+                                           "goto t=5\n"
+                                           "until failure\n"
+                                           "bogus\n"
+                                           "quit\n");
+    const auto r = test::runCommand("(" + test::grainscope() + " step " + tinyScene() + " --json --keep-going --script " +
+                                    script + " 2>/dev/null)");
+    EXPECT_EQ(r.code, 2) << r.output; // bogus failed, the rest ran (--keep-going)
+    std::istringstream in(r.output);
+    std::map<std::string, json> by;
+    int lines = 0;
+    for (std::string line; std::getline(in, line);) {
+        json j;
+        ASSERT_NO_THROW(j = json::parse(line)) << line;
+        ASSERT_TRUE(j.contains("command") && j.contains("ok")) << line;
+        by[j["command"].get<std::string>() + (j["command"] == "record" && j.contains("frames") ? "-stop" : "")] = j;
+        ++lines;
+    }
+    EXPECT_EQ(lines, 24);
+    auto has = [&](const std::string& cmd, std::initializer_list<const char*> fields) {
+        ASSERT_TRUE(by.count(cmd)) << cmd;
+        EXPECT_TRUE(by[cmd]["ok"].get<bool>() || cmd == "bogus") << cmd << ": " << by[cmd].dump();
+        for (const char* f : fields) EXPECT_TRUE(by[cmd].contains(f)) << cmd << " lacks " << f << ": " << by[cmd].dump();
+    };
+    has("help", {"commands", "text"});
+    has("step", {"steps", "t", "step", "phase", "f_over_f0", "strain", "stopped", "wall_s", "dt"});
+    has("until", {"steps", "t", "step", "stopped"});
+    has("run", {"steps", "t", "stopped"});
+    has("show", {"values", "t", "step", "phase"});
+    EXPECT_EQ(by["show"]["values"].size(), sampleNames().size());
+    has("get", {"expression", "value", "t", "step"});
+    has("events", {"precursors"});
+    has("contacts", {"contacts", "count"});
+    has("grain", {"id", "x", "y", "vx", "vy", "omega", "r", "ke", "contacts"});
+    has("set", {"key", "old", "new"});
+    has("view", {"view"});
+    has("zoom", {"zoom"});
+    has("snap", {"file", "view", "width", "height"});
+    EXPECT_EQ(by["snap"]["width"], 320);
+    has("record", {"file", "view", "every_steps"});
+    has("record-stop", {"file", "frames"});
+    EXPECT_EQ(by["record-stop"]["frames"], 6); // the first and one every 200 steps of 1000
+    has("mark", {"name", "t", "step"});
+    has("rewind", {"name", "t", "step"});
+    has("save", {"file", "t"});
+    has("goto", {"snapshot", "snapshots", "t", "step"});
+    EXPECT_EQ(by["until"]["stopped"], "failure"); // the last until
+    ASSERT_TRUE(by.count("bogus"));
+    EXPECT_FALSE(by["bogus"]["ok"].get<bool>());
+    EXPECT_TRUE(by["bogus"].contains("error"));
+    EXPECT_EQ(by["bogus"]["line"], 23);
+    EXPECT_TRUE(fs::exists(dir + "/a.png"));
+    EXPECT_TRUE(fs::exists(dir + "/m.mp4"));
+}
+
+TEST(ConsoleCli, AScriptStopsAtItsFirstBadLineWithItsNumber) {
+    const std::string dir = test::scratchDir("console_script_error");
+    const std::string script = writeScript(dir, "bad.gs", "# a comment\nstep 10\nuntil nosuch > 1\nsave " + dir +
+                                                              "/never.h5\n");
+    auto r = test::runCommand(test::grainscope() + " step " + tinyScene() + " --script " + script);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("bad.gs:3: until: unknown quantity 'nosuch'"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir + "/never.h5")); // line 4 did not run
+    // --keep-going runs on, and still says that a line failed.
+    r = test::runCommand(test::grainscope() + " step " + tinyScene() + " --keep-going --script " + script);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(fs::exists(dir + "/never.h5"));
+    // Piped standard input is a script too.
+    r = test::runCommand("printf 'step 5\\nnope\\nstep 5\\n' | " + test::grainscope() + " step " + tinyScene());
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("stdin:2: unknown command 'nope'"), std::string::npos) << r.output;
+    // A target that is neither.
+    r = test::runCommand(test::grainscope() + " step /no/such/scene.toml");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("no such file"), std::string::npos) << r.output;
+}
+
+TEST(ConsoleCli, SavedRunResumesAndResumeSetChangesTheTimeStep) {
+    const std::string dir = test::scratchDir("console_save_resume");
+    const std::string script = writeScript(dir, "s.gs", "until phase >= 2\nrun 0.5\nsave " + dir + "/s.h5\n");
+    auto r = test::runCommand(test::grainscope() + " step " + tinyScene() + " --script " + script);
+    ASSERT_EQ(r.code, 0) << r.output;
+    r = test::runCommand(test::grainscope() + " resume " + dir + "/s.h5 --until 6 --quiet --set integrator.dt=2e-5 "
+                                              "--set load.alpha=0.1");
+    ASSERT_EQ(r.code, 0) << r.output;
+    h5::silenceErrors();
+    h5::Handle f = openRunFile(dir + "/s.h5");
+    const SceneParams scene = parseScene(readSceneText(f, dir + "/s.h5"), "s");
+    EXPECT_EQ(scene.integrator.dt, 2e-5);
+    EXPECT_EQ(scene.load.alpha, 0.1);
+    const auto t = h5::readDoubles(f, "series/t"), fy = h5::readDoubles(f, "series/f_y"),
+               dense = h5::readDoubles(f, "series/dense");
+    // f_y has no jump where the rate changed (t ~ 5.5): between regular rows it rises at most
+    // at the old rate 0.2, and at the end at the new one, 0.1.
+    std::vector<double> rt, rf;
+    for (std::size_t k = 0; k < t.size(); ++k)
+        if (dense[k] == 0 && t[k] > 5.2) {
+            rt.push_back(t[k]);
+            rf.push_back(fy[k]);
+        }
+    ASSERT_GT(rt.size(), 20u);
+    double worst = 0;
+    for (std::size_t k = 1; k < rt.size(); ++k) worst = std::max(worst, (rf[k] - rf[k - 1]) / (rt[k] - rt[k - 1]));
+    EXPECT_LT(worst, 0.2 * 1.01);
+    const std::size_t e = rt.size() - 1;
+    EXPECT_NEAR((rf[e] - rf[e - 10]) / (rt[e] - rt[e - 10]), 0.1, 1e-6);
+    // What may not change is refused, exit 2.
+    r = test::runCommand(test::grainscope() + " resume " + dir + "/s.h5 --set packing.n=7");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.output.find("packing.n: may not change in the middle of a run"), std::string::npos) << r.output;
+}
+
+TEST(ConsoleCli, ATerminalSessionShowsThePromptTakesALineAndQuits) {
+    if (test::runCommand("command -v script").code != 0) GTEST_SKIP() << "script(1) (util-linux) is not installed";
+    const std::string dir = test::scratchDir("console_tty");
+    // script(1) gives the console a pseudo-terminal: the prompt and libedit, not the batch reader.
+    const auto r = test::runCommand("cd " + dir + " && (sleep 2; printf 'get step\\r'; sleep 1; printf 'quit\\r') | "
+                                    "HOME=" + dir + " script -qfec '" + test::grainscope() + " step " + tinyScene() +
+                                    "' /dev/null");
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("grainscope> "), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("step = 0"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("bye"), std::string::npos) << r.output;
+    EXPECT_TRUE(fs::exists(dir + "/.grainscope_history")); // the line went into the history
+}
+
+} // namespace
+} // namespace gs
