@@ -657,7 +657,8 @@ CommandResult Session::advance(const std::string& word, const std::vector<std::s
     if ((rule == Watch::Rule::Precursor || rule == Watch::Rule::Failure || rule == Watch::Rule::Condition) &&
         stopped == "end")
         why_text = fmt::format("the run reached its stop condition before {}", what);
-    r.text = fmt::format("{} steps ({:.2f} s): {}; {}", sim_->state().step - step0, wall, why_text, whereText());
+    r.text = fmt::format("{} steps ({:.2f} s){}{}; {}", sim_->state().step - step0, wall, why_text.empty() ? "" : ": ",
+                         why_text, whereText());
     return r;
 }
 
@@ -672,7 +673,8 @@ CommandResult Session::show() {
     std::string row;
     for (std::size_t k = 0; k < names.size(); ++k) {
         q[names[k]] = num(v[k]);
-        std::string cell = fmt::format("{} = {:.6g}", names[k], v[k]);
+        const bool whole = std::isfinite(v[k]) && v[k] == std::floor(v[k]) && std::abs(v[k]) < 1e15;
+        std::string cell = whole ? fmt::format("{} = {:.0f}", names[k], v[k]) : fmt::format("{} = {:.6g}", names[k], v[k]);
         if (row.size() + cell.size() > 96) {
             lines += "  " + row + "\n";
             row.clear();
