@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace gs {
 namespace {
@@ -202,6 +203,28 @@ TEST(Console, SetChangesTheRateFromNowOnAndRefusesWhatMayNotChange) {
     const CommandResult v = s->execute("set integrator.dt -1");
     EXPECT_FALSE(v.ok);
     EXPECT_NE(v.error.find("integrator"), std::string::npos) << v.error;
+}
+
+// Ctrl-C (the SIGINT handler sets the session's interrupt flag) stops an advance after a
+// step; the session goes on from there.
+TEST(Console, AnInterruptStopsAnAdvanceAndTheSessionGoesOn) {
+    auto s = Session::open(tinyScene());
+    std::thread ctrl_c([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        s->interruptFlag().store(true);
+    });
+    const CommandResult r = s->execute("until failure");
+    ctrl_c.join();
+    ASSERT_TRUE(r.ok) << r.error;
+    EXPECT_TRUE(r.interrupted);
+    EXPECT_EQ(r.data["stopped"], "interrupted");
+    EXPECT_FALSE(s->simulation().state().protocol.failed);
+    const std::int64_t at = s->simulation().state().step;
+    EXPECT_GT(at, 0);
+    EXPECT_EQ(r.data["step"], at);
+    const CommandResult next = ok(*s, "step 10");
+    EXPECT_FALSE(next.interrupted);
+    EXPECT_EQ(s->simulation().state().step, at + 10);
 }
 
 // Each bad command gives its own message and the session goes on.

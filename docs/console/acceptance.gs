@@ -29,7 +29,7 @@ rewind before                    # bit-identical: the same state as at `mark bef
 set integrator.steps_per_contact 100    # dt halved
 set output.sample_interval 0.001
 set output.dense_interval 0.0001
-record runs/console-rerun-ke.mp4 every t=0.05
+record runs/console-rerun-movie.mp4 every t=0.05
 until precursor                  # the first precursor of the second run
 events
 get sliding / max(sliding)
