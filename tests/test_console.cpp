@@ -112,6 +112,26 @@ TEST(Console, RewindCutsTheRecordingBackToTheMark) {
     EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences, the first: " << diffs.front();
 }
 
+// A saved session is a run file that resume continues exactly as the session itself went on.
+TEST(Console, ASavedSessionResumesAsTheSessionWentOn) {
+    const std::string dir = test::scratchDir("console_save_equals");
+    double t_end = 0;
+    {
+        auto s = Session::open(tinyScene());
+        ok(*s, "until phase >= 2");
+        ok(*s, "run 0.4");
+        ok(*s, "save " + dir + "/resumed.h5");
+        ok(*s, "run 0.6");
+        t_end = s->simulation().state().time;
+        ok(*s, "save " + dir + "/session.h5");
+    }
+    const auto r = test::runCommand(fmt::format("{} resume {}/resumed.h5 --until {:.17g} --quiet", test::grainscope(), dir,
+                                                t_end));
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto diffs = test::runFileDifferences(dir + "/session.h5", dir + "/resumed.h5");
+    EXPECT_TRUE(diffs.empty()) << diffs.size() << " differences, the first: " << diffs.front();
+}
+
 TEST(Console, UntilStopsAtTheFirstStepWhereItsConditionHolds) {
     auto s = Session::open(tinyScene());
     ok(*s, "until phase >= 2");

@@ -585,6 +585,7 @@ CommandResult Session::advance(const std::string& word, const std::vector<std::s
                 CommandResult r;
                 r.data = where();
                 r.data["steps"] = 0;
+                r.data["wall_s"] = 0.0;
                 r.data["stopped"] = "condition";
                 r.data["condition"] = rest;
                 r.text = fmt::format("{} holds already: {}", rest, whereText());
