@@ -269,9 +269,16 @@ int resumeCommand(const ResumeOptions& o) {
     }
     // A run killed after its last checkpoint but before it closed the file (final snapshot,
     // last_stop) is finished by resume; one that closed cleanly has nothing left.
-    if (st.protocol.done && h5::hasAttr(rec->file(), "last_stop")) {
-        printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume", o.file,
-                               st.time));
+    bool done = st.protocol.done;
+    if (done && !o.sets.empty()) { // a larger stop_strain, max_time or duration lets it go on
+        Simulation probe(scene, st, /*forces_valid=*/true);
+        probe.setParams(changed);
+        done = probe.done();
+    }
+    if (done && h5::hasAttr(rec->file(), "last_stop")) {
+        printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume (--set "
+                               "load.stop_strain, load.max_time or run.duration further to go on)",
+                               o.file, st.time));
         return kExitUsage;
     }
     rec->checkpoint_every = o.checkpoint_every;

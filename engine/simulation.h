@@ -84,7 +84,8 @@ public:
 
     // Changes the parameters between two steps (grainscope step's `set`, resume --set):
     // the time step is derived again, and a change of load.alpha keeps the applied load
-    // continuous (the rate changes from now on; ProtocolState::load_offset). The caller
+    // continuous (the rate changes from now on; ProtocolState::load_offset), and a stop
+    // condition that no longer holds lets a finished run go on. The caller
     // allows only what may change mid-run (app/param_changes.h): not N, radii, masses,
     // stiffnesses, the skin or the scene type. Implemented in simulation_params.cpp.
     void setParams(const SceneParams& params);

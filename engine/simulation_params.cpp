@@ -14,6 +14,14 @@ void Simulation::setParams(const SceneParams& params) {
     if (loading && tl > 0) pr.load_offset += before - loadForce(tl);
     dt_ = timeStep(params_);
     t_c_ = lightestPairContactTime(params_);
+    // A stop condition that no longer holds (a larger load.stop_strain or load.max_time, a
+    // longer run.duration) lets a finished run go on.
+    if (pr.done) {
+        const Real t = state_.time, half = Real(0.5) * dt_;
+        if (params_.type != SceneType::Biaxial) pr.done = t >= params_.duration - half;
+        else if (pr.phase == Phase::Loading)
+            pr.done = strain() >= params_.load.stop_strain || tl >= params_.load.max_time - half;
+    }
     // The drive of the next step is set by step() itself (updateDrive of t + dt); the forces
     // of now were computed under the old parameters, as a Verlet step expects.
 }

@@ -247,6 +247,31 @@ TEST(Console, AnInterruptStopsAnAdvanceAndTheSessionGoesOn) {
     EXPECT_EQ(s->simulation().state().step, at + 10);
 }
 
+// A finished run goes on once its stop condition is moved (set, resume --set).
+TEST(Console, AMovedStopConditionLetsAFinishedRunGoOn) {
+    auto s = Session::open(tinyScene(), {"load.max_time=0.3"});
+    CommandResult r = ok(*s, "until failure");
+    ASSERT_EQ(r.data["stopped"], "end");
+    const double t_done = s->simulation().state().time;
+    EXPECT_FALSE(s->execute("step 10").ok); // finished
+    ok(*s, "set load.max_time 0.6");
+    r = ok(*s, "until failure");
+    EXPECT_EQ(r.data["stopped"], "end");
+    EXPECT_NEAR(s->simulation().state().time - t_done, 0.3, 0.01);
+
+    const std::string dir = test::scratchDir("console_moved_stop");
+    ok(*s, "save " + dir + "/done.h5");
+    auto c = test::runCommand(test::grainscope() + " resume " + dir + "/done.h5 --quiet");
+    EXPECT_EQ(c.code, 2) << c.output; // nothing to resume
+    EXPECT_NE(c.output.find("--set load.stop_strain, load.max_time"), std::string::npos) << c.output;
+    c = test::runCommand(test::grainscope() + " resume " + dir + "/done.h5 --quiet --set load.max_time=0.8");
+    ASSERT_EQ(c.code, 0) << c.output;
+    h5::silenceErrors();
+    h5::Handle f = openRunFile(dir + "/done.h5");
+    const auto t = h5::readDoubles(f, "series/t");
+    EXPECT_NEAR(t.back() - t_done, 0.5, 0.01);
+}
+
 // Each bad command gives its own message and the session goes on.
 TEST(Console, BadCommandsEachGiveTheirMessage) {
     auto s = Session::open(tinyScene());
