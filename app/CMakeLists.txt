@@ -23,6 +23,9 @@ add_library(grainscope_app STATIC
   param_changes.cpp
   console/expression.cpp
   console/session.cpp
+  console/session_look.cpp
+  console/session_pictures.cpp
+  console/session_travel.cpp
   console/step_command.cpp
 )
 target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/console)
