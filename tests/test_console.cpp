@@ -479,7 +479,8 @@ TEST(ConsoleCli, ATerminalSessionShowsThePromptTakesALineAndQuits) {
     if (test::runCommand("command -v script").code != 0) GTEST_SKIP() << "script(1) (util-linux) is not installed";
     const std::string dir = test::scratchDir("console_tty");
     // script(1) gives the console a pseudo-terminal: the prompt and libedit, not the batch reader.
-    const auto r = test::runCommand("cd " + dir + " && (sleep 2; printf 'get step\\r'; sleep 1; printf 'quit\\r') | "
+    // Lines typed ahead wait in the terminal until the prompt reads them.
+    const auto r = test::runCommand("cd " + dir + " && printf 'get step\\rquit\\r' | "
                                     "HOME=" + dir + " script -qfec '" + test::grainscope() + " step " + tinyScene() +
                                     "' /dev/null");
     EXPECT_EQ(r.code, 0) << r.output;
