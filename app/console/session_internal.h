@@ -39,6 +39,7 @@ inline const char* phaseName(Phase p) {
     case Phase::ParticleDamping: return "grain damping";
     case Phase::Loading: return "loading";
     case Phase::Free: return "free";
+    case Phase::Fire: return "FIRE";
     }
     return "?";
 }
