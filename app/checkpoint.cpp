@@ -178,6 +178,7 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     setAttr(g, "done", std::int64_t(pr.done));
     setAttr(g, "fire_alpha", pr.fire_alpha);
     setAttr(g, "fire_positive", pr.fire_positive);
+    if (pr.load_offset != 0) setAttr(g, "load_offset", pr.load_offset); // a change of load.alpha
 
     setAttr(g, "time", s.time);
     setAttr(g, "step", s.step);
@@ -250,6 +251,7 @@ State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(
         pr.fire_alpha = getAttrDouble(g, "fire_alpha");
         pr.fire_positive = getAttrInt(g, "fire_positive");
     }
+    pr.load_offset = h5::hasAttr(g, "load_offset") ? getAttrDouble(g, "load_offset") : 0;
 
     s.time = getAttrDouble(g, "time");
     s.step = getAttrInt(g, "step");

@@ -1,0 +1,611 @@
+#include "session.h"
+#include "session_internal.h"
+
+#include "checkpoint.h"
+#include "h5.h"
+#include "param_changes.h"
+#include "run_file.h"
+#include "runner.h"
+#include "scene_file.h"
+#include "setup.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <sstream>
+
+namespace gs {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using namespace session_detail;
+
+namespace {
+
+std::vector<std::string> splitWords(const std::string& s) {
+    std::istringstream in(s);
+    std::vector<std::string> out;
+    for (std::string w; in >> w;) out.push_back(w);
+    return out;
+}
+
+struct CommandHelp {
+    const char* name;
+    const char* usage;
+    const char* what;
+};
+
+const CommandHelp kCommands[] = {
+    {"step", "step N", "advance N time steps"},
+    {"run", "run T", "advance T of simulated time"},
+    {"until", "until EXPR | until precursor | until failure",
+     "advance to the first step at which EXPR holds (series columns, numbers, + - * /, < <= > >= == !=, and/or/not, "
+     "abs(x), max(NAME) and min(NAME) over the run so far; evaluated after every step), or to the confirmation of the "
+     "next precursor (the row at which the detector of /events/precursors confirms it), or to the failure step"},
+    {"show", "show", "the current observables (every series column)"},
+    {"get", "get EXPR", "the value of an expression now (e.g. get sliding, get max(ekin), get f_over_f0 - 1)"},
+    {"events", "events", "the loading start, the precursors found so far (and one still open) and the failure"},
+    {"contacts", "contacts near X Y R", "the contacts whose contact point lies within R of (X, Y): disks, status, forces"},
+    {"grain", "grain I", "disk I's state (position, velocity, spin, kinetic energy) and its contacts"},
+    {"view", "view V", "the view of snap and record: ke, ke-hot, velocity, sliding, boxes, forces, status, rotation, "
+                       "displacement"},
+    {"zoom", "zoom x0 y0 x1 y1 | zoom off", "draw exactly this rectangle of the packing (y up), or all of it"},
+    {"snap", "snap FILE.png", "draw the current state in the current view into a PNG (render.size, render.hud)"},
+    {"record", "record FILE.mp4 [every N | every t=T] | record stop",
+     "film the current view into an MP4: one frame now and one at the end of every advancing command, or every N "
+     "steps / every T of simulated time while advancing; `record stop` finishes the file"},
+    {"mark", "mark NAME", "keep the whole state in memory under NAME (simulation, recording, bookkeeping)"},
+    {"rewind", "rewind NAME", "return to mark NAME bit-identically (the recording is cut back to it)"},
+    {"save", "save FILE.h5 [--force]", "write the run so far as a run file that `grainscope resume` continues"},
+    {"next", "next", "go to the next snapshot of the recording"},
+    {"prev", "prev", "go to the previous snapshot of the recording"},
+    {"goto", "goto t=T | goto step=S", "go to the snapshot nearest to run time T (or step S)"},
+    {"set", "set section.key value | set", "change a parameter from now on (load rate, time step, damping, checks, "
+                                           "output cadences, render settings); `set` alone lists what may change"},
+    {"help", "help [COMMAND]", "this list, or one command's help"},
+    {"quit", "quit", "end the session (also exit, or end of input)"},
+};
+
+} // namespace
+
+json CommandResult::toJson() const {
+    json j = data.is_object() ? data : json::object();
+    j["command"] = command;
+    j["ok"] = ok;
+    if (ok) j["text"] = text;
+    else j["error"] = error;
+    if (interrupted) j["interrupted"] = true;
+    return j;
+}
+
+// ---------------------------------------------------------------------------
+// What the session keeps
+// ---------------------------------------------------------------------------
+
+// Watches an advance: keeps the session's bookkeeping, and stops it when its rule holds.
+class Session::Watch : public Observer {
+public:
+    enum class Rule { None, Steps, Time, Condition, Precursor, Failure };
+    Watch(Session& s, Rule rule) : s_(s), rule_(rule) {}
+
+    long long steps_wanted = 0;
+    std::optional<Expression> condition;
+    long long steps = 0;
+    std::string stopped; // why it stopped itself ("" = it did not)
+    double value = kNaN; // the condition's values when it held (for the result)
+
+    Needs needs() const override { return kQState | kQContacts | kQEkin; }
+    void onSample(const Simulation& sim, const Sample& s) override {
+        if (!s.regular) return;
+        const int before = s_.log_.started;
+        s_.onRegularRow(s, sim.state().protocol.phase, sim.state().protocol.failed);
+        if (rule_ == Rule::Precursor && s_.log_.started > before) stop("precursor");
+    }
+    void onPhase(const Simulation& sim, Phase phase) override {
+        if (phase == Phase::Loading) s_.log_.ctx.setReference(collectSnapshot(sim));
+    }
+    void onFailure(const Simulation&) override {
+        if (rule_ == Rule::Failure) stop("failure");
+    }
+    std::int64_t stepEvery(const Simulation&) const override {
+        const bool every_step = rule_ == Rule::Steps || rule_ == Rule::Condition ||
+                                (s_.pic_ && s_.pic_->movie && (s_.pic_->every_steps > 0 || s_.pic_->every_time > 0));
+        return every_step ? 1 : 0;
+    }
+    void onEvery(const Simulation& sim) override {
+        ++steps;
+        if (s_.pic_ && s_.pic_->movie) {
+            const Picture& p = *s_.pic_;
+            if ((p.every_steps > 0 && sim.state().step % p.every_steps == 0) ||
+                (p.every_time > 0 && sim.state().time >= p.next_frame_t - 0.5 * sim.dt()))
+                s_.addMovieFrame();
+        }
+        if (rule_ == Rule::Steps && steps >= steps_wanted) stop("steps");
+        if (rule_ == Rule::Condition) {
+            const Sample m = measure(sim, condition->needs() | kQState);
+            const auto v = sampleValues(m);
+            s_.log_.extremes.include(v);
+            const double r = condition->evaluate(v, s_.log_.extremes);
+            if (!std::isnan(r) && r != 0) stop("condition");
+        }
+    }
+
+private:
+    void stop(const char* why) {
+        if (!stopped.empty()) return;
+        stopped = why;
+        s_.interrupt_.store(true);
+    }
+    Session& s_;
+    Rule rule_;
+};
+
+// ---------------------------------------------------------------------------
+// Opening
+// ---------------------------------------------------------------------------
+
+Session::~Session() {
+    if (pic_ && pic_->movie) {
+        try {
+            pic_->movie->finish();
+        } catch (const std::exception&) {
+        }
+    }
+    pic_.reset();
+    rec_.reset();
+    if (!scratch_dir_.empty()) {
+        std::error_code ec;
+        fs::remove_all(scratch_dir_, ec);
+    }
+}
+
+namespace {
+std::string makeScratchDir() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string templ = std::string(tmp && *tmp ? tmp : "/tmp") + "/grainscope-step-XXXXXX";
+    std::vector<char> buf(templ.begin(), templ.end());
+    buf.push_back('\0');
+    if (!mkdtemp(buf.data())) throw SessionError(fmt::format("cannot create a scratch directory {}", templ));
+    return buf.data();
+}
+
+bool looksLikeHdf5(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    // The HDF5 signature at 0 or after a user block (grainscope's is 512 bytes).
+    unsigned char head[520] = {};
+    const std::size_t n = std::fread(head, 1, sizeof head, f);
+    std::fclose(f);
+    auto at = [&](std::size_t o) {
+        return n >= o + 4 && head[o] == 0x89 && head[o + 1] == 'H' && head[o + 2] == 'D' && head[o + 3] == 'F';
+    };
+    return at(0) || at(512);
+}
+} // namespace
+
+std::unique_ptr<Session> Session::open(const std::string& target, const std::vector<std::string>& sets) {
+    std::unique_ptr<Session> s(new Session());
+    h5::silenceErrors();
+    s->pic_ = std::make_unique<Picture>();
+    try {
+        std::vector<Override> overrides;
+        for (const auto& t : sets) overrides.push_back(parseOverride(t));
+        if (!fs::exists(target)) throw SessionError(fmt::format("{}: no such file", target));
+        s->scratch_dir_ = makeScratchDir();
+        if (!looksLikeHdf5(target)) {
+            // A scene: a fresh run, recorded from its first row like `grainscope run`.
+            s->scene_ = loadScene(target, overrides);
+            State initial = makeInitialState(s->scene_);
+            s->sim_ = std::make_unique<Simulation>(s->scene_, std::move(initial));
+            s->startRecording(s->scene_, /*fresh=*/true);
+        } else {
+            // A run file: its checkpoint, in a copy (the file itself is never changed).
+            checkRunFilePath(target);
+            s->rec_path_ = s->scratch_dir_ + "/" + fs::path(target).filename().string();
+            fs::copy_file(target, s->rec_path_);
+            if (fs::exists(target + ".journal")) fs::copy_file(target + ".journal", s->rec_path_ + ".journal");
+            s->rec_ = Recorder::open(s->rec_path_);
+            const SceneParams scene = parseScene(readSceneText(s->rec_->file(), target), target + ":/scene");
+            CheckpointInfo info;
+            State st = readCheckpoint(s->rec_->file(), &info);
+            checkCheckpointFitsScene(st, scene, target);
+            checkAppendable(s->rec_->file(), target);
+            s->rec_->setScene(scene);
+            s->rec_->restoreTrigger(h5::openGroup(s->rec_->file(), newestCheckpoint(s->rec_->file())));
+            s->rec_->rollBack(info, st.step, st.time);
+            s->scene_ = scene;
+            s->sim_ = std::make_unique<Simulation>(scene, std::move(st), /*forces_valid=*/true);
+            if (!overrides.empty()) {
+                s->scene_ = changedScene(scene, overrides, "--set");
+                s->sim_->setParams(s->scene_);
+                s->rec_->updateScene(s->scene_);
+            }
+            s->rebuildLog(s->sim_->state().time);
+        }
+    } catch (const SessionError&) {
+        throw;
+    } catch (const SceneError& e) {
+        throw SessionError(e.what());
+    } catch (const SetupError& e) {
+        throw SessionError(fmt::format("{}: {}", target, e.what()));
+    } catch (const LockError& e) {
+        throw SessionError(e.what());
+    } catch (const h5::H5Error& e) {
+        const std::string m = e.what();
+        throw SessionError(m.rfind(target, 0) == 0 ? m : target + ": " + m);
+    } catch (const fs::filesystem_error& e) {
+        throw SessionError(fmt::format("{}: {}", target, e.what()));
+    }
+    return s;
+}
+
+void Session::startRecording(const SceneParams& scene, bool fresh) {
+    rec_.reset();
+    rec_path_ = branch_ == 0 ? fmt::format("{}/{}.h5", scratch_dir_, scene.name)
+                             : fmt::format("{}/{}-branch{}.h5", scratch_dir_, scene.name, branch_);
+    rec_ = Recorder::create(rec_path_, scene);
+    rec_->beginSegment(*sim_);
+    if (fresh) {
+        log_ = SessionLog{};
+        if (scene.events.precursors && scene.type == SceneType::Biaxial)
+            log_.detector.emplace(PrecursorParams{scene.events.threshold, scene.events.recovery, scene.events.window});
+        log_.ctx.title = scene.name;
+        Watch w(*this, Watch::Rule::None);
+        sampleNow(*sim_, {rec_.get(), &w});
+    } else {
+        sampleNow(*sim_, {rec_.get()}); // the bookkeeping has this row already (the snapshot's)
+    }
+    rec_->writeCheckpoint(*sim_);
+    rec_->finishSegment(*sim_, "until");
+}
+
+// A walk put the session on a snapshot; advancing from it records a new branch.
+void Session::startBranch() {
+    if (!at_snapshot_) return;
+    ++branch_;
+    startRecording(scene_, /*fresh=*/false);
+    at_snapshot_ = false;
+}
+
+void Session::onRegularRow(const Sample& s, Phase phase, bool failed) {
+    log_.extremes.include(sampleValues(s));
+    log_.last = s;
+    log_.has_last = true;
+    if (phase == Phase::Loading) log_.ctx.history.push_back(
+        {static_cast<float>(s.f_over_f0), static_cast<float>(s.sliding), static_cast<float>(s.ekin)});
+    if (!log_.detector || phase != Phase::Loading) return;
+    if (failed) { // the detector is fed no rows after failure: an open event ends (as the recorder's)
+        if (log_.detector->active())
+            if (auto open = log_.detector->finish()) {
+                log_.precursors.push_back(*open);
+                log_.precursor_open = false;
+            }
+        return;
+    }
+    PrecursorRow row{s.t, s.f_over_f0, s.sliding, s.ekin, s.stiffness, s.ttest};
+    const PrecursorEvent e = log_.detector->feed(row);
+    if (e.kind == PrecursorEvent::Kind::Started) {
+        ++log_.started;
+        log_.precursor_open = true;
+        log_.open = e.record;
+    } else if (e.kind == PrecursorEvent::Kind::Ended) {
+        log_.precursors.push_back(e.record);
+        log_.precursor_open = false;
+    } else if (log_.precursor_open) {
+        log_.open = log_.detector->current();
+    }
+}
+
+// The bookkeeping of the run up to time t, from the recording's rows (those written and
+// those its trigger still holds).
+void Session::rebuildLog(double t) {
+    log_ = SessionLog{};
+    if (scene_.events.precursors && scene_.type == SceneType::Biaxial)
+        log_.detector.emplace(PrecursorParams{scene_.events.threshold, scene_.events.recovery, scene_.events.window});
+    hid_t f = rec_->file();
+    log_.ctx = contextFromFile(f, scene_, t);
+    log_.ctx.history.clear();
+    log_.ctx.history_t.clear();
+    const auto& names = sampleNames();
+    std::vector<std::vector<double>> cols(names.size());
+    std::size_t rows = 0;
+    for (std::size_t k = 0; k < names.size(); ++k) {
+        const std::string p = "series/" + names[k];
+        if (h5::exists(f, p)) {
+            cols[k] = h5::readDoubles(f, p);
+            rows = std::max(rows, cols[k].size());
+        }
+    }
+    double t_failure = std::numeric_limits<double>::infinity();
+    if (h5::exists(f, "events/failure")) t_failure = h5::getAttrDouble(h5::openGroup(f, "events/failure"), "t");
+    std::vector<Sample> all;
+    for (std::size_t r = 0; r < rows; ++r) {
+        std::vector<double> v(names.size(), kNaN);
+        for (std::size_t k = 0; k < names.size(); ++k)
+            if (r < cols[k].size()) v[k] = cols[k][r];
+        Sample s;
+        setSampleValues(s, v);
+        s.regular = s.dense == 0;
+        all.push_back(s);
+    }
+    for (const Sample& h : rec_->mark(*sim_).held_rows)
+        if (all.empty() || h.t > all.back().t) all.push_back(h);
+    for (const Sample& s : all) {
+        if (!s.regular || s.t > t + 1e-12) continue;
+        onRegularRow(s, static_cast<Phase>(static_cast<int>(s.phase)), s.t >= t_failure);
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Commands
+// ---------------------------------------------------------------------------
+
+std::vector<std::string> Session::commandNames() {
+    std::vector<std::string> out;
+    for (const auto& c : kCommands) out.emplace_back(c.name);
+    return out;
+}
+
+std::string Session::help(const std::string& command) {
+    if (!command.empty()) {
+        for (const auto& c : kCommands)
+            if (command == c.name) return fmt::format("{}\n  {}\n", c.usage, c.what);
+        throw CommandError(fmt::format("help {}: no such command; the commands: {}", command,
+                                       fmt::join(commandNames(), ", ")));
+    }
+    std::string out = "Commands (help COMMAND for one):\n";
+    for (const auto& c : kCommands) out += fmt::format("  {:<44} {}\n", c.usage, c.what);
+    return out;
+}
+
+CommandResult Session::execute(const std::string& line) {
+    std::string text = line;
+    if (const auto hash = text.find('#'); hash != std::string::npos) text.resize(hash);
+    const auto words = splitWords(text);
+    CommandResult r;
+    if (words.empty()) return r;
+    const std::string word = words[0];
+    const std::vector<std::string> args(words.begin() + 1, words.end());
+    std::string rest;
+    if (const auto p = text.find(word); p != std::string::npos) rest = text.substr(p + word.size());
+    rest.erase(0, rest.find_first_not_of(" \t"));
+    while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.back()))) rest.pop_back();
+    try {
+        r = run(word, args, rest);
+    } catch (const CommandError& e) {
+        r.ok = false;
+        r.error = e.what();
+    } catch (const ExpressionError& e) {
+        r.ok = false;
+        r.error = fmt::format("{}: {}", word, e.what());
+    } catch (const SceneError& e) {
+        r.ok = false;
+        r.error = e.what();
+    } catch (const std::invalid_argument& e) { // parseView and friends name the value
+        r.ok = false;
+        r.error = fmt::format("{}: {}", word, e.what());
+    } catch (const h5::H5Error& e) {
+        r.ok = false;
+        r.error = fmt::format("{}: the recording {}: {}", word, rec_path_, e.what());
+    } catch (const std::exception& e) { // PNG, movie or GL failures name their path
+        r.ok = false;
+        r.error = fmt::format("{}: {}", word, e.what());
+    }
+    r.command = word;
+    return r;
+}
+
+CommandResult Session::run(const std::string& word, const std::vector<std::string>& args, const std::string& rest) {
+    auto noArguments = [&] {
+        if (!args.empty()) throw CommandError(fmt::format("{}: takes no arguments", word));
+    };
+    if (word == "step" || word == "run" || word == "until") return advance(word, args, rest);
+    if (word == "show") {
+        noArguments();
+        return show();
+    }
+    if (word == "get") return get(rest);
+    if (word == "events") {
+        noArguments();
+        return events();
+    }
+    if (word == "contacts") return contactsNear(args);
+    if (word == "grain") return grain(args);
+    if (word == "view") return view(args);
+    if (word == "zoom") return zoom(args);
+    if (word == "snap") return snap(args);
+    if (word == "record") return record(args);
+    if (word == "mark") return mark(args);
+    if (word == "rewind") return rewind(args);
+    if (word == "save") return save(args);
+    if (word == "next" || word == "prev" || word == "goto") return walk(word, args, rest);
+    if (word == "set") return set(args);
+    if (word == "help") {
+        if (args.size() > 1) throw CommandError("help: expected `help [COMMAND]`");
+        CommandResult r;
+        r.text = help(args.empty() ? "" : args[0]);
+        r.data["commands"] = commandNames();
+        return r;
+    }
+    if (word == "quit" || word == "exit") {
+        CommandResult r;
+        r.quit = true;
+        r.text = "bye";
+        return r;
+    }
+    throw CommandError(fmt::format("unknown command '{}'; the commands: {} (help COMMAND for one)", word,
+                                   fmt::join(commandNames(), ", ")));
+}
+
+json Session::where() const {
+    const State& st = sim_->state();
+    json j;
+    j["t"] = st.time;
+    j["step"] = st.step;
+    j["phase"] = phaseName(st.protocol.phase);
+    if (scene_.type == SceneType::Biaxial) {
+        j["f_over_f0"] = st.walls.f_applied_y / scene_.walls.f0;
+        j["strain"] = sim_->strain();
+        j["t_load"] = st.protocol.phase == Phase::Loading ? st.time - st.protocol.t_load_start : 0.0;
+    }
+    j["failed"] = st.protocol.failed;
+    j["done"] = st.protocol.done;
+    j["dt"] = sim_->dt();
+    return j;
+}
+
+std::string Session::whereText() const {
+    const State& st = sim_->state();
+    std::string s = fmt::format("t = {:.6f}, step {}, {}", st.time, st.step, phaseName(st.protocol.phase));
+    if (scene_.type == SceneType::Biaxial && st.protocol.phase == Phase::Loading)
+        s += fmt::format(", f/f0 = {:.5f}, strain = {:.5f}", st.walls.f_applied_y / scene_.walls.f0, sim_->strain());
+    if (st.protocol.failed) s += " (failed)";
+    return s;
+}
+
+CommandResult Session::advance(const std::string& word, const std::vector<std::string>& args, const std::string& rest) {
+    if (broken_)
+        throw CommandError(fmt::format("{}: the last advance failed numerically and its state is unusable; rewind to a "
+                                       "mark or goto a snapshot first",
+                                       word));
+    Watch::Rule rule = Watch::Rule::None;
+    long long steps_wanted = 0;
+    std::optional<Expression> condition;
+    RunControl control;
+    std::string what;
+    if (word == "step") {
+        long long n = 0;
+        if (args.size() != 1 || !parseCount(args[0], n) || n < 1)
+            throw CommandError("step: expected `step N` with a whole number N >= 1 of time steps");
+        rule = Watch::Rule::Steps;
+        what = fmt::format("{} steps", n);
+        steps_wanted = n;
+    } else if (word == "run") {
+        double T = 0;
+        if (args.size() != 1 || !parseNumber(args[0], T) || T <= 0)
+            throw CommandError("run: expected `run T` with a simulated time T > 0");
+        rule = Watch::Rule::Time;
+        control.until = sim_->state().time + T;
+        what = fmt::format("t += {}", T);
+    } else {
+        if (rest.empty())
+            throw CommandError("until: expected `until EXPR` (e.g. until f_over_f0 >= 1.7), `until precursor` or "
+                               "`until failure`");
+        if (rest == "precursor") {
+            if (!log_.detector)
+                throw CommandError("until precursor: this run detects no precursors (events.precursors is off, or the "
+                                   "scene is not biaxial)");
+            if (sim_->state().protocol.failed)
+                throw CommandError("until precursor: the packing has failed; no precursor comes after failure");
+            rule = Watch::Rule::Precursor;
+            what = "the next precursor";
+        } else if (rest == "failure") {
+            if (scene_.type != SceneType::Biaxial) throw CommandError("until failure: only biaxial scenes fail");
+            if (sim_->state().protocol.failed)
+                throw CommandError(fmt::format("until failure: the packing failed already at t = {:.6f} (f/f0 = {:.5f})",
+                                               sim_->state().protocol.t_failure,
+                                               sim_->state().protocol.f_over_f0_failure));
+            rule = Watch::Rule::Failure;
+            what = "failure";
+        } else {
+            Expression e = Expression::parse(rest);
+            if (!e.isCondition())
+                throw CommandError(fmt::format("until {}: a condition needs a comparison (<, <=, >, >=, ==, !=), e.g. "
+                                               "until {} >= 1",
+                                               rest, rest));
+            rule = Watch::Rule::Condition;
+            what = rest;
+            // Holding already: nothing to advance.
+            const Sample m = measure(*sim_, e.needs() | kQState);
+            const auto v = sampleValues(m);
+            Extremes x = log_.extremes;
+            x.include(v);
+            const double r0 = e.evaluate(v, x);
+            if (!std::isnan(r0) && r0 != 0) {
+                CommandResult r;
+                r.data = where();
+                r.data["steps"] = 0;
+                r.data["wall_s"] = 0.0;
+                r.data["stopped"] = "condition";
+                r.data["condition"] = rest;
+                r.text = fmt::format("{} holds already: {}", rest, whereText());
+                return r;
+            }
+            condition = std::move(e);
+        }
+    }
+    if (sim_->done())
+        throw CommandError(fmt::format("{}: the run reached its stop condition at t = {:.6f}; rewind to a mark, goto a "
+                                       "snapshot, or change load.stop_strain / load.max_time with set",
+                                       word, sim_->state().time));
+    startBranch();
+    Watch watch(*this, rule);
+    watch.steps_wanted = steps_wanted;
+    watch.condition = condition;
+    interrupt_.store(false);
+    control.interrupt = &interrupt_;
+    const std::int64_t step0 = sim_->state().step;
+    const auto t0 = std::chrono::steady_clock::now();
+    StopReason why;
+    try {
+        rec_->beginSegment(*sim_);
+        why = gs::run(*sim_, {rec_.get(), &watch}, control);
+        if (why == StopReason::Done) {
+            rec_->drain(/*close_event=*/true);
+            if (log_.detector && log_.detector->active())
+                if (auto open = log_.detector->finish()) {
+                    log_.precursors.push_back(*open);
+                    log_.precursor_open = false;
+                }
+            rec_->writeSnapshot(*sim_);
+            rec_->writeCheckpoint(*sim_);
+        }
+        rec_->finishSegment(*sim_, why == StopReason::Done ? "done" : "until");
+    } catch (const NumericalError& e) {
+        broken_ = true;
+        interrupt_.store(false);
+        throw CommandError(fmt::format("{}: numerical failure: {}; the state is unusable: rewind to a mark (with a "
+                                       "smaller integrator.dt, say) or goto a snapshot",
+                                       word, e.what()));
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const bool sigint = why == StopReason::Interrupted && watch.stopped.empty();
+    interrupt_.store(false);
+    std::string stopped = why == StopReason::Done ? "end" : why == StopReason::Until ? "time" : sigint ? "interrupted"
+                                                                                                    : watch.stopped;
+    if (pic_->movie && pic_->every_steps == 0 && pic_->every_time == 0) addMovieFrame();
+    CommandResult r;
+    r.interrupted = sigint;
+    r.data = where();
+    r.data["steps"] = sim_->state().step - step0;
+    r.data["stopped"] = stopped;
+    r.data["wall_s"] = wall;
+    if (rule == Watch::Rule::Condition) r.data["condition"] = what;
+    std::string why_text;
+    if (stopped == "end") why_text = "the run reached its stop condition";
+    else if (stopped == "interrupted") why_text = "interrupted (Ctrl-C)";
+    else if (stopped == "condition") why_text = fmt::format("{} holds", what);
+    else if (stopped == "precursor") {
+        why_text = fmt::format("precursor {} confirmed (onset t = {:.6f}, f/f0 = {:.5f}, M_s {} -> {})", log_.started - 1,
+                               log_.open.t_start, log_.open.f_over_f0, log_.open.sliding_before, log_.open.sliding_min);
+        r.data["precursor"] = {{"index", log_.started - 1},
+                               {"t_start", log_.open.t_start},
+                               {"f_over_f0", log_.open.f_over_f0},
+                               {"sliding_before", log_.open.sliding_before},
+                               {"sliding_min", log_.open.sliding_min}};
+    } else if (stopped == "failure") why_text = "the failure strain was crossed";
+    else why_text = "done";
+    if ((rule == Watch::Rule::Precursor || rule == Watch::Rule::Failure || rule == Watch::Rule::Condition) &&
+        stopped == "end")
+        why_text = fmt::format("the run reached its stop condition before {}", what);
+    r.text = fmt::format("{} steps ({:.2f} s){}{}; {}", sim_->state().step - step0, wall, why_text.empty() ? "" : ": ",
+                         why_text, whereText());
+    return r;
+}
+
+} // namespace gs
