@@ -9,11 +9,13 @@
 namespace gs {
 
 namespace {
-// Waiting threads spin this many loads (some microseconds) before they sleep. Longer spins
-// were measured to hurt on this VM: when its second vCPU is busy on the host, a spinning
-// thread only delays the one it waits for. No PAUSE instruction in the loop: hypervisors
-// take a vCPU that keeps pausing off its core (measured: 0.6 ms per hand-over).
-constexpr int kSpins = 20000;
+// Waiting threads spin this many loads (about 100 microseconds: longer than the imbalance
+// between two threads' parts of a stage) before they sleep: waking a sleeping thread costs
+// tens of microseconds on this VM. Measured on an empty job: 1.7 us a hand-over with 20000
+// spins, 1.3 us with 2^18 (and 7.4 against 17 us on a job of 10 us a thread). No PAUSE
+// instruction in the loop: hypervisors take a vCPU that keeps pausing off its core
+// (measured: 0.6 ms a hand-over).
+constexpr int kSpins = 1 << 18;
 inline void pause() {}
 } // namespace
 
