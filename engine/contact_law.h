@@ -9,8 +9,7 @@
 
 namespace gs {
 
-// Input: n = (x_i - x_j) (1/d) (a reciprocal and two products, as the vectorised kernel
-// computes it: divisions are its most expensive instructions), the overlap delta = r_i + r_j - d > 0, the relative
+// Input: n = (x_i - x_j)/d, the overlap delta = r_i + r_j - d > 0, the relative
 // velocity v_i - v_j, the spins, and the spring D_t before this step.
 struct PairKinematics {
     Real nx, ny;     // unit normal from j to i
@@ -40,13 +39,13 @@ inline PairForce computePairForce(const ContactParams& c, Real mu, const PairKin
     PairForce out{fn, 0, 0, ContactStatus::Closed};
     if (mu <= 0) return out;
     // Eq. 4 with the overlap factor: a rigid rotation of the pair leaves D_t unchanged.
-    const Real rate = -k.ri * k.wi - k.rj * k.wj + (k.ri + k.rj) * (1 / k.d) * vt;
+    const Real rate = -k.ri * k.wi - k.rj * k.wj + (k.ri + k.rj) / k.d * vt;
     Real spring = spring_old + rate * dt;
     Real ft = -c.kt * spring - c.gamma_t * rate;
     const Real limit = mu * fn;
     if (std::abs(ft) > limit) {
         ft = std::copysign(limit, ft);
-        spring = -(ft + c.gamma_t * rate) * (1 / c.kt); // spring + dashpot give +-mu Fn
+        spring = -(ft + c.gamma_t * rate) / c.kt; // spring + dashpot give exactly +-mu Fn
         out.status = ContactStatus::Sliding;
     }
     out.ft = ft;
@@ -56,7 +55,7 @@ inline PairForce computePairForce(const ContactParams& c, Real mu, const PairKin
 
 // Lever arms that sum to d, so that the tangential forces and the torques
 // conserve angular momentum exactly.
-inline Real leverArm(Real ri, Real rj, Real d) { return d * (ri / (ri + rj)); }
+inline Real leverArm(Real ri, Real rj, Real d) { return d * ri / (ri + rj); }
 
 // Normal force of a frictionless wall on a disk: overlap delta > 0, approach rate delta'.
 inline Real wallNormalForce(const ContactParams& c, Real delta, Real delta_rate) {

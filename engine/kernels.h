@@ -86,7 +86,7 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
     Real* __restrict btj = out.tj;
     std::int32_t* __restrict code = out.code;
     const T kn = T(cp.kn), kt = T(cp.kt), gn = T(cp.gamma_n), gt = T(cp.gamma_t), muT = T(mu), dtT = T(dt);
-    const T mov = T(max_overlap), inv_kt = T(1) / kt;
+    const T mov = T(max_overlap);
     constexpr std::int32_t C = 0, S = 1, O = 2;
     std::int64_t over = 0;
     const Index m = k1 - k0;
@@ -103,8 +103,10 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
         const T rs = ra + rb;
         const T d2 = dx * dx + dy * dy;
         const bool touch = d2 < rs * rs;
-        const T d = std::sqrt(d2), inv_d = T(1) / d;
-        const T nx = dx * inv_d, ny = dy * inv_d;
+        // Divisions, not reciprocals: the results of the serial loop of before, bit for bit
+        // (reciprocals measured no faster: the pass is bound by its gathers).
+        const T d = std::sqrt(d2);
+        const T nx = dx / d, ny = dy / d;
         const T delta = rs - d;
         const T dvx = T(vx[a]) - T(vx[b]), dvy = T(vy[a]) - T(vy[b]);
         const T vn = dvx * nx + dvy * ny;
@@ -118,19 +120,19 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
         if constexpr (Friction) {
             const T tx = -ny, ty = nx;
             const T vt = dvx * tx + dvy * ty;
-            const T rate = -ra * T(w[a]) - rb * T(w[b]) + rs * inv_d * vt;
+            const T rate = -ra * T(w[a]) - rb * T(w[b]) + rs / d * vt;
             T sp = T(spring[q]) + rate * dtT;
             T f = -kt * sp - gt * rate;
             const T limit = muT * fn;
             const bool slide = std::abs(f) > limit;
             const T fcap = std::copysign(limit, f);
-            const T spcap = -(fcap + gt * rate) * inv_kt;
+            const T spcap = -(fcap + gt * rate) / kt;
             f = slide ? fcap : f;
             sp = slide ? spcap : sp;
             ft = touch ? f : T(0);
             spring[q] = touch ? Real(sp) : Real(0);
             after = touch ? (slide ? S : C) : O;
-            const T la = d * (ra / rs);
+            const T la = d * ra / rs;
             bti[q] = Real(la * ft);
             btj[q] = Real((d - la) * ft);
             bfx[q] = Real(fn * nx - ft * ny);

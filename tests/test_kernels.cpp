@@ -84,7 +84,7 @@ void expectKernelMatchesLaw(bool friction, bool periodic) {
         Real fn = 0, ft = 0, spring = 0;
         if (d < rs) {
             ++touching;
-            PairKinematics kin{dx * (1 / d), dy * (1 / d), d, rs - d, s.p.vx[a] - s.p.vx[b], s.p.vy[a] - s.p.vy[b],
+            PairKinematics kin{dx / d, dy / d, d, rs - d, s.p.vx[a] - s.p.vx[b], s.p.vy[a] - s.p.vy[b],
                                s.p.omega[a], s.p.omega[b], s.p.r[a], s.p.r[b]};
             const PairForce f = computePairForce(cp, mu, kin, ref.spring[k], dt);
             want = f.status;
