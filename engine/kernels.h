@@ -185,64 +185,32 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
     std::int64_t cs = 0, sc = 0, so = 0, co = 0, os = 0, oc = 0;
     constexpr std::int32_t C = 0, S = 1, O = 2;
     Block blk;
-    Index d0 = a0;
-    while (d0 < a1) {
-        // The disks [d0, d1) whose pairs fit in one block (a disk has far fewer than kBlock).
-        Index d1 = d0 + 1;
-        while (d1 < a1 && row[d1 + 1] - row[d0] <= kBlock) ++d1;
-        const Index b0 = row[d0], b1 = row[d1];
-        if (b1 - b0 > kBlock) { // one disk with more pairs than a block: in pieces, in order
-            for (Index q0 = b0; q0 < b1; q0 += kBlock) {
-                const Index q1 = q0 + kBlock < b1 ? q0 + kBlock : b1;
-                st.over += contactBlock<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, q0, q1, blk);
-                for (Index k = q0; k < q1; ++k) {
-                    const Index q = k - q0, a = d0, b = J[k];
-                    fx[a] += blk.fx[q];
-                    fy[a] += blk.fy[q];
-                    if constexpr (Friction) tq[a] -= blk.ti[q];
-                    Real* ox = b < a1 ? fx : sfx;
-                    Real* oy = b < a1 ? fy : sfy;
-                    Real* ot = b < a1 ? tq : stq;
-                    ox[b] -= blk.fx[q];
-                    oy[b] -= blk.fy[q];
-                    if constexpr (Friction) ot[b] -= blk.tj[q];
-                    const std::int32_t before = status[k], after = blk.code[q];
-                    cs += (before == C) & (after == S);
-                    sc += (before == S) & (after == C);
-                    so += (before == S) & (after == O);
-                    co += (before == C) & (after == O);
-                    os += (before == O) & (after == S);
-                    oc += (before == O) & (after == C);
-                    status[k] = static_cast<std::uint8_t>(after);
-                }
+    // Pairs [k0_, k1_) of disk a, whose block starts at pair `base`: a's sum in a register.
+    auto addPairsOf = [&](Index a, Index k0_, Index k1_, Index base) {
+        Real sx = fx[a], sy = fy[a], sq = tq[a];
+        for (Index k = k0_; k < k1_; ++k) {
+            const Index q = k - base, b = J[k];
+            sx += blk.fx[q];
+            sy += blk.fy[q];
+            if constexpr (Friction) sq -= blk.ti[q];
+            if (b < a1) [[likely]] {
+                fx[b] -= blk.fx[q];
+                fy[b] -= blk.fy[q];
+                if constexpr (Friction) tq[b] -= blk.tj[q];
+            } else {
+                sfx[b] -= blk.fx[q];
+                sfy[b] -= blk.fy[q];
+                if constexpr (Friction) stq[b] -= blk.tj[q];
             }
-            d0 = d1;
-            continue;
         }
-        st.over += contactBlock<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, b0, b1, blk);
-        for (Index a = d0; a < d1; ++a) {
-            Real sx = fx[a], sy = fy[a], st_ = tq[a];
-            for (Index k = row[a]; k < row[a + 1]; ++k) {
-                const Index q = k - b0, b = J[k];
-                sx += blk.fx[q];
-                sy += blk.fy[q];
-                if constexpr (Friction) st_ -= blk.ti[q];
-                if (b < a1) [[likely]] {
-                    fx[b] -= blk.fx[q];
-                    fy[b] -= blk.fy[q];
-                    if constexpr (Friction) tq[b] -= blk.tj[q];
-                } else {
-                    sfx[b] -= blk.fx[q];
-                    sfy[b] -= blk.fy[q];
-                    if constexpr (Friction) stq[b] -= blk.tj[q];
-                }
-            }
-            fx[a] = sx;
-            fy[a] = sy;
-            tq[a] = st_;
-        }
-        for (Index k = b0; k < b1; ++k) {
-            const std::int32_t before = status[k], after = blk.code[k - b0];
+        fx[a] = sx;
+        fy[a] = sy;
+        tq[a] = sq;
+    };
+    // The statuses of the block's pairs [q0, q1) and their transitions.
+    auto statuses = [&](Index q0, Index q1) {
+        for (Index k = q0; k < q1; ++k) {
+            const std::int32_t before = status[k], after = blk.code[k - q0];
             cs += (before == C) & (after == S);
             sc += (before == S) & (after == C);
             so += (before == S) & (after == O);
@@ -250,6 +218,22 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
             os += (before == O) & (after == S);
             oc += (before == O) & (after == C);
             status[k] = static_cast<std::uint8_t>(after);
+        }
+    };
+    Index d0 = a0;
+    while (d0 < a1) {
+        // The disks [d0, d1) whose pairs fit in one block (a disk has far fewer than kBlock;
+        // one that has more is done in pieces, in order).
+        Index d1 = d0 + 1;
+        while (d1 < a1 && row[d1 + 1] - row[d0] <= kBlock) ++d1;
+        const Index b0 = row[d0], b1 = row[d1];
+        for (Index q0 = b0; q0 < b1; q0 += kBlock) {
+            const Index q1 = q0 + kBlock < b1 ? q0 + kBlock : b1;
+            st.over += contactBlock<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, q0, q1, blk);
+            if (b1 - b0 > kBlock) addPairsOf(d0, q0, q1, q0);
+            else
+                for (Index a = d0; a < d1; ++a) addPairsOf(a, row[a], row[a + 1], b0);
+            statuses(q0, q1);
         }
         d0 = d1;
     }

@@ -25,7 +25,7 @@ struct Packed {
     Box box;
 };
 
-Packed packed(int n, bool periodic, unsigned long long seed) {
+Packed packed(int n, bool periodic, unsigned long long seed, Real big = 0) {
     Random rng(seed);
     Packed s;
     const Real r = 0.01, side = std::sqrt(n * kPi * r * r * 0.95 / 0.9);
@@ -41,6 +41,12 @@ Packed packed(int n, bool periodic, unsigned long long seed) {
         s.p.inertia[k] = 0.5 * s.p.mass[k] * s.p.r[k] * s.p.r[k];
         s.p.id[k] = k;
     }
+    if (big > 0) { // one disk of radius `big` in the middle: more list entries than a block
+        s.p.x[0] = s.p.y[0] = 0.5 * side;
+        s.p.r[0] = big;
+        s.p.mass[0] = kPi * big * big;
+        s.p.inertia[0] = 0.5 * s.p.mass[0] * big * big;
+    }
     if (periodic) s.box = Box{true, 0, 0, side, side};
     rebuildPairs(s.p, s.c, 0.3 * r, /*reorder=*/true, &s.box);
     for (Index k = 0; k < s.c.size(); ++k) {
@@ -51,8 +57,8 @@ Packed packed(int n, bool periodic, unsigned long long seed) {
 }
 
 // The reference: the one-pair law of contact_law.h, pair by pair.
-void expectKernelMatchesLaw(bool friction, bool periodic) {
-    Packed s = packed(600, periodic, 11);
+void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real big = 0) {
+    Packed s = packed(disks, periodic, 11, big);
     ContactParams cp;
     const Real mu = friction ? 0.25 : 0, dt = 1e-5, max_ov = 0.04;
     PairList ref = s.c;
@@ -133,6 +139,16 @@ TEST(Kernels, FrictionalPairPassEqualsTheContactLawBitForBit) { expectKernelMatc
 TEST(Kernels, FrictionlessPairPassEqualsTheContactLawBitForBit) { expectKernelMatchesLaw(false, false); }
 TEST(Kernels, PeriodicPairPassEqualsTheContactLawWithMinimumImage) { expectKernelMatchesLaw(true, true); }
 TEST(Kernels, PeriodicFrictionlessPairPassEqualsTheContactLaw) { expectKernelMatchesLaw(false, true); }
+
+TEST(Kernels, ADiskWithMorePairsThanABlockIsDoneInPiecesInOrder) {
+    Packed s = packed(2000, false, 11, 0.3);
+    kernel::PairScratch rows;
+    kernel::buildRows(s.c, s.p.size(), rows);
+    Index most = 0;
+    for (Index a = 0; a < s.p.size(); ++a) most = std::max(most, rows.row[a + 1] - rows.row[a]);
+    ASSERT_GT(most, kernel::kBlock) << "the big disk should have more pairs than a block";
+    expectKernelMatchesLaw(true, false, 2000, 0.3);
+}
 
 // Two ranges: the first's pairs reaching into the second go to its spill, and the sums
 // agree with one range to round-off (the spill is added after the second range's own pairs).

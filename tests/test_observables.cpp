@@ -335,7 +335,7 @@ TEST(EnergyBalance, WithoutDissipationWorkEqualsTheChangeOfMechanicalEnergy) {
         EXPECT_LE(std::abs(err), x.crossings + 1e-12 * x.dwork)
             << "dt/" << (1 << k) << ": work " << x.dwork << ", energy " << x.denergy << ", lag " << x.lag << ", kicks "
             << x.kicks;
-        EXPECT_LT(x.crossings, 2e-3 * x.dwork) << k; // the balance is a real check (measured: 1.0e-3)
+        EXPECT_LT(x.crossings, 1e-3 * x.dwork) << k; // the balance is a real check
     }
     for (int k = 0; k < 2; ++k) {
         // The tolerance shrinks as dt^2 (the trajectories differ in detail: not exactly 4) ...
