@@ -179,9 +179,9 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
     std::fill(spill.fx.begin(), spill.fx.end(), Real(0));
     std::fill(spill.fy.begin(), spill.fy.end(), Real(0));
     std::fill(spill.tq.begin(), spill.tq.end(), Real(0));
-    Real* __restrict sfx = spill.fx.data() - a1; // indexed by disk
-    Real* __restrict sfy = spill.fy.data() - a1;
-    Real* __restrict stq = spill.tq.data() - a1;
+    Real* __restrict sfx = spill.fx.data(); // indexed by disk - a1
+    Real* __restrict sfy = spill.fy.data();
+    Real* __restrict stq = spill.tq.data();
     std::int64_t cs = 0, sc = 0, so = 0, co = 0, os = 0, oc = 0;
     constexpr std::int32_t C = 0, S = 1, O = 2;
     Block blk;
@@ -198,9 +198,9 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
                 fy[b] -= blk.fy[q];
                 if constexpr (Friction) tq[b] -= blk.tj[q];
             } else {
-                sfx[b] -= blk.fx[q];
-                sfy[b] -= blk.fy[q];
-                if constexpr (Friction) stq[b] -= blk.tj[q];
+                sfx[b - a1] -= blk.fx[q];
+                sfy[b - a1] -= blk.fy[q];
+                if constexpr (Friction) stq[b - a1] -= blk.tj[q];
             }
         }
         fx[a] = sx;
