@@ -58,16 +58,6 @@ Grid makeGrid(const Particles& p, Real range) {
 
 } // namespace
 
-Real maxDisplacementSquared(const Particles& p, const PairList& pairs) {
-    Real m = 0;
-    const Index n = p.size();
-    for (Index k = 0; k < n; ++k) {
-        const Real dx = p.x[k] - pairs.x_ref[k], dy = p.y[k] - pairs.y_ref[k];
-        m = std::max(m, dx * dx + dy * dy);
-    }
-    return m;
-}
-
 void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const Box* box) {
     const Index n = p.size();
     const bool periodic = box && box->periodic;

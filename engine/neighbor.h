@@ -12,9 +12,6 @@
 
 namespace gs {
 
-// Largest displacement since the last rebuild, squared.
-Real maxDisplacementSquared(const Particles& p, const PairList& pairs);
-
 // Rebuilds pairs for range r_i + r_j + skin. When reorder is true the particles are
 // permuted into cell order first. History (spring, status) of touching pairs survives.
 // With a periodic box the disks are first wrapped into it and pairs are found across its

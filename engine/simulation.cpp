@@ -196,7 +196,7 @@ void Simulation::predict() {
             m2 = bv > m2 ? bv : m2;
             ref2 = be > ref2 ? be : ref2;
         }
-        range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2), 0};
+        range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
     Real m2 = 0, ref2 = 0;
     for (int t = 0; t < threads_; ++t) {
@@ -321,8 +321,8 @@ void Simulation::findWorstPair() {
     max_overlap_excess_ = worst;
 }
 
-// The sum of `value(k)` over k in [0, n), in fixed chunks of 8192 added in order: the same
-// for every thread count (and a plain serial sum when n <= 8192).
+// Sums over all disks (momentum, FIRE's power) are taken in fixed chunks of 8192 added in
+// order: the same for every thread count, and a plain serial sum when n <= 8192.
 namespace {
 constexpr std::int64_t kReduceChunk = 8192;
 }

@@ -133,7 +133,7 @@ private:
     std::vector<kernel::PairStats> pair_stats_;
     std::vector<kernel::Spill> spills_;
     std::vector<std::vector<kernel::WallTouch>> touches_;
-    struct RangeMax { Real v2 = 0, ref2 = 0; Index fastest = 0; };
+    struct RangeMax { Real v2 = 0, ref2 = 0; }; // largest speed and displacement, squared
     std::vector<RangeMax> range_max_;
     std::vector<Real> partial_; // chunk sums of fixed-size reductions
 };
