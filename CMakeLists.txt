@@ -13,7 +13,7 @@ option(GRAINSCOPE_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 add_compile_options(-Wall -Wextra)
 # GCC 12 warns inside its own AVX-512 headers when Eigen uses them (-march=native here).
-add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wno-maybe-uninitialized>)
+add_compile_options($<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-Wno-maybe-uninitialized>)
 
 # Instruction set (README "Building"): "native" (default) builds for this machine's CPU
 # (AVX-512 here); "portable" for any x86-64; any other value is passed to -march=.

@@ -90,7 +90,9 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
     constexpr std::int32_t C = 0, S = 1, O = 2;
     std::int64_t over = 0;
     const Index m = k1 - k0;
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep // pairs write only their own slots; the gathers read the disks
+#endif
     for (Index q = 0; q < m; ++q) {
         const Index a = I[q], b = J[q];
         Real dxd = x[a] - x[b], dyd = y[a] - y[b];

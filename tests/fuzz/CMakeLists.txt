@@ -21,7 +21,9 @@ set_source_files_properties(${CMAKE_SOURCE_DIR}/app/scene_file.cpp PROPERTIES CO
   "-fno-sanitize=float-cast-overflow,unreachable;-include;${CMAKE_CURRENT_SOURCE_DIR}/toml_fuzz_config.h")
 
 foreach(_target fuzz_scene fuzz_setup)
-  add_executable(${_target} ${_target}.cpp ${CMAKE_SOURCE_DIR}/app/scene_file.cpp)
+  # The scene reader loads LAMMPS data files for packing_format = "lammps".
+  add_executable(${_target} ${_target}.cpp ${CMAKE_SOURCE_DIR}/app/scene_file.cpp
+                 ${CMAKE_SOURCE_DIR}/app/lammps_data.cpp)
   target_include_directories(${_target} PRIVATE ${CMAKE_SOURCE_DIR}/app ${CMAKE_CURRENT_SOURCE_DIR}
                              ${GRAINSCOPE_TOMLPP_INCLUDE})
   target_compile_definitions(${_target} PRIVATE TOML_HEADER_ONLY=1)
