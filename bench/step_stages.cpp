@@ -2,7 +2,9 @@
 // loaded and stepped (nothing is recorded), so that changes to the kernels can be timed
 // without the recorder and with many repetitions.
 //
-//   grainscope_bench_step RUN.h5 [--steps K] [--reps R] [--threads T] [--float]
+//   grainscope_bench_step RUN.h5 [--steps K] [--reps R] [--threads T] [--float] [--skin S]
+//
+// --skin S sets neighbor.skin (a fraction of r_max) and rebuilds the list before timing.
 //
 // Prints, per repetition of K steps, ns per particle-step of the whole step and of each
 // stage; then the minimum and the median over the R repetitions. Every repetition starts
@@ -25,18 +27,20 @@ using namespace gs;
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: %s RUN.h5 [--steps K] [--reps R] [--threads T] [--float]\n", argv[0]);
+        std::fprintf(stderr, "usage: %s RUN.h5 [--steps K] [--reps R] [--threads T] [--float] [--skin S]\n", argv[0]);
         return 2;
     }
     const std::string path = argv[1];
     int steps = 2000, reps = 5, threads = 1;
     bool single = false;
+    double skin = -1;
     for (int k = 2; k < argc; ++k) {
         const std::string a = argv[k];
         if (a == "--steps" && k + 1 < argc) steps = std::atoi(argv[++k]);
         else if (a == "--reps" && k + 1 < argc) reps = std::atoi(argv[++k]);
         else if (a == "--threads" && k + 1 < argc) threads = std::atoi(argv[++k]);
         else if (a == "--float") single = true;
+        else if (a == "--skin" && k + 1 < argc) skin = std::atof(argv[++k]);
         else {
             std::fprintf(stderr, "unknown argument %s\n", a.c_str());
             return 2;
@@ -53,6 +57,7 @@ int main(int argc, char** argv) {
     scene.integrator.threads = threads;
     if (single) scene.integrator.precision = Precision::Float;
     scene.checks.interval = 0;
+    if (skin >= 0) scene.neighbor.skin = skin;
     struct Row {
         double total, predict, neighbors, pairs, perdisk, rest, cpu;
     };
@@ -63,8 +68,10 @@ int main(int argc, char** argv) {
     std::printf("# ns per particle-step (wall): total predict neighbours pairs per-disk rest; cpu: CPU time of all threads\n");
     for (int r = 0; r < reps; ++r) {
         Simulation sim(scene, st, /*forces_valid=*/true);
+        if (skin >= 0) sim.rebuildNeighbors(/*reorder=*/true);
         for (int k = 0; k < 20; ++k) sim.step(); // warm caches and threads
         const StepProfile p0 = sim.profile();
+        const auto b0 = sim.state().pairs.rebuilds;
         const auto t0 = std::chrono::steady_clock::now();
         const std::clock_t c0 = std::clock();
         for (int k = 0; k < steps; ++k) sim.step();
@@ -81,8 +88,9 @@ int main(int argc, char** argv) {
                 cpu * u};
         row.rest = row.total - row.predict - row.neighbors - row.pairs - row.perdisk;
         rows.push_back(row);
-        std::printf("rep %d: %.2f %.2f %.2f %.2f %.2f %.2f  cpu %.2f\n", r, row.total, row.predict, row.neighbors,
-                    row.pairs, row.perdisk, row.rest, row.cpu);
+        std::printf("rep %d: %.2f %.2f %.2f %.2f %.2f %.2f  cpu %.2f  pairs %d rebuilds %lld\n", r, row.total,
+                    row.predict, row.neighbors, row.pairs, row.perdisk, row.rest, row.cpu, sim.state().pairs.size(),
+                    static_cast<long long>(sim.state().pairs.rebuilds - b0));
     }
     auto stat = [&](double Row::*m, bool med) {
         std::vector<double> v;
