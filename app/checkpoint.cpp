@@ -184,6 +184,7 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     setAttr(g, "step", s.step);
     setAttr(g, "work", s.work);
     setAttr(g, "energy0", s.energy0);
+    setAttr(g, "reset_energy", s.reset_energy);
     for (int k = 0; k < kTransitionCount; ++k) {
         setAttr(g, std::string("total_") + kTransitionNames[k], s.transitions[k]);
         setAttr(g, std::string("sample_") + kTransitionNames[k], s.transitions_sample[k]);
@@ -257,6 +258,9 @@ State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(
     s.step = getAttrInt(g, "step");
     s.work = getAttrDouble(g, "work");
     s.energy0 = getAttrDouble(g, "energy0");
+    // Files written before the Coulomb rescaling was booked apart have none: 0 (their
+    // energy0 counted every spring as stored energy).
+    s.reset_energy = h5::hasAttr(g, "reset_energy") ? getAttrDouble(g, "reset_energy") : 0;
     for (int k = 0; k < kTransitionCount; ++k) {
         s.transitions[k] = getAttrInt(g, std::string("total_") + kTransitionNames[k]);
         s.transitions_sample[k] = getAttrInt(g, std::string("sample_") + kTransitionNames[k]);

@@ -263,6 +263,10 @@ void Recorder::beginSegment(const Simulation& sim) {
     steps_base_ = h5::getAttrInt(file_, "steps_run");
     wall_base_ = h5::getAttrDouble(file_, "wall_seconds");
     h5::removeAttr(file_, "last_stop"); // absent while running (and after a kill)
+    // The time step of this segment and what set it (stability.h); files before these
+    // attributes have none, and `info` derives both from /scene.
+    h5::setAttr(file_, "dt", sim.dt());
+    h5::setAttr(file_, "dt_set_by", sim.timeStepChoice().set_by);
     flush();
 }
 

@@ -5,6 +5,7 @@
 #include "h5.h"
 #include "run_file.h"
 #include "scene_file.h"
+#include "stability.h"
 
 #include <fmt/format.h>
 
@@ -277,6 +278,19 @@ std::string runSummary(const std::string& path, bool json) {
     const std::string last_stop = h5::hasAttr(f, "last_stop") ? h5::getAttrString(f, "last_stop") : "running or killed";
 
     add("n", fmt::format("N = {}", n), n, true);
+    // The time step: as recorded by the last segment, else (older files) derived from /scene.
+    const TimeStepChoice choice = chooseTimeStep(scene);
+    const bool dt_recorded = h5::hasAttr(f, "dt");
+    const double dt = dt_recorded ? h5::getAttrDouble(f, "dt") : choice.dt;
+    const std::string dt_set_by = h5::hasAttr(f, "dt_set_by") ? h5::getAttrString(f, "dt_set_by") : choice.set_by;
+    add("dt", fmt::format("time step dt = {:.6g} (t_c/{:.4g}, t_c = {:.4g}), set by the {}{}", dt, choice.t_c / dt,
+                          choice.t_c, dt_set_by == "integrator.dt" ? "scene's integrator.dt" : dt_set_by,
+                          dt_recorded ? "" : " (derived from /scene: the file does not record it)"),
+        dt);
+    std::string limits_text = "stability limits of velocity Verlet (largest stable step h, dt/h):";
+    for (const StabilityLimit& l : choice.limits)
+        limits_text += fmt::format("\n    {}: h = {:.4g}, dt/h = {:.3g} ({})", l.name, l.h, dt / l.h, l.what);
+    add("dt_limits", limits_text, choice.limits.empty() ? NAN : 0.0);
     if (biaxial) {
         const bool prepared = h5::exists(f, "events/loading_start");
         add("preparation_finished", prepared ? "" : "preparation not finished: no loading yet", prepared ? 1 : 0, true);
@@ -422,7 +436,12 @@ std::string runSummary(const std::string& path, bool json) {
     if (json) {
         o << "{\n  \"file\": \"" << path << "\",\n  \"scene\": \"" << scene.name << "\",\n  \"type\": \""
           << type << "\",\n  \"last_stop\": \"" << last_stop << "\"";
-        for (const auto& fl : fields) o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
+        o << ",\n  \"dt_set_by\": \"" << dt_set_by << "\",\n  \"limits\": {";
+        for (std::size_t k = 0; k < choice.limits.size(); ++k)
+            o << (k ? ", " : "") << "\"" << choice.limits[k].name << "\": {\"h\": " << jsonNumber(choice.limits[k].h, false)
+              << ", \"dt_over_h\": " << jsonNumber(dt / choice.limits[k].h, false) << "}";
+        o << "}";
+        for (const auto& fl : fields) if (fl.key != "dt_limits") o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
         if (biaxial) {
             o << ",\n  \"precursors\": "
               << (precursors ? precursorListJson(*precursors, failure_reached, "  ") : std::string("null"));

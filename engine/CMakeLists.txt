@@ -5,6 +5,7 @@ add_library(grainscope_engine STATIC
   setup.cpp
   neighbor.cpp
   simulation.cpp
+  stability.cpp
   kernels.cpp
   parallel.cpp
   simulation_params.cpp

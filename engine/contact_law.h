@@ -25,6 +25,9 @@ struct PairForce {
     Real ft;              // tangential force on i along t = (-n_y, n_x)
     Real spring;          // D_t after this step
     ContactStatus status; // Closed or Sliding
+    // On the cap: 1/2 kt (spring^2 - D*^2), the change of the spring's energy that the
+    // rescaling makes (D* = spring_old + rate dt, the spring before it); 0 while sticking.
+    Real reset_energy = 0;
 };
 
 // Advances the tangential spring by dt and returns the forces. With mu == 0 the
@@ -45,7 +48,15 @@ inline PairForce computePairForce(const ContactParams& c, Real mu, const PairKin
     const Real limit = mu * fn;
     if (std::abs(ft) > limit) {
         ft = std::copysign(limit, ft);
-        spring = -(ft + c.gamma_t * rate) / c.kt; // spring + dashpot give exactly +-mu Fn
+        // Spring + dashpot give exactly +-mu Fn. The rescaling is no work of the disks: in a
+        // fast slide (gamma_t |rate| > mu Fn + kt |D*|) it sets a spring longer than D*, whose
+        // 1/2 kt D_t^2 the disks never paid for; otherwise it shortens the spring (the
+        // slider dissipates). Its energy change is booked apart (State::reset_energy), so
+        // that the disks' energy plus the springs' minus that sum can only fall by the
+        // dashpots' dissipation gamma_n vn^2 + gamma_t rate^2 (and rise by the walls' work).
+        const Real trial = spring;
+        spring = -(ft + c.gamma_t * rate) / c.kt;
+        out.reset_energy = Real(0.5) * c.kt * (spring * spring - trial * trial);
         out.status = ContactStatus::Sliding;
     }
     out.ft = ft;

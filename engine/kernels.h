@@ -50,6 +50,7 @@ struct Spill {
 struct PairStats {
     std::int64_t count[kTransitionCount] = {};
     std::int64_t over = 0; // pairs overlapping beyond checks.max_overlap
+    Real reset_energy = 0; // sum of the pairs' PairForce::reset_energy, in list order
 };
 
 struct Geometry {
@@ -60,6 +61,7 @@ struct Geometry {
 // Per-pair results of one block, in the first-level cache.
 struct Block {
     alignas(64) Real fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock];
+    alignas(64) Real reset[kBlock]; // PairForce::reset_energy (Friction kernels)
     alignas(64) std::int32_t code[kBlock];
 };
 
@@ -84,6 +86,7 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
     Real* __restrict bfy = out.fy;
     Real* __restrict bti = out.ti;
     Real* __restrict btj = out.tj;
+    Real* __restrict breset = out.reset;
     std::int32_t* __restrict code = out.code;
     const T kn = T(cp.kn), kt = T(cp.kt), gn = T(cp.gamma_n), gt = T(cp.gamma_t), muT = T(mu), dtT = T(dt);
     const T mov = T(max_overlap);
@@ -130,6 +133,8 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
             const T fcap = std::copysign(limit, f);
             const T spcap = -(fcap + gt * rate) / kt;
             f = slide ? fcap : f;
+            const T du = T(0.5) * kt * (spcap * spcap - sp * sp); // the rescaling's energy (contact_law.h)
+            breset[q] = (touch & slide) ? Real(du) : Real(0);
             sp = slide ? spcap : sp;
             ft = touch ? f : T(0);
             spring[q] = touch ? Real(sp) : Real(0);
@@ -185,6 +190,7 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
     Real* __restrict sfy = spill.fy.data();
     Real* __restrict stq = spill.tq.data();
     std::int64_t cs = 0, sc = 0, so = 0, co = 0, os = 0, oc = 0;
+    Real reset = 0;
     constexpr std::int32_t C = 0, S = 1, O = 2;
     Block blk;
     // Pairs [k0_, k1_) of disk a, whose block starts at pair `base`: a's sum in a register.
@@ -220,6 +226,7 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
             os += (before == O) & (after == S);
             oc += (before == O) & (after == C);
             status[k] = static_cast<std::uint8_t>(after);
+            if constexpr (Friction) reset += blk.reset[k - q0];
         }
     };
     Index d0 = a0;
@@ -245,6 +252,7 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
     st.count[kCO] += co;
     st.count[kOS] += os;
     st.count[kOC] += oc;
+    st.reset_energy += reset;
 }
 
 enum class Damping { None, Global, Particle };

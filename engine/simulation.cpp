@@ -21,41 +21,17 @@ double secondsSince(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Free scenes list their disks; biaxial and periodic scenes give the packing's radii
-// (periodic: derived from the packing file, kept in the run file's scene for resume).
-Real smallestRadius(const SceneParams& p) {
-    if (p.type == SceneType::Free) {
-        Real r = std::numeric_limits<Real>::infinity();
-        for (Real v : p.particles.r) r = std::min(r, v);
-        return r;
-    }
-    return p.packing.r_min;
-}
-
-Real sceneDensity(const SceneParams& p) {
-    return p.type == SceneType::Free ? p.particles.density : p.packing.density;
-}
-
 } // namespace
 
+Real lightestPairContactTime(const SceneParams& p) { return chooseTimeStep(p).t_c; }
 
-Real lightestPairContactTime(const SceneParams& p) {
-    const Real r = smallestRadius(p);
-    const Real m = sceneDensity(p) * kPi * r * r;
-    Real m_eff = m / 2; // two of the smallest disks
-    if (p.type == SceneType::Biaxial) m_eff = std::min(m_eff, m * p.walls.mass / (m + p.walls.mass)); // disk on a wall
-    return contactTime(p.contact.kn, m_eff);
-}
-
-Real timeStep(const SceneParams& p) {
-    if (p.integrator.dt > 0) return p.integrator.dt;
-    return lightestPairContactTime(p) / p.integrator.steps_per_contact;
-}
+Real timeStep(const SceneParams& p) { return chooseTimeStep(p).dt; }
 
 Simulation::Simulation(const SceneParams& params, State state, bool forces_valid, int reserved_threads)
     : params_(params), state_(std::move(state)) {
-    dt_ = timeStep(params_);
-    t_c_ = lightestPairContactTime(params_);
+    step_choice_ = chooseTimeStep(params_);
+    dt_ = step_choice_.dt;
+    t_c_ = step_choice_.t_c;
     Real rmax = 0;
     for (Real r : state_.particles.r) rmax = std::max(rmax, r);
     skin_ = params_.neighbor.skin * rmax;
@@ -70,7 +46,7 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
     if (!forces_valid) {
         rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true, &state_.box);
         computeForces(/*spring_dt=*/0, /*kick=*/false); // initial forces: springs of touching pairs start at 0
-        state_.energy0 = kineticEnergy() + wallKineticEnergy() + elasticEnergy();
+        state_.energy0 = checkedEnergy();
     }
 }
 
@@ -100,18 +76,29 @@ void Simulation::step() {
     profile_.integrate += secondsSince(t0);
 
     t0 = Clock::now();
-    if (max_step_disp2_ > skin_ * skin_)
-        fail("disk " + std::to_string(fastest_) + " moved " + std::to_string(std::sqrt(max_step_disp2_)) +
-             " in one step, more than the neighbour skin " + std::to_string(skin_));
+    if (max_step_disp2_ > skin_ * skin_) {
+        const Real moved = std::sqrt(max_step_disp2_);
+        std::ostringstream m, o;
+        m << "disk " << fastest_ << " moved " << moved << " in one step (speed " << moved / dt_
+          << "), more than the neighbour skin " << skin_ << " (neighbor.skin = " << params_.neighbor.skin
+          << " of r_max): it could pass through a disk unseen";
+        o << "a disk this fast (from the scene's initial velocities, or energy gained on the way) needs dt < skin / "
+             "speed = "
+          << skin_ * dt_ / moved << ": lower integrator.dt or raise neighbor.skin";
+        fail(m.str(), o.str());
+    }
     if (max_overlap_excess_ > 0) {
         const Index a = state_.pairs.i[worst_pair_], b = state_.pairs.j[worst_pair_];
         const auto& p = state_.particles;
         const Real d = std::hypot(p.x[a] - p.x[b], p.y[a] - p.y[b]);
-        std::ostringstream m;
-        m << "overlap of disks " << p.id[a] << " and " << p.id[b] << " is "
+        std::ostringstream m, o;
+        m << "overlap of disks " << p.id[a] << " and " << p.id[b] << " (contact " << worst_pair_ << ") is "
           << (p.r[a] + p.r[b] - d) / std::min(p.r[a], p.r[b])
           << " of the smaller radius, beyond checks.max_overlap = " << params_.checks.max_overlap;
-        fail(m.str());
+        o << "the contact is too soft for the force pressing it (fn = " << state_.pairs.fn[worst_pair_]
+          << ", contact.kn = " << params_.contact.kn << "): raise contact.kn or checks.max_overlap";
+        if (params_.type == SceneType::Biaxial) o << ", or lower walls.f0 or load.alpha";
+        fail(m.str(), o.str());
     }
     if (params_.checks.interval > 0 && state_.step % params_.checks.interval == 0) checkState();
     profile_.checks += secondsSince(t0);
@@ -258,6 +245,7 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     else
         pairPass<double>(spring_dt, total);
     profile_.pairs += secondsSince(t0);
+    state_.reset_energy += total.reset_energy;
     for (int t = 0; t < kTransitionCount; ++t) {
         state_.transitions[t] += total.count[t];
         state_.transitions_sample[t] += total.count[t];
@@ -297,6 +285,7 @@ void Simulation::pairPass(Real spring_dt, kernel::PairStats& total) {
     for (int t = 0; t < threads_; ++t) {
         for (int q = 0; q < kTransitionCount; ++q) total.count[q] += pair_stats_[t].count[q];
         total.over += pair_stats_[t].over;
+        total.reset_energy += pair_stats_[t].reset_energy;
     }
 }
 
@@ -614,6 +603,10 @@ Real Simulation::elasticEnergy() const {
     return Real(0.5) * e;
 }
 
+Real Simulation::checkedEnergy() const {
+    return kineticEnergy() + wallKineticEnergy() + elasticEnergy() - state_.reset_energy;
+}
+
 void Simulation::checkState() const {
     const auto& p = state_.particles;
     Real sum = 0;
@@ -629,24 +622,37 @@ void Simulation::checkState() const {
     // A deforming periodic box does work on the disks that is not counted (it would cost a
     // sum over the contacts every step): no energy balance there, the other checks stay.
     if (state_.box.periodic && params_.periodic.erate_y != 0) return;
-    const Real e = kineticEnergy() + wallKineticEnergy() + elasticEnergy();
+    const Real e = checkedEnergy();
     const Real allowed = state_.energy0 + state_.work;
     const Real scale = std::abs(state_.energy0) + std::abs(state_.work);
     if (e > allowed + params_.checks.energy_tolerance * scale) {
-        std::ostringstream m;
-        m << "mechanical energy " << e << " exceeds the initial energy plus the work of the walls ("
-          << allowed << ") by more than checks.energy_tolerance = " << params_.checks.energy_tolerance
+        // Where the energy sits: the disk with the most kinetic energy.
+        Index hot = 0;
+        Real hot_e = -1;
+        for (Index k = 0; k < p.size(); ++k) {
+            const Real ek = p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) + p.inertia[k] * p.omega[k] * p.omega[k];
+            if (ek > hot_e) {
+                hot_e = ek;
+                hot = k;
+            }
+        }
+        std::ostringstream m, o;
+        m << "mechanical energy " << e << " exceeds the initial energy plus the work of the walls (" << allowed
+          << ") by more than checks.energy_tolerance = " << params_.checks.energy_tolerance
           << ": the integration is creating energy";
-        fail(m.str());
+        if (p.size() > 0) m << " (the most energetic disk: " << p.id[hot] << ", kinetic energy " << Real(0.5) * hot_e << ")";
+        if (w.present) m << "; walls' kinetic energy " << wallKineticEnergy();
+        o << "the energy balance itself (checks.energy_tolerance = " << params_.checks.energy_tolerance
+          << ") may be too tight for this scene";
+        fail(m.str(), o.str());
     }
 }
 
-void Simulation::fail(const std::string& what) const {
+void Simulation::fail(const std::string& what, const std::string& otherwise) const {
     std::ostringstream m;
     m << "numerical failure at step " << state_.step << " (t = " << state_.time << "): " << what
-      << ". Likely cause: the time step dt = " << dt_ << " is too large for kn = " << params_.contact.kn
-      << " and the lightest pair (contact time t_c = " << t_c_ << ", dt = t_c/" << t_c_ / dt_
-      << "); use integrator.steps_per_contact >= 20 or a smaller integrator.dt";
+      << ". Likely cause: " << likelyCause(step_choice_, params_);
+    if (!otherwise.empty() && step_choice_.closest_ratio < 0.5) m << "; more likely " << otherwise;
     throw NumericalError(m.str());
 }
 

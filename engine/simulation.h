@@ -16,6 +16,7 @@
 
 #include "kernels.h"
 #include "params.h"
+#include "stability.h"
 #include "state.h"
 
 #include <chrono>
@@ -64,6 +65,8 @@ public:
     const State& state() const { return state_; }
     State& mutableState() { return state_; } // tests and setup only
     Real dt() const { return dt_; }
+    // How dt was chosen: the stability limits of the scene and the one that set it.
+    const TimeStepChoice& timeStepChoice() const { return step_choice_; }
     Real skin() const { return skin_; }
     const StepProfile& profile() const { return profile_; }
     int threads() const { return threads_; }
@@ -78,6 +81,10 @@ public:
     Real kineticEnergy() const;      // disks: translation + rotation
     Real wallKineticEnergy() const;
     Real elasticEnergy() const;      // springs of disk and wall contacts
+    // What the energy check bounds: kinetic + elastic energy minus State::reset_energy (the
+    // springs' energy that the Coulomb rescaling made or removed). For the exact law it can
+    // only fall, but by the walls' work: d/dt = P_walls - gamma_n vn^2 - gamma_t rate^2.
+    Real checkedEnergy() const;
 
     // Rebuilds the neighbour list now (tests: reorder checks).
     void rebuildNeighbors(bool reorder);
@@ -111,7 +118,9 @@ private:
     template <class F>
     void forEachRange(std::int64_t n, F&& fn); // fn(t, begin, end) on the worker threads
 
-    [[noreturn]] void fail(const std::string& what) const;
+    // Throws NumericalError: the step, `what` went wrong, and the likely cause (the
+    // stability limit closest to dt; `otherwise` where dt sits well inside every limit).
+    [[noreturn]] void fail(const std::string& what, const std::string& otherwise = {}) const;
 
     SceneParams params_;
     State state_;
@@ -119,6 +128,7 @@ private:
     Real dt_ = 0;
     Real skin_ = 0;
     Real t_c_ = 0;
+    TimeStepChoice step_choice_;
     Real max_step_disp2_ = 0; // largest squared displacement in the last drift
     Id fastest_ = -1;         // the disk that made it
     Real max_overlap_excess_ = 0;
@@ -138,8 +148,8 @@ private:
     std::vector<Real> partial_; // chunk sums of fixed-size reductions
 };
 
-// Time step of a scene: integrator.dt, or t_c / steps_per_contact with t_c the
-// contact time of the lightest possible pair.
+// Time step of a scene: integrator.dt, or the smallest of the contact time t_c of the
+// lightest pair and K times each stability limit, over steps_per_contact (stability.h).
 Real timeStep(const SceneParams& p);
 Real lightestPairContactTime(const SceneParams& p);
 

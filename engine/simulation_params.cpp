@@ -12,8 +12,9 @@ void Simulation::setParams(const SceneParams& params) {
     const Real before = loading ? loadForce(tl) : 0;
     params_ = params;
     if (loading && tl > 0) pr.load_offset += before - loadForce(tl);
-    dt_ = timeStep(params_);
-    t_c_ = lightestPairContactTime(params_);
+    step_choice_ = chooseTimeStep(params_);
+    dt_ = step_choice_.dt;
+    t_c_ = step_choice_.t_c;
     // A stop condition that no longer holds (a larger load.stop_strain or load.max_time, a
     // longer run.duration) lets a finished run go on.
     if (pr.done) {

@@ -106,7 +106,11 @@ struct State {
     TransitionCounts transitions{};       // cumulative since the start
     TransitionCounts transitions_sample{}; // since the last series row
     Real work = 0;                         // work done by the applied wall forces
-    Real energy0 = 0;                      // total mechanical energy at the start
+    Real energy0 = 0;                      // checked energy at the start (Simulation::checkedEnergy)
+    // Sum of the changes of the tangential springs' energy 1/2 kt D_t^2 made by the Coulomb
+    // rescaling (contact_law.h): not work of the disks, so the energy check takes it out.
+    // Summed per thread range: its last bits depend on the thread count (nothing else does).
+    Real reset_energy = 0;
 };
 
 } // namespace gs
