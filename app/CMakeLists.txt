@@ -44,3 +44,7 @@ target_link_libraries(grainscope_bench_observables PRIVATE grainscope_app)
 # Micro-benchmark: time per stage of the step on a recorded state (bench/step_stages.cpp).
 add_executable(grainscope_bench_step ${CMAKE_SOURCE_DIR}/bench/step_stages.cpp)
 target_link_libraries(grainscope_bench_step PRIVATE grainscope_app)
+# The largest stable time step of each scheme (bench/stability_limits.sh, docs/stability.md).
+add_executable(grainscope_bench_stability ${CMAKE_SOURCE_DIR}/bench/stability_limits.cpp)
+target_link_libraries(grainscope_bench_stability PRIVATE grainscope_app)
+target_compile_definitions(grainscope_bench_stability PRIVATE GRAINSCOPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

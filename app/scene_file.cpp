@@ -517,6 +517,23 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     r.real("output", "snapshot_interval", p.output.snapshot_interval, nonNegative);
     readOutputAndEvents(r, p);
     readRender(r, p);
+    // A time step at or beyond a stability limit of velocity Verlet (engine/stability.h)
+    // would go unstable as soon as that mode is excited: refused. Closer to a limit than the
+    // packing's own margin, the run starts and the checks stop it (docs/stability.md).
+    const TimeStepChoice choice = chooseTimeStep(p);
+    if (const int k = violatedLimit(choice); k >= 0 && std::isfinite(choice.dt)) {
+        const StabilityLimit& l = choice.limits[static_cast<std::size_t>(k)];
+        if (choice.given)
+            r.error("integrator", "dt",
+                    fmt::format("= {} is at or beyond the stability limit of velocity Verlet for the {}: dt must be "
+                                "< {:.6g} (docs/stability.md)",
+                                p.integrator.dt, l.what, l.h));
+        const Real spc = p.integrator.steps_per_contact;
+        r.error("integrator", "steps_per_contact",
+                fmt::format("= {} gives dt = {:.6g}, at or beyond the stability limit of velocity Verlet for the {} "
+                            "(h = {:.6g}): steps_per_contact must be > {:.4g} (docs/stability.md)",
+                            spc, choice.dt, l.what, l.h, spc * choice.dt / l.h));
+    }
     return p;
 }
 
@@ -789,12 +806,17 @@ std::string sceneToToml(const SceneParams& p) {
 
 std::vector<std::string> sceneWarnings(const SceneParams& p) {
     std::vector<std::string> w;
-    const Real tc = lightestPairContactTime(p);
-    const Real dt = timeStep(p);
-    if (tc / dt < 10)
+    const TimeStepChoice c = chooseTimeStep(p);
+    const Real dt = c.dt;
+    if (c.closest >= 0 && c.closest_ratio > 0.25)
+        w.push_back(fmt::format("warning: dt = {:.4g} is {:.3g} of the stability limit h = {:.4g} of the {} "
+                                "(velocity Verlet is unstable at dt/h = 1, and a packing sooner; docs/stability.md)",
+                                dt, c.closest_ratio, c.limits[static_cast<std::size_t>(c.closest)].h,
+                                c.limits[static_cast<std::size_t>(c.closest)].what));
+    else if (c.t_c / dt < 10)
         w.push_back(fmt::format("warning: dt = {:.4g} is t_c/{:.3g} for the lightest pair (t_c = {:.4g}); "
-                                "velocity Verlet needs dt < t_c/1.6 to be stable and t_c/20 or less to be accurate",
-                                dt, tc / dt, tc));
+                                "t_c/20 or less is needed to be accurate",
+                                dt, c.t_c / dt, c.t_c));
     if (p.type == SceneType::Biaxial && p.output.sample_interval < dt)
         w.push_back(fmt::format("warning: output.sample_interval = {} is shorter than dt = {:.4g}: a row every step",
                                 p.output.sample_interval, dt));

@@ -121,9 +121,7 @@ TimeStepChoice chooseTimeStep(const SceneParams& p) {
 }
 
 int violatedLimit(const TimeStepChoice& c) {
-    for (std::size_t k = 0; k < c.limits.size(); ++k)
-        if (!(c.dt < c.limits[k].h)) return static_cast<int>(k);
-    return -1;
+    return c.closest >= 0 && !(c.closest_ratio < 1) ? c.closest : -1;
 }
 
 std::string likelyCause(const TimeStepChoice& c, const SceneParams& p) {

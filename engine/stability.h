@@ -55,7 +55,7 @@ constexpr Real kLimitScale = 12.5;
 
 TimeStepChoice chooseTimeStep(const SceneParams& p);
 
-// The first limit that dt reaches or crosses (dt >= h), or -1: the scene reader refuses
+// The limit that dt crosses farthest (dt >= h), or -1: the scene reader refuses
 // such a time step with exit 2 (it would go unstable at once).
 int violatedLimit(const TimeStepChoice& c);
 

@@ -84,8 +84,13 @@ TEST(Cli, UsageErrorsAndHelp) {
 TEST(Cli, NumericalFailureExitsWithOneAndKeepsTheFile) {
     h5::silenceErrors();
     const std::string out = test::scratchDir("cli_num") + "/blow.h5";
+    // A time step beyond a stability limit is refused before anything runs (exit 2); an
+    // overlap limit far below what the preparation reaches stops the run numerically.
+    const auto refused = test::runCommand(kGs + " run " + scene("biaxial_tiny.toml") +
+                                          " --set integrator.steps_per_contact=1.2 -o " + out + " --quiet");
+    EXPECT_EQ(refused.code, 2) << refused.output;
     const auto r = test::runCommand(kGs + " run " + scene("biaxial_tiny.toml") +
-                                    " --set integrator.steps_per_contact=1.2 -o " + out + " --quiet");
+                                    " --set checks.max_overlap=1e-3 -o " + out + " --quiet");
     EXPECT_EQ(r.code, 1) << r.output;
     EXPECT_NE(r.output.find("numerical failure at step"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("time step"), std::string::npos) << r.output;

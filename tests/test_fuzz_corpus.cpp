@@ -151,7 +151,12 @@ TEST(FuzzRegression, NeighbourGridSurvivesDisksFarOffOrNotFinite) {
     ASSERT_EQ(listed.size(), 1u);
     EXPECT_EQ(std::minmax(listed[0].first, listed[0].second), std::minmax(Id(0), Id(1)));
 
-    const SceneParams s = parseScene("[scene]\ntype = \"biaxial\"\n[packing]\nn = 64\n[integrator]\ndt = 3.3e38\n", "t.toml");
+    // The scene reader refuses such a step (beyond every stability limit); the engine, given
+    // it anyway, must still stop with a named error rather than crash in the grid.
+    EXPECT_THROW(parseScene("[scene]\ntype = \"biaxial\"\n[packing]\nn = 64\n[integrator]\ndt = 3.3e38\n", "t.toml"),
+                 SceneError);
+    SceneParams s = parseScene("[scene]\ntype = \"biaxial\"\n[packing]\nn = 64\n", "t.toml");
+    s.integrator.dt = 3.3e38;
     Simulation sim(s, makeInitialState(s));
     EXPECT_THROW(sim.step(), NumericalError);
 }

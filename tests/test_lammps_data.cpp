@@ -507,7 +507,9 @@ TEST(PeriodicInfo, SummarisesWithoutWallQuantities) {
                                     "/scenes/pair_head_on.toml -o " + file + " --quiet");
     ASSERT_EQ(r.code, 0) << r.output;
     writeFile(dir + "/pk.data", dataText({{1, 0.02, 1.0, 0.0}, {2, 0.02, 1.5, 0.0}}));
-    writeFile(dir + "/scene.toml", kPeriodicScene);
+    // These disks are lighter than kAtoms': dt = 1e-3 would be beyond their contact's
+    // stability limit (refused by the scene reader, docs/stability.md).
+    writeFile(dir + "/scene.toml", replaced(kPeriodicScene, "dt = 1e-3", "dt = 1e-4"));
     const std::string text = sceneToToml(loadScene(dir + "/scene.toml"));
     {
         h5::Handle f = h5::openFile(file, true);
