@@ -523,16 +523,22 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     const TimeStepChoice choice = chooseTimeStep(p);
     if (const int k = violatedLimit(choice); k >= 0 && std::isfinite(choice.dt)) {
         const StabilityLimit& l = choice.limits[static_cast<std::size_t>(k)];
+        const bool unstable = !(choice.dt < l.h);
+        const std::string limit =
+            unstable ? fmt::format("the stability limit of velocity Verlet for the {}", l.what)
+                     : fmt::format("the largest step at which the {} does not chatter ({} of the step where its mode "
+                                   "starts to alternate in sign; its stability limit is {:.6g}; past this one the Coulomb "
+                                   "cap turns the flips of its dashpot into sliding)",
+                                   l.what, kChatterMargin, l.h);
         if (choice.given)
             r.error("integrator", "dt",
-                    fmt::format("= {} is at or beyond the stability limit of velocity Verlet for the {}: dt must be "
-                                "< {:.6g} (docs/stability.md)",
-                                p.integrator.dt, l.what, l.h));
+                    fmt::format("= {} is at or beyond {}: dt must be < {:.6g} (docs/stability.md)", p.integrator.dt,
+                                limit, l.h_accept));
         const Real spc = p.integrator.steps_per_contact;
         r.error("integrator", "steps_per_contact",
-                fmt::format("= {} gives dt = {:.6g}, at or beyond the stability limit of velocity Verlet for the {} "
-                            "(h = {:.6g}): steps_per_contact must be > {:.4g} (docs/stability.md)",
-                            spc, choice.dt, l.what, l.h, spc * choice.dt / l.h));
+                fmt::format("= {} gives dt = {:.6g}, at or beyond {} (dt must be < {:.6g}): steps_per_contact must be "
+                            "> {:.4g} (docs/stability.md)",
+                            spc, choice.dt, limit, l.h_accept, spc * choice.dt / l.h_accept));
     }
     return p;
 }

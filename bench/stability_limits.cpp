@@ -84,8 +84,8 @@ int main(int argc, char** argv) {
         }
     }
     if (schemes.empty()) schemes.push_back("verlet");
-    std::printf("| scheme | case | isolated limit: steps_per_contact > | measured: unstable below | stiffest mode |\n");
-    std::printf("|---|---|---|---|---|\n");
+    std::printf("| scheme | case | isolated limit: steps_per_contact > | accepted: steps_per_contact > | measured: fails below | stiffest mode (set by) |\n");
+    std::printf("|---|---|---|---|---|---|\n");
     for (const std::string& scheme : schemes) {
         const std::vector<Override> ov{parseOverride("integrator.scheme=" + scheme)};
         SceneParams probe;
@@ -129,16 +129,19 @@ int main(int argc, char** argv) {
             SceneParams q = p;
             q.integrator.steps_per_contact = 1;
             const TimeStepChoice ch = chooseTimeStep(q);
-            double iso = 0;
+            double iso = 0, accepted = 0;
             std::string mode;
-            for (const StabilityLimit& l : ch.limits)
+            for (const StabilityLimit& l : ch.limits) {
                 if (ch.dt / l.h > iso) {
                     iso = ch.dt / l.h;
                     mode = l.name;
                 }
+                accepted = std::max(accepted, ch.dt / l.h_accept);
+            }
             double lo = 1, hi = 50;
             if (!stable(c, p, start, hi, c.span_tc)) {
-                std::printf("| %s | %s | %.3g | unstable at 50 | %s |\n", scheme.c_str(), c.name.c_str(), iso, mode.c_str());
+                std::printf("| %s | %s | %.3g | %.3g | fails at 50 | %s |\n", scheme.c_str(), c.name.c_str(), iso, accepted,
+                            mode.c_str());
                 continue;
             }
             if (stable(c, p, start, lo, c.span_tc)) hi = lo;
@@ -146,9 +149,49 @@ int main(int argc, char** argv) {
                 const double mid = 0.5 * (lo + hi);
                 (stable(c, p, start, mid, c.span_tc) ? hi : lo) = mid;
             }
-            std::printf("| %s | %s | %.3g | %.3g | %s (set by: %s) |\n", scheme.c_str(), c.name.c_str(), iso, hi,
+            std::printf("| %s | %s | %.3g | %.3g | %.3g | %s (%s) |\n", scheme.c_str(), c.name.c_str(), iso, accepted, hi,
                         mode.c_str(), ch.set_by.c_str());
             std::fflush(stdout);
+        }
+        // Past the tangential limit the packings that survive chatter: the Coulomb cap bounds
+        // the unstable tangential mode, and contacts flip between closed and sliding. Flips
+        // (C->S and S->C) per contact and per unit of tau, and the share of sliding contacts.
+        std::printf("\n| scheme | case | steps_per_contact | dt/h (tangential) | flips per contact per tau | sliding share |\n");
+        std::printf("|---|---|---|---|---|---|\n");
+        for (const Case& c : cases) {
+            if (!c.start) continue;
+            for (double spc : {50.0, 20.0, 10.0, 8.0, 6.0, 5.0, 4.0}) {
+                SceneParams p = c.scene(scheme);
+                p.integrator.steps_per_contact = spc;
+                p.integrator.threads = 1;
+                p.checks.interval = 100;
+                const TimeStepChoice ch = chooseTimeStep(p);
+                double ratio = 0;
+                for (const StabilityLimit& l : ch.limits)
+                    if (l.name == "tangential") ratio = ch.dt / l.h;
+                const double tau = ch.dt * spc;
+                try {
+                    Simulation sim(p, *c.start, true);
+                    const auto before = sim.state().transitions;
+                    const double t_end = sim.state().time + 200 * tau;
+                    double sliding = 0, touching = 0;
+                    while (sim.state().time < t_end && !sim.done()) {
+                        sim.step();
+                        for (ContactStatus st : sim.state().pairs.status) {
+                            sliding += st == ContactStatus::Sliding;
+                            touching += st != ContactStatus::Open;
+                        }
+                    }
+                    const auto& after = sim.state().transitions;
+                    const double flips = double(after[kCS] - before[kCS] + after[kSC] - before[kSC]);
+                    const double steps = 200 * spc;
+                    std::printf("| %s | %s | %g | %.3g | %.3g | %.3g |\n", scheme.c_str(), c.name.c_str(), spc, ratio,
+                                flips / (touching / steps) / 200, sliding / touching);
+                } catch (const NumericalError&) {
+                    std::printf("| %s | %s | %g | %.3g | failed | |\n", scheme.c_str(), c.name.c_str(), spc, ratio);
+                }
+                std::fflush(stdout);
+            }
         }
     }
     return 0;

@@ -35,7 +35,9 @@ std::string num(Real v) {
 }
 
 StabilityLimit mode(std::string name, std::string what, std::string setting, Real omega2, Real c) {
-    StabilityLimit l{std::move(name), std::move(what), std::move(setting), omega2, c, verletStableStep(omega2, c)};
+    const Real h = verletStableStep(omega2, c);
+    StabilityLimit l{name, std::move(what), std::move(setting), omega2, c, h,
+                     name == "tangential" ? kChatterMargin * verletMonotoneStep(omega2, c) : h};
     const Real w = std::sqrt(omega2);
     if (w > 0 && std::isfinite(w)) l.what += ", zeta = " + num(c / (2 * w));
     return l;
@@ -47,6 +49,13 @@ Real verletStableStep(Real omega2, Real c) {
     if (!(omega2 > 0)) return c > 0 ? 2 / c : kInf;
     // (sqrt(c^2 + 4 w^2) - c) / w^2 without the cancellation of a strongly damped mode.
     return 4 / (std::sqrt(c * c + 4 * omega2) + c);
+}
+
+Real verletMonotoneStep(Real omega2, Real c) {
+    const Real by_det = c > 0 ? 1 / c : kInf;
+    if (!(omega2 > 0)) return by_det;
+    // (sqrt(c^2 + 8 w^2) - c) / (2 w^2), written without the cancellation.
+    return std::min(by_det, 4 / (std::sqrt(c * c + 8 * omega2) + c));
 }
 
 TimeStepChoice chooseTimeStep(const SceneParams& p) {
@@ -121,7 +130,16 @@ TimeStepChoice chooseTimeStep(const SceneParams& p) {
 }
 
 int violatedLimit(const TimeStepChoice& c) {
-    return c.closest >= 0 && !(c.closest_ratio < 1) ? c.closest : -1;
+    int worst = -1;
+    Real ratio = 0;
+    for (std::size_t k = 0; k < c.limits.size(); ++k) {
+        const Real r = c.dt / c.limits[k].h_accept;
+        if (!(r < 1) && !(r <= ratio)) {
+            ratio = r;
+            worst = static_cast<int>(k);
+        }
+    }
+    return worst;
 }
 
 std::string likelyCause(const TimeStepChoice& c, const SceneParams& p) {

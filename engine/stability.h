@@ -29,6 +29,9 @@ namespace gs {
 // Largest stable step of velocity Verlet for the mode x'' = -omega2 x - c x' (see above);
 // infinite for a mode with neither stiffness nor damping.
 Real verletStableStep(Real omega2, Real c);
+// Largest step at which that mode does not alternate in sign (both eigenvalues >= 0):
+// min(1/c, (sqrt(c^2 + 8 w^2) - c) / (2 w^2)).
+Real verletMonotoneStep(Real omega2, Real c);
 
 struct StabilityLimit {
     std::string name;    // "contact", "tangential", "wall", "damping"
@@ -37,6 +40,14 @@ struct StabilityLimit {
     Real omega2 = 0;     // squared frequency [1/time^2]
     Real c = 0;          // damping rate gamma / m_eff [1/time]
     Real h = 0;          // largest stable step of velocity Verlet [time]
+    // The largest step the scene reader accepts: h, but for the tangential contact
+    // kChatterMargin times the largest step at which its mode does not alternate in sign
+    // from step to step (no eigenvalue of the step with a negative real part: c dt < 1 and
+    // w^2 dt^2 + c dt < 2). Past it the tangential dashpot's force flips every step and the
+    // Coulomb cap turns the flips into sliding: a packing survives, but up to 90 % of its
+    // contacts slide. Packings start to chatter at 0.87 of that step (measured,
+    // docs/stability.md), hence the margin.
+    Real h_accept = 0;
 };
 
 struct TimeStepChoice {
@@ -52,11 +63,13 @@ struct TimeStepChoice {
 
 // Margin of the limits against steps_per_contact (see above).
 constexpr Real kLimitScale = 12.5;
+// Share of the tangential mode's non-alternating step that the scene reader accepts.
+constexpr Real kChatterMargin = 0.75;
 
 TimeStepChoice chooseTimeStep(const SceneParams& p);
 
-// The limit that dt crosses farthest (dt >= h), or -1: the scene reader refuses
-// such a time step with exit 2 (it would go unstable at once).
+// The limit whose accepted step dt crosses farthest (dt >= h_accept), or -1: the scene
+// reader refuses such a time step with exit 2.
 int violatedLimit(const TimeStepChoice& c);
 
 // Advice for a numerical failure: the limit closest to instability and what to change.

@@ -81,6 +81,19 @@ TEST(StabilityLimits, VerletStableStepIsWhereTheStepMatrixLeavesTheUnitCircle) {
         EXPECT_GT(stepRadius(w2, c, h * (1 + 1e-3)), 1 + 1e-7) << w2 << " " << c;
     }
     EXPECT_DOUBLE_EQ(verletStableStep(1e6, 0), 2e-3);
+    // The accepted step of the tangential mode: the largest at which no eigenvalue of the
+    // step has a negative real part (the mode does not flip sign from step to step).
+    auto leastRealPart = [](double w2, double c, double h) {
+        const double tr = 2 - w2 * h * h - c * h, det = 1 - c * h;
+        const std::complex<double> disc = std::sqrt(std::complex<double>(tr * tr - 4 * det));
+        return std::min(((tr + disc) / 2.0).real(), ((tr - disc) / 2.0).real());
+    };
+    for (const auto& [w2, c] : std::vector<std::pair<double, double>>{{1e6, 0}, {7.96e6, 945}, {5.09e8, 6.05e4}}) {
+        const double h = verletMonotoneStep(w2, c);
+        EXPECT_GE(leastRealPart(w2, c, h * (1 - 1e-6)), -1e-9) << w2 << " " << c;
+        EXPECT_LT(leastRealPart(w2, c, h * (1 + 1e-3)), -1e-7) << w2 << " " << c;
+        EXPECT_LT(h, verletStableStep(w2, c));
+    }
     EXPECT_NEAR(verletStableStep(1.0, 1e6) * 1e6 / 2, 1.0, 1e-6); // gamma dt / m_eff < 2
 }
 
@@ -134,6 +147,18 @@ TEST(StabilityLimits, TheSceneReaderRefusesAStepBeyondALimit) {
         EXPECT_TRUE(contains(e.what(), "dt must be < ")) << e.what();
     }
     EXPECT_NO_THROW(parseScene(base + "[integrator]\nsteps_per_contact = 20\n", "s.toml"));
+    // With friction: stable at 9 steps per contact, but its tangential mode would chatter
+    // (it alternates in sign below 7.1 steps per contact; accepted from 7.1 / 0.75 = 9.5).
+    std::string friction = base;
+    friction.replace(friction.find("mu = 0.0"), 8, "mu = 0.25");
+    try {
+        parseScene(friction + "[integrator]\nsteps_per_contact = 9\n", "s.toml");
+        FAIL() << "steps_per_contact = 9 accepted with friction";
+    } catch (const SceneError& e) {
+        EXPECT_TRUE(contains(e.what(), "does not chatter")) << e.what();
+        EXPECT_TRUE(contains(e.what(), "tangential contact")) << e.what();
+    }
+    EXPECT_NO_THROW(parseScene(friction + "[integrator]\nsteps_per_contact = 10\n", "s.toml"));
     // Through the command line: exit 2.
     const std::string dir = test::scratchDir("extremes_refuse");
     std::ofstream(dir + "/s.toml") << base;
