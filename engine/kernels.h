@@ -63,6 +63,7 @@ struct Block {
     alignas(64) Real fx[kBlock], fy[kBlock], ti[kBlock], tj[kBlock];
     alignas(64) Real reset[kBlock]; // PairForce::reset_energy (Friction kernels)
     alignas(64) std::int32_t code[kBlock];
+    std::int64_t sliding = 0; // pairs of the block on the Coulomb cap (Friction kernels)
 };
 
 // The contact law of pairs [k0, k1) (at most kBlock of them) into `out`; writes the
@@ -91,7 +92,7 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
     const T kn = T(cp.kn), kt = T(cp.kt), gn = T(cp.gamma_n), gt = T(cp.gamma_t), muT = T(mu), dtT = T(dt);
     const T mov = T(max_overlap);
     constexpr std::int32_t C = 0, S = 1, O = 2;
-    std::int64_t over = 0;
+    std::int64_t over = 0, sliding = 0;
     const Index m = k1 - k0;
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC ivdep // pairs write only their own slots; the gathers read the disks
@@ -133,12 +134,14 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
             const T fcap = std::copysign(limit, f);
             const T spcap = -(fcap + gt * rate) / kt;
             f = slide ? fcap : f;
-            const T du = T(0.5) * kt * (spcap * spcap - sp * sp); // the rescaling's energy (contact_law.h)
+            // The cap's change of the spring's energy, 1/2 kt (D^2 - D*^2) as contact_law.h has it.
+            const T du = T(0.5) * kt * (spcap * spcap - sp * sp);
             breset[q] = (touch & slide) ? Real(du) : Real(0);
             sp = slide ? spcap : sp;
             ft = touch ? f : T(0);
             spring[q] = touch ? Real(sp) : Real(0);
             after = touch ? (slide ? S : C) : O;
+            sliding += touch & slide;
             const T la = d * ra / rs;
             bti[q] = Real(la * ft);
             btj[q] = Real((d - la) * ft);
@@ -153,6 +156,7 @@ inline std::int64_t contactBlock(const Particles& p, PairList& c, const ContactP
         fn_out[q] = Real(fn);
         ft_out[q] = Real(ft);
     }
+    out.sliding = sliding;
     return over;
 }
 
@@ -226,7 +230,6 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
             os += (before == O) & (after == S);
             oc += (before == O) & (after == C);
             status[k] = static_cast<std::uint8_t>(after);
-            if constexpr (Friction) reset += blk.reset[k - q0];
         }
     };
     Index d0 = a0;
@@ -239,6 +242,18 @@ void pairPass(Particles& p, PairList& c, const Index* row, const ContactParams& 
         for (Index q0 = b0; q0 < b1; q0 += kBlock) {
             const Index q1 = q0 + kBlock < b1 ? q0 + kBlock : b1;
             st.over += contactBlock<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, q0, q1, blk);
+            // The block's share of State::reset_energy: eight sums in fixed lanes (they
+            // vectorise, and a chain of adds per pair would cost a tenth of the pass), only for
+            // blocks with a pair on the cap.
+            if constexpr (Friction)
+                if (blk.sliding > 0) {
+                    const Index m = q1 - q0, m8 = (m + 7) / 8 * 8;
+                    for (Index q = m; q < m8; ++q) blk.reset[q] = 0;
+                    Real lane[8] = {};
+                    for (Index q = 0; q < m8; q += 8)
+                        for (int l = 0; l < 8; ++l) lane[l] += blk.reset[q + l];
+                    for (int l = 0; l < 8; ++l) reset += lane[l];
+                }
             if (b1 - b0 > kBlock) addPairsOf(d0, q0, q1, q0);
             else
                 for (Index a = d0; a < d1; ++a) addPairsOf(a, row[a], row[a + 1], b0);
