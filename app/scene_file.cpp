@@ -814,7 +814,7 @@ std::vector<std::string> sceneWarnings(const SceneParams& p) {
     std::vector<std::string> w;
     const TimeStepChoice c = chooseTimeStep(p);
     const Real dt = c.dt;
-    if (c.closest >= 0 && c.closest_ratio > 0.25)
+    if (c.closest >= 0 && c.closest_ratio > 0.3) // 0.25 exactly where a limit sets dt at 50 steps
         w.push_back(fmt::format("warning: dt = {:.4g} is {:.3g} of the stability limit h = {:.4g} of the {} "
                                 "(velocity Verlet is unstable at dt/h = 1, and a packing sooner; docs/stability.md)",
                                 dt, c.closest_ratio, c.limits[static_cast<std::size_t>(c.closest)].h,
