@@ -6,6 +6,8 @@
 #include <GL/gl.h>
 
 #include <algorithm>
+#include <cfloat>
+#include <utility>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -176,6 +178,68 @@ void drawPanel(const Frame& f, View v, const PixelRect& r) {
 struct Hud::Impl {
     ImGuiContext* ctx = nullptr;
     int w = 0, h = 0;
+    // The user's input as ImGui last saw it (ui.h): applied to ImGuiIO before each ImGui frame.
+    ImVec2 mouse{-FLT_MAX, -FLT_MAX};
+    bool mouse_down[3] = {false, false, false};
+    bool keys[kKeyCount] = {};
+    bool ctrl = false, shift = false, alt = false;
+
+    // Feeds `ui`'s events into ImGui: each change of a button or key that already changed in
+    // this batch first ends the frame in progress (built, not drawn), so a click spans frames.
+    void feed(UiLayer& ui) {
+        ImGuiIO& io = ImGui::GetIO();
+        bool changed[3] = {false, false, false};
+        bool key_changed[kKeyCount] = {};
+        auto apply = [&] {
+            io.MousePos = mouse;
+            for (int b = 0; b < 3; ++b) io.MouseDown[b] = mouse_down[b];
+            for (int k = 0; k < kKeyCount; ++k) io.KeysDown[k] = keys[k];
+            io.KeyCtrl = ctrl;
+            io.KeyShift = shift;
+            io.KeyAlt = alt;
+        };
+        auto flush = [&] {
+            apply();
+            io.DeltaTime = 1.0f / 120.0f;
+            ImGui::NewFrame();
+            if (ui.build) ui.build();
+            ImGui::EndFrame();
+            io.MouseWheel = 0;
+            std::fill(changed, changed + 3, false);
+            std::fill(key_changed, key_changed + kKeyCount, false);
+        };
+        for (const UiEvent& e : ui.events) {
+            switch (e.kind) {
+            case UiEvent::Kind::Move: mouse = ImVec2(e.x, e.y); break;
+            case UiEvent::Kind::Leave: mouse = ImVec2(-FLT_MAX, -FLT_MAX); break;
+            case UiEvent::Kind::Down:
+            case UiEvent::Kind::Up: {
+                if (e.button < 0 || e.button > 2) break;
+                if (changed[e.button]) flush();
+                mouse_down[e.button] = e.kind == UiEvent::Kind::Down;
+                changed[e.button] = true;
+                ctrl = e.ctrl, shift = e.shift, alt = e.alt;
+                break;
+            }
+            case UiEvent::Kind::Wheel:
+                io.MouseWheel += e.wheel;
+                ctrl = e.ctrl, shift = e.shift, alt = e.alt;
+                break;
+            case UiEvent::Kind::Key:
+                if (e.key <= kKeyNone || e.key >= kKeyCount) break;
+                if (key_changed[e.key]) flush();
+                keys[e.key] = e.down;
+                key_changed[e.key] = true;
+                ctrl = e.ctrl, shift = e.shift, alt = e.alt;
+                break;
+            case UiEvent::Kind::Char:
+                if (e.ch) io.AddInputCharacter(e.ch);
+                break;
+            }
+        }
+        ui.events.clear();
+        apply();
+    }
 };
 
 Hud::Hud(int width, int height) : impl_(std::make_unique<Impl>()) {
@@ -196,6 +260,15 @@ Hud::Hud(int width, int height) : impl_(std::make_unique<Impl>()) {
     st.ItemSpacing = ImVec2(4, 3);
     st.Colors[ImGuiCol_WindowBg] = ImVec4(1, 1, 1, 0.88f);
     st.Colors[ImGuiCol_Border] = ImVec4(0.4f, 0.4f, 0.4f, 1);
+    const std::pair<ImGuiKey, UiKey> keymap[] = {
+        {ImGuiKey_Tab, kKeyTab},         {ImGuiKey_LeftArrow, kKeyLeft},   {ImGuiKey_RightArrow, kKeyRight},
+        {ImGuiKey_UpArrow, kKeyUp},      {ImGuiKey_DownArrow, kKeyDown},   {ImGuiKey_PageUp, kKeyPageUp},
+        {ImGuiKey_PageDown, kKeyPageDown}, {ImGuiKey_Home, kKeyHome},      {ImGuiKey_End, kKeyEnd},
+        {ImGuiKey_Insert, kKeyInsert},   {ImGuiKey_Delete, kKeyDelete},    {ImGuiKey_Backspace, kKeyBackspace},
+        {ImGuiKey_Space, kKeySpace},     {ImGuiKey_Enter, kKeyEnter},      {ImGuiKey_Escape, kKeyEscape},
+        {ImGuiKey_A, kKeyA},             {ImGuiKey_C, kKeyC},              {ImGuiKey_V, kKeyV},
+        {ImGuiKey_X, kKeyX},             {ImGuiKey_Y, kKeyY},              {ImGuiKey_Z, kKeyZ}};
+    for (const auto& [imgui_key, ui_key] : keymap) io.KeyMap[imgui_key] = ui_key;
     if (!ImGui_ImplOpenGL3_Init("#version 330 core")) {
         ImGui::DestroyContext(impl_->ctx);
         throw std::runtime_error("HUD: ImGui OpenGL3 backend failed to initialise");
@@ -209,18 +282,21 @@ Hud::~Hud() {
     ImGui::DestroyContext(impl_->ctx);
 }
 
-void Hud::draw(const Frame& f, View v, const Legend* legend, bool panel) {
+void Hud::draw(const Frame& f, View v, const Legend* legend, bool panel, UiLayer* ui) {
     std::lock_guard lock(imguiMutex());
     ImGui::SetCurrentContext(impl_->ctx);
     ImGuiIO& io = ImGui::GetIO();
     io.DisplaySize = ImVec2(static_cast<float>(impl_->w), static_cast<float>(impl_->h));
-    io.DeltaTime = 1.0f / 30.0f;
     io.IniFilename = nullptr;
     ImGui_ImplOpenGL3_NewFrame();
+    if (ui) impl_->feed(*ui);
+    io.DeltaTime = ui ? std::max(ui->dt, 1e-4f) : 1.0f / 30.0f;
     ImGui::NewFrame();
     if (panel) drawPanel(f, v, hudRegion(impl_->w, impl_->h));
     if (legend) drawLegend(*legend, legendRegion(impl_->w, impl_->h));
+    if (ui && ui->build) ui->build();
     ImGui::Render();
+    io.MouseWheel = 0;
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }

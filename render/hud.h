@@ -6,6 +6,7 @@
 
 #include "frame.h"
 #include "legend.h"
+#include "ui.h"
 #include "views.h"
 
 #include <memory>
@@ -22,8 +23,9 @@ public:
     Hud& operator=(const Hud&) = delete;
 
     // Draws into the current framebuffer; leaves alpha writes masked and GL state as found
-    // by the backend (it restores what it changes).
-    void draw(const Frame& f, View v, const Legend* legend, bool panel);
+    // by the backend (it restores what it changes). With `ui`, its events are fed to ImGui's
+    // input first and its panels are built after the HUD and the legend (ui.h).
+    void draw(const Frame& f, View v, const Legend* legend, bool panel, UiLayer* ui = nullptr);
 
 private:
     struct Impl;

@@ -491,6 +491,31 @@ struct Renderer::Impl {
     std::vector<float> scratch;
     Image image;
     Timing timing;
+    // A copy of the last scene (before the overlays), for draws with reuse_scene.
+    GLuint scene_fbo = 0, scene_rb = 0;
+    bool scene_kept = false;
+    View scene_view = View::Ke;
+
+    void keepScene(View v) {
+        if (!scene_fbo) {
+            glGenRenderbuffers(1, &scene_rb);
+            glBindRenderbuffer(GL_RENDERBUFFER, scene_rb);
+            glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, s.width, s.height);
+            glGenFramebuffers(1, &scene_fbo);
+            glBindFramebuffer(GL_FRAMEBUFFER, scene_fbo);
+            glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, scene_rb);
+            glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        }
+        blit(0, scene_fbo);
+        scene_kept = true;
+        scene_view = v;
+    }
+    void blit(GLuint from, GLuint to) {
+        glBindFramebuffer(GL_READ_FRAMEBUFFER, from);
+        glBindFramebuffer(GL_DRAW_FRAMEBUFFER, to);
+        glBlitFramebuffer(0, 0, s.width, s.height, 0, 0, s.width, s.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    }
 
     void init() {
         ctx = createOffscreenContext(s.width, s.height);
@@ -597,6 +622,10 @@ Renderer::~Renderer() {
     if (!impl_ || !impl_->ctx) return;
     impl_->ctx->makeCurrent();
     impl_->hud.reset();
+    if (impl_->scene_fbo) {
+        glDeleteFramebuffers(1, &impl_->scene_fbo);
+        glDeleteRenderbuffers(1, &impl_->scene_rb);
+    }
     glDeleteBuffers(1, &impl_->disk_vbo);
     glDeleteBuffers(1, &impl_->seg_vbo);
     glDeleteVertexArrays(1, &impl_->disk_vao);
@@ -605,7 +634,9 @@ Renderer::~Renderer() {
     glDeleteProgram(impl_->seg_prog);
 }
 
-const Image& Renderer::draw(const Frame& f, View v) {
+const Image& Renderer::draw(const Frame& f, View v) { return draw(f, v, nullptr, false); }
+
+const Image& Renderer::draw(const Frame& f, View v, UiLayer* ui, bool reuse_scene) {
     using Clock = std::chrono::steady_clock;
     auto ms = [](Clock::time_point a, Clock::time_point b) {
         return std::chrono::duration<double, std::milli>(b - a).count();
@@ -613,6 +644,10 @@ const Image& Renderer::draw(const Frame& f, View v) {
     Impl& I = *impl_;
     const auto t0 = Clock::now();
     I.ctx->makeCurrent();
+    const bool reuse = reuse_scene && I.scene_kept && I.scene_view == v;
+    if (reuse) {
+        I.blit(I.scene_fbo, 0);
+    } else {
     const Mapping m = worldToPixel(f, I.s);
     I.scene.clear();
     SceneBuilder(f, m, I.scene, I.scratch).build(v);
@@ -636,10 +671,14 @@ const Image& Renderer::draw(const Frame& f, View v) {
     I.drawDisks(I.scene.dots, m);
     glBindVertexArray(0);
     glUseProgram(0);
+    if (ui) I.keepScene(v);
+    }
     const auto t1 = Clock::now();
 
-    if (I.hud && (I.s.hud || I.s.legend)) {
-        I.hud->draw(f, v, I.s.legend ? &I.scene.legend : nullptr, I.s.hud);
+    if (ui && !I.hud) I.hud = std::make_unique<Hud>(I.s.width, I.s.height);
+    if (I.hud && (I.s.hud || I.s.legend || ui)) {
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+        I.hud->draw(f, v, I.s.legend ? &I.scene.legend : nullptr, I.s.hud, ui);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
     }
     const GLenum err = glGetError();

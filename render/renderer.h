@@ -6,6 +6,7 @@
 #include "gl_context.h"
 #include "image.h"
 #include "legend.h"
+#include "ui.h"
 #include "views.h"
 
 #include <memory>
@@ -56,6 +57,12 @@ public:
     // Draws `f` as `v` and reads it back. The image is the renderer's own, reused: valid
     // until the next draw. Opaque (alpha 255 everywhere).
     const Image& draw(const Frame& f, View v);
+    // The same with interactive panels (ui.h): `ui`'s events go to ImGui's input and its panels
+    // are drawn after the HUD and the legend (the renderer makes its ImGui context if the HUD and
+    // the legend are off). `reuse_scene`: the caller passes the frame and view of the previous
+    // draw again; the scene under the overlays is copied back from that draw instead of being
+    // drawn again (input that changes only the panels costs the overlays and the readback).
+    const Image& draw(const Frame& f, View v, UiLayer* ui, bool reuse_scene = false);
 
     const RenderSettings& settings() const;
     PixelRect hudRegion() const;

@@ -335,6 +335,81 @@ TEST(Console, WalksTheSnapshotsOfARecordedFile) {
     EXPECT_LT(s->simulation().state().time, t_end);
 }
 
+// pick: the disk under a point, or the one whose edge is nearest (the workbench's click).
+TEST(Console, PickFindsTheDiskUnderAPointOrTheNearestEdge) {
+    auto s = Session::open(tinyScene());
+    ok(*s, "step 10");
+    const Particles& p = s->simulation().state().particles;
+    for (Index k : {Index(0), Index(17), p.size() - 1}) {
+        // A point inside disk k, off its centre.
+        const double x = p.x[k] + 0.3 * p.r[k], y = p.y[k] - 0.2 * p.r[k];
+        const CommandResult r = ok(*s, fmt::format("pick {:.17g} {:.17g}", x, y));
+        EXPECT_EQ(r.data["id"].get<long long>(), p.id[k]);
+        EXPECT_TRUE(r.data["pick"]["inside"].get<bool>());
+        EXPECT_EQ(r.data["pick"]["gap"].get<double>(), 0.0);
+        EXPECT_NE(r.text.find(fmt::format("inside disk {}", p.id[k])), std::string::npos) << r.text;
+        EXPECT_NE(r.text.find(fmt::format("disk {}: x = (", p.id[k])), std::string::npos) << r.text; // grain's text
+    }
+    // Outside the packing: the disk whose edge is nearest, found here by brute force.
+    const double x = -0.5, y = 0.25;
+    Index best = 0;
+    for (Index k = 0; k < p.size(); ++k)
+        if (std::hypot(p.x[k] - x, p.y[k] - y) - p.r[k] < std::hypot(p.x[best] - x, p.y[best] - y) - p.r[best]) best = k;
+    const CommandResult r = ok(*s, "pick -0.5 0.25");
+    EXPECT_EQ(r.data["id"].get<long long>(), p.id[best]);
+    EXPECT_FALSE(r.data["pick"]["inside"].get<bool>());
+    EXPECT_NEAR(r.data["pick"]["gap"].get<double>(), std::hypot(p.x[best] - x, p.y[best] - y) - p.r[best], 1e-15);
+    const CommandResult bad = s->execute("pick 0.1");
+    EXPECT_FALSE(bad.ok);
+    EXPECT_EQ(bad.error, "pick: expected `pick X Y` (a point of the packing, y up)");
+}
+
+// series: the regular rows of the recording so far, as /series of the saved file has them.
+TEST(Console, SeriesGivesTheRegularRowsOfTheRecording) {
+    const std::string dir = test::scratchDir("console_series");
+    auto s = Session::open(tinyScene());
+    ok(*s, "run 2.345");
+    const CommandResult r = ok(*s, "series t sliding");
+    ok(*s, "save " + dir + "/run.h5");
+    const h5::Handle f = h5::openFile(dir + "/run.h5", false);
+    const auto t = h5::readDoubles(f, "series/t"), dense = h5::readDoubles(f, "series/dense"),
+               sliding = h5::readDoubles(f, "series/sliding");
+    std::vector<double> want_t, want_sliding;
+    for (std::size_t k = 0; k < t.size(); ++k)
+        if (dense[k] == 0 && t[k] <= s->simulation().state().time) want_t.push_back(t[k]), want_sliding.push_back(sliding[k]);
+    ASSERT_GT(want_t.size(), 200u);
+    EXPECT_EQ(r.data["rows"].get<std::size_t>(), want_t.size());
+    EXPECT_EQ(r.data["columns"]["t"].get<std::vector<double>>(), want_t);
+    EXPECT_EQ(r.data["columns"]["sliding"].get<std::vector<double>>(), want_sliding);
+    const CommandResult bad = s->execute("series t nonsense");
+    EXPECT_FALSE(bad.ok);
+    EXPECT_EQ(bad.error.rfind("series nonsense: no such column; the columns: t, step, ", 0), 0u) << bad.error;
+}
+
+// snapshots: what goto walks, by step.
+TEST(Console, SnapshotsListsWhatGotoWalks) {
+    auto s = Session::open(test::sharedRun(tinyScene()));
+    const CommandResult r = ok(*s, "snapshots");
+    const json& list = r.data["snapshots"];
+    ASSERT_GE(list.size(), 5u);
+    for (std::size_t k = 1; k < list.size(); ++k)
+        EXPECT_LT(list[k - 1]["step"].get<long long>(), list[k]["step"].get<long long>());
+    const json& third = list[2];
+    const CommandResult g = ok(*s, fmt::format("goto t={:.17g}", third["t"].get<double>()));
+    EXPECT_EQ(g.data["snapshot"], third["name"]);
+    EXPECT_EQ(s->simulation().state().step, third["step"].get<long long>());
+}
+
+// set alone: what may change and the value each has now.
+TEST(Console, SetAloneGivesTheValueOfEveryChangeableKey) {
+    auto s = Session::open(tinyScene());
+    EXPECT_EQ(ok(*s, "set").data["values"]["load.alpha"], "0.2");
+    ok(*s, "set load.alpha 0.35");
+    const CommandResult r = ok(*s, "set");
+    EXPECT_EQ(r.data["values"]["load.alpha"], "0.35");
+    EXPECT_EQ(r.data["values"]["output.sample_interval"], "0.01");
+}
+
 // --- the command line -------------------------------------------------------------------
 
 std::string writeScript(const std::string& dir, const std::string& name, const std::string& text) {

@@ -52,6 +52,9 @@ const CommandHelp kCommands[] = {
     {"events", "events", "the loading start, the precursors found so far (and one still open) and the failure"},
     {"contacts", "contacts near X Y R", "the contacts whose contact point lies within R of (X, Y): disks, status, forces"},
     {"grain", "grain I", "disk I's state (position, velocity, spin, kinetic energy) and its contacts"},
+    {"pick", "pick X Y", "the disk at the point (X, Y) of the packing (the one whose edge is nearest), as `grain` shows it"},
+    {"series", "series NAME...", "the regular rows of the recording so far: the columns NAME (e.g. series t sliding ekin)"},
+    {"snapshots", "snapshots", "the snapshots of the recording (step, t): what next, prev and goto walk"},
     {"view", "view V", "the view of snap and record: ke, ke-hot, velocity, sliding, boxes, forces, status, rotation, "
                        "displacement"},
     {"zoom", "zoom x0 y0 x1 y1 | zoom off", "draw exactly this rectangle of the packing (y up), or all of it"},
@@ -301,16 +304,9 @@ void Session::onRegularRow(const Sample& s, Phase phase, bool failed) {
     }
 }
 
-// The bookkeeping of the run up to time t, from the recording's rows (those written and
-// those its trigger still holds).
-void Session::rebuildLog(double t) {
-    log_ = SessionLog{};
-    if (scene_.events.precursors && scene_.type == SceneType::Biaxial)
-        log_.detector.emplace(PrecursorParams{scene_.events.threshold, scene_.events.recovery, scene_.events.window});
+// Every row of the recording: those written to /series and those its trigger still holds.
+std::vector<Sample> Session::recordedRows() const {
     hid_t f = rec_->file();
-    log_.ctx = contextFromFile(f, scene_, t);
-    log_.ctx.history.clear();
-    log_.ctx.history_t.clear();
     const auto& names = sampleNames();
     std::vector<std::vector<double>> cols(names.size());
     std::size_t rows = 0;
@@ -321,8 +317,6 @@ void Session::rebuildLog(double t) {
             rows = std::max(rows, cols[k].size());
         }
     }
-    double t_failure = std::numeric_limits<double>::infinity();
-    if (h5::exists(f, "events/failure")) t_failure = h5::getAttrDouble(h5::openGroup(f, "events/failure"), "t");
     std::vector<Sample> all;
     for (std::size_t r = 0; r < rows; ++r) {
         std::vector<double> v(names.size(), kNaN);
@@ -335,6 +329,22 @@ void Session::rebuildLog(double t) {
     }
     for (const Sample& h : rec_->mark(*sim_).held_rows)
         if (all.empty() || h.t > all.back().t) all.push_back(h);
+    return all;
+}
+
+// The bookkeeping of the run up to time t, from the recording's rows (those written and
+// those its trigger still holds).
+void Session::rebuildLog(double t) {
+    log_ = SessionLog{};
+    if (scene_.events.precursors && scene_.type == SceneType::Biaxial)
+        log_.detector.emplace(PrecursorParams{scene_.events.threshold, scene_.events.recovery, scene_.events.window});
+    log_.ctx = contextFromFile(rec_->file(), scene_, t);
+    log_.ctx.history.clear();
+    log_.ctx.history_t.clear();
+    hid_t f = rec_->file();
+    double t_failure = std::numeric_limits<double>::infinity();
+    if (h5::exists(f, "events/failure")) t_failure = h5::getAttrDouble(h5::openGroup(f, "events/failure"), "t");
+    const std::vector<Sample> all = recordedRows();
     for (const Sample& s : all) {
         if (!s.regular || s.t > t + 1e-12) continue;
         onRegularRow(s, static_cast<Phase>(static_cast<int>(s.phase)), s.t >= t_failure);
@@ -416,6 +426,9 @@ CommandResult Session::run(const std::string& word, const std::vector<std::strin
     }
     if (word == "contacts") return contactsNear(args);
     if (word == "grain") return grain(args);
+    if (word == "pick") return pick(args);
+    if (word == "series") return series(args);
+    if (word == "snapshots") return snapshots(args);
     if (word == "view") return view(args);
     if (word == "zoom") return zoom(args);
     if (word == "snap") return snap(args);

@@ -12,11 +12,13 @@
 #pragma once
 
 #include "expression.h"
+#include "frame.h"
 #include "frames.h"
 #include "params.h"
 #include "precursors.h"
 #include "recorder.h"
 #include "simulation.h"
+#include "views.h"
 
 #include <nlohmann/json.hpp>
 
@@ -81,7 +83,16 @@ public:
     std::atomic<bool>& interruptFlag() { return interrupt_; }
 
     const Simulation& simulation() const { return *sim_; }
+    const SceneParams& scene() const { return scene_; }
     const std::string& recordingPath() const { return rec_path_; }
+
+    // What `view` and `zoom` chose (for a picture drawn elsewhere, e.g. the workbench's).
+    render::View currentView() const;
+    // The zoom rectangle x0, y0, x1, y1 of `zoom` (else the scene's render.zoom), or false.
+    bool currentZoom(double out[4]) const;
+    // The current state as a frame of the current view, as `snap` draws it (HUD history and
+    // the loading's reference included).
+    render::Frame currentFrame() const;
     // The help text: every command, or one.
     static std::string help(const std::string& command = "");
     static std::vector<std::string> commandNames();
@@ -99,6 +110,9 @@ private:
     CommandResult events();
     CommandResult contactsNear(const std::vector<std::string>& args);
     CommandResult grain(const std::vector<std::string>& args);
+    CommandResult pick(const std::vector<std::string>& args);
+    CommandResult series(const std::vector<std::string>& args);
+    CommandResult snapshots(const std::vector<std::string>& args);
     CommandResult view(const std::vector<std::string>& args);
     CommandResult zoom(const std::vector<std::string>& args);
     CommandResult snap(const std::vector<std::string>& args);
@@ -112,6 +126,13 @@ private:
     void startRecording(const SceneParams& scene, bool fresh);
     void startBranch();
     void rebuildLog(double t);
+    std::vector<Sample> recordedRows() const; // every row of the recording, those its trigger holds included
+    struct SnapshotEntry {
+        std::string name;
+        std::int64_t step;
+        double t;
+    };
+    std::vector<SnapshotEntry> listSnapshots() const; // of the recording, by step
     void onRegularRow(const Sample& s, Phase phase, bool failed);
     nlohmann::json where() const;
     std::string whereText() const;

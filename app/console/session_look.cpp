@@ -1,6 +1,7 @@
 // The looking commands: show, get, events, contacts near, grain.
 #include "session_internal.h"
 
+#include "h5.h"
 #include "observables.h"
 #include "recorder.h"
 
@@ -190,6 +191,91 @@ CommandResult Session::grain(const std::vector<std::string>& args) {
     }
     r.data["contacts"] = list;
     if (list.empty()) text += "\n  no contacts";
+    r.text = text;
+    return r;
+}
+
+// The disk at a point: the one whose edge is nearest to (X, Y) (inside a disk: that disk).
+CommandResult Session::pick(const std::vector<std::string>& args) {
+    double x = 0, y = 0;
+    if (args.size() != 2 || !parseNumber(args[0], x) || !parseNumber(args[1], y))
+        throw CommandError("pick: expected `pick X Y` (a point of the packing, y up)");
+    const Particles& p = sim_->state().particles;
+    if (p.size() == 0) throw CommandError("pick: the packing has no disks");
+    Index best = 0;
+    double best_gap = std::numeric_limits<double>::infinity();
+    for (Index k = 0; k < p.size(); ++k) {
+        const double gap = std::hypot(p.x[k] - x, p.y[k] - y) - p.r[k];
+        if (gap < best_gap) best_gap = gap, best = k;
+    }
+    const long long id = p.id[best];
+    CommandResult r = grain({std::to_string(id)});
+    r.data["pick"] = {{"x", x}, {"y", y}, {"gap", std::max(0.0, best_gap)}, {"inside", best_gap <= 0}};
+    r.text = fmt::format("pick ({:.6f}, {:.6f}): {}\n", x, y,
+                         best_gap <= 0 ? std::string("inside disk ") + std::to_string(id)
+                                       : fmt::format("nearest disk {} ({:.4g} from its edge)", id, best_gap)) +
+             r.text;
+    return r;
+}
+
+CommandResult Session::series(const std::vector<std::string>& args) {
+    const auto& names = sampleNames();
+    if (args.empty())
+        throw CommandError(fmt::format("series: expected `series NAME...` with columns among {}", fmt::join(names, ", ")));
+    std::vector<std::size_t> cols;
+    for (const std::string& a : args) {
+        const auto it = std::find(names.begin(), names.end(), a);
+        if (it == names.end())
+            throw CommandError(fmt::format("series {}: no such column; the columns: {}", a, fmt::join(names, ", ")));
+        cols.push_back(static_cast<std::size_t>(it - names.begin()));
+    }
+    const double now = sim_->state().time;
+    std::vector<json> out(cols.size(), json::array());
+    std::size_t rows = 0;
+    for (const Sample& s : recordedRows()) {
+        if (!s.regular || s.t > now + 1e-12) continue;
+        const auto v = sampleValues(s);
+        for (std::size_t c = 0; c < cols.size(); ++c) out[c].push_back(num(v[cols[c]]));
+        ++rows;
+    }
+    CommandResult r;
+    json columns = json::object();
+    for (std::size_t c = 0; c < cols.size(); ++c) columns[args[c]] = std::move(out[c]);
+    r.data["columns"] = std::move(columns);
+    r.data["rows"] = rows;
+    r.data["t"] = now;
+    r.text = fmt::format("{} regular rows of {} up to t = {:.6f} (--json has the values)", rows, fmt::join(args, ", "), now);
+    return r;
+}
+
+std::vector<Session::SnapshotEntry> Session::listSnapshots() const {
+    std::vector<SnapshotEntry> snaps;
+    hid_t f = rec_->file();
+    if (h5::exists(f, "snapshots")) {
+        h5::Handle g = h5::openGroup(f, "snapshots");
+        for (const std::string& name : h5::children(g)) {
+            if (name.size() != 10 || name.find_first_not_of("0123456789") != std::string::npos) continue;
+            h5::Handle s = h5::openGroup(g, name);
+            snaps.push_back({name, h5::getAttrInt(s, "step"), h5::getAttrDouble(s, "t")});
+        }
+    }
+    std::sort(snaps.begin(), snaps.end(), [](const SnapshotEntry& a, const SnapshotEntry& b) { return a.step < b.step; });
+    return snaps;
+}
+
+CommandResult Session::snapshots(const std::vector<std::string>& args) {
+    if (!args.empty()) throw CommandError("snapshots: takes no arguments");
+    const auto snaps = listSnapshots();
+    CommandResult r;
+    json list = json::array();
+    std::string text = fmt::format("{} snapshots", snaps.size());
+    for (std::size_t k = 0; k < snaps.size(); ++k) {
+        list.push_back({{"name", snaps[k].name}, {"step", snaps[k].step}, {"t", snaps[k].t}});
+        if (k < 40) text += fmt::format("\n  step {:>10}  t = {:.6f}", snaps[k].step, snaps[k].t);
+    }
+    if (snaps.size() > 40) text += fmt::format("\n  ... and {} more (--json lists all)", snaps.size() - 40);
+    r.data["snapshots"] = list;
+    r.data["count"] = snaps.size();
     r.text = text;
     return r;
 }

@@ -61,6 +61,25 @@ CommandResult Session::zoom(const std::vector<std::string>& args) {
     return r;
 }
 
+render::View Session::currentView() const { return pic_->view; }
+
+bool Session::currentZoom(double out[4]) const {
+    if (pic_->has_zoom) {
+        std::copy(pic_->zoom, pic_->zoom + 4, out);
+        return true;
+    }
+    if (scene_.render.zoom.size() == 4) {
+        std::copy(scene_.render.zoom.begin(), scene_.render.zoom.end(), out);
+        return true;
+    }
+    return false;
+}
+
+render::Frame Session::currentFrame() const {
+    FrameContext ctx = log_.ctx;
+    return buildFrame(collectSnapshot(*sim_), scene_, render::needsOf(pic_->view), ctx);
+}
+
 void Session::ensureRenderer() {
     render::RenderSettings rs;
     const RenderParams& q = scene_.render;

@@ -107,11 +107,7 @@ CommandResult Session::save(const std::vector<std::string>& args) {
 }
 
 CommandResult Session::walk(const std::string& word, const std::vector<std::string>& args, const std::string& rest) {
-    struct Snap {
-        std::string name;
-        std::int64_t step;
-        double t;
-    };
+    using Snap = SnapshotEntry;
     if ((word == "next" || word == "prev") && !args.empty()) throw CommandError(fmt::format("{}: takes no arguments", word));
     std::string a = rest;
     a.erase(std::remove(a.begin(), a.end(), ' '), a.end());
@@ -119,17 +115,8 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
     const bool by_t = a.rfind("t=", 0) == 0, by_step = a.rfind("step=", 0) == 0;
     if (word == "goto" && ((!by_t && !by_step) || !parseNumber(a.substr(by_t ? 2 : 5), want)))
         throw CommandError("goto: expected `goto t=T` (run time) or `goto step=S`");
-    std::vector<Snap> snaps;
+    const std::vector<Snap> snaps = listSnapshots();
     hid_t f = rec_->file();
-    if (h5::exists(f, "snapshots")) {
-        h5::Handle g = h5::openGroup(f, "snapshots");
-        for (const std::string& name : h5::children(g)) {
-            if (name.size() != 10 || name.find_first_not_of("0123456789") != std::string::npos) continue;
-            h5::Handle s = h5::openGroup(g, name);
-            snaps.push_back({name, h5::getAttrInt(s, "step"), h5::getAttrDouble(s, "t")});
-        }
-    }
-    std::sort(snaps.begin(), snaps.end(), [](const Snap& a, const Snap& b) { return a.step < b.step; });
     if (snaps.empty())
         throw CommandError(fmt::format("{}: the recording has no snapshots (set output.snapshot_interval, or advance to "
                                        "the loading, whose start is one)",
@@ -172,8 +159,31 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
 
 CommandResult Session::set(const std::vector<std::string>& args) {
     CommandResult r;
+    // A key's value in a scene, as the scene's TOML writes it ("(default)" when it has none).
+    auto valueIn = [](const toml::table& t, const std::string& section, const std::string& key) -> std::string {
+        const toml::node* sec = t.get(section);
+        const toml::node* v = sec && sec->is_table() ? sec->as_table()->get(key) : nullptr;
+        if (!v) return "(default)";
+        std::ostringstream s;
+        if (const auto d = v->value<double>(); d && v->is_floating_point()) return fmt::format("{}", *d);
+        v->visit([&s](auto&& x) { s << x; });
+        return s.str();
+    };
     if (args.empty()) {
+        const toml::table t = toml::parse(sceneToToml(scene_));
+        json values = json::object();
+        for (const std::string& k : changeableKeys()) {
+            const auto dot = k.find('.');
+            const std::string section = k.substr(0, dot), key = k.substr(dot + 1);
+            if (key != "*") {
+                values[k] = valueIn(t, section, key);
+            } else if (const toml::node* sec = t.get(section); sec && sec->is_table()) {
+                for (const auto& [name, node] : *sec->as_table()) // a whole section: the keys the scene has
+                    values[section + "." + std::string(name.str())] = valueIn(t, section, std::string(name.str()));
+            }
+        }
         r.data["changeable"] = changeableKeys();
+        r.data["values"] = values;
         r.text = fmt::format("may change mid-run: {}", fmt::join(changeableKeys(), ", "));
         return r;
     }
@@ -184,14 +194,7 @@ CommandResult Session::set(const std::vector<std::string>& args) {
     for (std::size_t k = 1; k < args.size(); ++k) value += (k > 1 ? " " : "") + args[k];
     const Override o = parseOverride(args[0] + "=" + value);
     auto current = [&](const SceneParams& p) -> std::string {
-        toml::table t = toml::parse(sceneToToml(p));
-        const toml::node* sec = t.get(o.section);
-        const toml::node* v = sec && sec->is_table() ? sec->as_table()->get(o.key) : nullptr;
-        if (!v) return "(default)";
-        std::ostringstream s;
-        if (const auto d = v->value<double>(); d && v->is_floating_point()) return fmt::format("{}", *d);
-        v->visit([&s](auto&& x) { s << x; });
-        return s.str();
+        return valueIn(toml::parse(sceneToToml(p)), o.section, o.key);
     };
     const SceneParams next = changedScene(scene_, {o}, "set");
     const std::string before = current(scene_), after = current(next);

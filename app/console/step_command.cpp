@@ -23,7 +23,7 @@ const char* const kStepHelp =
     "--keep-going. Ctrl-C stops an advance (nothing is lost) and returns to the prompt.\n"
     "Commands (`help` inside lists them with their arguments):\n"
     "  step N, run T, until EXPR | precursor | failure       advance\n"
-    "  show, get EXPR, events, contacts near X Y R, grain I  look\n"
+    "  show, get EXPR, events, contacts near X Y R, grain I, pick X Y, series NAME..., snapshots  look\n"
     "  view V, zoom x0 y0 x1 y1 | off, snap FILE.png, record FILE.mp4 [every N | every t=T] | record stop\n"
     "  mark NAME, rewind NAME, save FILE.h5 [--force], next, prev, goto t=T | step=S\n"
     "  set section.key value, help [COMMAND], quit\n"
