@@ -35,8 +35,32 @@ target_compile_definitions(grainscope_app PRIVATE
   GRAINSCOPE_VERSION="${PROJECT_VERSION}"
   GRAINSCOPE_GIT_COMMIT="${GRAINSCOPE_GIT_COMMIT}")
 
+# The browser workbench (app/workbench/, docs/workbench.md): ImGui panels over the console's
+# Session, a cpp-httplib server (Debian's, a compiled library), JPEG frames (libjpeg-turbo).
+pkg_check_modules(WB_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(WB_IMGUI REQUIRED IMPORTED_TARGET imgui)
+find_package(JPEG REQUIRED)
+set(GS_PAGE_CPP ${CMAKE_CURRENT_BINARY_DIR}/workbench_page_html.cpp)
+add_custom_command(
+  OUTPUT ${GS_PAGE_CPP}
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/workbench/page.html -DOUT=${GS_PAGE_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/workbench/embed_page.cmake
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/workbench/page.html ${CMAKE_CURRENT_SOURCE_DIR}/workbench/embed_page.cmake
+  COMMENT "Embedding the workbench page")
+add_library(grainscope_workbench STATIC
+  workbench/workbench.cpp
+  workbench/panels.cpp
+  workbench/server.cpp
+  workbench/token.cpp
+  workbench/jpeg.cpp
+  ${GS_PAGE_CPP}
+)
+target_include_directories(grainscope_workbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/workbench)
+target_link_libraries(grainscope_workbench PUBLIC grainscope_app PRIVATE PkgConfig::WB_HTTPLIB PkgConfig::WB_IMGUI
+                      JPEG::JPEG)
+
 add_executable(grainscope main.cpp)
-target_link_libraries(grainscope PRIVATE grainscope_app CLI11::CLI11)
+target_link_libraries(grainscope PRIVATE grainscope_app grainscope_workbench CLI11::CLI11)
 
 # Micro-benchmark: cost of each analysis per evaluation relative to one engine step (bench/results/*-observables-cost.txt).
 add_executable(grainscope_bench_observables ${CMAKE_SOURCE_DIR}/bench/observables_cost.cpp)

@@ -7,6 +7,7 @@
 #include "h5_journal.h"
 #include "plot.h"
 #include "render_commands.h"
+#include "workbench/workbench.h"
 
 #include <CLI/CLI.hpp>
 
@@ -136,6 +137,21 @@ int main(int argc, char** argv) {
     st->add_flag("--keep-going", step.keep_going, "In a script, go on after a failed command (exit 2 at the end)");
     st->add_flag("--echo", step.echo, "Print each command of a script after the prompt before its result (transcripts)");
 
+    gs::WorkbenchOptions wb;
+    auto* wbc = app.add_subcommand("workbench", "The console in a browser: Dear ImGui panels drawn off screen, served "
+                                                "over HTTP with a token (play, pause, scrub, zoom, inspect)");
+    wbc->footer(gs::kWorkbenchHelp);
+    wbc->add_option("target", wb.target, "Scene file (.toml) to start, or run file (.h5) to continue from its "
+                                         "checkpoint (the file itself is not changed)")->required();
+    wbc->add_option("--port", wb.port, "Port to listen on (0: any free port, printed)")->capture_default_str();
+    wbc->add_option("--bind", wb.bind, "Address to listen on; anything but loopback warns (prefer an SSH tunnel)")
+        ->capture_default_str();
+    wbc->add_option("--set", wb.sets, "Override a scene value when the session opens: section.key=value (repeatable)");
+    wbc->add_option("--size", wb.size, "Frame size WIDTHxHEIGHT")->capture_default_str();
+    wbc->add_option("--out", wb.out, "Directory for snap, record, save run and save script")->capture_default_str();
+    wbc->add_option("--fps", wb.fps, "Most frames drawn a second")->capture_default_str();
+    wbc->add_option("--quality", wb.quality, "JPEG quality 1 .. 100")->capture_default_str();
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -161,6 +177,7 @@ int main(int argc, char** argv) {
     if (r->parsed()) code = gs::runCommand(run);
     else if (s->parsed()) code = gs::resumeCommand(resume);
     else if (st->parsed()) code = gs::stepCommand(step);
+    else if (wbc->parsed()) code = gs::workbenchCommand(wb);
     else if (i->parsed()) code = gs::infoCommand(info);
     else if (rd->parsed()) {
         ren.has_step = rd->count("--step") > 0;

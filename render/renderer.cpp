@@ -693,6 +693,12 @@ const Image& Renderer::draw(const Frame& f, View v, UiLayer* ui, bool reuse_scen
 }
 
 const RenderSettings& Renderer::settings() const { return impl_->s; }
+void Renderer::setZoom(bool has_zoom, double x0, double y0, double x1, double y1) {
+    RenderSettings& s = impl_->s;
+    s.has_zoom = has_zoom;
+    if (has_zoom) s.zx0 = x0, s.zy0 = y0, s.zx1 = x1, s.zy1 = y1;
+    impl_->scene_kept = false;
+}
 PixelRect Renderer::hudRegion() const { return render::hudRegion(impl_->s.width, impl_->s.height); }
 PixelRect Renderer::legendRegion() const { return render::legendRegion(impl_->s.width, impl_->s.height); }
 GLInfo Renderer::info() { return glInfo(*impl_->ctx); }

@@ -65,6 +65,8 @@ public:
     const Image& draw(const Frame& f, View v, UiLayer* ui, bool reuse_scene = false);
 
     const RenderSettings& settings() const;
+    // Changes the zoom of later draws (RenderSettings' has_zoom, zx0 .. zy1) without a new context.
+    void setZoom(bool has_zoom, double x0, double y0, double x1, double y1);
     PixelRect hudRegion() const;
     PixelRect legendRegion() const;
     GLInfo info();

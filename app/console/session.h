@@ -93,6 +93,10 @@ public:
     // The current state as a frame of the current view, as `snap` draws it (HUD history and
     // the loading's reference included).
     render::Frame currentFrame() const;
+    // Where the session stands: t, step, phase, f/f0 and strain (biaxial), failed, done, dt;
+    // and the same as a line of text ("t = 1.234567, step 4000, loading, f/f0 = ...").
+    nlohmann::json where() const;
+    std::string whereText() const;
     // The help text: every command, or one.
     static std::string help(const std::string& command = "");
     static std::vector<std::string> commandNames();
@@ -134,8 +138,6 @@ private:
     };
     std::vector<SnapshotEntry> listSnapshots() const; // of the recording, by step
     void onRegularRow(const Sample& s, Phase phase, bool failed);
-    nlohmann::json where() const;
-    std::string whereText() const;
     void ensureRenderer();
     void addMovieFrame();
 
