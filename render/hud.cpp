@@ -185,7 +185,8 @@ struct Hud::Impl {
     bool ctrl = false, shift = false, alt = false;
 
     // Feeds `ui`'s events into ImGui: each change of a button or key that already changed in
-    // this batch first ends the frame in progress (built, not drawn), so a click spans frames.
+    // this batch, and a move after a press or release, first end the frame in progress (built,
+    // not drawn), so a click spans frames and a drag starts where the button went down.
     void feed(UiLayer& ui) {
         ImGuiIO& io = ImGui::GetIO();
         bool changed[3] = {false, false, false};
@@ -210,8 +211,12 @@ struct Hud::Impl {
         };
         for (const UiEvent& e : ui.events) {
             switch (e.kind) {
-            case UiEvent::Kind::Move: mouse = ImVec2(e.x, e.y); break;
-            case UiEvent::Kind::Leave: mouse = ImVec2(-FLT_MAX, -FLT_MAX); break;
+            case UiEvent::Kind::Move:
+            case UiEvent::Kind::Leave:
+                // A press or release is seen where it happened: the frame with it ends before the pointer moves on.
+                if (changed[0] || changed[1] || changed[2]) flush();
+                mouse = e.kind == UiEvent::Kind::Move ? ImVec2(e.x, e.y) : ImVec2(-FLT_MAX, -FLT_MAX);
+                break;
             case UiEvent::Kind::Down:
             case UiEvent::Kind::Up: {
                 if (e.button < 0 || e.button > 2) break;

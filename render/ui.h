@@ -51,7 +51,8 @@ struct UiEvent {
 
 struct UiLayer {
     // Consumed in order. A button or key that changes state twice in one batch (a click) gets
-    // one ImGui frame per change (the frames between are built, not drawn), so no click is lost.
+    // one ImGui frame per change, and a move after a press or release a frame of its own (the
+    // frames between are built, not drawn), so no click is lost and a drag starts where it began.
     std::vector<UiEvent> events;
     std::function<void()> build; // the panels: ImGui::Begin ... End; called once per ImGui frame
     float dt = 1.0f / 30.0f;     // seconds since the last frame (ImGui's double-click and repeat timing)

@@ -44,6 +44,8 @@ struct Published {
     long long step = 0;
     std::string busy;               // the command running, "" when idle
     std::string inspector;          // the text of the last pick / grain
+    bool inspected = false;         // that disk, for a ring on the frame
+    double inspected_xyr[3] = {0, 0, 0};
     nlohmann::json events = nlohmann::json::object();   // `events` data
     std::vector<double> snapshot_t; // `snapshots`
     std::string series_name = "sliding";
@@ -103,6 +105,7 @@ public:
     std::shared_ptr<const EncodedFrame> image;
     nlohmann::json widgets = nlohmann::json::object(); // name -> [x0, y0, x1, y1] in frame pixels (for tests)
     nlohmann::json mapping = nlohmann::json::object(); // world -> pixel of the last frame
+    std::uint64_t mapping_seq = 0;                     // the frame at which `mapping` last changed
     int width = 0, height = 0;
     bool quit = false; // `quit` from the command box
 };

@@ -313,6 +313,11 @@ void Panels::scene(const Published& p, const render::Mapping& m, const render::M
         post(playing ? ":pause" : ":play");
     }
     if (!p.frame) return;
+    if (p.inspected) { // a ring around the inspected disk (where it was when inspected)
+        const float cx = static_cast<float>(m.px(p.inspected_xyr[0])), cy = static_cast<float>(m.py(p.inspected_xyr[1]));
+        const float r = static_cast<float>(p.inspected_xyr[2] * m.scale);
+        ImGui::GetBackgroundDrawList()->AddCircle(ImVec2(cx, cy), r + 2, IM_COL32(230, 20, 120, 255), 48, 2.5f);
+    }
     const bool over_panel = io.WantCaptureMouse;
     const ImVec2 mp = io.MousePos;
     // Start a gesture on the scene.

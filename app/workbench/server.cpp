@@ -56,6 +56,7 @@ json stateJson(Hub& h, const Published& p) {
     j["playing"] = h.playing;
     j["widgets"] = h.widgets;
     j["mapping"] = h.mapping;
+    j["mapping_seq"] = h.mapping_seq;
     j["width"] = h.width;
     j["height"] = h.height;
     j["frame_seq"] = h.image ? h.image->seq : 0;
@@ -111,13 +112,15 @@ HttpServer::HttpServer(Hub& hub, std::string token) : impl_(std::make_unique<Imp
         res.set_content(img->jpeg, "image/jpeg");
     });
     I.svr.Get("/state", [&I](const httplib::Request& req, httplib::Response& res) {
-        std::uint64_t after = 0;
+        std::uint64_t after = 0, mapping = 0;
         if (req.has_param("after")) after = std::stoull(req.get_param_value("after"));
+        if (req.has_param("mapping")) mapping = std::stoull(req.get_param_value("mapping"));
         json j;
         {
             std::unique_lock lock(I.hub.m);
-            I.hub.image_cv.wait_for(lock, std::chrono::seconds(2),
-                                    [&] { return I.hub.stop.load() || I.hub.published->version > after; });
+            I.hub.image_cv.wait_for(lock, std::chrono::seconds(2), [&] {
+                return I.hub.stop.load() || I.hub.published->version > after || I.hub.mapping_seq > mapping;
+            });
             j = stateJson(I.hub, *I.hub.published);
         }
         res.set_header("Cache-Control", "no-store");

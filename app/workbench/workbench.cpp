@@ -161,7 +161,13 @@ private:
             std::lock_guard lock(hub_.m);
             hub_.playing = false;
         }
-        if (r.ok && (r.command == "pick" || r.command == "grain")) pub_.inspector = r.text;
+        if (r.ok && (r.command == "pick" || r.command == "grain")) {
+            pub_.inspector = r.text;
+            pub_.inspected = true;
+            pub_.inspected_xyr[0] = r.data["x"].get<double>();
+            pub_.inspected_xyr[1] = r.data["y"].get<double>();
+            pub_.inspected_xyr[2] = r.data["r"].get<double>();
+        }
         if (kAdvancing.count(r.command) || r.command == "set") {
             refreshQuery("events", [&](const CommandResult& q) { pub_.events = q.data; });
             if (!auto_step || ++chunks_ % 10 == 0)
@@ -344,7 +350,11 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
             img->effect_seq = effect;
             img->seq = ++seq;
             h.image = img;
-            h.mapping = {{"scale", m.scale}, {"wx0", m.wx0}, {"wy1", m.wy1}, {"ox", m.ox}, {"oy", m.oy}};
+            const json mapping = {{"scale", m.scale}, {"wx0", m.wx0}, {"wy1", m.wy1}, {"ox", m.ox}, {"oy", m.oy}};
+            if (mapping != h.mapping) {
+                h.mapping = mapping;
+                h.mapping_seq = img->seq;
+            }
             h.width = width;
             h.height = height;
         }

@@ -1,0 +1,123 @@
+"""grainscope workbench over HTTP, without a browser: the token on every request, the frames,
+a session saved as a console script that `grainscope step --script` replays to the same state,
+and SIGTERM closing it cleanly (a movie in progress finished). Run by ctest (WorkbenchHttp)."""
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from workbench_process import Workbench  # noqa: E402
+
+ARGS = None
+
+
+def scene():
+    return os.path.join(ARGS.source, "scenes", "biaxial_tiny.toml")
+
+
+class WorkbenchHttp(unittest.TestCase):
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="gs-workbench-http-")
+        self.wb = None
+
+    def tearDown(self):
+        if self.wb:
+            self.wb.close()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_every_request_needs_the_token(self):
+        self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)
+        self.assertGreaterEqual(len(wb.token), 16)
+        status, headers, body = wb.request("/")
+        self.assertEqual(status, 200)
+        self.assertIn(b"<title>grainscope workbench</title>", body)
+        status, headers, body = wb.request("/frame")
+        self.assertEqual(status, 200)
+        self.assertEqual(headers["Content-Type"], "image/jpeg")
+        self.assertEqual(body[:3], b"\xff\xd8\xff")  # a JPEG
+        self.assertGreaterEqual(int(headers["X-Frame-Seq"]), 1)
+        wrong = wb.token[:-1] + ("0" if wb.token[-1] != "0" else "1")
+        for path, data in [("/", None), ("/frame", None), ("/state", None), ("/input", b"[]"),
+                           ("/command", b"step 1"), ("/no/such/page", None)]:
+            for token in (None, wrong, wb.token[:16], wb.token + "0"):
+                status, _, body = wb.request(path, token=token, data=data)
+                self.assertEqual(status, 403, (path, token))
+                self.assertIn(b"needs its token", body)
+        # Nothing reached the session: no command ran.
+        self.assertEqual(wb.state()["step"], 0)
+        status, _, _ = wb.request("/input", data=b'[{"type": "fly"}]')
+        self.assertEqual(status, 400)
+
+    def test_a_saved_session_replays_to_the_same_state(self):
+        self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)
+        wb.command(":play")
+        s = wb.wait_state(lambda s: s["t"] > 0 and s["playing"], "play to advance t")
+        t_play = s["t"]
+        wb.wait_state(lambda s: s["t"] > t_play, "t to advance again while playing")
+        wb.command(":pause")
+        s = wb.wait_state(lambda s: not s["playing"] and not s["busy"], "the pause")
+        for line in ["step 37", "view sliding", "zoom 0.1 0.1 0.5 0.5", "set load.alpha 0.3", "run 0.05",
+                     "pick 0.3 0.3", "show"]:
+            wb.command(line)
+        script = os.path.join(self.dir, "session.txt")
+        wb.command(":save-script " + script)
+        s = wb.wait_state(lambda s: s["script"] == script, "the script to be saved")
+        log = {e["line"]: e for e in s["log"]}
+        for line in ["step 37", "view sliding", "set load.alpha 0.3", "run 0.05", "pick 0.3 0.3", "show"]:
+            self.assertTrue(log[line]["ok"], log[line])
+        with open(script) as f:
+            text = f.read()
+        self.assertNotIn(":play", text)
+        self.assertRegex(text, r"\nstep \d+  # play")  # the play, as the steps it took
+        self.assertIn("\nset load.alpha 0.3\n", text)
+        replay = subprocess.run([ARGS.grainscope, "step", scene(), "--script", script], capture_output=True,
+                                text=True, timeout=600)
+        self.assertEqual(replay.returncode, 0, replay.stderr)
+        # The same state: the replay prints show's and pick's text exactly as the workbench's session did.
+        self.assertIn(log["show"]["text"], replay.stdout)
+        self.assertIn(log["pick 0.3 0.3"]["text"], replay.stdout)
+        self.assertIn("t = ", log["show"]["text"])
+
+    def test_sigterm_closes_and_finishes_the_movie(self):
+        self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)
+        recording = re.search(r"recording into (\S+)\)", "".join(wb.banner)).group(1)
+        self.assertTrue(os.path.exists(recording))
+        movie = os.path.join(self.dir, "m.mp4")
+        wb.command("record %s every 20" % movie)
+        wb.command(":play")
+        wb.wait_state(lambda s: s["step"] >= 400, "400 steps of play")
+        code = wb.close()
+        self.assertEqual(code, 130)
+        self.assertIn("workbench closed", wb.read_stderr())
+        self.assertFalse(os.path.exists(os.path.dirname(recording)))  # the scratch recording is gone
+        probe = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
+                                "stream=nb_read_frames", "-of", "json", movie], capture_output=True, text=True)
+        self.assertEqual(probe.returncode, 0, probe.stderr)
+        self.assertGreaterEqual(int(json.loads(probe.stdout)["streams"][0]["nb_read_frames"]), 20)
+
+    def test_bind_beyond_loopback_warns(self):
+        self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir, extra=["--bind", "0.0.0.0"])
+        self.assertIn("warning: workbench listening on 0.0.0.0, reachable from other machines", wb.read_stderr())
+
+    def test_bad_options_exit_2_with_a_message(self):
+        for extra, message in [(["--size", "10x10"], "--size 10x10: expected WIDTHxHEIGHT between 640x480"),
+                               (["--out", os.path.join(self.dir, "nope")], "no such directory"),
+                               (["--quality", "0"], "--quality 0: expected 1 .. 100")]:
+            r = subprocess.run([ARGS.grainscope, "workbench", scene(), "--port", "0", *extra], capture_output=True,
+                               text=True, timeout=60)
+            self.assertEqual(r.returncode, 2, extra)
+            self.assertIn(message, r.stderr)
+
+
+if __name__ == "__main__":
+    p = argparse.ArgumentParser()
+    p.add_argument("--grainscope", required=True)
+    p.add_argument("--source", required=True)
+    ARGS, rest = p.parse_known_args()
+    unittest.main(argv=[sys.argv[0], *rest], verbosity=2)
