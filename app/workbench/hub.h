@@ -67,6 +67,7 @@ struct EncodedFrame {
     std::uint64_t effect_seq = 0; // every input batch <= this has all its effects (commands included) in this frame
     std::uint64_t version = 0;    // the Published version drawn
     double draw_ms = 0, encode_ms = 0;
+    double scene_ms = 0, overlay_ms = 0, readback_ms = 0; // of draw_ms: the scene (or its copy), ImGui, readback
 };
 
 class Hub {

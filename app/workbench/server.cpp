@@ -109,6 +109,9 @@ HttpServer::HttpServer(Hub& hub, std::string token) : impl_(std::make_unique<Imp
         res.set_header("X-Effect-Seq", std::to_string(img->effect_seq));
         res.set_header("X-Draw-Ms", std::to_string(img->draw_ms));
         res.set_header("X-Encode-Ms", std::to_string(img->encode_ms));
+        res.set_header("X-Scene-Ms", std::to_string(img->scene_ms));
+        res.set_header("X-Overlay-Ms", std::to_string(img->overlay_ms));
+        res.set_header("X-Readback-Ms", std::to_string(img->readback_ms));
         res.set_content(img->jpeg, "image/jpeg");
     });
     I.svr.Get("/state", [&I](const httplib::Request& req, httplib::Response& res) {

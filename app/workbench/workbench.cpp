@@ -299,8 +299,14 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
             });
             if (h.stop) break;
         }
+        // At most --fps frames a second for new states (play); input is drawn at once (its latency).
+        bool input_waiting;
+        {
+            std::lock_guard lock(h.m);
+            input_waiting = !h.input.empty();
+        }
         const auto wake = Clock::now();
-        if (wake - last < min_gap) std::this_thread::sleep_for(min_gap - (wake - last));
+        if (!input_waiting && wake - last < min_gap) std::this_thread::sleep_for(min_gap - (wake - last));
         std::vector<render::UiEvent> events;
         std::uint64_t input_seq;
         std::shared_ptr<const Published> pub;
@@ -336,6 +342,10 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
         img->jpeg = encodeJpeg(image, o.quality);
         const auto t2 = Clock::now();
         img->draw_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+        const render::Renderer::Timing timing = rr.lastTiming();
+        img->scene_ms = timing.scene_ms;
+        img->overlay_ms = timing.overlay_ms;
+        img->readback_ms = timing.readback_ms;
         img->encode_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
         img->input_seq = input_seq;
         img->version = pub->version;
