@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
     wbc->add_option("--set", wb.sets, "Override a scene value when the session opens: section.key=value (repeatable)");
     wbc->add_option("--size", wb.size, "Frame size WIDTHxHEIGHT")->capture_default_str();
     wbc->add_option("--out", wb.out, "Directory for snap, record, save run and save script")->capture_default_str();
-    wbc->add_option("--fps", wb.fps, "Most frames drawn a second")->capture_default_str();
+    wbc->add_option("--fps", wb.fps, "Most frames a second drawn for new states while playing (input is drawn at once)")->capture_default_str();
     wbc->add_option("--quality", wb.quality, "JPEG quality 1 .. 100")->capture_default_str();
 
     try {

@@ -33,7 +33,9 @@ def main():
     ap.add_argument("--grainscope", required=True)
     ap.add_argument("--source", required=True)
     ap.add_argument("--target", help="scene or run file (default scenes/biaxial_tiny.toml)")
-    ap.add_argument("--screenshot", help="save a screenshot of the page here at the end")
+    ap.add_argument("--screenshot", help="save a screenshot of the page here at the end (the zoom undone first)")
+    ap.add_argument("--before", action="append", default=[],
+                    help="a console command to give before the browser starts (repeatable), e.g. 'goto t=55'")
     ap.add_argument("--timeout", type=float, default=180, help="seconds each wait may take")
     a = ap.parse_args()
     chromium = find("chromium", "/usr/bin/chromium", "chromium-browser")
@@ -56,6 +58,11 @@ def main():
     out = tempfile.mkdtemp(prefix="gs-workbench-browser-")
     target = a.target or os.path.join(a.source, "scenes", "biaxial_tiny.toml")
     wb = Workbench(a.grainscope, target, out)
+    for line in a.before:
+        wb.command(line)
+    if a.before:
+        wb.wait_state(lambda s: any(e["line"] == a.before[-1] for e in s["log"]) and not s["busy"], "the --before commands",
+                      a.timeout)
     opts = webdriver.ChromeOptions()
     for arg in ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1700,1250",
                 "--no-first-run", "--disable-extensions", "--disable-background-networking", "--disable-sync",
@@ -187,8 +194,11 @@ def main():
         else:
             assert "nearest disk" in ins, ins
         if a.screenshot:
+            click_widget("zoom_off")
+            wait(lambda: page_state()["zoom"] is None, "the zoom undone")
+            pointer([("move", 1590, 890)])
             seq = frame_seq()
-            wait(lambda: frame_seq() > seq or not widgets(), "a frame with the inspector")
+            wait(lambda: frame_seq() > seq + 1, "two more frames")
             d.save_screenshot(a.screenshot)
         print("workbench browser test: play to t = %g, paused at t = %g, zoom %s, %s" % (
             t1, t_paused, ["%.4g" % v for v in z], ins.splitlines()[0] + " | " + ins.splitlines()[1][:60]))

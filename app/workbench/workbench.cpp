@@ -94,7 +94,8 @@ public:
                     p = hub_.queue.front();
                     hub_.queue.pop_front();
                 } else {
-                    p.line = fmt::format("step {}", hub_.speed);
+                    speed_ = hub_.speed;
+                    p.line = fmt::format("step {}", speed_);
                     auto_step = true;
                 }
                 hub_.busy = true;
@@ -104,7 +105,7 @@ public:
             if (!p.line.empty() && p.line[0] == ':') {
                 meta(p.line);
             } else {
-                setBusy(p.line);
+                if (!auto_step) setBusy(p.line); // (play's frames come often enough)
                 execute(p.line, auto_step);
                 const bool refresh_series = !auto_step || Clock::now() - last_series > std::chrono::milliseconds(500);
                 if (refresh_series) {
@@ -149,7 +150,7 @@ private:
         if (r.ok && !r.quit && r.command != "help" && !r.command.empty()) record(line, r, auto_step);
         if (auto_step) {
             play_steps_ += r.data.value("steps", 0LL);
-            log(fmt::format("play: {} steps so far (step {} at a time)", play_steps_, hub_.speed), r.ok,
+            log(fmt::format("play: {} steps so far (step {} at a time)", play_steps_, speed_), r.ok,
                 r.ok ? r.text : r.error, true);
         } else {
             play_steps_ = 0;
@@ -203,7 +204,12 @@ private:
 
     void meta(const std::string& line) {
         if (line == ":play" || line == ":pause" || line.rfind(":speed ", 0) == 0) {
-            log(line, true, line == ":play" ? "playing" : line == ":pause" ? "paused" : fmt::format("{} steps a frame", hub_.speed));
+            long long speed;
+            {
+                std::lock_guard lock(hub_.m);
+                speed = hub_.speed;
+            }
+            log(line, true, line == ":play" ? "playing" : line == ":pause" ? "paused" : fmt::format("{} steps a frame", speed));
         } else if (line.rfind(":plot ", 0) == 0) {
             pub_.series_name = line.substr(6);
             refreshSeries();
@@ -277,7 +283,7 @@ private:
     std::uint64_t log_seq_ = 0;
     std::vector<std::string> script_;
     bool last_was_play_ = false;
-    long long play_total_ = 0, play_steps_ = 0, chunks_ = 0;
+    long long play_total_ = 0, play_steps_ = 0, chunks_ = 0, speed_ = 0;
 };
 
 void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
