@@ -35,7 +35,10 @@ def main():
     ap.add_argument("--target", help="scene or run file (default scenes/biaxial_tiny.toml)")
     ap.add_argument("--screenshot", help="save a screenshot of the page here at the end (the zoom undone first)")
     ap.add_argument("--before", action="append", default=[],
-                    help="a console command to give before the browser starts (repeatable), e.g. 'goto t=55'")
+                    help="a console command to give before the browser starts (repeatable), e.g. 'view sliding'")
+    ap.add_argument("--set", action="append", default=[], help="section.key=value for the workbench (repeatable)")
+    ap.add_argument("--screenshot-at", help="with --screenshot: a command given before it (e.g. 'goto t=55'), then "
+                                            "a click on the disk at the centre of the frame")
     ap.add_argument("--timeout", type=float, default=180, help="seconds each wait may take")
     a = ap.parse_args()
     chromium = find("chromium", "/usr/bin/chromium", "chromium-browser")
@@ -57,7 +60,7 @@ def main():
 
     out = tempfile.mkdtemp(prefix="gs-workbench-browser-")
     target = a.target or os.path.join(a.source, "scenes", "biaxial_tiny.toml")
-    wb = Workbench(a.grainscope, target, out)
+    wb = Workbench(a.grainscope, target, out, extra=[x for kv in a.set for x in ("--set", kv)])
     for line in a.before:
         wb.command(line)
     if a.before:
@@ -102,9 +105,10 @@ def main():
 
         def to_viewport(px, py):
             # Frame pixel -> CSS pixel of the viewport (the image is scaled to the page's width).
+            st = page_state()
             r = d.execute_script("const r = document.getElementById('view').getBoundingClientRect();"
-                                 "const i = document.getElementById('view');"
-                                 "return [r.left, r.top, r.width / i.naturalWidth, r.height / i.naturalHeight];")
+                                 "return [r.left, r.top, r.width / arguments[0], r.height / arguments[1]];",
+                                 st["width"], st["height"])
             return r[0] + px * r[2], r[1] + py * r[3], r[2]
 
         def pointer(steps):
@@ -132,7 +136,8 @@ def main():
             return float(m.group(1)) if m else None
 
         d.get(wb.url)
-        wait(lambda: frame_seq() >= 1 and widgets().get("play"), "the first frame and the panels")
+        wait(lambda: frame_seq() >= 1 and widgets().get("play") and (page_state() or {}).get("width"),
+             "the first frame and the panels")
 
         # Play: the time in the status line (and the HUD) advances.
         click_widget("play")
@@ -196,6 +201,13 @@ def main():
         if a.screenshot:
             click_widget("zoom_off")
             wait(lambda: page_state()["zoom"] is None, "the zoom undone")
+            if a.screenshot_at:
+                wb.command(a.screenshot_at)
+                wait(lambda: any(e["line"] == a.screenshot_at for e in wb.state()["log"]), a.screenshot_at)
+                m = wait(lambda: page_state()["mapping"], "the mapping")
+                pointer([("move", 800, 450), ("pause", 0.05), ("down", MouseButton.LEFT), ("pause", 0.05),
+                         ("up", MouseButton.LEFT)])
+                wait(lambda: "pick (" in text("log").split("> " + a.screenshot_at)[-1], "the pick after " + a.screenshot_at)
             pointer([("move", 1590, 890)])
             seq = frame_seq()
             wait(lambda: frame_seq() > seq + 1, "two more frames")

@@ -5,6 +5,8 @@
 #include <httplib.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 
 namespace gs::workbench {
 
@@ -146,6 +148,8 @@ HttpServer::HttpServer(Hub& hub, std::string token) : impl_(std::make_unique<Imp
             I.hub.input.insert(I.hub.input.end(), events.begin(), events.end());
             seq = ++I.hub.input_seq;
         }
+        static const bool trace = std::getenv("GRAINSCOPE_WORKBENCH_TRACE") != nullptr;
+        if (trace) std::fprintf(stderr, "workbench input %llu: %s\n", static_cast<unsigned long long>(seq), req.body.c_str());
         I.hub.render_cv.notify_all();
         res.set_content(json{{"input_seq", seq}}.dump(), "application/json");
     });
