@@ -496,6 +496,33 @@ struct Renderer::Impl {
     bool scene_kept = false;
     View scene_view = View::Ke;
 
+    // The scene of a view (no overlays) into the context's framebuffer.
+    void drawScene(const Frame& f, View v) {
+        const Mapping m = worldToPixel(f, s);
+        scene.clear();
+        SceneBuilder(f, m, scene, scratch).build(v);
+
+        glViewport(0, 0, s.width, s.height);
+        glDisable(GL_DEPTH_TEST);
+        glDisable(GL_SCISSOR_TEST);
+        glDisable(GL_CULL_FACE);
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+        glClearColor(kBackground.r / 255.0f, kBackground.g / 255.0f, kBackground.b / 255.0f, 1.0f);
+        glClear(GL_COLOR_BUFFER_BIT);
+        // Alpha stays 1: written PNGs are opaque even where antialiased edges blend.
+        glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glEnable(GL_PROGRAM_POINT_SIZE);
+
+        drawSegs(scene.rects, m, false);
+        drawDisks(scene.disks, m);
+        drawSegs(scene.lines, m, true);
+        drawDisks(scene.dots, m);
+        glBindVertexArray(0);
+        glUseProgram(0);
+    }
+
     void keepScene(View v) {
         if (!scene_fbo) {
             glGenRenderbuffers(1, &scene_rb);
@@ -648,30 +675,8 @@ const Image& Renderer::draw(const Frame& f, View v, UiLayer* ui, bool reuse_scen
     if (reuse) {
         I.blit(I.scene_fbo, 0);
     } else {
-    const Mapping m = worldToPixel(f, I.s);
-    I.scene.clear();
-    SceneBuilder(f, m, I.scene, I.scratch).build(v);
-
-    glViewport(0, 0, I.s.width, I.s.height);
-    glDisable(GL_DEPTH_TEST);
-    glDisable(GL_SCISSOR_TEST);
-    glDisable(GL_CULL_FACE);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
-    glClearColor(kBackground.r / 255.0f, kBackground.g / 255.0f, kBackground.b / 255.0f, 1.0f);
-    glClear(GL_COLOR_BUFFER_BIT);
-    // Alpha stays 1: written PNGs are opaque even where antialiased edges blend.
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-    glEnable(GL_PROGRAM_POINT_SIZE);
-
-    I.drawSegs(I.scene.rects, m, false);
-    I.drawDisks(I.scene.disks, m);
-    I.drawSegs(I.scene.lines, m, true);
-    I.drawDisks(I.scene.dots, m);
-    glBindVertexArray(0);
-    glUseProgram(0);
-    if (ui) I.keepScene(v);
+        I.drawScene(f, v);
+        if (ui) I.keepScene(v);
     }
     const auto t1 = Clock::now();
 
