@@ -61,3 +61,7 @@ add_test(NAME WorkbenchBrowser
                  --grainscope $<TARGET_FILE:grainscope> --source ${CMAKE_SOURCE_DIR})
 set_tests_properties(WorkbenchHttp PROPERTIES TIMEOUT 900)
 set_tests_properties(WorkbenchBrowser PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+if(GRAINSCOPE_SANITIZE STREQUAL "address")
+  # As test_render.cpp does for the suite's processes: llvmpipe's JIT deadlocks under ASan's slow unwinder.
+  set_tests_properties(WorkbenchHttp WorkbenchBrowser PROPERTIES ENVIRONMENT "GALLIUM_DRIVER=softpipe")
+endif()
