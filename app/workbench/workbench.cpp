@@ -378,7 +378,6 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
     }
 }
 
-std::atomic<bool>* g_interrupt = nullptr;
 
 } // namespace
 } // namespace workbench
