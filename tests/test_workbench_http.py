@@ -101,6 +101,14 @@ class WorkbenchHttp(unittest.TestCase):
         self.assertEqual(probe.returncode, 0, probe.stderr)
         self.assertGreaterEqual(int(json.loads(probe.stdout)["streams"][0]["nb_read_frames"]), 20)
 
+    def test_a_port_in_use_is_refused(self):
+        self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)
+        r = subprocess.run([ARGS.grainscope, "workbench", scene(), "--port", str(wb.port)], capture_output=True,
+                           text=True, timeout=120)
+        self.assertEqual(r.returncode, 2, r.stdout + r.stderr)
+        self.assertIn("workbench: cannot listen on 127.0.0.1:%d" % wb.port, r.stderr)
+        self.assertNotIn("token=", r.stdout)
+
     def test_bind_beyond_loopback_warns(self):
         self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir, extra=["--bind", "0.0.0.0"])
         self.assertIn("warning: workbench listening on 0.0.0.0, reachable from other machines", wb.read_stderr())

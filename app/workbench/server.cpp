@@ -76,6 +76,12 @@ struct HttpServer::Impl {
 
 HttpServer::HttpServer(Hub& hub, std::string token) : impl_(std::make_unique<Impl>(hub, std::move(token))) {
     Impl& I = *impl_;
+    // cpp-httplib's default also sets SO_REUSEPORT, which lets a second process listen on the same
+    // port beside this one and take part of its connections: only SO_REUSEADDR (restarts).
+    I.svr.set_socket_options([](socket_t sock) {
+        int yes = 1;
+        setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
     I.svr.set_pre_routing_handler([&I](const httplib::Request& req, httplib::Response& res) {
         const std::string given = req.has_param("token") ? req.get_param_value("token") : std::string();
         if (sameToken(given, I.token)) return httplib::Server::HandlerResponse::Unhandled;
