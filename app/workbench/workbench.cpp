@@ -300,10 +300,11 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
     while (!h.stop) {
         {
             std::unique_lock lock(h.m);
-            h.render_cv.wait_for(lock, std::chrono::seconds(1), [&] {
+            const bool woken = h.render_cv.wait_for(lock, std::chrono::seconds(1), [&] {
                 return h.stop.load() || !h.input.empty() || h.published->version != drawn_version;
             });
             if (h.stop) break;
+            if (!woken && seq > 0) continue; // nothing new: no frame
         }
         // At most --fps frames a second for new states (play); input is drawn at once (its latency).
         bool input_waiting;
