@@ -98,8 +98,13 @@ TEST(WorkbenchUi, AKeptSceneRedrawsTheSamePixelsAndPanelsComeOnTop) {
     const render::Image again = r.draw(f, render::View::Ke, &none, /*reuse_scene=*/true);
     EXPECT_EQ(first.rgba, again.rgba);
     // The same as a draw without panels, which never keeps a scene.
+    // (Another renderer, another context: llvmpipe gives the same bits; softpipe, which the ASan
+    // build renders with, differs by one level in a few pixels between contexts.)
     render::Renderer plain({480, 360, true, true});
-    EXPECT_EQ(plain.draw(f, render::View::Ke).rgba, first.rgba);
+    const render::Image& pl = plain.draw(f, render::View::Ke);
+    int worst = 0;
+    for (std::size_t k = 0; k < pl.rgba.size(); ++k) worst = std::max(worst, std::abs(pl.rgba[k] - first.rgba[k]));
+    EXPECT_LE(worst, 1);
     // A panel changes only its own pixels, on the kept scene as on a fresh one.
     Probe probe;
     render::UiLayer ui;
