@@ -33,6 +33,10 @@ void checkRunFilePath(const std::string& path) {
         throw h5::H5Error(fmt::format("{} is truncated or damaged: it begins as a grainscope run file, but its HDF5 "
                                       "part (from byte 512) is {}",
                                       path, got < 520 ? fmt::format("missing ({} bytes long)", got) : "not there"));
+    if (got == 0)
+        throw h5::H5Error(fmt::format("{} is empty (0 bytes), not an HDF5 file: a run killed as it started leaves "
+                                      "such a file, with no complete checkpoint; start it again with `grainscope run`",
+                                      path));
     const bool hdf5 = (got >= 8 && std::memcmp(head, kSignature, 8) == 0) ||
                       (got >= 520 && std::memcmp(head + 512, kSignature, 8) == 0);
     if (!hdf5)

@@ -238,7 +238,7 @@ TEST_F(BadFiles, WrongTypesMissingGroupsAndInconsistentCheckpointsAreNamed) {
                      "not a grainscope run file: it is not an HDF5 file"});
     const std::string empty = d + "/empty.h5";
     writeAll(empty, "");
-    cases.push_back({empty, "not an HDF5 file (0 bytes long)", "not an HDF5 file (0 bytes long)"});
+    cases.push_back({empty, "is empty (0 bytes), not an HDF5 file", "is empty (0 bytes), not an HDF5 file"});
     const std::string folder = d + "/folder.h5";
     fs::create_directories(folder);
     cases.push_back({folder, "is a directory", "is a directory"});
