@@ -161,6 +161,21 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     h5::writeDoubles(g, "y_ref", c.y_ref);
     setAttr(g, "rebuilds", c.rebuilds);
 
+    // Gear's derivatives (integrator.scheme = "gear"): one dataset of kGearArrays x N values
+    // in gearIndex order and the walls' eight; the attribute says whether this slot holds them
+    // (a slot written under another scheme may keep stale ones from before a change).
+    const auto& gear = s.particles.gear;
+    setAttr(g, "gear", std::int64_t(gear.empty() ? 0 : 1));
+    if (!gear.empty()) {
+        std::vector<Real> flat;
+        flat.reserve(gear.size() * s.particles.id.size());
+        for (const auto& a : gear) flat.insert(flat.end(), a.begin(), a.end());
+        h5::writeDoubles(g, "gear", flat);
+        std::vector<Real> wg(s.walls.gear_right.begin(), s.walls.gear_right.end());
+        wg.insert(wg.end(), s.walls.gear_top.begin(), s.walls.gear_top.end());
+        h5::writeDoubles(g, "wall_gear", wg);
+    }
+
     setAttr(g, "walls_present", std::int64_t(s.walls.present));
     forEachWallScalar(s.walls, [&](const char* name, const Real& v) { setAttr(g, std::string("wall_") + name, v); });
     setAttr(g, "box_periodic", std::int64_t(s.box.periodic));
@@ -229,6 +244,21 @@ State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(
     c.x_ref = h5::readDoubles(g, "x_ref");
     c.y_ref = h5::readDoubles(g, "y_ref");
     c.rebuilds = getAttrInt(g, "rebuilds");
+
+    if (h5::hasAttr(g, "gear") && getAttrInt(g, "gear") == 1) {
+        const std::vector<Real> flat = h5::readDoubles(g, "gear");
+        const std::size_t n = ids.size();
+        if (flat.size() != kGearArrays * n)
+            throw h5::H5Error(fmt::format("/{}/gear has {} values, expected {} x {}", slot, flat.size(), kGearArrays, n));
+        s.particles.gear.assign(kGearArrays, {});
+        for (int a = 0; a < kGearArrays; ++a)
+            s.particles.gear[a].assign(flat.begin() + static_cast<std::ptrdiff_t>(a * n),
+                                       flat.begin() + static_cast<std::ptrdiff_t>((a + 1) * n));
+        const std::vector<Real> wg = h5::readDoubles(g, "wall_gear");
+        if (wg.size() != 8) throw h5::H5Error(fmt::format("/{}/wall_gear has {} values, expected 8", slot, wg.size()));
+        std::copy(wg.begin(), wg.begin() + 4, s.walls.gear_right.begin());
+        std::copy(wg.begin() + 4, wg.end(), s.walls.gear_top.begin());
+    }
 
     s.walls.present = getAttrInt(g, "walls_present") != 0;
     forEachWallScalar(s.walls, [&](const char* name, Real& v) { v = getAttrDouble(g, std::string("wall_") + name); });

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     s->add_option("--until", resume.until, "Stop at this run time t (as in /series/t); default: the scene's own stop");
     s->add_option("--set", resume.sets,
                   "Change a parameter from the checkpoint on: section.key=value (repeatable; what may change mid-run: "
-                  "load.alpha, integrator.dt, damping, checks, output and render settings; docs/console.md)");
+                  "load.alpha, integrator.dt, scheme and precision, damping, checks, output and render settings; docs/console.md)");
     s->add_flag("-q,--quiet", resume.quiet, "No progress line and no summary");
     s->add_flag("--profile", resume.profile, "Print the time spent in each stage of the step at the end");
     s->add_option("--checkpoint-every", resume.checkpoint_every, "Wall-clock seconds between checkpoints")

@@ -14,7 +14,7 @@ namespace {
 const std::map<std::string, std::set<std::string>>& changeable() {
     static const std::map<std::string, std::set<std::string>> table = {
         {"load", {"alpha", "stop_strain", "failure_strain", "max_time"}},
-        {"integrator", {"dt", "steps_per_contact"}},
+        {"integrator", {"dt", "steps_per_contact", "scheme", "precision"}},
         {"prepare", {"global_damping", "particle_damping"}},
         {"contact", {"gamma_n", "gamma_t", "mu"}},
         {"checks", {"max_overlap", "energy_tolerance", "interval"}},
@@ -42,7 +42,7 @@ std::string whyNotChangeable(const std::string& section, const std::string& key)
     if (section == "prepare")
         return "the preparation's stages and their durations are fixed; only their damping rates may change";
     if (section == "load") return "the ramp shapes the load history; alpha, the stop and failure strains and max_time may change";
-    if (section == "integrator") return "only dt and steps_per_contact may change";
+    if (section == "integrator") return "only dt, steps_per_contact, scheme and precision may change";
     if (section == "output" && key == "series") return "the /series columns are fixed for a run file";
     if (section == "events")
         return "the precursor rule is fixed for a run; `grainscope events FILE --set events.KEY=VALUE` rebuilds the "

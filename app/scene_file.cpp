@@ -492,7 +492,10 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     p.contact.gamma_t = p.contact.gamma_n;
     r.real("contact", "gamma_t", p.contact.gamma_t, nonNegative);
     r.real("contact", "mu", p.contact.mu, nonNegative);
-    r.word("integrator", "scheme", "verlet", {"verlet"});
+    {
+        const std::string scheme = r.word("integrator", "scheme", "verlet", {"verlet", "euler", "gear"});
+        p.integrator.scheme = scheme == "euler" ? Scheme::Euler : scheme == "gear" ? Scheme::Gear : Scheme::Verlet;
+    }
     r.real("integrator", "steps_per_contact", p.integrator.steps_per_contact,
            [](Real v) { return v >= 1 ? std::string() : std::string(">= 1"); });
     r.real("integrator", "dt", p.integrator.dt, positive);
@@ -766,7 +769,8 @@ std::string sceneToToml(const SceneParams& p) {
     }
     const auto& c = p.contact;
     root.insert("contact", toml::table{{"kn", c.kn}, {"kt", c.kt}, {"gamma_n", c.gamma_n}, {"gamma_t", c.gamma_t}, {"mu", c.mu}});
-    toml::table integ{{"scheme", "verlet"},
+    const Scheme sch = p.integrator.scheme;
+    toml::table integ{{"scheme", sch == Scheme::Euler ? "euler" : sch == Scheme::Gear ? "gear" : "verlet"},
                       {"steps_per_contact", p.integrator.steps_per_contact},
                       {"threads", static_cast<std::int64_t>(p.integrator.threads)},
                       {"precision", p.integrator.precision == Precision::Float ? "float" : "double"}};

@@ -63,7 +63,14 @@ struct LoadParams {
     Real max_time = 150.0;      // stop after this much loading time
 };
 
-enum class Scheme { Verlet };
+// The time integrator of disks (translation and rotation) and walls (engine/simulation.cpp):
+//   Verlet  velocity Verlet (kick-drift-kick), second order, symplectic
+//   Euler   symplectic Euler (kick-drift: v += dt F/m, then x += dt v), first order, symplectic
+//   Gear    Gear's sixth-value predictor-corrector (fifth-order Taylor predictor, one force
+//           evaluation, corrector coefficients for velocity-dependent forces), as in Poeschel &
+//           Schwager's "Computational Granular Dynamics"; keeps the 2nd..5th time derivatives
+//           of every coordinate as state (State::particles.gear, Walls::gear_*)
+enum class Scheme { Verlet, Euler, Gear };
 enum class Precision { Double, Float };
 
 struct IntegratorParams {

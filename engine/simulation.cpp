@@ -48,6 +48,35 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
         computeForces(/*spring_dt=*/0, /*kick=*/false); // initial forces: springs of touching pairs start at 0
         state_.energy0 = checkedEnergy();
     }
+    initSchemeState();
+}
+
+// Gear's derivatives start from the forces of now (higher ones 0) when the scheme needs them
+// and the state has none (a new run, or a run continued under another scheme); the other
+// schemes keep no such state. Called by the constructor and setParams.
+void Simulation::initSchemeState() {
+    auto& p = state_.particles;
+    auto& w = state_.walls;
+    const Index n = p.size();
+    if (params_.integrator.scheme != Scheme::Gear) {
+        p.gear.clear();
+        w.gear_right = {};
+        w.gear_top = {};
+        return;
+    }
+    if (static_cast<int>(p.gear.size()) == kGearArrays && p.gear[0].size() == static_cast<std::size_t>(n)) return;
+    p.gear.assign(kGearArrays, std::vector<Real>(static_cast<std::size_t>(n), Real(0)));
+    for (Index k = 0; k < n; ++k) {
+        p.gear[gearIndex(2, 0)][k] = p.fx[k] / p.mass[k];
+        p.gear[gearIndex(2, 1)][k] = p.fy[k] / p.mass[k];
+        p.gear[gearIndex(2, 2)][k] = p.torque[k] / p.inertia[k];
+    }
+    w.gear_right = {};
+    w.gear_top = {};
+    if (w.present) {
+        w.gear_right[0] = (w.f_right - w.f_applied_x) / params_.walls.mass;
+        w.gear_top[0] = (w.f_top - w.f_applied_y) / params_.walls.mass;
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -55,8 +84,10 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
 // ---------------------------------------------------------------------------
 
 void Simulation::step() {
+    const Scheme scheme = params_.integrator.scheme;
     auto t0 = Clock::now();
-    predict();                     // uses the applied forces of time t
+    if (scheme == Scheme::Gear) predictGear();
+    else predict();                // uses the applied forces of time t
     updateDrive(state_.time + dt_); // forces below are those of t + dt
     profile_.predict += secondsSince(t0);
 
@@ -65,11 +96,12 @@ void Simulation::step() {
     profile_.neighbors += secondsSince(t0);
 
     t0 = Clock::now();
-    computeForces(dt_, /*kick=*/true);
+    computeForces(dt_, /*kick=*/scheme == Scheme::Verlet); // velocity Verlet's second half kick
     profile_.forces += secondsSince(t0);
 
     t0 = Clock::now();
-    integrate();
+    if (scheme == Scheme::Gear) correctGear();
+    else integrate();
     if (state_.protocol.phase == Phase::Fire) relax();
     deform();
     advanceProtocol();
@@ -145,11 +177,12 @@ void Simulation::forEachRange(std::int64_t n, F&& fn) {
     });
 }
 
-// predict: v += dt/2 f/m, x += dt v for disks and movable walls. Reads f; writes v, x, work;
+// predict: v += h f/m, x += dt v for disks and movable walls, with h = dt/2 (velocity
+// Verlet's first half kick) or h = dt (symplectic Euler's kick). Reads f; writes v, x, work;
 // finds the fastest disk and the largest displacement since the last rebuild.
 void Simulation::predict() {
     auto& p = state_.particles;
-    const Real h = Real(0.5) * dt_, dt = dt_;
+    const Real h = params_.integrator.scheme == Scheme::Euler ? dt_ : Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
     forEachRange(n, [&](int t, Index k0, Index k1) {
         Real* __restrict x = p.x.data();
@@ -211,6 +244,146 @@ void Simulation::predict() {
         w.x_right += dt * w.v_right;
         w.y_top += dt * w.v_top;
         state_.work -= dt * (w.f_applied_x * w.v_right + w.f_applied_y * w.v_top);
+    }
+}
+
+// Gear's sixth-value predictor-corrector for second-order equations (Allen & Tildesley App. E;
+// Poeschel & Schwager Sec. 2.3): the coordinate q, its velocity and its derivatives 2..5 are
+// advanced by their Taylor series (predictor), the forces are computed once at the predicted
+// positions and velocities, and the difference of the acceleration they give from the
+// predicted one corrects every derivative. Derivatives are stored unscaled (a change of dt
+// keeps them valid). Coefficients c0..c5 for forces that depend on velocity (c0 = 3/16, not
+// the 3/20 of position-only forces).
+namespace {
+constexpr Real kGearC[6] = {Real(3) / 16, Real(251) / 360, Real(1), Real(11) / 18, Real(1) / 6, Real(1) / 60};
+
+// q, v, and d[0..3] = derivatives 2..5, by their Taylor series over dt.
+inline void gearPredictOne(Real& q, Real& v, Real& a, Real& b, Real& c, Real& e, Real dt) {
+    q += dt * (v + dt / 2 * (a + dt / 3 * (b + dt / 4 * (c + dt / 5 * e))));
+    v += dt * (a + dt / 2 * (b + dt / 3 * (c + dt / 4 * e)));
+    a += dt * (b + dt / 2 * (c + dt / 3 * e));
+    b += dt * (c + dt / 2 * e);
+    c += dt * e;
+}
+
+// The corrector: `acc` is the acceleration the forces give at the predicted state.
+struct GearGains {
+    Real g0, g1, g3, g4, g5;
+    explicit GearGains(Real dt)
+        : g0(kGearC[0] * dt * dt / 2), g1(kGearC[1] * dt / 2), g3(kGearC[3] * 3 / dt), g4(kGearC[4] * 12 / (dt * dt)),
+          g5(kGearC[5] * 60 / (dt * dt * dt)) {}
+};
+inline void gearCorrectOne(Real& q, Real& v, Real& a, Real& b, Real& c, Real& e, Real acc, const GearGains& g) {
+    const Real d = acc - a;
+    q += g.g0 * d;
+    v += g.g1 * d;
+    a = acc; // c2 = 1
+    b += g.g3 * d;
+    c += g.g4 * d;
+    e += g.g5 * d;
+}
+} // namespace
+
+// predict (gear): reads x, v, theta, omega and the derivatives; writes them (predicted) and
+// finds the fastest disk and the largest displacement since the last rebuild, as predict().
+void Simulation::predictGear() {
+    auto& p = state_.particles;
+    const Real dt = dt_;
+    const Index n = p.size();
+    auto& G = p.gear;
+    forEachRange(n, [&](int t, Index k0, Index k1) {
+        Real* __restrict x = p.x.data();
+        Real* __restrict y = p.y.data();
+        Real* __restrict vx = p.vx.data();
+        Real* __restrict vy = p.vy.data();
+        Real* __restrict th = p.theta.data();
+        Real* __restrict w = p.omega.data();
+        Real* q2[3] = {G[gearIndex(2, 0)].data(), G[gearIndex(2, 1)].data(), G[gearIndex(2, 2)].data()};
+        Real* q3[3] = {G[gearIndex(3, 0)].data(), G[gearIndex(3, 1)].data(), G[gearIndex(3, 2)].data()};
+        Real* q4[3] = {G[gearIndex(4, 0)].data(), G[gearIndex(4, 1)].data(), G[gearIndex(4, 2)].data()};
+        Real* q5[3] = {G[gearIndex(5, 0)].data(), G[gearIndex(5, 1)].data(), G[gearIndex(5, 2)].data()};
+        const Real* __restrict xr = state_.pairs.x_ref.data();
+        const Real* __restrict yr = state_.pairs.y_ref.data();
+        std::int64_t m2 = 0, ref2 = 0;
+        for (Index k = k0; k < k1; ++k) {
+            gearPredictOne(x[k], vx[k], q2[0][k], q3[0][k], q4[0][k], q5[0][k], dt);
+            gearPredictOne(y[k], vy[k], q2[1][k], q3[1][k], q4[1][k], q5[1][k], dt);
+            gearPredictOne(th[k], w[k], q2[2][k], q3[2][k], q4[2][k], q5[2][k], dt);
+            const Real v2 = vx[k] * vx[k] + vy[k] * vy[k];
+            const Real ex = x[k] - xr[k], ey = y[k] - yr[k];
+            const Real e2 = ex * ex + ey * ey;
+            const std::int64_t bv = std::bit_cast<std::int64_t>(v2), be = std::bit_cast<std::int64_t>(e2);
+            m2 = bv > m2 ? bv : m2;
+            ref2 = be > ref2 ? be : ref2;
+        }
+        range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
+    });
+    Real m2 = 0, ref2 = 0;
+    for (int t = 0; t < threads_; ++t) {
+        m2 = std::max(m2, range_max_[t].v2);
+        ref2 = std::max(ref2, range_max_[t].ref2);
+    }
+    max_step_disp2_ = m2 * dt * dt;
+    max_ref_disp2_ = ref2;
+    fastest_ = -1;
+    if (max_step_disp2_ > skin_ * skin_ || !(m2 == m2)) {
+        for (Index k = 0; k < n; ++k) {
+            const Real v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
+            if (v2 == m2 || !(v2 == v2)) {
+                fastest_ = p.id[k];
+                break;
+            }
+        }
+    }
+    auto& w = state_.walls;
+    if (w.present) {
+        walls_before_ = {w.x_right, w.y_top, w.f_applied_x, w.f_applied_y};
+        auto& gr = w.gear_right;
+        auto& gt = w.gear_top;
+        gearPredictOne(w.x_right, w.v_right, gr[0], gr[1], gr[2], gr[3], dt);
+        gearPredictOne(w.y_top, w.v_top, gt[0], gt[1], gt[2], gt[3], dt);
+    }
+}
+
+// integrate (gear): the corrector of disks and walls from the forces at the predicted state.
+// Reads f; writes x, v, theta, omega, the derivatives and the work of the applied forces
+// (their mean over the step times the walls' displacement).
+void Simulation::correctGear() {
+    auto& p = state_.particles;
+    const GearGains g(dt_);
+    auto& G = p.gear;
+    forEachRange(p.size(), [&](int, Index k0, Index k1) {
+        Real* __restrict x = p.x.data();
+        Real* __restrict y = p.y.data();
+        Real* __restrict vx = p.vx.data();
+        Real* __restrict vy = p.vy.data();
+        Real* __restrict th = p.theta.data();
+        Real* __restrict w = p.omega.data();
+        const Real* __restrict fx = p.fx.data();
+        const Real* __restrict fy = p.fy.data();
+        const Real* __restrict tq = p.torque.data();
+        const Real* __restrict m = p.mass.data();
+        const Real* __restrict in = p.inertia.data();
+        Real* q2[3] = {G[gearIndex(2, 0)].data(), G[gearIndex(2, 1)].data(), G[gearIndex(2, 2)].data()};
+        Real* q3[3] = {G[gearIndex(3, 0)].data(), G[gearIndex(3, 1)].data(), G[gearIndex(3, 2)].data()};
+        Real* q4[3] = {G[gearIndex(4, 0)].data(), G[gearIndex(4, 1)].data(), G[gearIndex(4, 2)].data()};
+        Real* q5[3] = {G[gearIndex(5, 0)].data(), G[gearIndex(5, 1)].data(), G[gearIndex(5, 2)].data()};
+        for (Index k = k0; k < k1; ++k) {
+            gearCorrectOne(x[k], vx[k], q2[0][k], q3[0][k], q4[0][k], q5[0][k], fx[k] / m[k], g);
+            gearCorrectOne(y[k], vy[k], q2[1][k], q3[1][k], q4[1][k], q5[1][k], fy[k] / m[k], g);
+            gearCorrectOne(th[k], w[k], q2[2][k], q3[2][k], q4[2][k], q5[2][k], tq[k] / in[k], g);
+        }
+    });
+    auto& w = state_.walls;
+    if (w.present) {
+        const Real im = 1 / params_.walls.mass;
+        auto& gr = w.gear_right;
+        auto& gt = w.gear_top;
+        gearCorrectOne(w.x_right, w.v_right, gr[0], gr[1], gr[2], gr[3], (w.f_right - w.f_applied_x) * im, g);
+        gearCorrectOne(w.y_top, w.v_top, gt[0], gt[1], gt[2], gt[3], (w.f_top - w.f_applied_y) * im, g);
+        const WallsBefore& b = walls_before_;
+        state_.work -= Real(0.5) * (b.fax + w.f_applied_x) * (w.x_right - b.x_right) +
+                       Real(0.5) * (b.fay + w.f_applied_y) * (w.y_top - b.y_top);
     }
 }
 
@@ -399,11 +572,12 @@ void Simulation::accumulatePass(bool kick) {
     w.f_top = ft;
 }
 
-// integrate: the walls' second half kick (the disks' is in the accumulate pass).
+// integrate: velocity Verlet's second half kick of the walls (the disks' is in the
+// accumulate pass); symplectic Euler has none (its whole kick is in predict).
 void Simulation::integrate() {
     const Real h = Real(0.5) * dt_;
     auto& w = state_.walls;
-    if (w.present) {
+    if (w.present && params_.integrator.scheme == Scheme::Verlet) {
         const Real im = 1 / params_.walls.mass;
         w.v_right += h * (w.f_right - w.f_applied_x) * im;
         w.v_top += h * (w.f_top - w.f_applied_y) * im;
@@ -477,6 +651,9 @@ void Simulation::relax() {
             std::fill(p.omega.begin() + k0, p.omega.begin() + k1, Real(0));
         });
         w.v_right = w.v_top = 0;
+        // Gear: the derivatives beyond the acceleration stop with the velocities.
+        for (std::size_t a = gearIndex(3, 0); a < p.gear.size(); ++a) std::fill(p.gear[a].begin(), p.gear[a].end(), Real(0));
+        for (int o = 1; o < 4; ++o) w.gear_right[o] = w.gear_top[o] = 0;
         pr.fire_alpha = q.fire_alpha;
         pr.fire_positive = 0;
     }

@@ -2,11 +2,14 @@
 //
 // The step reads as its stages (see step()):
 //   predict   half kick and drift of disks and walls          (reads f, writes v, x)
+//             (integrator.scheme: "verlet" half kick and drift, "euler" full kick and
+//             drift, "gear" the Taylor predictor of x, v and the higher derivatives)
 //   drive     protocol sets applied wall forces, damping and friction for t + dt
 //   neighbours rebuild the Verlet list past half the skin      (reads x, writes pairs)
 //   forces    pairs, walls, damping, and the disks' second half kick
 //                                                             (reads x, v, writes f, v, pairs)
-//   integrate the walls' second half kick; the periodic box's deformation
+//   integrate verlet: the walls' second half kick; gear: the corrector of disks and walls;
+//             the periodic box's deformation
 //   protocol  strain, failure and stop conditions             (reads walls)
 //
 // The loops run on integrator.threads worker threads; a given thread count gives
@@ -105,6 +108,9 @@ public:
 private:
     void updateDrive(Real t);
     void predict();
+    void predictGear();
+    void correctGear();
+    void initSchemeState(); // Gear's derivatives from the forces of now (or none for the others)
     void updateNeighbors();
     void computeForces(Real spring_dt, bool kick);
     template <class T>
@@ -135,6 +141,7 @@ private:
     Index worst_pair_ = -1;
     Real max_ref_disp2_ = 0;  // largest squared displacement since the last rebuild
     Real fire_ekin_ = std::numeric_limits<Real>::infinity(); // kinetic energy at the last FIRE step
+    struct WallsBefore { Real x_right = 0, y_top = 0, fax = 0, fay = 0; } walls_before_; // Gear: the step's start
     StepProfile profile_;
     // Derived data and per-thread buffers (not state).
     int threads_ = 1;

@@ -23,6 +23,7 @@ void Simulation::setParams(const SceneParams& params) {
         else if (pr.phase == Phase::Loading)
             pr.done = strain() >= params_.load.stop_strain || tl >= params_.load.max_time - half;
     }
+    initSchemeState(); // a change of integrator.scheme: Gear's derivatives from the forces of now
     // The drive of the next step is set by step() itself (updateDrive of t + dt); the forces
     // of now were computed under the old parameters, as a Verlet step expects.
 }

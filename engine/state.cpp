@@ -16,12 +16,14 @@ void Particles::resize(Index n) {
         a->assign(n, Real(0));
     id.assign(n, 0);
     for (Index k = 0; k < n; ++k) id[k] = k;
+    gear.clear();
 }
 
 void Particles::permute(const std::vector<Index>& perm) {
     for (auto* a : {&x, &y, &vx, &vy, &theta, &omega, &fx, &fy, &torque, &r, &mass, &inertia})
         permuteArray(*a, perm);
     permuteArray(id, perm);
+    for (auto& a : gear) permuteArray(a, perm);
 }
 
 void PairList::clear() {

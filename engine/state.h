@@ -26,12 +26,21 @@ struct Particles {
     std::vector<Real> mass;     // rho pi r^2
     std::vector<Real> inertia;  // m r^2 / 2
     std::vector<Id> id;
+    // Gear predictor-corrector only (integrator.scheme = "gear"; empty otherwise): the 2nd to
+    // 5th time derivatives of x, y and theta, kGearArrays arrays of one value per disk, in the
+    // order of gearIndex(order, coordinate). Permuted with the disks.
+    std::vector<std::vector<Real>> gear;
 
     Index size() const { return static_cast<Index>(x.size()); }
     void resize(Index n);
     // Applies a permutation: new slot k takes old slot perm[k].
     void permute(const std::vector<Index>& perm);
 };
+
+// Gear's higher derivatives: orders 2..5 of x, y, theta -> gear[gearIndex(order, coord)].
+constexpr int kGearOrders = 4; // derivatives 2, 3, 4, 5
+constexpr int kGearArrays = 3 * kGearOrders;
+constexpr int gearIndex(int order, int coord) { return 3 * (order - 2) + coord; } // coord 0 x, 1 y, 2 theta
 
 // Four frictionless walls: left (x = x_left) and bottom (y = y_bottom) fixed,
 // right and top movable along their normals.
@@ -43,6 +52,8 @@ struct Walls {
     Real f_left = 0, f_right = 0, f_bottom = 0, f_top = 0;
     // Applied forces pushing the movable walls inward (set by the protocol).
     Real f_applied_x = 0, f_applied_y = 0;
+    // Gear predictor-corrector only: the 2nd..5th time derivatives of x_right and y_top.
+    std::array<Real, 4> gear_right{}, gear_top{};
 
     Real lx() const { return x_right - x_left; }
     Real ly() const { return y_top - y_bottom; }

@@ -53,6 +53,18 @@ inline SceneParams gasScene(int n, Real box, Real r, Real speed, unsigned long l
     return freeScene(disks);
 }
 
+// Exact clamped linear spring-dashpot head-on collision (the force ends when kn d + g d'
+// reaches 0), of reduced mass m_eff: returns {restitution, duration of the force}.
+inline std::pair<Real, Real> exactCollision(Real kn, Real gamma, Real m_eff) {
+    const Real w0 = std::sqrt(kn / m_eff), beta = gamma / (2 * m_eff);
+    const Real w = std::sqrt(w0 * w0 - beta * beta);
+    // F = 0 where tan(w t) = -2 beta w / (w0^2 - 2 beta^2), w t in (pi/2, pi].
+    const Real wt = kPi - std::atan2(2 * beta * w, w0 * w0 - 2 * beta * beta);
+    const Real t = wt / w;
+    const Real e = -std::exp(-beta * t) * (std::cos(wt) - beta / w * std::sin(wt));
+    return {e, t};
+}
+
 struct CommandResult {
     int code;
     std::string output; // stdout and stderr together

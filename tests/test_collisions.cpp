@@ -8,18 +8,6 @@
 namespace gs {
 namespace {
 
-// Exact clamped linear spring-dashpot (force ends when kn d + g d' reaches 0):
-// returns {restitution, duration of the force}.
-std::pair<Real, Real> exactCollision(Real kn, Real gamma, Real m_eff) {
-    const Real w0 = std::sqrt(kn / m_eff), beta = gamma / (2 * m_eff);
-    const Real w = std::sqrt(w0 * w0 - beta * beta);
-    // F = 0 where tan(w t) = -2 beta w / (w0^2 - 2 beta^2), w t in (pi/2, pi].
-    const Real wt = kPi - std::atan2(2 * beta * w, w0 * w0 - 2 * beta * beta);
-    const Real t = wt / w;
-    const Real e = -std::exp(-beta * t) * (std::cos(wt) - beta / w * std::sin(wt));
-    return {e, t};
-}
-
 struct Measured {
     Real e, duration, dt;
 };
@@ -49,7 +37,7 @@ class HeadOn : public ::testing::TestWithParam<Real> {};
 TEST_P(HeadOn, RestitutionAndDurationMatchTheExactSolution) {
     const Real gamma = GetParam();
     const Real m = kPi * 0.01 * 0.01;
-    const auto [e_exact, t_exact] = exactCollision(1600, gamma, m / 2);
+    const auto [e_exact, t_exact] = test::exactCollision(1600, gamma, m / 2);
     const Measured got = headOn(gamma);
     EXPECT_NEAR(got.e, e_exact, 2e-3 * e_exact) << "gamma " << gamma;
     EXPECT_NEAR(got.duration, t_exact, 2 * got.dt) << "gamma " << gamma;
@@ -65,7 +53,7 @@ INSTANTIATE_TEST_SUITE_P(Damping, HeadOn, ::testing::Values(0.0, 0.02, 0.05, 0.1
 // at a fine one moves by far less than the time step itself moves it.
 TEST(HeadOnFloat, RestitutionInFloatAgreesWithDoubleToFloatPrecision) {
     const Real m = kPi * 0.01 * 0.01;
-    const Real e_exact = exactCollision(1600, 0.19, m / 2).first;
+    const Real e_exact = test::exactCollision(1600, 0.19, m / 2).first;
     for (Real spc : {50.0, 2000.0}) {
         const Measured d = headOn(0.19, Precision::Double, spc), f = headOn(0.19, Precision::Float, spc);
         std::printf("steps_per_contact %g: e exact %.7f, double %.7f (error %.2e), float %.7f (error %.2e)\n", spc,
