@@ -21,6 +21,8 @@ add_library(grainscope_app STATIC
   lammps_data.cpp
   analysis_commands.cpp
   param_changes.cpp
+  tradeoff.cpp
+  tradeoff_cases.cpp
   console/expression.cpp
   console/session.cpp
   console/session_look.cpp

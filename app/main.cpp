@@ -7,6 +7,7 @@
 #include "h5_journal.h"
 #include "plot.h"
 #include "render_commands.h"
+#include "tradeoff.h"
 
 #include <CLI/CLI.hpp>
 
@@ -136,6 +137,23 @@ int main(int argc, char** argv) {
     st->add_flag("--keep-going", step.keep_going, "In a script, go on after a failed command (exit 2 at the end)");
     st->add_flag("--echo", step.echo, "Print each command of a script after the prompt before its result (transcripts)");
 
+    gs::TradeoffOptions tro;
+    auto* to = app.add_subcommand("tradeoff", "Measure speed against accuracy over a fixed matrix of settings and "
+                                              "recommend (docs/tradeoff.md)");
+    to->footer(gs::kTradeoffHelp);
+    to->add_option("-o,--output", tro.dir, "Directory of the study (cases, runs, logs, the report)");
+    to->add_flag("--quick", tro.quick, "The small matrix (biaxial_tiny, N 256 and 1024, a tenth of the LAMMPS steps): "
+                                       "a few minutes");
+    to->add_option("--jobs", tro.jobs, "Cases run at a time, each a child process")->capture_default_str();
+    to->add_option("--seeds", tro.seeds, "Seeds of each biaxial setting at the base N (at least 5 for the spread)")
+        ->capture_default_str();
+    to->add_option("--scenes", tro.scenes, "Directory of the scenes it uses")->capture_default_str();
+    to->add_option("--settings", tro.only, "Only these settings (and the reference), e.g. --settings spc_10 --settings gear; "
+                                           "--list names them")->delimiter(',');
+    to->add_flag("--list", tro.list, "Print the cases and exit");
+    to->add_flag("--report", tro.report_only, "Write the report from the cases finished so far; run nothing");
+    to->add_option("--case", tro.case_id, "Internal: run one case (what the child processes do)")->group("");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -161,6 +179,7 @@ int main(int argc, char** argv) {
     if (r->parsed()) code = gs::runCommand(run);
     else if (s->parsed()) code = gs::resumeCommand(resume);
     else if (st->parsed()) code = gs::stepCommand(step);
+    else if (to->parsed()) code = gs::tradeoffCommand(tro);
     else if (i->parsed()) code = gs::infoCommand(info);
     else if (rd->parsed()) {
         ren.has_step = rd->count("--step") > 0;

@@ -657,6 +657,31 @@ int plot(const PlotOptions& o) {
 
 const std::vector<FigureInfo>& plotFigures() { return kFigures; }
 
+std::string gnuplotDraw(const std::string& output, int width, int height, const std::string& body) {
+    PlotOptions o;
+    o.output = output;
+    o.width = width;
+    o.height = height;
+    try {
+        const std::string terminal = terminalFor(o);
+        const std::string gnuplot = findOnPath("gnuplot");
+        if (gnuplot.empty()) return "gnuplot not found on PATH: install Debian's gnuplot-nox (apt-get install gnuplot-nox)";
+        std::string script = "set encoding utf8\n" + terminal + "\n";
+        script += fmt::format("set output {}\n", gpQuote(output));
+        script += body + "unset output\n";
+        std::string messages;
+        const int status = runGnuplot(gnuplot, script, messages);
+        std::error_code ec;
+        if (status != 0 || !std::filesystem::exists(output, ec) || std::filesystem::file_size(output, ec) == 0)
+            return fmt::format("gnuplot failed drawing {} (exit status {}): {}", output, status, messages);
+    } catch (const PlotError& e) {
+        return e.what();
+    }
+    return {};
+}
+
+std::string gnuplotQuote(const std::string& s) { return gpQuote(s); }
+
 int plotCommand(const PlotOptions& o) {
     try {
         return plot(o);

@@ -28,4 +28,11 @@ struct FigureInfo {
 };
 const std::vector<FigureInfo>& plotFigures();
 
+// Runs gnuplot on `body` (commands after the terminal and output are set) into `output`
+// (.png, .svg or .pdf by its extension, width x height pixels): the terminal of `plot`.
+// Returns "" when the image was written, else what went wrong (gnuplot's messages).
+std::string gnuplotDraw(const std::string& output, int width, int height, const std::string& body);
+// A gnuplot single-quoted string.
+std::string gnuplotQuote(const std::string& s);
+
 } // namespace gs

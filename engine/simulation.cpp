@@ -255,32 +255,60 @@ void Simulation::predict() {
 // keeps them valid). Coefficients c0..c5 for forces that depend on velocity (c0 = 3/16, not
 // the 3/20 of position-only forces).
 namespace {
+constexpr Real kGearFloor = 1e-200;
 constexpr Real kGearC[6] = {Real(3) / 16, Real(251) / 360, Real(1), Real(11) / 18, Real(1) / 6, Real(1) / 60};
 
-// q, v, and d[0..3] = derivatives 2..5, by their Taylor series over dt.
-inline void gearPredictOne(Real& q, Real& v, Real& a, Real& b, Real& c, Real& e, Real dt) {
-    q += dt * (v + dt / 2 * (a + dt / 3 * (b + dt / 4 * (c + dt / 5 * e))));
-    v += dt * (a + dt / 2 * (b + dt / 3 * (c + dt / 4 * e)));
-    a += dt * (b + dt / 2 * (c + dt / 3 * e));
-    b += dt * (c + dt / 2 * e);
-    c += dt * e;
+// One coordinate q of the disks [k0, k1), its velocity v and its derivatives a (2nd), b, c,
+// e (5th), by their Taylor series over dt (the predictor). Separate restrict-qualified
+// arrays, one coordinate at a time, so that the loop vectorises.
+struct GearTaylor {
+    Real h1, h2, h3, h4, h5; // dt^k / k!
+    explicit GearTaylor(Real dt)
+        : h1(dt), h2(dt * dt / 2), h3(dt * dt * dt / 6), h4(dt * dt * dt * dt / 24), h5(dt * dt * dt * dt * dt / 120) {}
+};
+void gearPredictRange(Real* __restrict q, Real* __restrict v, Real* __restrict a, Real* __restrict b,
+                      Real* __restrict c, Real* __restrict e, Index k0, Index k1, const GearTaylor& t) {
+    for (Index k = k0; k < k1; ++k) {
+        q[k] += t.h1 * v[k] + t.h2 * a[k] + t.h3 * b[k] + t.h4 * c[k] + t.h5 * e[k];
+        v[k] += t.h1 * a[k] + t.h2 * b[k] + t.h3 * c[k] + t.h4 * e[k];
+        a[k] += t.h1 * b[k] + t.h2 * c[k] + t.h3 * e[k];
+        b[k] += t.h1 * c[k] + t.h2 * e[k];
+        c[k] += t.h1 * e[k];
+    }
+}
+inline void gearPredictOne(Real& q, Real& v, Real& a, Real& b, Real& c, Real& e, const GearTaylor& t) {
+    gearPredictRange(&q, &v, &a, &b, &c, &e, 0, 1, t);
 }
 
-// The corrector: `acc` is the acceleration the forces give at the predicted state.
+// The corrector: the forces at the predicted state give the acceleration f / m.
 struct GearGains {
     Real g0, g1, g3, g4, g5;
     explicit GearGains(Real dt)
         : g0(kGearC[0] * dt * dt / 2), g1(kGearC[1] * dt / 2), g3(kGearC[3] * 3 / dt), g4(kGearC[4] * 12 / (dt * dt)),
           g5(kGearC[5] * 60 / (dt * dt * dt)) {}
 };
-inline void gearCorrectOne(Real& q, Real& v, Real& a, Real& b, Real& c, Real& e, Real acc, const GearGains& g) {
-    const Real d = acc - a;
-    q += g.g0 * d;
-    v += g.g1 * d;
-    a = acc; // c2 = 1
-    b += g.g3 * d;
-    c += g.g4 * d;
-    e += g.g5 * d;
+void gearCorrectRange(Real* __restrict q, Real* __restrict v, Real* __restrict a, Real* __restrict b,
+                      Real* __restrict c, Real* __restrict e, const Real* __restrict f, const Real* __restrict m,
+                      Index k0, Index k1, const GearGains& g) {
+    for (Index k = k0; k < k1; ++k) {
+        const Real acc = f[k] / m[k];
+        const Real d = acc - a[k];
+        q[k] += g.g0 * d;
+        v[k] += g.g1 * d;
+        a[k] = acc; // c2 = 1
+        // The higher derivatives of a disk without force decay geometrically under the
+        // corrector; below kGearFloor they are set to 0 before they reach the subnormal
+        // numbers, whose arithmetic is far slower (measured on biaxial_tiny's loading: the
+        // predictor took 60 % of the step, 13 % with the floor). Their share of a position
+        // is below dt^3 kGearFloor.
+        const Real b1 = b[k] + g.g3 * d, c1 = c[k] + g.g4 * d, e1 = e[k] + g.g5 * d;
+        b[k] = std::abs(b1) < kGearFloor ? Real(0) : b1;
+        c[k] = std::abs(c1) < kGearFloor ? Real(0) : c1;
+        e[k] = std::abs(e1) < kGearFloor ? Real(0) : e1;
+    }
+}
+inline void gearCorrectOne(Real& q, Real& v, Real& a, Real& b, Real& c, Real& e, Real f, Real m, const GearGains& g) {
+    gearCorrectRange(&q, &v, &a, &b, &c, &e, &f, &m, 0, 1, g);
 }
 } // namespace
 
@@ -291,24 +319,21 @@ void Simulation::predictGear() {
     const Real dt = dt_;
     const Index n = p.size();
     auto& G = p.gear;
+    const GearTaylor taylor(dt);
     forEachRange(n, [&](int t, Index k0, Index k1) {
-        Real* __restrict x = p.x.data();
-        Real* __restrict y = p.y.data();
-        Real* __restrict vx = p.vx.data();
-        Real* __restrict vy = p.vy.data();
-        Real* __restrict th = p.theta.data();
-        Real* __restrict w = p.omega.data();
-        Real* q2[3] = {G[gearIndex(2, 0)].data(), G[gearIndex(2, 1)].data(), G[gearIndex(2, 2)].data()};
-        Real* q3[3] = {G[gearIndex(3, 0)].data(), G[gearIndex(3, 1)].data(), G[gearIndex(3, 2)].data()};
-        Real* q4[3] = {G[gearIndex(4, 0)].data(), G[gearIndex(4, 1)].data(), G[gearIndex(4, 2)].data()};
-        Real* q5[3] = {G[gearIndex(5, 0)].data(), G[gearIndex(5, 1)].data(), G[gearIndex(5, 2)].data()};
+        Real* q[3] = {p.x.data(), p.y.data(), p.theta.data()};
+        Real* v[3] = {p.vx.data(), p.vy.data(), p.omega.data()};
+        for (int d = 0; d < 3; ++d)
+            gearPredictRange(q[d], v[d], G[gearIndex(2, d)].data(), G[gearIndex(3, d)].data(), G[gearIndex(4, d)].data(),
+                             G[gearIndex(5, d)].data(), k0, k1, taylor);
+        const Real* __restrict x = p.x.data();
+        const Real* __restrict y = p.y.data();
+        const Real* __restrict vx = p.vx.data();
+        const Real* __restrict vy = p.vy.data();
         const Real* __restrict xr = state_.pairs.x_ref.data();
         const Real* __restrict yr = state_.pairs.y_ref.data();
         std::int64_t m2 = 0, ref2 = 0;
         for (Index k = k0; k < k1; ++k) {
-            gearPredictOne(x[k], vx[k], q2[0][k], q3[0][k], q4[0][k], q5[0][k], dt);
-            gearPredictOne(y[k], vy[k], q2[1][k], q3[1][k], q4[1][k], q5[1][k], dt);
-            gearPredictOne(th[k], w[k], q2[2][k], q3[2][k], q4[2][k], q5[2][k], dt);
             const Real v2 = vx[k] * vx[k] + vy[k] * vy[k];
             const Real ex = x[k] - xr[k], ey = y[k] - yr[k];
             const Real e2 = ex * ex + ey * ey;
@@ -340,8 +365,8 @@ void Simulation::predictGear() {
         walls_before_ = {w.x_right, w.y_top, w.f_applied_x, w.f_applied_y};
         auto& gr = w.gear_right;
         auto& gt = w.gear_top;
-        gearPredictOne(w.x_right, w.v_right, gr[0], gr[1], gr[2], gr[3], dt);
-        gearPredictOne(w.y_top, w.v_top, gt[0], gt[1], gt[2], gt[3], dt);
+        gearPredictOne(w.x_right, w.v_right, gr[0], gr[1], gr[2], gr[3], taylor);
+        gearPredictOne(w.y_top, w.v_top, gt[0], gt[1], gt[2], gt[3], taylor);
     }
 }
 
@@ -353,34 +378,20 @@ void Simulation::correctGear() {
     const GearGains g(dt_);
     auto& G = p.gear;
     forEachRange(p.size(), [&](int, Index k0, Index k1) {
-        Real* __restrict x = p.x.data();
-        Real* __restrict y = p.y.data();
-        Real* __restrict vx = p.vx.data();
-        Real* __restrict vy = p.vy.data();
-        Real* __restrict th = p.theta.data();
-        Real* __restrict w = p.omega.data();
-        const Real* __restrict fx = p.fx.data();
-        const Real* __restrict fy = p.fy.data();
-        const Real* __restrict tq = p.torque.data();
-        const Real* __restrict m = p.mass.data();
-        const Real* __restrict in = p.inertia.data();
-        Real* q2[3] = {G[gearIndex(2, 0)].data(), G[gearIndex(2, 1)].data(), G[gearIndex(2, 2)].data()};
-        Real* q3[3] = {G[gearIndex(3, 0)].data(), G[gearIndex(3, 1)].data(), G[gearIndex(3, 2)].data()};
-        Real* q4[3] = {G[gearIndex(4, 0)].data(), G[gearIndex(4, 1)].data(), G[gearIndex(4, 2)].data()};
-        Real* q5[3] = {G[gearIndex(5, 0)].data(), G[gearIndex(5, 1)].data(), G[gearIndex(5, 2)].data()};
-        for (Index k = k0; k < k1; ++k) {
-            gearCorrectOne(x[k], vx[k], q2[0][k], q3[0][k], q4[0][k], q5[0][k], fx[k] / m[k], g);
-            gearCorrectOne(y[k], vy[k], q2[1][k], q3[1][k], q4[1][k], q5[1][k], fy[k] / m[k], g);
-            gearCorrectOne(th[k], w[k], q2[2][k], q3[2][k], q4[2][k], q5[2][k], tq[k] / in[k], g);
-        }
+        Real* q[3] = {p.x.data(), p.y.data(), p.theta.data()};
+        Real* v[3] = {p.vx.data(), p.vy.data(), p.omega.data()};
+        const Real* f[3] = {p.fx.data(), p.fy.data(), p.torque.data()};
+        const Real* m[3] = {p.mass.data(), p.mass.data(), p.inertia.data()};
+        for (int d = 0; d < 3; ++d)
+            gearCorrectRange(q[d], v[d], G[gearIndex(2, d)].data(), G[gearIndex(3, d)].data(), G[gearIndex(4, d)].data(),
+                             G[gearIndex(5, d)].data(), f[d], m[d], k0, k1, g);
     });
     auto& w = state_.walls;
     if (w.present) {
-        const Real im = 1 / params_.walls.mass;
         auto& gr = w.gear_right;
         auto& gt = w.gear_top;
-        gearCorrectOne(w.x_right, w.v_right, gr[0], gr[1], gr[2], gr[3], (w.f_right - w.f_applied_x) * im, g);
-        gearCorrectOne(w.y_top, w.v_top, gt[0], gt[1], gt[2], gt[3], (w.f_top - w.f_applied_y) * im, g);
+        gearCorrectOne(w.x_right, w.v_right, gr[0], gr[1], gr[2], gr[3], w.f_right - w.f_applied_x, params_.walls.mass, g);
+        gearCorrectOne(w.y_top, w.v_top, gt[0], gt[1], gt[2], gt[3], w.f_top - w.f_applied_y, params_.walls.mass, g);
         const WallsBefore& b = walls_before_;
         state_.work -= Real(0.5) * (b.fax + w.f_applied_x) * (w.x_right - b.x_right) +
                        Real(0.5) * (b.fay + w.f_applied_y) * (w.y_top - b.y_top);

@@ -28,6 +28,7 @@ add_executable(grainscope_tests
   test_lammps_data.cpp
   test_kernels.cpp
   test_schemes.cpp
+  test_tradeoff.cpp
   test_console.cpp
   test_extremes.cpp
   helpers.cpp

@@ -1,0 +1,663 @@
+// The trade study's matrix, its scheduler (child processes, progress, resume) and its report.
+#include "tradeoff.h"
+
+#include "commands.h"
+#include "plot.h"
+#include "scene_file.h"
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace gs {
+
+const char* const kTradeoffHelp = R"(
+The matrix varies one knob at a time about the reference setting (verlet, double,
+steps_per_contact 50, load.alpha x1, dynamic preparation, the base N):
+  integrator.steps_per_contact 5 10 20 100 200; integrator.precision float;
+  integrator.scheme euler gear; load.alpha x4 x16 x64; prepare.method fire;
+  N 4096 16384 (full) or 1024 (--quick, base 256).
+Biaxial cases (biaxial_small.toml; --quick: biaxial_tiny.toml) are prepared once per seed and N
+with the reference settings (dynamic, or FIRE for prepare.method), and every setting loads a
+copy of that packing (resume --set). Integrator settings are also measured on the head-on pair
+(pair_head_on.toml, against the exact collision), an elastic free gas (energy error) and the
+LAMMPS workload (lammps_compression.toml: pressure at the end; --quick a tenth of the steps).
+Each case is a child process `grainscope tradeoff --case ID -o DIR`; a case whose
+DIR/cases/ID.json exists is not run again (an interrupted study resumes where it stopped).
+Writes DIR/tradeoff.csv, DIR/tradeoff.md and DIR/pareto.png, DIR/pareto.svg. docs/tradeoff.md.)";
+
+namespace tradeoff {
+
+namespace fs = std::filesystem;
+
+int seedsFor(const Study& s, int n) {
+    if (s.quick || n == s.n0) return s.seeds;
+    return n <= 4 * s.n0 ? std::min(s.seeds, 2) : 1; // the large packings: fewer seeds (cost)
+}
+
+std::string prepId(const Study& s, int setting, int seed) {
+    const Setting& st = s.settings[setting];
+    return fmt::format("prep-{}-n{}-s{}", st.fire ? "fire" : "dynamic", st.n, seed);
+}
+
+Study makeStudy(const TradeoffOptions& o) {
+    Study s;
+    s.quick = o.quick;
+    s.scenes = o.scenes;
+    s.seeds = o.seeds;
+    s.biaxial_scene = o.quick ? "biaxial_tiny.toml" : "biaxial_small.toml";
+    const SceneParams base = loadScene(s.scenes + "/" + s.biaxial_scene);
+    s.n0 = base.packing.n;
+    s.alpha0 = base.load.alpha;
+    s.max_time = base.load.max_time;
+    s.lammps_dt = 4.82331804587748e-06; // the scene's dt = t_c/50 (scenes/lammps_compression.toml)
+    s.lammps_steps = o.quick ? 2200 : 22000;
+    const std::vector<std::string> ref = {"integrator.steps_per_contact=50", "integrator.scheme=verlet",
+                                          "integrator.precision=double"};
+    auto with = [&](const std::string& key, const std::string& value) {
+        std::vector<std::string> v;
+        for (const auto& q : ref)
+            if (q.rfind(key + "=", 0) != 0) v.push_back(q);
+        v.push_back(key + "=" + value);
+        return v;
+    };
+    auto add = [&](Setting st) { s.settings.push_back(std::move(st)); };
+    add({"reference", "reference", "", ref, s.n0, true, false, 1});
+    for (int spc : {5, 10, 20, 100, 200})
+        add({fmt::format("spc_{}", spc), "integrator.steps_per_contact", std::to_string(spc),
+             with("integrator.steps_per_contact", std::to_string(spc)), s.n0, true, false, spc / 50.0});
+    add({"float", "integrator.precision", "float", with("integrator.precision", "float"), s.n0, true, false, 0.8});
+    add({"euler", "integrator.scheme", "euler", with("integrator.scheme", "euler"), s.n0, true, false, 1});
+    add({"gear", "integrator.scheme", "gear", with("integrator.scheme", "gear"), s.n0, true, false, 1.4});
+    for (int x : {4, 16, 64}) {
+        std::vector<std::string> v = ref;
+        v.push_back(fmt::format("load.alpha={:.17g}", s.alpha0 * x));
+        add({fmt::format("alpha_x{}", x), "load.alpha", fmt::format("x{} = {:.4g}", x, s.alpha0 * x), v, s.n0, false,
+             false, 1.0 / x});
+    }
+    add({"fire", "prepare.method", "fire", ref, s.n0, false, true, 1});
+    for (int n : o.quick ? std::vector<int>{4 * s.n0} : std::vector<int>{4 * s.n0, 16 * s.n0})
+        add({fmt::format("n_{}", n), "N", std::to_string(n), ref, n, false, false, double(n) / s.n0 * 1.2});
+
+    if (!o.only.empty()) {
+        for (const auto& id : o.only)
+            if (std::none_of(s.settings.begin(), s.settings.end(), [&](const Setting& st) { return st.id == id; })) {
+                std::string known;
+                for (const auto& st : s.settings) known += " " + st.id;
+                throw SceneError(fmt::format("--settings {}: no such setting; the settings are{}", id, known));
+            }
+        std::vector<Setting> kept;
+        for (const auto& st : s.settings)
+            if (st.id == "reference" || std::find(o.only.begin(), o.only.end(), st.id) != o.only.end()) kept.push_back(st);
+        s.settings = std::move(kept);
+    }
+    // Cases: the cheap verifications first, then seed by seed at the base N (preparation,
+    // then every loading), then the larger packings.
+    auto& cs = s.cases;
+    for (int k = 0; k < static_cast<int>(s.settings.size()); ++k) {
+        const Setting& st = s.settings[k];
+        if (!st.integration) continue;
+        cs.push_back({"pair-" + st.id, Kind::Pair, k, 0, "", 0.02});
+        cs.push_back({"gas-" + st.id, Kind::Gas, k, 0, "", 0.1 * st.cost});
+        cs.push_back({"lammps-" + st.id, Kind::Lammps, k, 0, "", 0.3 * st.cost});
+    }
+    std::set<std::string> preps;
+    auto loadsAt = [&](int n) {
+        for (int seed = 1; seed <= seedsFor(s, n); ++seed)
+            for (int k = 0; k < static_cast<int>(s.settings.size()); ++k) {
+                const Setting& st = s.settings[k];
+                if (st.n != n) continue;
+                const std::string prep = prepId(s, k, seed);
+                if (preps.insert(prep).second)
+                    cs.push_back({prep, Kind::Prep, k, seed, "", (st.fire ? 0.1 : 0.8) * double(n) / s.n0});
+                cs.push_back({fmt::format("load-{}-s{}", st.id, seed), Kind::Load, k, seed, prep, st.cost});
+            }
+    };
+    std::set<int> ns;
+    for (const auto& st : s.settings) ns.insert(st.n);
+    for (int n : ns) loadsAt(n);
+    return s;
+}
+
+namespace {
+
+using nlohmann::json;
+
+std::atomic<int> g_signal{0};
+void onTradeoffSignal(int sig) { g_signal = sig; }
+
+std::string selfPath() {
+    std::error_code ec;
+    const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? std::string("grainscope") : p.string();
+}
+
+bool caseDone(const std::string& dir, const Case& c, json* out = nullptr) {
+    std::ifstream f(dir + "/cases/" + c.id + ".json");
+    if (!f) return false;
+    try {
+        json j = json::parse(f);
+        if (!j.value("complete", false)) return false;
+        if (out) *out = std::move(j);
+        return true;
+    } catch (...) {
+        return false;
+    }
+}
+
+// A child `grainscope tradeoff --case ID -o DIR [--quick] [--seeds S] [--scenes D]`, its
+// output in DIR/logs/ID.log.
+pid_t spawnCase(const TradeoffOptions& o, const Case& c) {
+    const std::string self = selfPath(), log = o.dir + "/logs/" + c.id + ".log";
+    std::vector<std::string> args = {self, "tradeoff", "--case", c.id, "-o", o.dir, "--seeds", std::to_string(o.seeds),
+                                     "--scenes", o.scenes};
+    if (o.quick) args.push_back("--quick");
+    for (const auto& id : o.only) {
+        args.push_back("--settings");
+        args.push_back(id);
+    }
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, self.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    return rc == 0 ? pid : -1;
+}
+
+std::string hms(double s) {
+    const long t = std::lround(std::max(0.0, s));
+    return fmt::format("{}:{:02}:{:02}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+// ---- the report ----
+
+struct Stat {
+    int n = 0;
+    double mean = std::nan(""), sd = std::nan("");
+};
+Stat statOf(const std::vector<double>& v) {
+    Stat s;
+    std::vector<double> ok;
+    for (double x : v)
+        if (std::isfinite(x)) ok.push_back(x);
+    s.n = static_cast<int>(ok.size());
+    if (ok.empty()) return s;
+    double sum = 0;
+    for (double x : ok) sum += x;
+    s.mean = sum / s.n;
+    if (s.n > 1) {
+        double q = 0;
+        for (double x : ok) q += (x - s.mean) * (x - s.mean);
+        s.sd = std::sqrt(q / (s.n - 1));
+    }
+    return s;
+}
+
+std::string g4(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) : "—"; }
+std::string g3e(double v) { return std::isfinite(v) ? fmt::format("{:.2e}", v) : "—"; }
+std::string pm(const Stat& s, int digits = 4) {
+    if (s.n == 0) return "—";
+    if (s.n == 1 || !std::isfinite(s.sd)) return fmt::format("{:.{}g}", s.mean, digits);
+    return fmt::format("{:.{}g} ± {:.2g}", s.mean, digits, s.sd);
+}
+
+// The difference of a setting's mean from the reference's, called an error only beyond the
+// spread of the seeds: |d| > 2 sqrt(sd_ref^2/n_ref + sd^2/n) (with one seed on either side,
+// the other side's sd stands for both).
+struct Diff {
+    double d = std::nan(""), bound = std::nan("");
+    bool significant = false;
+};
+Diff diffOf(const Stat& ref, const Stat& s) {
+    Diff d;
+    if (ref.n == 0 || s.n == 0) return d;
+    d.d = s.mean - ref.mean;
+    const double sr = std::isfinite(ref.sd) ? ref.sd : s.sd, ss = std::isfinite(s.sd) ? s.sd : ref.sd;
+    if (std::isfinite(sr) && std::isfinite(ss)) d.bound = 2 * std::sqrt(sr * sr / ref.n + ss * ss / s.n);
+    d.significant = std::isfinite(d.bound) ? std::abs(d.d) > d.bound : d.d != 0;
+    return d;
+}
+std::string diffText(const Diff& d) {
+    if (!std::isfinite(d.d)) return "—";
+    if (!d.significant) return fmt::format("{:+.3g} (within ±{:.2g})", d.d, d.bound);
+    return fmt::format("**{:+.3g}**", d.d);
+}
+
+struct Row {
+    const Setting* st;
+    std::map<std::string, Stat> bx;   // biaxial figures over seeds
+    Stat cpu, wall;                   // of the loading (or the preparation for prep rows)
+    std::map<std::string, double> micro; // pair, gas, lammps figures
+    double micro_cpu = std::nan("");
+    std::vector<std::string> failures;
+    int seeds_done = 0, seeds_planned = 0;
+};
+
+const char* kBiaxial[] = {"failure_f_over_f0", "sliding_max", "sliding_max_f_over_f0", "precursors",
+                          "first_precursor_f_over_f0", "mean_precursor_f_over_f0", "ttest_after_max"};
+const char* kPacking[] = {"pressure", "packing_fraction", "contacts", "mean_overlap_ratio", "ekin_left"};
+
+std::string machine() {
+    std::ifstream f("/proc/cpuinfo");
+    std::string line, model = "unknown cpu";
+    while (std::getline(f, line))
+        if (line.rfind("model name", 0) == 0) {
+            model = line.substr(line.find(':') + 2);
+            break;
+        }
+    return fmt::format("{}, {} cores", model, std::thread::hardware_concurrency());
+}
+
+int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
+    std::vector<Row> rows(s.settings.size());
+    std::map<std::string, std::map<std::string, std::vector<double>>> prep; // prep kind-n -> figure -> values
+    std::map<std::string, std::vector<double>> prep_cpu;
+    int done = 0, total = static_cast<int>(s.cases.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) rows[k].st = &s.settings[k];
+    std::map<int, std::map<std::string, std::vector<double>>> acc;
+    std::map<int, std::vector<double>> cpu, wall;
+    for (const Case& c : s.cases) {
+        json j;
+        if (!caseDone(o.dir, c, &j)) continue;
+        ++done;
+        Row& r = rows[c.setting];
+        const std::string status = j.value("status", "");
+        const json& m = j["metrics"];
+        auto get = [&](const char* key) {
+            return m.contains(key) && m[key].is_number() ? m[key].get<double>() : std::nan("");
+        };
+        if (status != "ok") r.failures.push_back(c.id + ": " + status);
+        switch (c.kind) {
+        case Kind::Pair:
+            r.micro["restitution_error"] = get("restitution_error");
+            r.micro["duration_error"] = get("duration_error");
+            break;
+        case Kind::Gas:
+            r.micro["gas_energy_error"] = get("energy_error_max");
+            r.micro["gas_drift"] = get("energy_drift");
+            r.micro["gas_cpu"] = j.value("cpu_s", std::nan(""));
+            break;
+        case Kind::Lammps:
+            r.micro["lammps_pressure"] = get("pressure_end");
+            r.micro["lammps_ekin_ratio"] = get("ekin_end") / get("ekin_start");
+            r.micro["lammps_cpu"] = j.value("cpu_s", std::nan(""));
+            break;
+        case Kind::Prep: {
+            const std::string key = fmt::format("{} N={}", s.settings[c.setting].fire ? "fire" : "dynamic", s.settings[c.setting].n);
+            for (const char* f : kPacking) prep[key][f].push_back(get(f));
+            prep_cpu[key].push_back(j.value("cpu_s", std::nan("")));
+            break;
+        }
+        case Kind::Load:
+            for (const char* f : kBiaxial) acc[c.setting][f].push_back(status == "ok" ? get(f) : std::nan(""));
+            if (status == "ok") {
+                cpu[c.setting].push_back(j.value("cpu_s", std::nan("")));
+                wall[c.setting].push_back(j.value("wall_s", std::nan("")));
+                ++r.seeds_done;
+            }
+            break;
+        }
+    }
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        rows[k].seeds_planned = seedsFor(s, s.settings[k].n);
+        for (const char* f : kBiaxial) rows[k].bx[f] = statOf(acc[int(k)][f]);
+        rows[k].cpu = statOf(cpu[int(k)]);
+        rows[k].wall = statOf(wall[int(k)]);
+    }
+    const Row& ref = rows[0];
+    // The finest setting of the LAMMPS workload: steps_per_contact 200.
+    double p_fine = std::nan("");
+    for (const Row& r : rows)
+        if (r.st->id == "spc_200") p_fine = r.micro.count("lammps_pressure") ? r.micro.at("lammps_pressure") : std::nan("");
+    auto micro = [](const Row& r, const char* k) { return r.micro.count(k) ? r.micro.at(k) : std::nan(""); };
+
+    // ---- CSV ----
+    {
+        std::ofstream f(o.dir + "/tradeoff.csv");
+        f << "setting,knob,value,n,seeds,cpu_load_s,cpu_load_sd,wall_load_s,speedup";
+        for (const char* b : kBiaxial) f << "," << b << "," << b << "_sd," << b << "_diff," << b << "_significant";
+        f << ",restitution_error,duration_error,gas_energy_error,gas_drift,gas_cpu_s,lammps_pressure,lammps_error_vs_finest,"
+             "lammps_error_vs_lammps,lammps_cpu_s,failures\n";
+        for (const Row& r : rows) {
+            f << fmt::format("{},{},\"{}\",{},{},{},{},{},{}", r.st->id, r.st->knob, r.st->value, r.st->n, r.seeds_done,
+                             r.cpu.mean, r.cpu.sd, r.wall.mean, ref.cpu.mean / r.cpu.mean);
+            for (const char* b : kBiaxial) {
+                const Stat& q = r.bx.at(b);
+                const Diff d = diffOf(ref.bx.at(b), q);
+                f << fmt::format(",{},{},{},{}", q.mean, q.sd, d.d, d.significant ? 1 : 0);
+            }
+            const double p = micro(r, "lammps_pressure");
+            f << fmt::format(",{},{},{},{},{},{},{},{},{},{}", micro(r, "restitution_error"), micro(r, "duration_error"),
+                             micro(r, "gas_energy_error"), micro(r, "gas_drift"), micro(r, "gas_cpu"), p,
+                             std::abs(p - p_fine) / p_fine, std::abs(p - 1.1885) / 1.1885, micro(r, "lammps_cpu"),
+                             r.failures.size());
+            f << "\n";
+        }
+    }
+
+    // ---- the figure: loading CPU time against the error of f/f0 at failure ----
+    std::string pareto_msg;
+    {
+        struct P {
+            double x, y;
+            bool sig;
+            std::string label;
+        };
+        std::vector<P> pts;
+        const double f_ref = ref.bx.at("failure_f_over_f0").mean;
+        const Stat& sref = ref.bx.at("failure_f_over_f0");
+        const double floor_y = 1e-5;
+        for (const Row& r : rows) {
+            const Stat& q = r.bx.at("failure_f_over_f0");
+            if (!std::isfinite(r.cpu.mean) || q.n == 0 || !std::isfinite(f_ref)) continue;
+            const Diff d = diffOf(sref, q);
+            pts.push_back({r.cpu.mean, std::max(floor_y, std::abs(d.d) / f_ref), d.significant,
+                           r.st->id == "reference" ? "reference" : r.st->knob == "reference" ? r.st->id : r.st->id});
+        }
+        // Pareto front: points no other point beats in both time and error.
+        std::vector<P> front;
+        for (const P& p : pts) {
+            bool dominated = false;
+            for (const P& q : pts)
+                if ((q.x <= p.x && q.y < p.y) || (q.x < p.x && q.y <= p.y)) dominated = true;
+            if (!dominated) front.push_back(p);
+        }
+        std::sort(front.begin(), front.end(), [](const P& a, const P& b) { return a.x < b.x; });
+        std::string body = "set grid lc rgb '#e4e4e4'\nset logscale xy\nset format y '10^{%L}'\n";
+        body += fmt::format("set title {} noenhanced\n",
+                            gnuplotQuote(fmt::format("grainscope tradeoff{}: N = {}, {} seeds; error of f/f0 at failure "
+                                                     "against the reference (verlet, double, t_c/50)",
+                                                     s.quick ? " --quick" : "", s.n0, ref.bx.at("failure_f_over_f0").n)));
+        body += "set xlabel 'CPU seconds of the loading (mean over seeds)'\n";
+        body += "set ylabel '|Δ f_{fail}| / f_{fail}'\nset key top right\n";
+        if (std::isfinite(sref.sd) && std::isfinite(f_ref))
+            body += fmt::format("set arrow from graph 0, first {0} to graph 1, first {0} nohead dt 2 lc rgb '#909090'\n"
+                                "set label 'seed-to-seed sd of the reference' at graph 0.02, first {1} tc rgb '#707070'\n",
+                                sref.sd / f_ref, sref.sd / f_ref * 1.25);
+        body += "$SIG << EOD\n";
+        for (const P& p : pts)
+            if (p.sig) body += fmt::format("{:.8g} {:.8g} \"{}\"\n", p.x, p.y, p.label);
+        body += "EOD\n$NOT << EOD\n";
+        for (const P& p : pts)
+            if (!p.sig) body += fmt::format("{:.8g} {:.8g} \"{}\"\n", p.x, p.y, p.label);
+        body += "EOD\n$FRONT << EOD\n";
+        for (const P& p : front) body += fmt::format("{:.8g} {:.8g}\n", p.x, p.y);
+        body += "EOD\n";
+        body += "plot $FRONT using 1:2 with steps lw 2 lc rgb '#2e8b57' title 'Pareto front', "
+                "$SIG using 1:2 with points pt 7 ps 1.3 lc rgb '#c0392b' title 'error beyond the seed spread', "
+                "$NOT using 1:2 with points pt 6 ps 1.3 lc rgb '#1f4e9c' title 'within the seed spread', "
+                "$SIG using 1:2:3 with labels offset 0.8,0.6 left noenhanced font ',9' notitle, "
+                "$NOT using 1:2:3 with labels offset 0.8,-0.6 left noenhanced font ',9' notitle\n";
+        if (pts.empty()) body = "set label 'no finished biaxial case yet' at graph 0.3, graph 0.5\nplot [0:1] [0:1] NaN notitle\n";
+        for (const char* ext : {".png", ".svg"}) {
+            const std::string msg = gnuplotDraw(o.dir + "/pareto" + ext, 1100, 750, body);
+            if (!msg.empty()) pareto_msg += msg + "\n";
+        }
+    }
+
+    // ---- the table ----
+    std::ostringstream md;
+    char stamp[64];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+    md << fmt::format("# grainscope tradeoff{}\n\n", s.quick ? " --quick" : "");
+    md << fmt::format("{} of {} cases finished; {}; {}; grainscope {}; elapsed {} in this invocation.\n\n", done, total,
+                      stamp, machine(), GRAINSCOPE_GIT_COMMIT, hms(elapsed));
+    md << fmt::format("Biaxial scene `{}` (N = {} unless the setting says), seeds 1..{}; one knob at a time about the "
+                      "reference (verlet, double, steps_per_contact 50, load.alpha ×1 = {:.4g}, dynamic preparation). "
+                      "Every loading starts from the packing that the reference (or FIRE) preparation of its seed gave. "
+                      "Mean ± seed-to-seed standard deviation; a difference from the reference is bold (an error) "
+                      "only beyond twice the standard error of the two means, else shown with that bound. CPU "
+                      "seconds of the loading per case (a child process on one core).\n\n",
+                      s.biaxial_scene, s.n0, s.seeds, s.alpha0);
+    md << "| setting | seeds | CPU s (loading) | speed-up | f/f0 at failure | Δ | M_s max | Δ | f/f0 at M_s max | Δ | "
+          "precursors | Δ | first precursor f/f0 | t-test after M_s max | Δ |\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Row& r : rows) {
+        auto b = [&](const char* k) { return r.bx.at(k); };
+        auto d = [&](const char* k) { return r.st == ref.st ? std::string("") : diffText(diffOf(ref.bx.at(k), r.bx.at(k))); };
+        const std::string name = r.st->knob == "reference" ? "**reference**" : fmt::format("`{}` = {}", r.st->knob, r.st->value);
+        md << fmt::format("| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
+                          r.seeds_done, r.seeds_planned, pm(r.cpu, 3),
+                          std::isfinite(r.cpu.mean) ? fmt::format("{:.2f}×", ref.cpu.mean / r.cpu.mean) : "—",
+                          pm(b("failure_f_over_f0"), 5), d("failure_f_over_f0"), pm(b("sliding_max"), 4), d("sliding_max"),
+                          pm(b("sliding_max_f_over_f0"), 4), d("sliding_max_f_over_f0"), pm(b("precursors"), 3),
+                          d("precursors"), pm(b("first_precursor_f_over_f0"), 4), pm(b("ttest_after_max"), 3),
+                          d("ttest_after_max"));
+    }
+    md << "\n## Integrator settings on the verification cases\n\n";
+    md << "Head-on pair (`pair_head_on.toml`, γ = 0.19): relative errors of the restitution and of the contact "
+          "duration against the exact clamped spring-dashpot. Elastic frictionless gas: the largest relative "
+          "error of the total energy over the run, and its value at the end (drift). LAMMPS workload "
+          "(`lammps_compression.toml`, 16384 disks, one thread): the pressure at the end against the finest "
+          "setting (steps_per_contact 200) and against LAMMPS's 1.1885 (that figure is for the full 22000 steps).\n\n";
+    md << "| setting | restitution error | duration error | gas: max energy error | gas: drift | gas CPU s | LAMMPS P | vs finest | vs LAMMPS 1.1885 | LAMMPS CPU s |\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const Row& r : rows) {
+        if (!r.st->integration) continue;
+        const double p = micro(r, "lammps_pressure");
+        const std::string name = r.st->knob == "reference" ? "**reference**" : fmt::format("`{}` = {}", r.st->knob, r.st->value);
+        const double ek = micro(r, "lammps_ekin_ratio");
+        const std::string pt = !std::isfinite(p) ? "—"
+                               : ek > 100        ? fmt::format("{:.6f} (**unstable**: E_kin ×{:.2g})", p, ek)
+                                                 : fmt::format("{:.6f}", p);
+        md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name, g3e(micro(r, "restitution_error")),
+                          g3e(micro(r, "duration_error")), g3e(micro(r, "gas_energy_error")), g3e(micro(r, "gas_drift")),
+                          g4(micro(r, "gas_cpu")), pt,
+                          g3e(std::abs(p - p_fine) / p_fine), g3e(std::abs(p - 1.1885) / 1.1885), g4(micro(r, "lammps_cpu")));
+    }
+    md << "\n## The preparations\n\nThe packing each preparation gives at the start of loading (mean ± sd over seeds); "
+          "CPU seconds of the preparation.\n\n";
+    md << "| preparation | seeds | CPU s | pressure | packing fraction | contacts | mean overlap / r | kinetic energy left |\n";
+    md << "|---|---|---|---|---|---|---|---|\n";
+    for (const auto& [key, figs] : prep) {
+        md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", key, prep_cpu[key].size(),
+                          pm(statOf(prep_cpu[key]), 3), pm(statOf(figs.at("pressure")), 5),
+                          pm(statOf(figs.at("packing_fraction")), 5), pm(statOf(figs.at("contacts")), 5),
+                          pm(statOf(figs.at("mean_overlap_ratio")), 4), pm(statOf(figs.at("ekin_left")), 3));
+    }
+    md << "\n## Precursors against the loading rate\n\n| load.alpha | precursors before failure | f/f0 at failure |\n|---|---|---|\n";
+    for (const Row& r : rows)
+        if (r.st->knob == "reference" || r.st->knob == "load.alpha")
+            md << fmt::format("| {} | {} | {} |\n", r.st->knob == "reference" ? fmt::format("x1 = {:.4g}", s.alpha0) : r.st->value,
+                              pm(r.bx.at("precursors"), 3), pm(r.bx.at("failure_f_over_f0"), 5));
+    const Stat& ff = ref.bx.at("failure_f_over_f0");
+    md << fmt::format("\nSeed to seed at N = {}, the reference's f/f0 at failure moves by sd {} (range over {} seeds: ",
+                      s.n0, g4(ff.sd), ff.n);
+    {
+        std::vector<double> v;
+        for (const Case& c : s.cases) {
+            json j;
+            if (c.kind == Kind::Load && c.setting == 0 && caseDone(o.dir, c, &j) && j["metrics"].contains("failure_f_over_f0") &&
+                j["metrics"]["failure_f_over_f0"].is_number())
+                v.push_back(j["metrics"]["failure_f_over_f0"].get<double>());
+        }
+        if (!v.empty()) md << fmt::format("{:.5g} .. {:.5g}", *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
+        md << ").\n";
+    }
+    bool any = false;
+    for (const Row& r : rows)
+        for (const auto& f : r.failures) {
+            if (!any) md << "\n## Cases that failed\n\n";
+            any = true;
+            md << "- " << f << "\n";
+        }
+    md << "\n![Pareto](pareto.svg)\n";
+    std::ofstream(o.dir + "/tradeoff.md") << md.str();
+    std::printf("wrote %s/tradeoff.csv, tradeoff.md, pareto.png, pareto.svg (%d of %d cases)\n", o.dir.c_str(), done, total);
+    if (!pareto_msg.empty()) {
+        std::fprintf(stderr, "grainscope tradeoff: %s", pareto_msg.c_str());
+        return kExitNumerical;
+    }
+    return kExitOk;
+}
+
+int runStudy(const Study& s, const TradeoffOptions& o) {
+    for (const char* sub : {"cases", "runs", "logs"}) fs::create_directories(o.dir + "/" + sub);
+    const auto t0 = std::chrono::steady_clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    const int n = static_cast<int>(s.cases.size());
+    std::vector<int> state(n, 0); // 0 waiting, 1 running, 2 finished
+    double cost_total = 0, cost_done = 0, cost_before = 0;
+    int finished = 0;
+    for (int k = 0; k < n; ++k) {
+        cost_total += s.cases[k].cost;
+        if (caseDone(o.dir, s.cases[k])) {
+            state[k] = 2;
+            ++finished;
+            cost_before += s.cases[k].cost;
+        }
+    }
+    std::printf("grainscope tradeoff%s: %d cases, %d already finished in %s; %d at a time\n", o.quick ? " --quick" : "",
+                n, finished, o.dir.c_str(), o.jobs);
+    std::fflush(stdout);
+    std::signal(SIGINT, onTradeoffSignal);
+    std::signal(SIGTERM, onTradeoffSignal);
+    std::map<pid_t, int> running;
+    auto ready = [&](int k) {
+        const Case& c = s.cases[k];
+        if (c.after.empty()) return true;
+        for (int q = 0; q < n; ++q)
+            if (s.cases[q].id == c.after) return state[q] == 2;
+        return true;
+    };
+    auto depFailed = [&](int k) {
+        const Case& c = s.cases[k];
+        if (c.after.empty()) return std::string();
+        json j;
+        for (int q = 0; q < n; ++q)
+            if (s.cases[q].id == c.after && state[q] == 2 && caseDone(o.dir, s.cases[q], &j) && j.value("status", "") != "ok" &&
+                !fs::exists(o.dir + "/runs/" + c.after + ".h5"))
+                return c.after + " " + j.value("status", "");
+        return std::string();
+    };
+    while (finished < n && !g_signal) {
+        // Start what is ready, in the list's order.
+        for (int k = 0; k < n && static_cast<int>(running.size()) < o.jobs && !g_signal; ++k) {
+            if (state[k] != 0 || !ready(k)) continue;
+            if (const std::string why = depFailed(k); !why.empty()) {
+                const Case& c = s.cases[k];
+                nlohmann::json j = {{"id", c.id}, {"setting", s.settings[c.setting].id}, {"seed", c.seed},
+                                    {"status", "failed: needs " + why}, {"metrics", nlohmann::json::object()},
+                                    {"complete", true}};
+                std::ofstream(o.dir + "/cases/" + c.id + ".json") << j.dump(1) << "\n";
+                state[k] = 2;
+                ++finished;
+                continue;
+            }
+            const pid_t pid = spawnCase(o, s.cases[k]);
+            if (pid < 0) {
+                std::fprintf(stderr, "grainscope tradeoff: cannot start a child process for %s\n", s.cases[k].id.c_str());
+                return kExitNumerical;
+            }
+            running[pid] = k;
+            state[k] = 1;
+        }
+        if (running.empty()) break; // nothing can run (should not happen)
+        int status = 0;
+        const pid_t pid = waitpid(-1, &status, 0);
+        if (pid < 0) {
+            if (errno == EINTR) continue;
+            break;
+        }
+        auto it = running.find(pid);
+        if (it == running.end()) continue;
+        const int k = it->second;
+        running.erase(it);
+        const Case& c = s.cases[k];
+        json j;
+        const bool done = caseDone(o.dir, c, &j);
+        if (!done) {
+            if (g_signal) break;
+            // The child died without a result (crash, kill): record it, the study goes on.
+            nlohmann::json f = {{"id", c.id}, {"setting", s.settings[c.setting].id}, {"seed", c.seed},
+                                {"status", fmt::format("failed: the child process ended with status {} without a result "
+                                                       "(log: logs/{}.log)", status, c.id)},
+                                {"metrics", nlohmann::json::object()}, {"complete", true}};
+            std::ofstream(o.dir + "/cases/" + c.id + ".json") << f.dump(1) << "\n";
+            caseDone(o.dir, c, &j);
+        }
+        state[k] = 2;
+        ++finished;
+        cost_done += c.cost;
+        const double el = elapsed();
+        const double eta = cost_done > 0 ? el / cost_done * (cost_total - cost_before - cost_done) : 0;
+        std::printf("[%d/%d] %-28s %-8s %7.1f s CPU   elapsed %s, about %s left\n", finished, n, c.id.c_str(),
+                    j.value("status", "?").substr(0, 6).c_str(), j.value("cpu_s", 0.0), hms(el).c_str(), hms(eta).c_str());
+        std::fflush(stdout);
+    }
+    if (g_signal) {
+        // The children got the signal too (same process group): wait for their checkpoints.
+        for (auto& [pid, k] : running) {
+            int st = 0;
+            waitpid(pid, &st, 0);
+        }
+        std::printf("interrupted: %d of %d cases finished; run the same command again to go on\n", finished, n);
+        writeReport(s, o, elapsed());
+        return kExitInterrupted;
+    }
+    return writeReport(s, o, elapsed());
+}
+
+} // namespace
+
+} // namespace tradeoff
+
+int tradeoffCommand(const TradeoffOptions& o) {
+    using namespace tradeoff;
+    try {
+        if (o.jobs < 1) throw SceneError(fmt::format("--jobs {}: must be at least 1", o.jobs));
+        if (o.seeds < 1) throw SceneError(fmt::format("--seeds {}: must be at least 1", o.seeds));
+        const Study s = makeStudy(o);
+        if (o.list) {
+            for (const Case& c : s.cases) std::printf("%s%s\n", c.id.c_str(), c.after.empty() ? "" : (" (after " + c.after + ")").c_str());
+            std::printf("%zu cases, %zu settings\n", s.cases.size(), s.settings.size());
+            return kExitOk;
+        }
+        if (o.dir.empty()) throw SceneError("-o DIR is required");
+        if (!o.case_id.empty()) {
+            for (const Case& c : s.cases)
+                if (c.id == o.case_id) return runCase(s, c, o.dir);
+            throw SceneError(fmt::format("--case {}: no such case (--list lists them)", o.case_id));
+        }
+        if (o.report_only) {
+            fs::create_directories(o.dir);
+            return writeReport(s, o, 0);
+        }
+        return runStudy(s, o);
+    } catch (const SceneError& e) {
+        std::fprintf(stderr, "grainscope tradeoff: %s\n", e.what());
+        return kExitUsage;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "grainscope tradeoff: %s\n", e.what());
+        return kExitUsage;
+    }
+}
+
+} // namespace gs

@@ -1,0 +1,81 @@
+// `grainscope tradeoff [--quick] -o DIR`: speed against accuracy, measured (docs/tradeoff.md).
+//
+// A fixed matrix of settings, one knob at a time about a reference (verlet, double,
+// steps_per_contact 50, load.alpha x1, dynamic preparation, the base N); each setting's
+// cases run as independent `grainscope tradeoff --case ID` child processes (--jobs at a
+// time), each writing DIR/cases/ID.json when it is complete, so that a rerun skips them.
+// Then DIR/tradeoff.csv, DIR/tradeoff.md and DIR/pareto.{png,svg}.
+//
+//   tradeoff.cpp        the matrix, the scheduler (progress, resume) and the report
+//   tradeoff_cases.cpp  one case in a child process: the runs and the figures measured
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace gs {
+
+struct TradeoffOptions {
+    std::string dir;          // -o: results (DIR/cases, DIR/runs, DIR/logs, the report)
+    bool quick = false;       // the small matrix (biaxial_tiny, fewer steps): a few minutes
+    int jobs = 2;             // child processes at a time
+    int seeds = 5;            // seeds of every statistical setting (at the base N)
+    std::string scenes = "scenes"; // where biaxial_small.toml, biaxial_tiny.toml, pair_head_on.toml, lammps_compression.toml are
+    bool list = false;        // print the cases and exit
+    bool report_only = false; // write the report from the finished cases, run nothing
+    std::vector<std::string> only; // --settings: run only these settings (ids; the reference is always in)
+    std::string case_id;      // internal: run this one case (what the child processes do)
+};
+
+int tradeoffCommand(const TradeoffOptions& o);
+
+extern const char* const kTradeoffHelp;
+
+// ---- shared by tradeoff.cpp and tradeoff_cases.cpp ----
+namespace tradeoff {
+
+struct Setting {
+    std::string id;    // "reference", "spc_5", "float", "gear", "alpha_x4", "fire", "n_4096", ...
+    std::string knob;  // "integrator.steps_per_contact", ...
+    std::string value; // "5"
+    std::vector<std::string> sets; // --set overrides of the loading (or, for prepare.method, of the preparation)
+    int n = 0;                  // disks of its biaxial cases
+    bool integration = false;   // also measured on the pair, the gas and the LAMMPS workload
+    bool fire = false;          // prepared by FIRE
+    double cost = 1;            // loading cost relative to the reference (for the estimate)
+};
+
+enum class Kind { Prep, Load, Pair, Gas, Lammps };
+
+struct Case {
+    std::string id;
+    Kind kind;
+    int setting = 0; // index into Study::settings (Prep: the setting whose preparation it is)
+    int seed = 0;
+    std::string after; // case that must be complete first ("" = none)
+    double cost = 1;   // estimated relative cost
+};
+
+struct Study {
+    bool quick = false;
+    std::string scenes;
+    std::string biaxial_scene; // biaxial_small.toml (full) or biaxial_tiny.toml (quick)
+    int n0 = 0;                // base N
+    double alpha0 = 0;         // the scene's load.alpha
+    double max_time = 0;       // the scene's load.max_time
+    long lammps_steps = 0;     // steps of the LAMMPS workload at t_c/50
+    double lammps_dt = 0;      // its dt at t_c/50
+    int seeds = 5;
+    std::vector<Setting> settings;
+    std::vector<Case> cases;
+};
+
+Study makeStudy(const TradeoffOptions& o);
+int seedsFor(const Study& s, int n);
+std::string prepId(const Study& s, int setting, int seed);
+
+// Runs case `c` in this process and writes DIR/cases/<id>.json; returns an exit code.
+int runCase(const Study& s, const Case& c, const std::string& dir);
+
+} // namespace tradeoff
+} // namespace gs
