@@ -243,6 +243,25 @@ Diff diffOf(const Stat& ref, const Stat& s) {
     d.significant = std::isfinite(d.bound) ? std::abs(d.d) > d.bound : d.d != 0;
     return d;
 }
+// Settings that load the same prepared packings (the integrator's and the load rate's) are
+// compared seed by seed: the mean of the paired differences, an error only beyond twice
+// their standard error (the seed-to-seed spread of the packings cancels). With fewer than
+// two common seeds, or for settings with packings of their own (FIRE, another N), the means
+// are compared as in diffOf.
+Diff pairedDiff(const std::map<int, double>& base, const std::map<int, double>& x) {
+    std::vector<double> d;
+    for (const auto& [seed, v] : x)
+        if (auto it = base.find(seed); it != base.end() && std::isfinite(v) && std::isfinite(it->second))
+            d.push_back(v - it->second);
+    Diff out;
+    if (d.size() < 2) return out;
+    const Stat s = statOf(d);
+    out.d = s.mean;
+    out.bound = 2 * s.sd / std::sqrt(double(s.n));
+    out.significant = std::abs(out.d) > out.bound;
+    return out;
+}
+
 std::string diffText(const Diff& d) {
     if (!std::isfinite(d.d)) return "—";
     if (!d.significant) return fmt::format("{:+.3g} (within ±{:.2g})", d.d, d.bound);
@@ -252,6 +271,7 @@ std::string diffText(const Diff& d) {
 struct Row {
     const Setting* st;
     std::map<std::string, Stat> bx;   // biaxial figures over seeds
+    std::map<std::string, std::map<int, double>> by_seed; // the same, seed by seed
     Stat cpu, wall;                   // of the loading (or the preparation for prep rows)
     std::map<std::string, double> micro; // pair, gas, lammps figures
     double micro_cpu = std::nan("");
@@ -282,10 +302,12 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
     for (std::size_t k = 0; k < rows.size(); ++k) rows[k].st = &s.settings[k];
     std::map<int, std::map<std::string, std::vector<double>>> acc;
     std::map<int, std::vector<double>> cpu, wall;
+    double cpu_sum = 0;
     for (const Case& c : s.cases) {
         json j;
         if (!caseDone(o.dir, c, &j)) continue;
         ++done;
+        cpu_sum += j.value("cpu_s", 0.0);
         Row& r = rows[c.setting];
         const std::string status = j.value("status", "");
         const json& m = j["metrics"];
@@ -315,7 +337,10 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
             break;
         }
         case Kind::Load:
-            for (const char* f : kBiaxial) acc[c.setting][f].push_back(status == "ok" ? get(f) : std::nan(""));
+            for (const char* f : kBiaxial) {
+                acc[c.setting][f].push_back(status == "ok" ? get(f) : std::nan(""));
+                if (status == "ok") r.by_seed[f][c.seed] = get(f);
+            }
             if (status == "ok") {
                 cpu[c.setting].push_back(j.value("cpu_s", std::nan("")));
                 wall[c.setting].push_back(j.value("wall_s", std::nan("")));
@@ -331,6 +356,23 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         rows[k].wall = statOf(wall[int(k)]);
     }
     const Row& ref = rows[0];
+    // What a setting's biaxial figures are compared with: an integrator setting with the
+    // finest (steps_per_contact 200, when it is in the matrix), a protocol setting (load rate,
+    // preparation, N) with the reference, whose integration it shares.
+    const Row* finest = &ref;
+    for (const Row& r : rows)
+        if (r.st->id == "spc_200") finest = &r;
+    auto baseOf = [&](const Row& r) -> const Row& { return r.st->integration ? *finest : ref; };
+    auto compare = [&](const Row& r, const char* fig) {
+        const Row& b = baseOf(r);
+        if (&b == &r) return Diff{};
+        const bool paired = r.st->n == b.st->n && r.st->fire == b.st->fire;
+        if (paired && r.by_seed.count(fig) && b.by_seed.count(fig)) {
+            const Diff d = pairedDiff(b.by_seed.at(fig), r.by_seed.at(fig));
+            if (std::isfinite(d.d)) return d;
+        }
+        return diffOf(b.bx.at(fig), r.bx.at(fig));
+    };
     // The finest setting of the LAMMPS workload: steps_per_contact 200.
     double p_fine = std::nan("");
     for (const Row& r : rows)
@@ -349,7 +391,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
                              r.cpu.mean, r.cpu.sd, r.wall.mean, ref.cpu.mean / r.cpu.mean);
             for (const char* b : kBiaxial) {
                 const Stat& q = r.bx.at(b);
-                const Diff d = diffOf(ref.bx.at(b), q);
+                const Diff d = compare(r, b);
                 f << fmt::format(",{},{},{},{}", q.mean, q.sd, d.d, d.significant ? 1 : 0);
             }
             const double p = micro(r, "lammps_pressure");
@@ -375,8 +417,8 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         const double floor_y = 1e-5;
         for (const Row& r : rows) {
             const Stat& q = r.bx.at("failure_f_over_f0");
-            if (!std::isfinite(r.cpu.mean) || q.n == 0 || !std::isfinite(f_ref)) continue;
-            const Diff d = diffOf(sref, q);
+            if (!std::isfinite(r.cpu.mean) || q.n == 0 || !std::isfinite(f_ref) || &baseOf(r) == &r) continue;
+            const Diff d = compare(r, "failure_f_over_f0");
             pts.push_back({r.cpu.mean, std::max(floor_y, std::abs(d.d) / f_ref), d.significant,
                            r.st->id == "reference" ? "reference" : r.st->knob == "reference" ? r.st->id : r.st->id});
         }
@@ -389,13 +431,14 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
             if (!dominated) front.push_back(p);
         }
         std::sort(front.begin(), front.end(), [](const P& a, const P& b) { return a.x < b.x; });
-        std::string body = "set grid lc rgb '#e4e4e4'\nset logscale xy\nset format y '10^{%L}'\n";
+        std::string body = "set grid lc rgb '#e4e4e4'\nset logscale xy\nset format y '10^{%L}'\n"
+                           "set offsets graph 0.02, graph 0.25, graph 0.1, graph 0.05\n";
         body += fmt::format("set title {} noenhanced\n",
-                            gnuplotQuote(fmt::format("grainscope tradeoff{}: N = {}, {} seeds; error of f/f0 at failure "
-                                                     "against the reference (verlet, double, t_c/50)",
+                            gnuplotQuote(fmt::format("grainscope tradeoff{}: N = {}, {} seeds (label: the setting)",
                                                      s.quick ? " --quick" : "", s.n0, ref.bx.at("failure_f_over_f0").n)));
         body += "set xlabel 'CPU seconds of the loading (mean over seeds)'\n";
-        body += "set ylabel '|Δ f_{fail}| / f_{fail}'\nset key top right\n";
+        body += "set ylabel '|Δ f_{fail}| / f_{fail}  (integrator: from t_c/200, protocol: from the reference)'\n"
+                "set key top right\n";
         if (std::isfinite(sref.sd) && std::isfinite(f_ref))
             body += fmt::format("set arrow from graph 0, first {0} to graph 1, first {0} nohead dt 2 lc rgb '#909090'\n"
                                 "set label 'seed-to-seed sd of the reference' at graph 0.02, first {1} tc rgb '#707070'\n",
@@ -410,8 +453,8 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         for (const P& p : front) body += fmt::format("{:.8g} {:.8g}\n", p.x, p.y);
         body += "EOD\n";
         body += "plot $FRONT using 1:2 with steps lw 2 lc rgb '#2e8b57' title 'Pareto front', "
-                "$SIG using 1:2 with points pt 7 ps 1.3 lc rgb '#c0392b' title 'error beyond the seed spread', "
-                "$NOT using 1:2 with points pt 6 ps 1.3 lc rgb '#1f4e9c' title 'within the seed spread', "
+                "$SIG using 1:2 with points pt 7 ps 1.3 lc rgb '#c0392b' title 'beyond the spread of the seeds (an error)', "
+                "$NOT using 1:2 with points pt 6 ps 1.3 lc rgb '#1f4e9c' title 'within the spread of the seeds', "
                 "$SIG using 1:2:3 with labels offset 0.8,0.6 left noenhanced font ',9' notitle, "
                 "$NOT using 1:2:3 with labels offset 0.8,-0.6 left noenhanced font ',9' notitle\n";
         if (pts.empty()) body = "set label 'no finished biaxial case yet' at graph 0.3, graph 0.5\nplot [0:1] [0:1] NaN notitle\n";
@@ -427,21 +470,30 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
     const std::time_t now = std::time(nullptr);
     std::strftime(stamp, sizeof stamp, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
     md << fmt::format("# grainscope tradeoff{}\n\n", s.quick ? " --quick" : "");
-    md << fmt::format("{} of {} cases finished; {}; {}; grainscope {}; elapsed {} in this invocation.\n\n", done, total,
-                      stamp, machine(), GRAINSCOPE_GIT_COMMIT, hms(elapsed));
+    md << fmt::format("{} of {} cases finished ({} CPU in all, {} in the child processes{}); written {}; {}; grainscope {}.\n\n",
+                      done, total, hms(cpu_sum), "summed",
+                      elapsed > 0 ? fmt::format("; this invocation ran {}", hms(elapsed)) : std::string(), stamp,
+                      machine(), GRAINSCOPE_GIT_COMMIT);
     md << fmt::format("Biaxial scene `{}` (N = {} unless the setting says), seeds 1..{}; one knob at a time about the "
                       "reference (verlet, double, steps_per_contact 50, load.alpha ×1 = {:.4g}, dynamic preparation). "
                       "Every loading starts from the packing that the reference (or FIRE) preparation of its seed gave. "
-                      "Mean ± seed-to-seed standard deviation; a difference from the reference is bold (an error) "
-                      "only beyond twice the standard error of the two means, else shown with that bound. CPU "
-                      "seconds of the loading per case (a child process on one core).\n\n",
+                      "Mean ± seed-to-seed standard deviation. Δ: the difference from the finest setting "
+                      "(steps_per_contact 200) for the integrator's settings (the reference included), from the "
+                      "reference for the protocol's (load rate, preparation, N). Settings that load the same packings "
+                      "(the integrator's, the load rate's) are compared seed by seed: Δ is the mean of the paired "
+                      "differences, bold (an error) only beyond twice their standard error, else shown with that "
+                      "bound; FIRE and another N (packings of their own) compare the means, with twice the standard "
+                      "error of the two. CPU seconds of the "
+                      "loading per case (a child process on one core); speed-up against the reference.\n\n",
                       s.biaxial_scene, s.n0, s.seeds, s.alpha0);
     md << "| setting | seeds | CPU s (loading) | speed-up | f/f0 at failure | Δ | M_s max | Δ | f/f0 at M_s max | Δ | "
           "precursors | Δ | first precursor f/f0 | t-test after M_s max | Δ |\n";
     md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Row& r : rows) {
         auto b = [&](const char* k) { return r.bx.at(k); };
-        auto d = [&](const char* k) { return r.st == ref.st ? std::string("") : diffText(diffOf(ref.bx.at(k), r.bx.at(k))); };
+        auto d = [&](const char* k) {
+            return &baseOf(r) == &r ? std::string("(finest)") : diffText(compare(r, k));
+        };
         const std::string name = r.st->knob == "reference" ? "**reference**" : fmt::format("`{}` = {}", r.st->knob, r.st->value);
         md << fmt::format("| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
                           r.seeds_done, r.seeds_planned, pm(r.cpu, 3),
@@ -465,7 +517,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         const std::string name = r.st->knob == "reference" ? "**reference**" : fmt::format("`{}` = {}", r.st->knob, r.st->value);
         const double ek = micro(r, "lammps_ekin_ratio");
         const std::string pt = !std::isfinite(p) ? "—"
-                               : ek > 100        ? fmt::format("{:.6f} (**unstable**: E_kin ×{:.2g})", p, ek)
+                               : ek > 5          ? fmt::format("{:.6f} (**unstable**: E_kin ×{:.2g})", p, ek)
                                                  : fmt::format("{:.6f}", p);
         md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name, g3e(micro(r, "restitution_error")),
                           g3e(micro(r, "duration_error")), g3e(micro(r, "gas_energy_error")), g3e(micro(r, "gas_drift")),

@@ -197,7 +197,8 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
             if (code == 0 || code == 1) {
                 const json j = summaryOf(ro.output);
                 // The energy check is off in a deforming periodic box: an integration that goes
-                // unstable shows as kinetic energy growing by orders of magnitude.
+                // unstable shows as kinetic energy growing (the slow compression itself leaves
+                // it near its start: 0.64 times it at the end at t_c/50).
                 std::vector<double> ek;
                 {
                     h5::Handle f = openRunFile(ro.output);
@@ -206,7 +207,7 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
                 const double e0 = ek.empty() ? std::nan("") : ek.front(), e1 = ek.empty() ? std::nan("") : ek.back();
                 m = {{"pressure_end", num(j, "pressure_end")}, {"steps", num(j, "steps")}, {"ekin_start", e0},
                      {"ekin_end", e1}};
-                if (e1 > 100 * e0) status = fmt::format("unstable: the kinetic energy grew from {:.3g} to {:.3g}", e0, e1);
+                if (e1 > 5 * e0) status = fmt::format("unstable: the kinetic energy grew from {:.3g} to {:.3g}", e0, e1);
             }
             break;
         }
