@@ -522,7 +522,9 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         md << fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name, g3e(micro(r, "restitution_error")),
                           g3e(micro(r, "duration_error")), g3e(micro(r, "gas_energy_error")), g3e(micro(r, "gas_drift")),
                           g4(micro(r, "gas_cpu")), pt,
-                          g3e(std::abs(p - p_fine) / p_fine), g3e(std::abs(p - 1.1885) / 1.1885), g4(micro(r, "lammps_cpu")));
+                          g3e(std::abs(p - p_fine) / p_fine),
+                          s.quick ? std::string("— (a tenth of the steps)") : g3e(std::abs(p - 1.1885) / 1.1885),
+                          g4(micro(r, "lammps_cpu")));
     }
     md << "\n## The preparations\n\nThe packing each preparation gives at the start of loading (mean ± sd over seeds); "
           "CPU seconds of the preparation.\n\n";
