@@ -111,8 +111,8 @@ Study makeStudy(const TradeoffOptions& o) {
             if (st.id == "reference" || std::find(o.only.begin(), o.only.end(), st.id) != o.only.end()) kept.push_back(st);
         s.settings = std::move(kept);
     }
-    // Cases: the cheap verifications first, then seed by seed at the base N (preparation,
-    // then every loading), then the larger packings.
+    // Cases: the cheap verifications first, then at the base N the reference's seeds and the
+    // other settings seed by seed (each after its preparation), then the larger packings.
     auto& cs = s.cases;
     for (int k = 0; k < static_cast<int>(s.settings.size()); ++k) {
         const Setting& st = s.settings[k];
@@ -122,11 +122,14 @@ Study makeStudy(const TradeoffOptions& o) {
         cs.push_back({"lammps-" + st.id, Kind::Lammps, k, 0, "", 0.3 * st.cost});
     }
     std::set<std::string> preps;
+    // At each N the reference's seeds come first (the seed-to-seed spread), then the other
+    // settings seed by seed.
     auto loadsAt = [&](int n) {
+        for (int pass = 0; pass < 2; ++pass)
         for (int seed = 1; seed <= seedsFor(s, n); ++seed)
             for (int k = 0; k < static_cast<int>(s.settings.size()); ++k) {
                 const Setting& st = s.settings[k];
-                if (st.n != n) continue;
+                if (st.n != n || (pass == 0) != (k == 0 || st.id.rfind("n_", 0) == 0)) continue;
                 const std::string prep = prepId(s, k, seed);
                 if (preps.insert(prep).second)
                     cs.push_back({prep, Kind::Prep, k, seed, "", (st.fire ? 0.1 : 0.8) * double(n) / s.n0});
@@ -606,8 +609,7 @@ int runStudy(const Study& s, const TradeoffOptions& o) {
         if (c.after.empty()) return std::string();
         json j;
         for (int q = 0; q < n; ++q)
-            if (s.cases[q].id == c.after && state[q] == 2 && caseDone(o.dir, s.cases[q], &j) && j.value("status", "") != "ok" &&
-                !fs::exists(o.dir + "/runs/" + c.after + ".h5"))
+            if (s.cases[q].id == c.after && state[q] == 2 && caseDone(o.dir, s.cases[q], &j) && j.value("status", "") != "ok")
                 return c.after + " " + j.value("status", "");
         return std::string();
     };
