@@ -112,7 +112,8 @@ Study makeStudy(const TradeoffOptions& o) {
         s.settings = std::move(kept);
     }
     // Cases: the cheap verifications first, then at the base N the reference's seeds and the
-    // other settings seed by seed (each after its preparation), then the larger packings.
+    // other settings seed by seed (each after its preparation; the cheaper first), then the
+    // larger packings.
     auto& cs = s.cases;
     for (int k = 0; k < static_cast<int>(s.settings.size()); ++k) {
         const Setting& st = s.settings[k];
@@ -124,10 +125,16 @@ Study makeStudy(const TradeoffOptions& o) {
     std::set<std::string> preps;
     // At each N the reference's seeds come first (the seed-to-seed spread), then the other
     // settings seed by seed.
+    // Within a seed the cheaper settings first, so that an interrupted study has the most
+    // settings measured.
+    std::vector<int> by_cost(s.settings.size());
+    for (std::size_t k = 0; k < by_cost.size(); ++k) by_cost[k] = static_cast<int>(k);
+    std::stable_sort(by_cost.begin(), by_cost.end(),
+                     [&](int a, int b) { return s.settings[a].cost < s.settings[b].cost; });
     auto loadsAt = [&](int n) {
         for (int pass = 0; pass < 2; ++pass)
         for (int seed = 1; seed <= seedsFor(s, n); ++seed)
-            for (int k = 0; k < static_cast<int>(s.settings.size()); ++k) {
+            for (int k : by_cost) {
                 const Setting& st = s.settings[k];
                 if (st.n != n || (pass == 0) != (k == 0 || st.id.rfind("n_", 0) == 0)) continue;
                 const std::string prep = prepId(s, k, seed);
