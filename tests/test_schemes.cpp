@@ -218,7 +218,9 @@ TEST_P(SchemeResume, RunThenResumeEqualsTheStraightRun) {
     std::string all;
     for (const auto& d : diffs) all += d + "\n";
     ASSERT_LE(diffs.size(), 1u) << all;
-    if (!diffs.empty()) EXPECT_EQ(diffs[0].rfind("/snapshots: objects differ: only in the first [], only in the second [", 0), 0u) << all;
+    if (!diffs.empty()) {
+        EXPECT_EQ(diffs[0].rfind("/snapshots: objects differ: only in the first [], only in the second [", 0), 0u) << all;
+    }
     // The checkpoint holds Gear's derivatives only under Gear.
     r = test::runCommand("h5ls " + dir + "/straight.h5/checkpoint/a");
     EXPECT_EQ(r.output.find("wall_gear") != std::string::npos, std::string(GetParam()) == "gear") << r.output;
