@@ -590,6 +590,14 @@ int runStudy(const Study& s, const TradeoffOptions& o) {
     std::vector<int> state(n, 0); // 0 waiting, 1 running, 2 finished
     double cost_total = 0, cost_done = 0, cost_before = 0;
     int finished = 0;
+    // A finished preparation whose run file is gone (results copied without DIR/runs) runs
+    // again when a loading still needs it.
+    std::set<std::string> needed;
+    for (const Case& c : s.cases)
+        if (!c.after.empty() && !caseDone(o.dir, c)) needed.insert(c.after);
+    for (const Case& c : s.cases)
+        if (c.kind == Kind::Prep && needed.count(c.id) && caseDone(o.dir, c) && !fs::exists(o.dir + "/runs/" + c.id + ".h5"))
+            fs::remove(o.dir + "/cases/" + c.id + ".json");
     for (int k = 0; k < n; ++k) {
         cost_total += s.cases[k].cost;
         if (caseDone(o.dir, s.cases[k])) {

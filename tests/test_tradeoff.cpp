@@ -71,6 +71,15 @@ TEST(Tradeoff, TinyMatrixWritesItsReportAndResumes) {
     EXPECT_NE(r.output.find("12 cases, 11 already finished"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("load-spc_10-s2"), std::string::npos) << r.output;
     EXPECT_TRUE(fs::exists(dir + "/cases/load-spc_10-s2.json"));
+
+    // Results copied without the run files: a loading still to run brings its preparation back.
+    fs::remove(dir + "/cases/load-spc_10-s1.json");
+    fs::remove(dir + "/runs/prep-dynamic-n256-s1.h5");
+    r = test::runCommand(cmd);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("12 cases, 10 already finished"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("prep-dynamic-n256-s1         ok"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("load-spc_10-s1               ok"), std::string::npos) << r.output;
 }
 
 TEST(Tradeoff, BadOptionsAreUsageErrors) {
