@@ -371,7 +371,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
     // preparation, N) with the reference, whose integration it shares.
     const Row* finest = &ref;
     for (const Row& r : rows)
-        if (r.st->id == "spc_200") finest = &r;
+        if (r.st->id == "spc_200" && r.bx.at("failure_f_over_f0").n > 0) finest = &r; // else (not yet run) the reference
     auto baseOf = [&](const Row& r) -> const Row& { return r.st->integration ? *finest : ref; };
     auto compare = [&](const Row& r, const char* fig) {
         const Row& b = baseOf(r);
@@ -488,7 +488,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
                       "reference (verlet, double, steps_per_contact 50, load.alpha ×1 = {:.4g}, dynamic preparation). "
                       "Every loading starts from the packing that the reference (or FIRE) preparation of its seed gave. "
                       "Mean ± seed-to-seed standard deviation. Δ: the difference from the finest setting "
-                      "(steps_per_contact 200) for the integrator's settings (the reference included), from the "
+                      "(steps_per_contact 200; the reference while t_c/200 has no finished seed) for the integrator's settings, from the "
                       "reference for the protocol's (load rate, preparation, N). Settings that load the same packings "
                       "(the integrator's, the load rate's) are compared seed by seed: Δ is the mean of the paired "
                       "differences, bold (an error) only beyond twice their standard error, else shown with that "
@@ -502,7 +502,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
     for (const Row& r : rows) {
         auto b = [&](const char* k) { return r.bx.at(k); };
         auto d = [&](const char* k) {
-            return &baseOf(r) == &r ? std::string("(finest)") : diffText(compare(r, k));
+            return &baseOf(r) == &r ? std::string("(base)") : diffText(compare(r, k));
         };
         const std::string name = r.st->knob == "reference" ? "**reference**" : fmt::format("`{}` = {}", r.st->knob, r.st->value);
         md << fmt::format("| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
