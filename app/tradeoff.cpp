@@ -258,12 +258,18 @@ Diff diffOf(const Stat& ref, const Stat& s) {
 // their standard error (the seed-to-seed spread of the packings cancels). With fewer than
 // two common seeds, or for settings with packings of their own (FIRE, another N), the means
 // are compared as in diffOf.
-Diff pairedDiff(const std::map<int, double>& base, const std::map<int, double>& x) {
+Diff pairedDiff(const std::map<int, double>& base, const std::map<int, double>& x, double base_sd) {
     std::vector<double> d;
     for (const auto& [seed, v] : x)
         if (auto it = base.find(seed); it != base.end() && std::isfinite(v) && std::isfinite(it->second))
             d.push_back(v - it->second);
     Diff out;
+    if (d.size() == 1 && std::isfinite(base_sd)) { // one common seed: against the seeds' spread
+        out.d = d[0];
+        out.bound = 2 * base_sd;
+        out.significant = std::abs(out.d) > out.bound;
+        return out;
+    }
     if (d.size() < 2) return out;
     const Stat s = statOf(d);
     out.d = s.mean;
@@ -378,7 +384,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         if (&b == &r) return Diff{};
         const bool paired = r.st->n == b.st->n && r.st->fire == b.st->fire;
         if (paired && r.by_seed.count(fig) && b.by_seed.count(fig)) {
-            const Diff d = pairedDiff(b.by_seed.at(fig), r.by_seed.at(fig));
+            const Diff d = pairedDiff(b.by_seed.at(fig), r.by_seed.at(fig), b.bx.at(fig).sd);
             if (std::isfinite(d.d)) return d;
         }
         return diffOf(b.bx.at(fig), r.bx.at(fig));
@@ -491,7 +497,8 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
                       "(steps_per_contact 200; the reference while t_c/200 has no finished seed) for the integrator's settings, from the "
                       "reference for the protocol's (load rate, preparation, N). Settings that load the same packings "
                       "(the integrator's, the load rate's) are compared seed by seed: Δ is the mean of the paired "
-                      "differences, bold (an error) only beyond twice their standard error, else shown with that "
+                      "differences, bold (an error) only beyond twice their standard error (with one common seed: "
+                      "beyond twice the base's seed-to-seed sd), else shown with that "
                       "bound; FIRE and another N (packings of their own) compare the means, with twice the standard "
                       "error of the two. CPU seconds of the "
                       "loading per case (a child process on one core); speed-up against the reference.\n\n",
