@@ -193,6 +193,7 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
                        "integrator.threads=1", "integrator.scheme=" + valueOf(set.sets, "integrator.scheme"),
                        "integrator.precision=" + valueOf(set.sets, "integrator.precision")};
             const int code = runCommand(ro);
+            if (code == kExitInterrupted) return code; // no result: the case runs again next time
             if (code != 0) status = "failed: " + failureLine(log);
             if (code == 0 || code == 1) {
                 const json j = summaryOf(ro.output);
@@ -222,6 +223,7 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
                        "output.snapshot_interval=0", "load.max_time=1e-9",
                        std::string("prepare.method=") + (set.fire ? "fire" : "dynamic")};
             const int code = runCommand(ro);
+            if (code == kExitInterrupted) return code; // no result: the case runs again next time
             if (code != 0) status = "failed: " + failureLine(log);
             if (code == 0 || code == 1) {
                 const json j = summaryOf(ro.output);
@@ -253,6 +255,7 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
             for (const auto& q : set.sets)
                 if (q.rfind("prepare.", 0) != 0) ro.sets.push_back(q);
             const int code = resumeCommand(ro);
+            if (code == kExitInterrupted) return code; // no result: the case runs again next time
             if (code != 0) status = "failed: " + failureLine(log);
             if (code == 0 || code == 1) {
                 const json j = summaryOf(file);
