@@ -8,6 +8,7 @@
 #include "plot.h"
 #include "render_commands.h"
 #include "workbench/workbench.h"
+#include "tradeoff.h"
 
 #include <CLI/CLI.hpp>
 
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
     s->add_option("--until", resume.until, "Stop at this run time t (as in /series/t); default: the scene's own stop");
     s->add_option("--set", resume.sets,
                   "Change a parameter from the checkpoint on: section.key=value (repeatable; what may change mid-run: "
-                  "load.alpha, integrator.dt, damping, checks, output and render settings; docs/console.md)");
+                  "load.alpha, integrator.dt, scheme and precision, damping, checks, output and render settings; docs/console.md)");
     s->add_flag("-q,--quiet", resume.quiet, "No progress line and no summary");
     s->add_flag("--profile", resume.profile, "Print the time spent in each stage of the step at the end");
     s->add_option("--checkpoint-every", resume.checkpoint_every, "Wall-clock seconds between checkpoints")
@@ -152,6 +153,23 @@ int main(int argc, char** argv) {
     wbc->add_option("--fps", wb.fps, "Most frames a second drawn for new states while playing (input is drawn at once)")->capture_default_str();
     wbc->add_option("--quality", wb.quality, "JPEG quality 1 .. 100")->capture_default_str();
 
+    gs::TradeoffOptions tro;
+    auto* to = app.add_subcommand("tradeoff", "Measure speed against accuracy over a fixed matrix of settings and "
+                                              "recommend (docs/tradeoff.md)");
+    to->footer(gs::kTradeoffHelp);
+    to->add_option("-o,--output", tro.dir, "Directory of the study (cases, runs, logs, the report)");
+    to->add_flag("--quick", tro.quick, "The small matrix (biaxial_tiny, N 256 and 1024, a tenth of the LAMMPS steps): "
+                                       "a few minutes");
+    to->add_option("--jobs", tro.jobs, "Cases run at a time, each a child process")->capture_default_str();
+    to->add_option("--seeds", tro.seeds, "Seeds of each biaxial setting at the base N (at least 5 for the spread)")
+        ->capture_default_str();
+    to->add_option("--scenes", tro.scenes, "Directory of the scenes it uses")->capture_default_str();
+    to->add_option("--settings", tro.only, "Only these settings (and the reference), e.g. --settings spc_10 --settings gear; "
+                                           "--list names them")->delimiter(',');
+    to->add_flag("--list", tro.list, "Print the cases and exit");
+    to->add_flag("--report", tro.report_only, "Write the report from the cases finished so far; run nothing");
+    to->add_option("--case", tro.case_id, "Internal: run one case (what the child processes do)")->group("");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -178,6 +196,7 @@ int main(int argc, char** argv) {
     else if (s->parsed()) code = gs::resumeCommand(resume);
     else if (st->parsed()) code = gs::stepCommand(step);
     else if (wbc->parsed()) code = gs::workbenchCommand(wb);
+    else if (to->parsed()) code = gs::tradeoffCommand(tro);
     else if (i->parsed()) code = gs::infoCommand(info);
     else if (rd->parsed()) {
         ren.has_step = rd->count("--step") > 0;
