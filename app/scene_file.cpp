@@ -827,6 +827,13 @@ std::vector<std::string> sceneWarnings(const SceneParams& p) {
         w.push_back(fmt::format("warning: dt = {:.4g} is t_c/{:.3g} for the lightest pair (t_c = {:.4g}); "
                                 "t_c/20 or less is needed to be accurate",
                                 dt, c.t_c / dt, c.t_c));
+    // Measured (bench/stability_limits.sh, docs/stability.md): Gear's corrector on this law
+    // makes frictional contacts chatter (98 % of the contacts of the paper's disks slide at
+    // t_c/50, against 0.5 % with Verlet) and fails the overdamped pair at any step tried.
+    if (p.integrator.scheme == Scheme::Gear && (p.contact.mu > 0 || p.contact.gamma_n > 0))
+        w.push_back("warning: integrator.scheme = \"gear\" with friction or dashpots: its contacts chatter between "
+                    "sticking and sliding (98 % sliding for the paper's disks at t_c/50) and strong damping is "
+                    "unstable; use it for elastic, frictionless checks only (docs/stability.md)");
     if (p.type == SceneType::Biaxial && p.output.sample_interval < dt)
         w.push_back(fmt::format("warning: output.sample_interval = {} is shorter than dt = {:.4g}: a row every step",
                                 p.output.sample_interval, dt));

@@ -193,6 +193,24 @@ TEST(SchemeScene, ReadAndWrittenBack) {
     }
 }
 
+// Gear is measured to chatter with friction and dashpots (docs/stability.md): the reader warns,
+// for Gear only.
+TEST(SchemeScene, GearWithFrictionOrDashpotsWarns) {
+    auto warned = [](const char* word, std::vector<std::string> sets) {
+        std::vector<Override> o{parseOverride(std::string("integrator.scheme=") + word)};
+        for (const auto& x : sets) o.push_back(parseOverride(x));
+        const SceneParams p = loadScene(test::sourceDir() + "/scenes/biaxial_tiny.toml", o);
+        for (const auto& w : sceneWarnings(p))
+            if (w.find("integrator.scheme = \"gear\"") != std::string::npos) return true;
+        return false;
+    };
+    EXPECT_TRUE(warned("gear", {}));
+    EXPECT_FALSE(warned("verlet", {}));
+    EXPECT_FALSE(warned("euler", {}));
+    EXPECT_FALSE(warned("gear", {"contact.mu=0", "contact.gamma_n=0"}));
+    EXPECT_TRUE(warned("gear", {"contact.mu=0"})); // dashpots alone
+}
+
 // Run 2N against run N + resume N, through the command, for each scheme: every dataset of
 // the two files equal (Gear's derivatives are in the checkpoint). And a run continued under
 // another scheme (resume --set integrator.scheme=...) goes on.
