@@ -5,6 +5,7 @@
 #include "setup.h"
 #include "simulation.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -51,6 +52,27 @@ inline SceneParams gasScene(int n, Real box, Real r, Real speed, unsigned long l
         if (ok) disks.push_back(d);
     }
     return freeScene(disks);
+}
+
+// The elastic frictionless gas (200 disks, gamma = mu = 0, 0.2 time units): the largest
+// relative error of the total energy over the run, for a scheme and a time step. checks = false
+// turns the run's own numerical checks off (the trajectory is the same either way).
+inline Real elasticGasEnergyError(Real steps_per_contact, Scheme scheme = Scheme::Verlet, bool checks = true) {
+    SceneParams p = gasScene(200, 0.3, 0.01, 1.0, 21);
+    p.contact.gamma_n = p.contact.gamma_t = 0;
+    p.contact.mu = 0;
+    p.duration = 0.2;
+    p.integrator.scheme = scheme;
+    p.integrator.steps_per_contact = steps_per_contact;
+    if (!checks) p.checks.interval = 0;
+    Simulation sim(p, makeInitialState(p));
+    const Real e0 = sim.state().energy0;
+    Real err = 0;
+    while (!sim.done()) {
+        sim.step();
+        err = std::max(err, std::abs(sim.kineticEnergy() + sim.elasticEnergy() - e0) / e0);
+    }
+    return err;
 }
 
 // Exact clamped linear spring-dashpot head-on collision (the force ends when kn d + g d'

@@ -46,21 +46,7 @@ TEST(Free, MomentumAndAngularMomentumAreConservedToRoundOff) {
 }
 
 // gamma = 0, mu = 0: the energy error is bounded and shrinks as dt^2.
-Real maxEnergyError(Real steps_per_contact) {
-    SceneParams p = test::gasScene(200, 0.3, 0.01, 1.0, 21);
-    p.contact.gamma_n = p.contact.gamma_t = 0;
-    p.contact.mu = 0;
-    p.duration = 0.2;
-    p.integrator.steps_per_contact = steps_per_contact;
-    Simulation sim(p, makeInitialState(p));
-    const Real e0 = sim.state().energy0;
-    Real err = 0;
-    while (!sim.done()) {
-        sim.step();
-        err = std::max(err, std::abs(sim.kineticEnergy() + sim.elasticEnergy() - e0) / e0);
-    }
-    return err;
-}
+Real maxEnergyError(Real steps_per_contact) { return test::elasticGasEnergyError(steps_per_contact); }
 
 TEST(Free, EnergyErrorIsBoundedAndShrinksWithDt) {
     const Real e25 = maxEnergyError(25), e50 = maxEnergyError(50), e100 = maxEnergyError(100);

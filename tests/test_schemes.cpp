@@ -128,21 +128,7 @@ TEST(SchemeOrder, DampedPairIsFirstOrderForEveryScheme) {
 // Elastic frictionless gas (gamma = 0, mu = 0): the largest relative energy error over
 // the run, bounded and shrinking with dt for every scheme.
 Real gasEnergyError(Scheme s, Real steps_per_contact) {
-    SceneParams p = test::gasScene(200, 0.3, 0.01, 1.0, 21);
-    p.contact.gamma_n = p.contact.gamma_t = 0;
-    p.contact.mu = 0;
-    p.duration = 0.2;
-    p.integrator.scheme = s;
-    p.integrator.steps_per_contact = steps_per_contact;
-    p.checks.interval = 0;
-    Simulation sim(p, makeInitialState(p));
-    const Real e0 = sim.state().energy0;
-    Real err = 0;
-    while (!sim.done()) {
-        sim.step();
-        err = std::max(err, std::abs(sim.kineticEnergy() + sim.elasticEnergy() - e0) / e0);
-    }
-    return err;
+    return test::elasticGasEnergyError(steps_per_contact, s, /*checks=*/false);
 }
 
 TEST(SchemeEnergy, ElasticGasEnergyErrorIsBoundedAndShrinksWithDt) {
