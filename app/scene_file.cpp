@@ -495,6 +495,16 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
     {
         const std::string scheme = r.word("integrator", "scheme", "verlet", {"verlet", "euler", "gear"});
         p.integrator.scheme = scheme == "euler" ? Scheme::Euler : scheme == "gear" ? Scheme::Gear : Scheme::Verlet;
+        // Measured (bench/stability_limits.sh, docs/stability.md): Gear's corrector makes
+        // frictional contacts chatter between sticking and sliding (98 % of the contacts of the
+        // paper's disks slide at t_c/50, against 0.5 % with Verlet), at every step tried, so a
+        // frictional Gear run is refused rather than run to a wrong answer.
+        if (p.integrator.scheme == Scheme::Gear && p.contact.mu > 0)
+            r.error("integrator", "scheme",
+                    fmt::format("= \"gear\" cannot be used with friction (contact.mu = {}): its corrector makes "
+                                "contacts chatter between sticking and sliding (98 % sliding for the paper's disks at "
+                                "t_c/50, docs/stability.md); use \"verlet\" or \"euler\", or contact.mu = 0",
+                                p.contact.mu));
     }
     r.real("integrator", "steps_per_contact", p.integrator.steps_per_contact,
            [](Real v) { return v >= 1 ? std::string() : std::string(">= 1"); });
@@ -827,13 +837,12 @@ std::vector<std::string> sceneWarnings(const SceneParams& p) {
         w.push_back(fmt::format("warning: dt = {:.4g} is t_c/{:.3g} for the lightest pair (t_c = {:.4g}); "
                                 "t_c/20 or less is needed to be accurate",
                                 dt, c.t_c / dt, c.t_c));
-    // Measured (bench/stability_limits.sh, docs/stability.md): Gear's corrector on this law
-    // makes frictional contacts chatter (98 % of the contacts of the paper's disks slide at
-    // t_c/50, against 0.5 % with Verlet) and fails the overdamped pair at any step tried.
-    if (p.integrator.scheme == Scheme::Gear && (p.contact.mu > 0 || p.contact.gamma_n > 0))
-        w.push_back("warning: integrator.scheme = \"gear\" with friction or dashpots: its contacts chatter between "
-                    "sticking and sliding (98 % sliding for the paper's disks at t_c/50) and strong damping is "
-                    "unstable; use it for elastic, frictionless checks only (docs/stability.md)");
+    // Measured (bench/stability_limits.sh, docs/stability.md): Gear fails the overdamped pair
+    // at any step tried (with friction it is refused above).
+    if (p.integrator.scheme == Scheme::Gear && p.contact.gamma_n > 0)
+        w.push_back("warning: integrator.scheme = \"gear\" with dashpots: its corrector is unstable for strong "
+                    "damping (the overdamped pair fails at every step tried) and first order in the damped "
+                    "restitution; use it for elastic checks (docs/stability.md)");
     if (p.type == SceneType::Biaxial && p.output.sample_interval < dt)
         w.push_back(fmt::format("warning: output.sample_interval = {} is shorter than dt = {:.4g}: a row every step",
                                 p.output.sample_interval, dt));

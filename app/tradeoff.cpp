@@ -36,7 +36,9 @@ The matrix varies one knob at a time about the reference setting (verlet, double
 steps_per_contact 50, load.alpha x1, dynamic preparation, the base N):
   integrator.steps_per_contact 5 10 20 100 200; integrator.precision float;
   integrator.scheme euler gear; load.alpha x4 x16 x64; prepare.method fire;
-  N 4096 16384 (full) or 1024 (--quick, base 256).
+  N 1024 4096 16384 (full; --quick 256 1024) about FIRE and load.alpha x16.
+The full study runs 5 seeds of each biaxial setting but 2 of steps_per_contact 100 and 200,
+3 of N 4096 and 1 of N 16384 (about an hour on two cores); --quick runs all at --seeds.
 Biaxial cases (biaxial_small.toml; --quick: biaxial_tiny.toml) are prepared once per seed and N
 with the reference settings (dynamic, or FIRE for prepare.method), and every setting loads a
 copy of that packing (resume --set). Integrator settings are also measured on the head-on pair
@@ -50,14 +52,20 @@ namespace tradeoff {
 
 namespace fs = std::filesystem;
 
-int seedsFor(const Study& s, int n) {
-    if (s.quick || n == s.n0) return s.seeds;
-    return n <= 4 * s.n0 ? std::min(s.seeds, 2) : 1; // the large packings: fewer seeds (cost)
+int seedsFor(const Study& s, const Setting& st) {
+    if (s.quick || st.seeds <= 0) return s.seeds;
+    return std::min(s.seeds, st.seeds);
 }
 
 std::string prepId(const Study& s, int setting, int seed) {
     const Setting& st = s.settings[setting];
     return fmt::format("prep-{}-n{}-s{}", st.fire ? "fire" : "dynamic", st.n, seed);
+}
+
+Setting setting(std::string id, std::string knob, std::string value, std::vector<std::string> sets, int n,
+                bool integration, bool fire, double cost, int seeds = 0, std::string base = "") {
+    return {std::move(id), std::move(knob), std::move(value), std::move(sets), n, integration, fire, cost, seeds,
+            std::move(base)};
 }
 
 Study makeStudy(const TradeoffOptions& o) {
@@ -82,22 +90,37 @@ Study makeStudy(const TradeoffOptions& o) {
         return v;
     };
     auto add = [&](Setting st) { s.settings.push_back(std::move(st)); };
-    add({"reference", "reference", "", ref, s.n0, true, false, 1});
+    add(setting("reference", "reference", "", ref, s.n0, true, false, 1));
+    // The finer steps cost 2 and 4 times the reference: two seeds each, compared seed by seed
+    // (their paired differences are a tenth of the seeds' spread, docs/tradeoff.md).
     for (int spc : {5, 10, 20, 100, 200})
-        add({fmt::format("spc_{}", spc), "integrator.steps_per_contact", std::to_string(spc),
-             with("integrator.steps_per_contact", std::to_string(spc)), s.n0, true, false, spc / 50.0});
-    add({"float", "integrator.precision", "float", with("integrator.precision", "float"), s.n0, true, false, 0.8});
-    add({"euler", "integrator.scheme", "euler", with("integrator.scheme", "euler"), s.n0, true, false, 1});
-    add({"gear", "integrator.scheme", "gear", with("integrator.scheme", "gear"), s.n0, true, false, 1.4});
+        add(setting(fmt::format("spc_{}", spc), "integrator.steps_per_contact", std::to_string(spc),
+             with("integrator.steps_per_contact", std::to_string(spc)), s.n0, true, false, spc / 50.0,
+             spc > 50 ? 2 : 0));
+    add(setting("float", "integrator.precision", "float", with("integrator.precision", "float"), s.n0, true, false, 0.8));
+    add(setting("euler", "integrator.scheme", "euler", with("integrator.scheme", "euler"), s.n0, true, false, 1));
+    add(setting("gear", "integrator.scheme", "gear", with("integrator.scheme", "gear"), s.n0, true, false, 1.4));
     for (int x : {4, 16, 64}) {
         std::vector<std::string> v = ref;
         v.push_back(fmt::format("load.alpha={:.17g}", s.alpha0 * x));
-        add({fmt::format("alpha_x{}", x), "load.alpha", fmt::format("x{} = {:.4g}", x, s.alpha0 * x), v, s.n0, false,
-             false, 1.0 / x});
+        add(setting(fmt::format("alpha_x{}", x), "load.alpha", fmt::format("x{} = {:.4g}", x, s.alpha0 * x), v, s.n0, false,
+             false, 1.0 / x));
     }
-    add({"fire", "prepare.method", "fire", ref, s.n0, false, true, 1});
-    for (int n : o.quick ? std::vector<int>{4 * s.n0} : std::vector<int>{4 * s.n0, 16 * s.n0})
-        add({fmt::format("n_{}", n), "N", std::to_string(n), ref, n, false, false, double(n) / s.n0 * 1.2});
+    add(setting("fire", "prepare.method", "fire", ref, s.n0, false, true, 1));
+    // N: the mass per disk falls as 1/N (the paper's total mass), so t_c and dt as 1/sqrt(N) and
+    // a unit of time costs (N/N0)^1.5: the reference protocol at N = 16384 is 64 times the
+    // reference (hours). N is therefore varied about a fast protocol, FIRE preparation and
+    // load.alpha x16, whose base N is in the matrix too (compared with the reference).
+    {
+        std::vector<std::string> v = ref;
+        v.push_back(fmt::format("load.alpha={:.17g}", s.alpha0 * 16));
+        const std::string base = fmt::format("n_{}", s.n0);
+        for (int f : o.quick ? std::vector<int>{1, 4} : std::vector<int>{1, 4, 16}) {
+            const int n = f * s.n0;
+            add(setting(fmt::format("n_{}", n), "N (FIRE, load.alpha x16)", std::to_string(n), v, n, false, true,
+                 std::pow(double(f), 1.5) / 16, f == 1 ? 0 : f == 4 ? 3 : 1, f == 1 ? "reference" : base));
+        }
+    }
 
     if (!o.only.empty()) {
         for (const auto& id : o.only)
@@ -133,13 +156,13 @@ Study makeStudy(const TradeoffOptions& o) {
                      [&](int a, int b) { return s.settings[a].cost < s.settings[b].cost; });
     auto loadsAt = [&](int n) {
         for (int pass = 0; pass < 2; ++pass)
-        for (int seed = 1; seed <= seedsFor(s, n); ++seed)
+        for (int seed = 1; seed <= s.seeds; ++seed)
             for (int k : by_cost) {
                 const Setting& st = s.settings[k];
-                if (st.n != n || (pass == 0) != (k == 0 || st.id.rfind("n_", 0) == 0)) continue;
+                if (st.n != n || seed > seedsFor(s, st) || (pass == 0) != (k == 0 || st.id.rfind("n_", 0) == 0)) continue;
                 const std::string prep = prepId(s, k, seed);
                 if (preps.insert(prep).second)
-                    cs.push_back({prep, Kind::Prep, k, seed, "", (st.fire ? 0.1 : 0.8) * double(n) / s.n0});
+                    cs.push_back({prep, Kind::Prep, k, seed, "", (st.fire ? 0.05 : 0.45) * std::pow(double(n) / s.n0, 1.5)});
                 cs.push_back({fmt::format("load-{}-s{}", st.id, seed), Kind::Load, k, seed, prep, st.cost});
             }
     };
@@ -366,7 +389,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         }
     }
     for (std::size_t k = 0; k < rows.size(); ++k) {
-        rows[k].seeds_planned = seedsFor(s, s.settings[k].n);
+        rows[k].seeds_planned = seedsFor(s, s.settings[k]);
         for (const char* f : kBiaxial) rows[k].bx[f] = statOf(acc[int(k)][f]);
         rows[k].cpu = statOf(cpu[int(k)]);
         rows[k].wall = statOf(wall[int(k)]);
@@ -378,7 +401,12 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
     const Row* finest = &ref;
     for (const Row& r : rows)
         if (r.st->id == "spc_200" && r.bx.at("failure_f_over_f0").n > 0) finest = &r; // else (not yet run) the reference
-    auto baseOf = [&](const Row& r) -> const Row& { return r.st->integration ? *finest : ref; };
+    auto baseOf = [&](const Row& r) -> const Row& {
+        if (!r.st->base.empty())
+            for (const Row& b : rows)
+                if (b.st->id == r.st->base) return b;
+        return r.st->integration ? *finest : ref;
+    };
     auto compare = [&](const Row& r, const char* fig) {
         const Row& b = baseOf(r);
         if (&b == &r) return Diff{};
@@ -495,14 +523,16 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
                       "Every loading starts from the packing that the reference (or FIRE) preparation of its seed gave. "
                       "Mean ± seed-to-seed standard deviation. Δ: the difference from the finest setting "
                       "(steps_per_contact 200; the reference while t_c/200 has no finished seed) for the integrator's settings, from the "
-                      "reference for the protocol's (load rate, preparation, N). Settings that load the same packings "
+                      "reference for the protocol's (load rate, preparation); N is varied about FIRE and load.alpha ×16 (the "
+                      "reference protocol at N = 16384 would take hours), from N = {} with those, itself compared with the "
+                      "reference. Settings that load the same packings "
                       "(the integrator's, the load rate's) are compared seed by seed: Δ is the mean of the paired "
                       "differences, bold (an error) only beyond twice their standard error (with one common seed: "
                       "beyond twice the base's seed-to-seed sd), else shown with that "
                       "bound; FIRE and another N (packings of their own) compare the means, with twice the standard "
                       "error of the two. CPU seconds of the "
                       "loading per case (a child process on one core); speed-up against the reference.\n\n",
-                      s.biaxial_scene, s.n0, s.seeds, s.alpha0);
+                      s.biaxial_scene, s.n0, s.seeds, s.alpha0, s.n0);
     md << "| setting | seeds | CPU s (loading) | speed-up | f/f0 at failure | Δ | M_s max | Δ | f/f0 at M_s max | Δ | "
           "precursors | Δ | first precursor f/f0 | t-test after M_s max | Δ |\n";
     md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";

@@ -43,6 +43,8 @@ struct Setting {
     bool integration = false;   // also measured on the pair, the gas and the LAMMPS workload
     bool fire = false;          // prepared by FIRE
     double cost = 1;            // loading cost relative to the reference (for the estimate)
+    int seeds = 0;              // seeds of its biaxial cases (0: the study's --seeds)
+    std::string base;           // the setting its biaxial figures are compared with ("": the default)
 };
 
 enum class Kind { Prep, Load, Pair, Gas, Lammps };
@@ -71,7 +73,7 @@ struct Study {
 };
 
 Study makeStudy(const TradeoffOptions& o);
-int seedsFor(const Study& s, int n);
+int seedsFor(const Study& s, const Setting& st); // the seeds of a setting's biaxial cases
 std::string prepId(const Study& s, int setting, int seed);
 
 // Runs case `c` in this process and writes DIR/cases/<id>.json; returns an exit code.

@@ -74,7 +74,12 @@ double num(const json& j, const char* key) {
 // ends interpolated between steps (the overlap's crossing of 0, then the unclamped normal
 // force's), against the exact clamped spring-dashpot.
 json pairCase(const Study& s, const Setting& set) {
-    SceneParams p = loadScene(s.scenes + "/pair_head_on.toml", overridesOf(set.sets));
+    // Head on, the tangential force stays zero: friction off changes nothing but lets Gear run
+    // (the reader refuses it with friction).
+    std::vector<Override> sets = overridesOf(set.sets);
+    sets.push_back(parseOverride("contact.mu=0"));
+    SceneParams p = loadScene(s.scenes + "/pair_head_on.toml", sets);
+    p.integrator.threads = 1;
     Simulation sim(p, makeInitialState(p));
     const auto& q0 = sim.state().particles;
     const Real r = q0.r[0], m = q0.mass[0], v0 = std::abs(q0.vx[0] - q0.vx[1]);
@@ -119,7 +124,9 @@ json pairCase(const Study& s, const Setting& set) {
 // Elastic frictionless free gas (gamma = 0, mu = 0): the largest and the final relative error
 // of the total energy.
 json gasCase(const Study& s, const Setting& set) {
-    SceneParams p = loadScene(s.scenes + "/pair_head_on.toml", overridesOf(set.sets)); // the integrator settings
+    std::vector<Override> sets = overridesOf(set.sets);
+    sets.push_back(parseOverride("contact.mu=0")); // a frictionless gas (Gear is refused with friction)
+    SceneParams p = loadScene(s.scenes + "/pair_head_on.toml", sets); // the integrator settings
     const int n = s.quick ? 200 : 600;
     const Real box = s.quick ? 0.3 : 0.5, r = 0.01;
     Random rng(21);
@@ -143,6 +150,7 @@ json gasCase(const Study& s, const Setting& set) {
     p.contact.gamma_n = p.contact.gamma_t = 0;
     p.contact.mu = 0;
     p.duration = s.quick ? 0.2 : 1.0;
+    p.integrator.threads = 1;
     p.checks.interval = 0;
     Simulation sim(p, makeInitialState(p));
     const Real e0 = sim.state().energy0;
@@ -219,7 +227,9 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
             ro.output = dir + "/runs/" + c.id + ".h5";
             ro.force = ro.quiet = true;
             // Stops at the first step of loading (load.max_time ~ 0): the prepared packing.
+            // One thread: the cases run side by side, one per core (--jobs).
             ro.sets = {fmt::format("scene.seed={}", c.seed), fmt::format("packing.n={}", set.n), "render.views=[]",
+                       "integrator.threads=1",
                        "output.snapshot_interval=0", "load.max_time=1e-9",
                        std::string("prepare.method=") + (set.fire ? "fire" : "dynamic")};
             const int code = runCommand(ro);
@@ -251,7 +261,7 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
             ResumeOptions ro;
             ro.file = file;
             ro.quiet = true;
-            ro.sets = {fmt::format("load.max_time={:.17g}", s.max_time)};
+            ro.sets = {fmt::format("load.max_time={:.17g}", s.max_time), "integrator.threads=1"};
             for (const auto& q : set.sets)
                 if (q.rfind("prepare.", 0) != 0) ro.sets.push_back(q);
             const int code = resumeCommand(ro);

@@ -172,29 +172,42 @@ TEST(SchemeMomentum, FreeGasConservesMomentum) {
 TEST(SchemeScene, ReadAndWrittenBack) {
     for (const char* word : {"verlet", "euler", "gear"}) {
         const SceneParams p =
-            loadScene(test::sourceDir() + "/scenes/biaxial_tiny.toml", {parseOverride(std::string("integrator.scheme=") + word)});
+            loadScene(test::sourceDir() + "/scenes/biaxial_tiny.toml",
+                      {parseOverride(std::string("integrator.scheme=") + word), parseOverride("contact.mu=0")});
         EXPECT_STREQ(name(p.integrator.scheme), word);
         const SceneParams q = parseScene(sceneToToml(p), "resolved");
         EXPECT_EQ(q.integrator.scheme, p.integrator.scheme);
     }
 }
 
-// Gear is measured to chatter with friction and dashpots (docs/stability.md): the reader warns,
-// for Gear only.
-TEST(SchemeScene, GearWithFrictionOrDashpotsWarns) {
-    auto warned = [](const char* word, std::vector<std::string> sets) {
+// Gear is measured to chatter with friction (docs/stability.md): the reader refuses it with
+// friction, naming the key, the value and what to use, and warns for it with dashpots alone.
+TEST(SchemeScene, GearRefusedWithFrictionWarnedWithDashpots) {
+    auto load = [](const char* word, std::vector<std::string> sets) {
         std::vector<Override> o{parseOverride(std::string("integrator.scheme=") + word)};
         for (const auto& x : sets) o.push_back(parseOverride(x));
-        const SceneParams p = loadScene(test::sourceDir() + "/scenes/biaxial_tiny.toml", o);
-        for (const auto& w : sceneWarnings(p))
+        return loadScene(test::sourceDir() + "/scenes/biaxial_tiny.toml", o);
+    };
+    auto warned = [&](const char* word, std::vector<std::string> sets) {
+        for (const auto& w : sceneWarnings(load(word, std::move(sets))))
             if (w.find("integrator.scheme = \"gear\"") != std::string::npos) return true;
         return false;
     };
-    EXPECT_TRUE(warned("gear", {}));
+    try {
+        load("gear", {});
+        ADD_FAILURE() << "gear with contact.mu = 0.25 was accepted";
+    } catch (const SceneError& e) {
+        const std::string m = e.what();
+        EXPECT_EQ(m.rfind("--set integrator.scheme: = \"gear\" cannot be used with friction", 0), 0u) << m;
+        EXPECT_NE(m.find("contact.mu = 0.25"), std::string::npos) << m;
+        EXPECT_NE(m.find("use \"verlet\""), std::string::npos) << m;
+    }
+    EXPECT_NO_THROW(load("verlet", {}));
+    EXPECT_NO_THROW(load("euler", {}));
     EXPECT_FALSE(warned("verlet", {}));
     EXPECT_FALSE(warned("euler", {}));
-    EXPECT_FALSE(warned("gear", {"contact.mu=0", "contact.gamma_n=0"}));
     EXPECT_TRUE(warned("gear", {"contact.mu=0"})); // dashpots alone
+    EXPECT_FALSE(warned("gear", {"contact.mu=0", "contact.gamma_n=0"}));
 }
 
 // Run 2N against run N + resume N, through the command, for each scheme: every dataset of
@@ -209,7 +222,7 @@ TEST_P(SchemeResume, RunThenResumeEqualsTheStraightRun) {
     const std::string scene = test::sourceDir() +
                               "/scenes/biaxial_tiny.toml --set prepare.global_damping_time=0.6 "
                               "--set prepare.particle_damping_time=0.6 --set load.max_time=1.5 "
-                              "--set output.snapshot_interval=0.5 --set integrator.scheme=" +
+                              "--set output.snapshot_interval=0.5 --set contact.mu=0 --set integrator.scheme=" +
                               GetParam();
     auto r = test::runCommand(gs + " run " + scene + " -o " + dir + "/straight.h5 --quiet");
     ASSERT_EQ(r.code, 0) << r.output;
@@ -238,7 +251,7 @@ TEST(SchemeResume, ContinuesUnderAnotherScheme) {
     const std::string gs = test::grainscope();
     const std::string scene = test::sourceDir() +
                               "/scenes/biaxial_tiny.toml --set prepare.global_damping_time=0.6 "
-                              "--set prepare.particle_damping_time=0.6 --set load.max_time=1.5";
+                              "--set prepare.particle_damping_time=0.6 --set load.max_time=1.5 --set contact.mu=0";
     auto r = test::runCommand(gs + " run " + scene + " -o " + dir + "/a.h5 --quiet --until 1.3");
     ASSERT_EQ(r.code, 0) << r.output;
     for (const char* s : {"gear", "euler"}) {

@@ -82,6 +82,29 @@ TEST(Tradeoff, TinyMatrixWritesItsReportAndResumes) {
     EXPECT_NE(r.output.find("load-spc_10-s1               ok"), std::string::npos) << r.output;
 }
 
+// The full study's matrix (--list runs nothing): five seeds of each biaxial setting but two of
+// the finer steps (2 and 4 times the reference's cost) and three and one of the larger N, which
+// are varied about FIRE and load.alpha x16 (the reference protocol at N = 16384 takes hours).
+TEST(Tradeoff, FullMatrixSeedsAndTheNKnob) {
+    auto r = test::runCommand(test::grainscope() + " tradeoff --list -o " + test::scratchDir("tradeoff-list") +
+                              " --scenes " + test::sourceDir() + "/scenes");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string& out = r.output;
+    EXPECT_NE(out.find("109 cases, 16 settings"), std::string::npos) << out;
+    auto has = [&](const std::string& line) { return out.find(line + "\n") != std::string::npos || out.find(line + " (") != std::string::npos; };
+    EXPECT_TRUE(has("load-reference-s5"));
+    EXPECT_TRUE(has("load-float-s5"));
+    EXPECT_TRUE(has("load-spc_200-s2"));
+    EXPECT_FALSE(has("load-spc_200-s3"));
+    EXPECT_FALSE(has("load-spc_100-s3"));
+    EXPECT_TRUE(has("load-n_1024-s5 (after prep-fire-n1024-s5)"));
+    EXPECT_TRUE(has("load-n_4096-s3 (after prep-fire-n4096-s3)"));
+    EXPECT_FALSE(has("load-n_4096-s4"));
+    EXPECT_TRUE(has("load-n_16384-s1 (after prep-fire-n16384-s1)"));
+    EXPECT_FALSE(has("load-n_16384-s2"));
+    EXPECT_EQ(out.find("prep-dynamic-n4096"), std::string::npos) << out;
+}
+
 TEST(Tradeoff, BadOptionsAreUsageErrors) {
     auto r = test::runCommand(test::grainscope() + " tradeoff --quick --settings spc_7 --list --scenes " + test::sourceDir() + "/scenes");
     EXPECT_EQ(r.code, 2) << r.output;
