@@ -134,9 +134,8 @@ Study makeStudy(const TradeoffOptions& o) {
             if (st.id == "reference" || std::find(o.only.begin(), o.only.end(), st.id) != o.only.end()) kept.push_back(st);
         s.settings = std::move(kept);
     }
-    // Cases: the cheap verifications first, then at the base N the reference's seeds and the
-    // other settings seed by seed (each after its preparation; the cheaper first), then the
-    // larger packings.
+    // Cases: the cheap verifications first, then for each N, the largest first, the reference's
+    // seeds and the other settings seed by seed (each after its preparation; the cheaper first).
     auto& cs = s.cases;
     for (int k = 0; k < static_cast<int>(s.settings.size()); ++k) {
         const Setting& st = s.settings[k];
@@ -166,7 +165,9 @@ Study makeStudy(const TradeoffOptions& o) {
                 cs.push_back({fmt::format("load-{}-s{}", st.id, seed), Kind::Load, k, seed, prep, st.cost});
             }
     };
-    std::set<int> ns;
+    // The largest N first: its preparation and loading are the longest cases, and started
+    // early they run beside the many short ones instead of alone at the end.
+    std::set<int, std::greater<>> ns;
     for (const auto& st : s.settings) ns.insert(st.n);
     for (int n : ns) loadsAt(n);
     return s;

@@ -261,7 +261,8 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
             ResumeOptions ro;
             ro.file = file;
             ro.quiet = true;
-            ro.sets = {fmt::format("load.max_time={:.17g}", s.max_time), "integrator.threads=1"};
+            // (One thread, as the preparation: the thread count may not change mid-run.)
+            ro.sets = {fmt::format("load.max_time={:.17g}", s.max_time)};
             for (const auto& q : set.sets)
                 if (q.rfind("prepare.", 0) != 0) ro.sets.push_back(q);
             const int code = resumeCommand(ro);

@@ -132,7 +132,10 @@ void Simulation::step() {
         if (params_.type == SceneType::Biaxial) o << ", or lower walls.f0 or load.alpha";
         fail(m.str(), o.str());
     }
-    if (params_.checks.interval > 0 && state_.step % params_.checks.interval == 0) checkState();
+    if (params_.checks.interval > 0 && state_.step % params_.checks.interval == 0) {
+        accountBoxWork();
+        checkState();
+    }
     profile_.checks += secondsSince(t0);
     ++profile_.steps;
 }
@@ -687,6 +690,33 @@ void Simulation::deform() {
     b.y_lo = yc - Real(0.5) * ly;
 }
 
+// The work of a deforming periodic box, booked at each check for the steps since the one
+// before. The affine remap y -> yc + s (y - yc) changes no velocity and no tangential spring
+// (those follow the relative velocities), only the normal overlaps: a touching pair's overlap
+// grows by (1 - s) dy^2 / d, so the elastic energy by kn delta (1 - s) dy^2 / d to first order
+// in (1 - s). Over the steps since the last check the factors s multiply to ly_now / ly_then,
+// and the sum V = sum kn delta dy^2 / d is taken now: W += -ln(ly_now / ly_then) V. V grows
+// under compression (and falls under extension) as the box moves, so its value at the end
+// of the interval books at least the work done: the balance stays an upper bound.
+void Simulation::accountBoxWork() {
+    const auto& b = state_.box;
+    if (!b.periodic || params_.periodic.erate_y == 0) return;
+    const Real t_then = std::max<Real>(0, state_.time - params_.checks.interval * dt_);
+    const Real ly_then = params_.periodic.ly * (1 + params_.periodic.erate_y * t_then);
+    const auto& p = state_.particles;
+    const auto& c = state_.pairs;
+    Real v = 0;
+    for (Index k = 0; k < c.size(); ++k) {
+        const Index a = c.i[k], bb = c.j[k];
+        Real dx = p.x[a] - p.x[bb], dy = p.y[a] - p.y[bb];
+        dx -= b.lx * std::nearbyint(dx / b.lx);
+        dy -= b.ly * std::nearbyint(dy / b.ly);
+        const Real d = std::sqrt(dx * dx + dy * dy), delta = p.r[a] + p.r[bb] - d;
+        if (delta > 0 && d > 0) v += params_.contact.kn * delta * dy * dy / d;
+    }
+    state_.work -= std::log(b.ly / ly_then) * v;
+}
+
 // protocol: time, phases, strain, failure and stop conditions.
 void Simulation::advanceProtocol() {
     state_.time += dt_;
@@ -807,9 +837,6 @@ void Simulation::checkState() const {
                 fail("non-finite position or velocity of disk " + std::to_string(p.id[k]));
         fail("non-finite wall position or velocity");
     }
-    // A deforming periodic box does work on the disks that is not counted (it would cost a
-    // sum over the contacts every step): no energy balance there, the other checks stay.
-    if (state_.box.periodic && params_.periodic.erate_y != 0) return;
     const Real e = checkedEnergy();
     const Real allowed = state_.energy0 + state_.work;
     const Real scale = std::abs(state_.energy0) + std::abs(state_.work);
@@ -825,7 +852,8 @@ void Simulation::checkState() const {
             }
         }
         std::ostringstream m, o;
-        m << "mechanical energy " << e << " exceeds the initial energy plus the work of the walls (" << allowed
+        m << "mechanical energy " << e << " exceeds the initial energy plus the work of the "
+          << (state_.box.periodic ? "deforming box" : "walls") << " (" << allowed
           << ") by more than checks.energy_tolerance = " << params_.checks.energy_tolerance
           << ": the integration is creating energy";
         if (p.size() > 0) m << " (the most energetic disk: " << p.id[hot] << ", kinetic energy " << Real(0.5) * hot_e << ")";

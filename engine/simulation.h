@@ -112,6 +112,7 @@ private:
     void correctGear();
     void initSchemeState(); // Gear's derivatives from the forces of now (or none for the others)
     void updateNeighbors();
+    void accountBoxWork(); // a deforming periodic box's work since the last check (before checkState)
     void computeForces(Real spring_dt, bool kick);
     template <class T>
     void pairPass(Real spring_dt, kernel::PairStats& total);

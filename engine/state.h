@@ -116,7 +116,7 @@ struct State {
     std::int64_t step = 0;
     TransitionCounts transitions{};       // cumulative since the start
     TransitionCounts transitions_sample{}; // since the last series row
-    Real work = 0;                         // work done by the applied wall forces
+    Real work = 0;                         // work done by the applied wall forces (or a deforming periodic box)
     Real energy0 = 0;                      // checked energy at the start (Simulation::checkedEnergy)
     // Sum of the changes of the tangential springs' energy 1/2 kt D_t^2 made by the Coulomb
     // rescaling (contact_law.h): not work of the disks, so the energy check takes it out.

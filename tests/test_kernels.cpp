@@ -362,5 +362,46 @@ TEST(Periodic, PressureOfOnePairAcrossTheSideIsFnDOverTwiceTheArea) {
     EXPECT_GT(sim.state().particles.fx[slot0], 0) << "disk 0 is pushed away from the image of disk 1 across x = 0";
 }
 
+// A deforming periodic box books its work: an elastic, frictionless square lattice of
+// overlapping disks (disturbed; it collapses and rattles) compressed by 1 % in y gains the work
+// of the box's remap. Booked every step (checks.interval = 1), E - E0 = W to the integration's
+// error; booked every 100 steps (the default) from the sum at the check, within a few per cent
+// of that, far inside the check's 10 % tolerance. W is of the size of the elastic energy it
+// starts with (a fifth of E0 here), so a balance without it would fail the check.
+TEST(Periodic, ACompressedElasticPackingGainsTheWorkOfTheBox) {
+    const int k = 12;
+    const Real box = 0.5, h = box / k, r = 0.0212; // overlap 2 r - h = 7.3e-4 = 3.5 % of r
+    std::vector<test::Disk> disks;
+    Random rng(5);
+    for (int a = 0; a < k; ++a)
+        for (int b = 0; b < k; ++b)
+            disks.push_back({(a + Real(0.5)) * h + rng.uniform(-3e-4, 3e-4),
+                             (b + Real(0.5)) * h + rng.uniform(-3e-4, 3e-4), r});
+    auto run = [&](int interval) {
+        SceneParams p = test::freeScene(disks);
+        p.type = SceneType::Periodic;
+        p.packing.r_min = r;
+        p.packing.density = 1;
+        p.periodic.lx = p.periodic.ly = box;
+        p.periodic.erate_y = -0.05;
+        p.contact.gamma_n = p.contact.gamma_t = 0;
+        p.contact.mu = 0;
+        p.checks.interval = interval;
+        p.integrator.threads = 1;
+        Simulation sim(p, makeInitialState(p));
+        const int steps = 100 * static_cast<int>(std::ceil(0.2 / sim.dt() / 100)); // t = 0.2: strain 1 %
+        for (int q = 0; q < steps; ++q) sim.step();
+        EXPECT_NEAR(sim.state().box.ly, box * (1 - 0.05 * sim.state().time), 1e-12);
+        EXPECT_NO_THROW(sim.checkState());
+        return std::array<Real, 3>{sim.state().energy0, sim.checkedEnergy(), sim.state().work};
+    };
+    const auto [e0, e, w] = run(1);
+    EXPECT_GT(w, 0.15 * e0) << "the compression's work is of the size of the elastic energy";
+    EXPECT_NEAR(e - e0, w, 5e-3 * w) << "E - E0 = " << e - e0 << ", W = " << w;
+    const auto [e0_100, e_100, w_100] = run(100);
+    EXPECT_EQ(e0_100, e0);
+    EXPECT_NEAR(w_100, w, 0.05 * w) << "booked every 100 steps";
+}
+
 } // namespace
 } // namespace gs
