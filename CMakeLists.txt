@@ -83,14 +83,16 @@ pkg_check_modules(LIBEDIT REQUIRED IMPORTED_TARGET libedit)
 find_path(GS_SPECTRA_INCLUDE Spectra/SymEigsShiftSolver.h REQUIRED
           DOC "Spectra headers (Debian package libspectra-dev; tools/install-deps installs it)")
 
-# Version and commit recorded in every run file.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE GRAINSCOPE_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT GRAINSCOPE_GIT_COMMIT)
-  set(GRAINSCOPE_GIT_COMMIT "unknown")
-endif()
+# Version and commit recorded in every run file: the commit is taken at every build
+# (cmake/git_commit.cmake writes generated/git_commit.cpp only when it changes).
+set(GS_GIT_COMMIT_CPP ${CMAKE_BINARY_DIR}/generated/git_commit.cpp)
+execute_process(COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GS_GIT_COMMIT_CPP}
+                -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake)
+add_custom_target(gs_git_commit
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${GS_GIT_COMMIT_CPP}
+                          -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
+                  BYPRODUCTS ${GS_GIT_COMMIT_CPP}
+                  COMMENT "grainscope: the commit of the source tree")
 
 add_subdirectory(engine)
 add_subdirectory(app)

@@ -33,9 +33,9 @@ add_library(grainscope_app STATIC
 target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/console)
 target_link_libraries(grainscope_app PUBLIC grainscope_engine grainscope_render tomlplusplus::tomlplusplus fmt::fmt
                       hdf5::hdf5 nlohmann_json::nlohmann_json PkgConfig::LIBEDIT)
-target_compile_definitions(grainscope_app PRIVATE
-  GRAINSCOPE_VERSION="${PROJECT_VERSION}"
-  GRAINSCOPE_GIT_COMMIT="${GRAINSCOPE_GIT_COMMIT}")
+target_compile_definitions(grainscope_app PRIVATE GRAINSCOPE_VERSION="${PROJECT_VERSION}")
+target_sources(grainscope_app PRIVATE ${GS_GIT_COMMIT_CPP})
+add_dependencies(grainscope_app gs_git_commit)
 
 # The browser workbench (app/workbench/, docs/workbench.md): ImGui panels over the console's
 # Session, a cpp-httplib server (Debian's, a compiled library), JPEG frames (libjpeg-turbo).

@@ -4,6 +4,7 @@
 #include "fault.h"
 #include "observables.h"
 #include "scene_file.h"
+#include "version.h"
 
 #include <fmt/format.h>
 
@@ -15,9 +16,6 @@
 
 #ifndef GRAINSCOPE_VERSION
 #define GRAINSCOPE_VERSION "unknown"
-#endif
-#ifndef GRAINSCOPE_GIT_COMMIT
-#define GRAINSCOPE_GIT_COMMIT "unknown"
 #endif
 
 namespace gs {
@@ -147,7 +145,7 @@ std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneP
     try {
         h5::Handle f = h5::createFile(path);
         h5::setAttr(f, "grainscope_version", std::string(GRAINSCOPE_VERSION));
-        h5::setAttr(f, "git_commit", std::string(GRAINSCOPE_GIT_COMMIT));
+        h5::setAttr(f, "git_commit", std::string(gitCommit()));
         h5::setAttr(f, "created_utc", utcNow());
         h5::setAttr(f, "wall_seconds", 0.0);
         h5::setAttr(f, "steps_run", std::int64_t(0));

@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "plot.h"
 #include "scene_file.h"
+#include "version.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -78,6 +79,9 @@ Study makeStudy(const TradeoffOptions& o) {
     s.n0 = base.packing.n;
     s.alpha0 = base.load.alpha;
     s.max_time = base.load.max_time;
+    s.f0 = base.walls.f0;
+    s.ramp_time = base.load.ramp_time;
+    s.window = base.events.window;
     s.lammps_dt = 4.82331804587748e-06; // the scene's dt = t_c/50 (scenes/lammps_compression.toml)
     s.lammps_steps = o.quick ? 2200 : 22000;
     const std::vector<std::string> ref = {"integrator.steps_per_contact=50", "integrator.scheme=verlet",
@@ -319,7 +323,7 @@ struct Row {
     int seeds_done = 0, seeds_planned = 0;
 };
 
-const char* kBiaxial[] = {"failure_f_over_f0", "sliding_max", "sliding_max_f_over_f0", "precursors",
+const char* kBiaxial[] = {"failure_f_over_f0", "sliding_max", "sliding_max_per_disk", "sliding_max_f_over_f0", "precursors", "precursors_settled",
                           "first_precursor_f_over_f0", "mean_precursor_f_over_f0", "ttest_after_max"};
 const char* kPacking[] = {"pressure", "packing_fraction", "contacts", "mean_overlap_ratio", "ekin_left"};
 
@@ -332,6 +336,27 @@ std::string machine() {
             break;
         }
     return fmt::format("{}, {} cores", model, std::thread::hardware_concurrency());
+}
+
+// The precursors past the loading's start-up: the detector also flags the ringing of M_s as
+// friction takes hold in the first time units of the loading (most of FIRE's events, f/f0 <
+// 1.03), so the report counts apart those whose load comes after t_load = ramp_time + window
+// (the ramp, then one look-back window of the loading proper). t_load from f/f0 through the
+// load law f = f0 + alpha t^2 / (2 T) (t < T), f0 + alpha (t - T/2) after.
+double settledPrecursors(const Study& s, const Setting& st, const json& loads) {
+    double alpha = s.alpha0;
+    for (const auto& q : st.sets)
+        if (q.rfind("load.alpha=", 0) == 0) alpha = std::stod(q.substr(11));
+    if (!loads.is_array() || !(alpha > 0) || !(s.f0 > 0)) return std::nan("");
+    const double t_settled = s.ramp_time + s.window, T = s.ramp_time;
+    int n = 0;
+    for (const auto& v : loads) {
+        if (!v.is_number()) continue;
+        const double df = (v.get<double>() - 1) * s.f0; // f - f0
+        const double t = df <= alpha * T / 2 ? std::sqrt(std::max(0.0, 2 * T * df / alpha)) : df / alpha + T / 2;
+        n += t >= t_settled;
+    }
+    return n;
 }
 
 int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
@@ -378,8 +403,14 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         }
         case Kind::Load:
             for (const char* f : kBiaxial) {
-                acc[c.setting][f].push_back(status == "ok" ? get(f) : std::nan(""));
-                if (status == "ok") r.by_seed[f][c.seed] = get(f);
+                const std::string name = f;
+                const double v = name == "precursors_settled"
+                                     ? settledPrecursors(s, s.settings[c.setting],
+                                                         m.contains("precursor_loads") ? m["precursor_loads"] : json())
+                                 : name == "sliding_max_per_disk" ? get("sliding_max") / s.settings[c.setting].n // M_s is extensive
+                                                                  : get(f);
+                acc[c.setting][f].push_back(status == "ok" ? v : std::nan(""));
+                if (status == "ok") r.by_seed[f][c.seed] = v;
             }
             if (status == "ok") {
                 cpu[c.setting].push_back(j.value("cpu_s", std::nan("")));
@@ -399,24 +430,37 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
     // What a setting's biaxial figures are compared with: an integrator setting with the
     // finest (steps_per_contact 200, when it is in the matrix), a protocol setting (load rate,
     // preparation, N) with the reference, whose integration it shares.
-    const Row* finest = &ref;
+    // The finest setting is the base of the integrator's settings when it has three seeds or
+    // more (all of them in --quick); with fewer (the full study runs t_c/200 on two seeds, its
+    // cost) they are compared with the reference over all their common seeds, and the
+    // reference's own row gives its difference from t_c/200.
+    const Row* finest = nullptr;
     for (const Row& r : rows)
-        if (r.st->id == "spc_200" && r.bx.at("failure_f_over_f0").n > 0) finest = &r; // else (not yet run) the reference
+        if (r.st->id == "spc_200" && r.bx.at("failure_f_over_f0").n > 0) finest = &r;
+    const bool finest_is_base = finest && finest->bx.at("failure_f_over_f0").n >= std::min(3, s.seeds);
     auto baseOf = [&](const Row& r) -> const Row& {
         if (!r.st->base.empty())
             for (const Row& b : rows)
                 if (b.st->id == r.st->base) return b;
-        return r.st->integration ? *finest : ref;
+        if (!r.st->integration) return ref;
+        if (finest_is_base) return *finest;
+        if (&r == &ref && finest) return *finest; // the reference against t_c/200
+        return &r == finest ? *finest : ref;        // t_c/200 itself: the base of the reference
     };
     auto compare = [&](const Row& r, const char* fig) {
         const Row& b = baseOf(r);
         if (&b == &r) return Diff{};
+        // The seeds' spread from a base of three seeds or more, else from the reference's.
+        Stat bs = b.bx.at(fig), rs = r.bx.at(fig);
+        const double spread = bs.n >= 3 ? bs.sd : ref.bx.at(fig).sd;
         const bool paired = r.st->n == b.st->n && r.st->fire == b.st->fire;
         if (paired && r.by_seed.count(fig) && b.by_seed.count(fig)) {
-            const Diff d = pairedDiff(b.by_seed.at(fig), r.by_seed.at(fig), b.bx.at(fig).sd);
+            const Diff d = pairedDiff(b.by_seed.at(fig), r.by_seed.at(fig), spread);
             if (std::isfinite(d.d)) return d;
         }
-        return diffOf(b.bx.at(fig), r.bx.at(fig));
+        if (bs.n < 3 && std::isfinite(spread)) bs.sd = spread;
+        if (rs.n < 2 && std::isfinite(spread)) rs.sd = spread;
+        return diffOf(bs, rs);
     };
     // The finest setting of the LAMMPS workload: steps_per_contact 200.
     double p_fine = std::nan("");
@@ -518,7 +562,7 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
     md << fmt::format("{} of {} cases finished ({} CPU in all, {} in the child processes{}); written {}; {}; grainscope {}.\n\n",
                       done, total, hms(cpu_sum), "summed",
                       elapsed > 0 ? fmt::format("; this invocation ran {}", hms(elapsed)) : std::string(), stamp,
-                      machine(), GRAINSCOPE_GIT_COMMIT);
+                      machine(), gitCommit());
     md << fmt::format("Biaxial scene `{}` (N = {} unless the setting says), seeds 1..{}; one knob at a time about the "
                       "reference (verlet, double, steps_per_contact 50, load.alpha ×1 = {:.4g}, dynamic preparation). "
                       "Every loading starts from the packing that the reference (or FIRE) preparation of its seed gave. "
@@ -532,24 +576,28 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
                       "beyond twice the base's seed-to-seed sd), else shown with that "
                       "bound; FIRE and another N (packings of their own) compare the means, with twice the standard "
                       "error of the two. CPU seconds of the "
-                      "loading per case (a child process on one core); speed-up against the reference.\n\n",
-                      s.biaxial_scene, s.n0, s.seeds, s.alpha0, s.n0);
+                      "loading per case (a child process on one core); speed-up against the reference. Precursors: all that "
+                      "the detector found before failure, and those after the loading's start-up (t_load >= "
+                      "load.ramp_time + events.window = {:.3g}: before it the detector also flags the ringing of M_s as "
+                      "friction takes hold). M_s grows with N: compare M_s max / N across N.\n\n",
+                      s.biaxial_scene, s.n0, s.seeds, s.alpha0, s.n0, s.ramp_time + s.window);
     md << "| setting | seeds | CPU s (loading) | speed-up | f/f0 at failure | Δ | M_s max | Δ | f/f0 at M_s max | Δ | "
-          "precursors | Δ | first precursor f/f0 | t-test after M_s max | Δ |\n";
-    md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+          "precursors | Δ | after the start-up | Δ | first precursor f/f0 | t-test after M_s max | Δ | M_s max / N | Δ |\n";
+    md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const Row& r : rows) {
         auto b = [&](const char* k) { return r.bx.at(k); };
         auto d = [&](const char* k) {
             return &baseOf(r) == &r ? std::string("(base)") : diffText(compare(r, k));
         };
         const std::string name = r.st->knob == "reference" ? "**reference**" : fmt::format("`{}` = {}", r.st->knob, r.st->value);
-        md << fmt::format("| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
+        md << fmt::format("| {} | {}/{} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", name,
                           r.seeds_done, r.seeds_planned, pm(r.cpu, 3),
                           std::isfinite(r.cpu.mean) ? fmt::format("{:.2f}×", ref.cpu.mean / r.cpu.mean) : "—",
                           pm(b("failure_f_over_f0"), 5), d("failure_f_over_f0"), pm(b("sliding_max"), 4), d("sliding_max"),
                           pm(b("sliding_max_f_over_f0"), 4), d("sliding_max_f_over_f0"), pm(b("precursors"), 3),
-                          d("precursors"), pm(b("first_precursor_f_over_f0"), 4), pm(b("ttest_after_max"), 3),
-                          d("ttest_after_max"));
+                          d("precursors"), pm(b("precursors_settled"), 3), d("precursors_settled"),
+                          pm(b("first_precursor_f_over_f0"), 4), pm(b("ttest_after_max"), 3),
+                          d("ttest_after_max"), pm(b("sliding_max_per_disk"), 3), d("sliding_max_per_disk"));
     }
     md << "\n## Integrator settings on the verification cases\n\n";
     md << "Head-on pair (`pair_head_on.toml`, γ = 0.19): relative errors of the restitution and of the contact "
@@ -584,11 +632,13 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
                           pm(statOf(figs.at("packing_fraction")), 5), pm(statOf(figs.at("contacts")), 5),
                           pm(statOf(figs.at("mean_overlap_ratio")), 4), pm(statOf(figs.at("ekin_left")), 3));
     }
-    md << "\n## Precursors against the loading rate\n\n| load.alpha | precursors before failure | f/f0 at failure |\n|---|---|---|\n";
+    md << "\n## Precursors against the loading rate\n\n| load.alpha | precursors before failure | after the start-up | "
+          "f/f0 at failure |\n|---|---|---|---|\n";
     for (const Row& r : rows)
         if (r.st->knob == "reference" || r.st->knob == "load.alpha")
-            md << fmt::format("| {} | {} | {} |\n", r.st->knob == "reference" ? fmt::format("x1 = {:.4g}", s.alpha0) : r.st->value,
-                              pm(r.bx.at("precursors"), 3), pm(r.bx.at("failure_f_over_f0"), 5));
+            md << fmt::format("| {} | {} | {} | {} |\n", r.st->knob == "reference" ? fmt::format("x1 = {:.4g}", s.alpha0) : r.st->value,
+                              pm(r.bx.at("precursors"), 3), pm(r.bx.at("precursors_settled"), 3),
+                              pm(r.bx.at("failure_f_over_f0"), 5));
     const Stat& ff = ref.bx.at("failure_f_over_f0");
     md << fmt::format("\nSeed to seed at N = {}, the reference's f/f0 at failure moves by sd {} (range over {} seeds: ",
                       s.n0, g4(ff.sd), ff.n);
@@ -603,13 +653,23 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
         if (!v.empty()) md << fmt::format("{:.5g} .. {:.5g}", *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end()));
         md << ").\n";
     }
-    bool any = false;
+    // The cases that failed, those with the same message together (a refused setting fails
+    // the same way for every seed).
+    std::vector<std::pair<std::string, std::vector<std::string>>> failed; // message, ids (in order)
     for (const Row& r : rows)
         for (const auto& f : r.failures) {
-            if (!any) md << "\n## Cases that failed\n\n";
-            any = true;
-            md << "- " << f << "\n";
+            const auto colon = f.find(": ");
+            const std::string id = f.substr(0, colon), msg = colon == std::string::npos ? "" : f.substr(colon + 2);
+            auto it = std::find_if(failed.begin(), failed.end(), [&](const auto& e) { return e.first == msg; });
+            if (it == failed.end()) failed.push_back({msg, {id}});
+            else it->second.push_back(id);
         }
+    if (!failed.empty()) md << "\n## Cases that failed\n\n";
+    for (const auto& [msg, ids] : failed) {
+        std::string list;
+        for (const auto& id : ids) list += (list.empty() ? "" : ", ") + id;
+        md << "- " << list << ": " << msg << "\n";
+    }
     md << "\n![Pareto](pareto.svg)\n";
     std::ofstream(o.dir + "/tradeoff.md") << md.str();
     std::printf("wrote %s/tradeoff.csv, tradeoff.md, pareto.png, pareto.svg (%d of %d cases)\n", o.dir.c_str(), done, total);

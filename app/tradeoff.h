@@ -65,6 +65,7 @@ struct Study {
     int n0 = 0;                // base N
     double alpha0 = 0;         // the scene's load.alpha
     double max_time = 0;       // the scene's load.max_time
+    double f0 = 0, ramp_time = 0, window = 0; // walls.f0, load.ramp_time, events.window (start-up)
     long lammps_steps = 0;     // steps of the LAMMPS workload at t_c/50
     double lammps_dt = 0;      // its dt at t_c/50
     int seeds = 5;

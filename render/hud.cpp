@@ -27,6 +27,22 @@ PixelRect legendRegion(int width, int height) {
     return {width - 8 - w, 8, width - 8, 8 + h};
 }
 
+std::vector<std::size_t> visibleTickLabels(const std::vector<float>& x, const std::vector<float>& width, float x0,
+                                           float x1, float gap) {
+    const std::size_t n = std::min(x.size(), width.size());
+    auto left = [&](std::size_t k) { return std::clamp(x[k] - 0.5f * width[k], x0, std::max(x0, x1 - width[k])); };
+    for (std::size_t stride = 1; stride <= n; ++stride) {
+        std::vector<std::size_t> kept;
+        for (std::size_t m = 0; m * stride < n; ++m) kept.push_back(n - 1 - m * stride);
+        std::reverse(kept.begin(), kept.end());
+        bool fits = true;
+        for (std::size_t q = 1; q < kept.size() && fits; ++q)
+            fits = left(kept[q]) >= left(kept[q - 1]) + width[kept[q - 1]] + gap;
+        if (fits) return kept;
+    }
+    return n ? std::vector<std::size_t>{n - 1} : std::vector<std::size_t>{};
+}
+
 namespace {
 
 std::mutex& imguiMutex() {
@@ -110,12 +126,17 @@ void drawLegend(const Legend& L, const PixelRect& r) {
         }
         dl->AddRect(p0, ImVec2(p0.x + w, p0.y + bh), IM_COL32(80, 80, 80, 255));
         const float ty = p0.y + bh;
+        std::vector<float> xs, tws;
         for (const LegendTick& t : L.ticks) {
             const float x = p0.x + static_cast<float>(std::clamp(t.t, 0.0, 1.0)) * w;
             dl->AddLine(ImVec2(x, ty), ImVec2(x, ty + 3), IM_COL32(40, 40, 40, 255));
-            const float tw = ImGui::CalcTextSize(t.label.c_str()).x;
-            const float lx = std::clamp(x - 0.5f * tw, p0.x, p0.x + w - tw);
-            dl->AddText(ImVec2(lx, ty + 3), IM_COL32(20, 20, 20, 255), t.label.c_str());
+            xs.push_back(x);
+            tws.push_back(ImGui::CalcTextSize(t.label.c_str()).x);
+        }
+        // Only the labels that fit side by side (every k-th, the largest value always).
+        for (std::size_t k : visibleTickLabels(xs, tws, p0.x, p0.x + w, 6.0f)) {
+            const float lx = std::clamp(xs[k] - 0.5f * tws[k], p0.x, std::max(p0.x, p0.x + w - tws[k]));
+            dl->AddText(ImVec2(lx, ty + 3), IM_COL32(20, 20, 20, 255), L.ticks[k].label.c_str());
         }
         ImGui::Dummy(ImVec2(w, bh + 3 + ImGui::GetTextLineHeight()));
     }

@@ -24,6 +24,13 @@ PixelRect hudRegion(int width, int height);
 // most W/2, height min(100, H - 16).
 PixelRect legendRegion(int width, int height);
 
+// Which tick labels to write under a colour bar [x0, x1]: label k is centred on its tick x[k]
+// (clamped into the bar) and is width[k] wide. Every stride-th tick from the last (the largest
+// value) is labelled, with the smallest stride at which no two labels come closer than gap;
+// the ticks themselves are all drawn. Returns the indices, increasing.
+std::vector<std::size_t> visibleTickLabels(const std::vector<float>& x, const std::vector<float>& width, float x0,
+                                           float x1, float gap);
+
 struct LegendTick {
     double t = 0;      // position along the bar, 0..1
     std::string label;

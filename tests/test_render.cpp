@@ -294,6 +294,25 @@ TEST(RenderHud, DrawsInItsRegionOnly) {
     for (std::size_t k = 3; k < with.rgba.size(); k += 4) ASSERT_EQ(with.rgba[k], 255) << "alpha at byte " << k;
 }
 
+// The kinetic-energy bar has a tick a decade: on a narrow legend their labels ("1e-17" ...)
+// ran into each other. Only labels that fit are written, every k-th from the largest value.
+TEST(RenderHud, TickLabelsThatWouldOverlapAreThinnedKeepingTheLargest) {
+    std::vector<float> x, w(7, 30.0f);
+    for (int k = 0; k < 7; ++k) x.push_back(20.0f + 25.0f * k); // 25 px apart, 30 px labels
+    const auto kept = visibleTickLabels(x, w, 0.0f, 200.0f, 6.0f);
+    ASSERT_FALSE(kept.empty());
+    EXPECT_EQ(kept.back(), 6u);
+    EXPECT_EQ(kept, (std::vector<std::size_t>{0, 2, 4, 6})); // stride 2: 50 px apart
+    for (std::size_t q = 1; q < kept.size(); ++q) {
+        const float l0 = std::clamp(x[kept[q - 1]] - 15.0f, 0.0f, 170.0f), l1 = std::clamp(x[kept[q]] - 15.0f, 0.0f, 170.0f);
+        EXPECT_GE(l1, l0 + 30.0f + 6.0f) << q;
+    }
+    // Room for all: all are kept; one label alone: kept; none: none.
+    EXPECT_EQ(visibleTickLabels({0, 100, 200}, {30, 30, 30}, 0, 230, 6).size(), 3u);
+    EXPECT_EQ(visibleTickLabels({50}, {300}, 0, 100, 6), (std::vector<std::size_t>{0}));
+    EXPECT_TRUE(visibleTickLabels({}, {}, 0, 100, 6).empty());
+}
+
 TEST(RenderHud, LegendStaysInItsRegionInEveryView) {
     Frame f = threeDisks();
     f.vx = {1, 0, -1};
