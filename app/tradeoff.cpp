@@ -526,7 +526,9 @@ int writeReport(const Study& s, const TradeoffOptions& o, double elapsed) {
                             gnuplotQuote(fmt::format("grainscope tradeoff{}: N = {}, {} seeds (label: the setting)",
                                                      s.quick ? " --quick" : "", s.n0, ref.bx.at("failure_f_over_f0").n)));
         body += "set xlabel 'CPU seconds of the loading (mean over seeds)'\n";
-        body += "set ylabel '|Δ f_{fail}| / f_{fail}  (integrator: from t_c/200, protocol: from the reference)'\n"
+        body += std::string("set ylabel '|Δ f_{fail}| / f_{fail}  (") +
+                (finest_is_base ? "integrator: from t_c/200" : "from the reference; the reference from t_c/200") +
+                "; N: from N = " + std::to_string(s.n0) + " with FIRE, α ×16)'\n"
                 "set key top right\n";
         if (std::isfinite(sref.sd) && std::isfinite(f_ref))
             body += fmt::format("set arrow from graph 0, first {0} to graph 1, first {0} nohead dt 2 lc rgb '#909090'\n"
