@@ -39,7 +39,8 @@ steps_per_contact 50, load.alpha x1, dynamic preparation, the base N):
   integrator.scheme euler gear; load.alpha x4 x16 x64; prepare.method fire;
   N 1024 4096 16384 (full; --quick 256 1024) about FIRE and load.alpha x16.
 The full study runs 5 seeds of each biaxial setting but 2 of steps_per_contact 100 and 200,
-3 of N 4096 and 1 of N 16384 (about an hour on two cores); --quick runs all at --seeds.
+3 of N 4096 and 1 of N 16384: 2 h 20 min of CPU, 75-85 minutes on two cores here (--seeds 4:
+about an hour); --quick runs all at --seeds (about 1.5 minutes). Each case runs on one thread.
 Biaxial cases (biaxial_small.toml; --quick: biaxial_tiny.toml) are prepared once per seed and N
 with the reference settings (dynamic, or FIRE for prepare.method), and every setting loads a
 copy of that packing (resume --set). Integrator settings are also measured on the head-on pair
