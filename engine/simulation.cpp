@@ -695,9 +695,10 @@ void Simulation::deform() {
 // (those follow the relative velocities), only the normal overlaps: a touching pair's overlap
 // grows by (1 - s) dy^2 / d, so the elastic energy by kn delta (1 - s) dy^2 / d to first order
 // in (1 - s). Over the steps since the last check the factors s multiply to ly_now / ly_then,
-// and the sum V = sum kn delta dy^2 / d is taken now: W += -ln(ly_now / ly_then) V. V grows
-// under compression (and falls under extension) as the box moves, so its value at the end
-// of the interval books at least the work done: the balance stays an upper bound.
+// and the sum V = sum kn delta dy^2 / d is taken now: W += -ln(ly_now / ly_then) V. Booked
+// every step (checks.interval = 1) this is exact to first order; from the sum at each 100th
+// step it is off by the change of V over the interval (a few per cent of W in a rattling
+// packing, tests/test_kernels.cpp), inside the check's tolerance.
 void Simulation::accountBoxWork() {
     const auto& b = state_.box;
     if (!b.periodic || params_.periodic.erate_y == 0) return;
@@ -853,7 +854,7 @@ void Simulation::checkState() const {
         }
         std::ostringstream m, o;
         m << "mechanical energy " << e << " exceeds the initial energy plus the work of the "
-          << (state_.box.periodic ? "deforming box" : "walls") << " (" << allowed
+          << (state_.box.periodic ? "box" : "walls") << " (" << allowed
           << ") by more than checks.energy_tolerance = " << params_.checks.energy_tolerance
           << ": the integration is creating energy";
         if (p.size() > 0) m << " (the most energetic disk: " << p.id[hot] << ", kinetic energy " << Real(0.5) * hot_e << ")";
