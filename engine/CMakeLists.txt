@@ -9,6 +9,8 @@ add_library(grainscope_engine STATIC
   kernels.cpp
   parallel.cpp
   simulation_params.cpp
+  simulation_gear.cpp
+  simulation_checks.cpp
   observables.cpp
   analysis.cpp
   stiffness.cpp
