@@ -63,7 +63,7 @@ struct LoadParams {
     Real max_time = 150.0;      // stop after this much loading time
 };
 
-// The time integrator of disks (translation and rotation) and walls (engine/simulation.cpp):
+// The time integrator of disks (translation and rotation) and walls (engine/simulation.cpp; Gear in engine/simulation_gear.cpp):
 //   Verlet  velocity Verlet (kick-drift-kick), second order, symplectic
 //   Euler   symplectic Euler (kick-drift: v += dt F/m, then x += dt v), first order, symplectic
 //   Gear    Gear's sixth-value predictor-corrector (fifth-order Taylor predictor, one force
