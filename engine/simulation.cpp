@@ -180,24 +180,7 @@ void Simulation::predict() {
         }
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
-    Real m2 = 0, ref2 = 0;
-    for (int t = 0; t < threads_; ++t) {
-        const RangeMax& r = range_max_[t];
-        m2 = std::max(m2, r.v2);
-        ref2 = std::max(ref2, r.ref2);
-    }
-    max_step_disp2_ = m2 * dt * dt;
-    max_ref_disp2_ = ref2;
-    fastest_ = -1;
-    if (max_step_disp2_ > skin_ * skin_ || !(m2 == m2)) { // on the way to a failure: which disk
-        for (Index k = 0; k < n; ++k) {
-            const Real v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
-            if (v2 == m2 || !(v2 == v2)) {
-                fastest_ = p.id[k];
-                break;
-            }
-        }
-    }
+    collectRangeMax(dt);
     auto& w = state_.walls;
     if (w.present) {
         const Real im = 1 / params_.walls.mass;
@@ -206,6 +189,30 @@ void Simulation::predict() {
         w.x_right += dt * w.v_right;
         w.y_top += dt * w.v_top;
         state_.work -= dt * (w.f_applied_x * w.v_right + w.f_applied_y * w.v_top);
+    }
+}
+
+// The threads' largest speed and displacement since the last rebuild (range_max_, filled by
+// predict or predictGear) merged: the step's largest move, the largest since the rebuild, and,
+// on the way to a failure (a move past the skin, or NaN), the disk that made it.
+void Simulation::collectRangeMax(Real dt) {
+    Real m2 = 0, ref2 = 0;
+    for (int t = 0; t < threads_; ++t) {
+        m2 = std::max(m2, range_max_[t].v2);
+        ref2 = std::max(ref2, range_max_[t].ref2);
+    }
+    max_step_disp2_ = m2 * dt * dt;
+    max_ref_disp2_ = ref2;
+    fastest_ = -1;
+    if (max_step_disp2_ > skin_ * skin_ || !(m2 == m2)) {
+        const auto& p = state_.particles;
+        for (Index k = 0; k < p.size(); ++k) {
+            const Real v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
+            if (v2 == m2 || !(v2 == v2)) {
+                fastest_ = p.id[k];
+                break;
+            }
+        }
     }
 }
 

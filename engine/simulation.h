@@ -111,6 +111,7 @@ private:
     void predictGear();
     void correctGear();
     void initSchemeState(); // Gear's derivatives from the forces of now (or none for the others)
+    void collectRangeMax(Real dt); // after predict/predictGear: the largest moves, and the disk past the skin
     void updateNeighbors();
     void accountBoxWork(); // a deforming periodic box's work since the last check (before checkState)
     void computeForces(Real spring_dt, bool kick);

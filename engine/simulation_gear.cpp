@@ -138,23 +138,7 @@ void Simulation::predictGear() {
         }
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
-    Real m2 = 0, ref2 = 0;
-    for (int t = 0; t < threads_; ++t) {
-        m2 = std::max(m2, range_max_[t].v2);
-        ref2 = std::max(ref2, range_max_[t].ref2);
-    }
-    max_step_disp2_ = m2 * dt * dt;
-    max_ref_disp2_ = ref2;
-    fastest_ = -1;
-    if (max_step_disp2_ > skin_ * skin_ || !(m2 == m2)) {
-        for (Index k = 0; k < n; ++k) {
-            const Real v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k];
-            if (v2 == m2 || !(v2 == v2)) {
-                fastest_ = p.id[k];
-                break;
-            }
-        }
-    }
+    collectRangeMax(dt);
     auto& w = state_.walls;
     if (w.present) {
         walls_before_ = {w.x_right, w.y_top, w.f_applied_x, w.f_applied_y};
