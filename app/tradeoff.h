@@ -10,6 +10,8 @@
 //   tradeoff_cases.cpp  one case in a child process: the runs and the figures measured
 #pragma once
 
+#include "simulation.h"
+
 #include <string>
 #include <vector>
 
@@ -76,6 +78,16 @@ struct Study {
 Study makeStudy(const TradeoffOptions& o);
 int seedsFor(const Study& s, const Setting& st); // the seeds of a setting's biaxial cases
 std::string prepId(const Study& s, int setting, int seed);
+
+// A head-on collision of two disks (slots 0 and 1 on the x axis, disk 0 on the left) run to
+// the simulation's end: the restitution (the relative velocity after over the one before) and
+// the contact's duration, its ends interpolated between steps (the overlap's crossing of 0,
+// then the unclamped normal force's kn delta + gamma_n v_n). The trade study's pair case and
+// the schemes' tests measure with it.
+struct HeadOn {
+    Real restitution = 0, duration = 0;
+};
+HeadOn runHeadOn(Simulation& sim);
 
 // Runs case `c` in this process and writes DIR/cases/<id>.json; returns an exit code.
 int runCase(const Study& s, const Case& c, const std::string& dir);

@@ -70,25 +70,18 @@ double num(const json& j, const char* key) {
     return it != j.end() && it->is_number() ? it->get<double>() : std::nan("");
 }
 
-// Head-on collision of the scene's two disks: restitution and contact duration, the contact's
-// ends interpolated between steps (the overlap's crossing of 0, then the unclamped normal
-// force's), against the exact clamped spring-dashpot.
-json pairCase(const Study& s, const Setting& set) {
-    // Head on, the tangential force stays zero: friction off changes nothing but lets Gear run
-    // (the reader refuses it with friction).
-    std::vector<Override> sets = overridesOf(set.sets);
-    sets.push_back(parseOverride("contact.mu=0"));
-    SceneParams p = loadScene(s.scenes + "/pair_head_on.toml", sets);
-    p.integrator.threads = 1;
-    Simulation sim(p, makeInitialState(p));
+} // namespace
+
+HeadOn runHeadOn(Simulation& sim) {
     const auto& q0 = sim.state().particles;
-    const Real r = q0.r[0], m = q0.mass[0], v0 = std::abs(q0.vx[0] - q0.vx[1]);
-    const Real kn = p.contact.kn, gamma = p.contact.gamma_n, m_eff = m / 2;
+    const SceneParams& p = sim.params();
+    const Real rs = q0.r[0] + q0.r[1], v0 = std::abs(q0.vx[0] - q0.vx[1]);
+    const Real kn = p.contact.kn, gamma = p.contact.gamma_n;
     auto gapAndForce = [&](Real& delta, Real& f) {
         const auto& q = sim.state().particles;
         const Index a = q.id[0] == 0 ? 0 : 1, b = 1 - a;
-        delta = 2 * r - (q.x[b] - q.x[a]);
-        f = kn * delta + gamma * (q.vx[a] - q.vx[b]);
+        delta = rs - (q.x[b] - q.x[a]);
+        f = kn * delta + gamma * (q.vx[a] - q.vx[b]); // approach speed along the line of centres
     };
     Real d0, f0, t_start = -1, t_end = -1;
     gapAndForce(d0, f0);
@@ -105,7 +98,26 @@ json pairCase(const Study& s, const Setting& set) {
     }
     const auto& q = sim.state().particles;
     const Index a = q.id[0] == 0 ? 0 : 1, b = 1 - a;
-    const Real e = (q.vx[b] - q.vx[a]) / v0;
+    return {(q.vx[b] - q.vx[a]) / v0, t_end - t_start};
+}
+
+namespace {
+
+// Head-on collision of the scene's two disks (runHeadOn): restitution and contact duration
+// against the exact clamped spring-dashpot.
+json pairCase(const Study& s, const Setting& set) {
+    // Head on, the tangential force stays zero: friction off changes nothing but lets Gear run
+    // (the reader refuses it with friction).
+    std::vector<Override> sets = overridesOf(set.sets);
+    sets.push_back(parseOverride("contact.mu=0"));
+    SceneParams p = loadScene(s.scenes + "/pair_head_on.toml", sets);
+    p.integrator.threads = 1;
+    Simulation sim(p, makeInitialState(p));
+    const auto& q0 = sim.state().particles;
+    const Real m = q0.mass[0];
+    const Real kn = p.contact.kn, gamma = p.contact.gamma_n, m_eff = m / 2;
+    const HeadOn h = runHeadOn(sim);
+    const Real e = h.restitution;
     // Exact: F = 0 where tan(w t) = -2 beta w / (w0^2 - 2 beta^2), w t in (pi/2, pi].
     const Real w0 = std::sqrt(kn / m_eff), beta = gamma / (2 * m_eff), w = std::sqrt(w0 * w0 - beta * beta);
     const Real wt = kPi - std::atan2(2 * beta * w, w0 * w0 - 2 * beta * beta);
@@ -114,9 +126,9 @@ json pairCase(const Study& s, const Setting& set) {
     return {{"restitution", e},
             {"restitution_exact", e_exact},
             {"restitution_error", std::abs(e - e_exact) / e_exact},
-            {"duration", t_end - t_start},
+            {"duration", h.duration},
             {"duration_exact", t_exact},
-            {"duration_error", std::abs(t_end - t_start - t_exact) / t_exact},
+            {"duration_error", std::abs(h.duration - t_exact) / t_exact},
             {"dt", sim.dt()},
             {"steps", sim.state().step}};
 }

@@ -5,6 +5,7 @@
 #include "run_compare.h"
 #include "run_file.h"
 #include "scene_file.h"
+#include "tradeoff.h"
 
 #include <gtest/gtest.h>
 
@@ -31,30 +32,8 @@ Collision headOn(Scheme scheme, Real steps_per_contact, Real gamma = 0.19, Real 
     p.integrator.scheme = scheme;
     p.integrator.steps_per_contact = steps_per_contact;
     Simulation sim(p, makeInitialState(p));
-    auto gapAndForce = [&](Real& delta, Real& f) {
-        const auto& q = sim.state().particles;
-        const Index a = q.id[0] == 0 ? 0 : 1, b = 1 - a;
-        const Real d = q.x[b] - q.x[a];
-        delta = 2 * r - d;
-        const Real vn = q.vx[a] - q.vx[b]; // approach speed along the line of centres (> 0 approaching)
-        f = kn * delta + gamma * vn;
-    };
-    Real d0, f0, t_start = -1, t_end = -1;
-    gapAndForce(d0, f0);
-    while (!sim.done()) {
-        const Real t0 = sim.state().time;
-        sim.step();
-        const Real t1 = sim.state().time;
-        Real d1, f1;
-        gapAndForce(d1, f1);
-        if (t_start < 0 && d0 <= 0 && d1 > 0) t_start = t0 + (t1 - t0) * (-d0) / (d1 - d0);
-        if (t_start >= 0 && t_end < 0 && f0 > 0 && f1 <= 0 && d0 > -1) t_end = t0 + (t1 - t0) * f0 / (f0 - f1);
-        d0 = d1;
-        f0 = f1;
-    }
-    const auto& q = sim.state().particles;
-    const Index a = q.id[0] == 0 ? 0 : 1, b = 1 - a;
-    return {(q.vx[b] - q.vx[a]) / (2 * v), t_end - t_start, sim.dt()};
+    const tradeoff::HeadOn h = tradeoff::runHeadOn(sim); // the trade study's measurement
+    return {h.restitution, h.duration, sim.dt()};
 }
 
 const Real kMass = kPi * 0.01 * 0.01;
