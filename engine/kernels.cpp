@@ -3,11 +3,47 @@
 namespace gs::kernel {
 
 void buildRows(const PairList& c, Index n, PairScratch& s) {
-    s.row.assign(static_cast<std::size_t>(n) + 1, 0);
-    for (Index k = 0; k < c.size(); ++k) ++s.row[c.i[k] + 1];
-    for (Index a = 0; a < n; ++a) s.row[a + 1] += s.row[a];
+    const auto size = static_cast<std::size_t>(n) + 1;
+    const Index m = c.size();
+    s.row.assign(size, 0);
+    std::vector<Index> col(size, 0); // col[a] .. col[a + 1]: a's pairs as j, in by_j
+    for (Index k = 0; k < m; ++k) {
+        ++s.row[c.i[k] + 1];
+        ++col[c.j[k] + 1];
+    }
+    for (Index a = 0; a < n; ++a) {
+        s.row[a + 1] += s.row[a];
+        col[a + 1] += col[a];
+    }
+    std::vector<Index> by_j(static_cast<std::size_t>(m)), next(col.begin(), col.end() - 1);
+    for (Index k = 0; k < m; ++k) by_j[next[c.j[k]]++] = k; // stable: list order
+    // Within each chunk, the disks by their number of pairs (stable: slot order), and their
+    // shares in that order.
+    s.order.resize(static_cast<std::size_t>(n));
+    s.count.resize(static_cast<std::size_t>(n));
+    s.entry.resize(2 * static_cast<std::size_t>(m));
+    const Index chunks = (n + kSumChunk - 1) / kSumChunk;
+    s.chunk_entry.assign(static_cast<std::size_t>(chunks) + 1, 0);
+    Index t = 0;
+    std::vector<Index> sorted;
+    for (Index ch = 0; ch < chunks; ++ch) {
+        const Index b = ch * kSumChunk, e = std::min<Index>(b + kSumChunk, n);
+        auto pairs = [&](Index a) { return (s.row[a + 1] - s.row[a]) + (col[a + 1] - col[a]); };
+        sorted.resize(static_cast<std::size_t>(e - b));
+        for (Index a = b; a < e; ++a) sorted[static_cast<std::size_t>(a - b)] = a;
+        std::stable_sort(sorted.begin(), sorted.end(), [&](Index u, Index v) { return pairs(u) < pairs(v); });
+        s.chunk_entry[static_cast<std::size_t>(ch)] = t;
+        for (Index pos = b; pos < e; ++pos) {
+            const Index a = sorted[static_cast<std::size_t>(pos - b)];
+            s.order[static_cast<std::size_t>(pos)] = a;
+            s.count[static_cast<std::size_t>(pos)] = pairs(a);
+            for (Index u = col[a]; u < col[a + 1]; ++u) s.entry[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(m + by_j[u]);
+            for (Index k = s.row[a]; k < s.row[a + 1]; ++k) s.entry[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(k);
+        }
+    }
+    s.chunk_entry[static_cast<std::size_t>(chunks)] = t;
     s.version = c.version;
-    s.size = c.size();
+    s.size = m;
 }
 
 } // namespace gs::kernel

@@ -40,7 +40,6 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
                                               : defaultThreads(state_.particles.size(), reserved_threads);
     pool_ = WorkerPool::shared(threads_);
     pair_stats_.resize(threads_);
-    spills_.resize(threads_);
     touches_.resize(threads_);
     range_max_.resize(threads_);
     updateDrive(state_.time);
@@ -238,8 +237,10 @@ void Simulation::rebuildNeighbors(bool reorder) {
 // half kick. Reads x, v; writes f, v, pairs.
 void Simulation::computeForces(Real spring_dt, bool kick) {
     auto& c = state_.pairs;
-    if (scratch_.version != c.version || scratch_.size != c.size())
+    if (scratch_.version != c.version || scratch_.size != c.size()) {
         kernel::buildRows(c, state_.particles.size(), scratch_);
+        pair_forces_.resize(c.size());
+    }
     kernel::PairStats total;
     const auto t0 = Clock::now();
     if (params_.integrator.precision == Precision::Float)
@@ -274,14 +275,14 @@ void Simulation::pairPass(Real spring_dt, kernel::PairStats& total) {
     forEachRange(p.size(), [&](int t, Index a0, Index a1) {
         kernel::PairStats& st = pair_stats_[t];
         st = {};
-        kernel::Spill& sp = spills_[t];
+        kernel::PairForces& out = pair_forces_;
         const Index* row = scratch_.row.data();
         if (mu > 0) {
-            if (periodic) kernel::pairPass<T, true, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
-            else kernel::pairPass<T, true, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
+            if (periodic) kernel::pairPass<T, true, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
+            else kernel::pairPass<T, true, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
         } else {
-            if (periodic) kernel::pairPass<T, false, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
-            else kernel::pairPass<T, false, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, sp, st);
+            if (periodic) kernel::pairPass<T, false, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
+            else kernel::pairPass<T, false, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
         }
     });
     for (int t = 0; t < threads_; ++t) {
@@ -358,20 +359,22 @@ void Simulation::accumulatePass(bool kick) {
         in.c = drive_.particle_damping;
     }
     const bool friction = drive_.mu > 0, walls = state_.walls.present;
-    forEachRange(n, [&](int t, Index a0, Index a1) {
+    // Whole chunks of disks a thread: the sums of their pairs, then the rest of the pass.
+    const Index chunks = (n + kernel::kSumChunk - 1) / kernel::kSumChunk;
+    forEachRange(chunks, [&](int t, Index c0, Index c1) {
         auto& touches = touches_[t];
         touches.clear();
-        kernel::AccumulateInput mine = in;
-        // Shares of the ranges before this one (their pairs reaching into it), in range order.
-        for (int u = 0; u + 1 < t; ++u) kernel::accumulateSpill(p, spills_[u], a0, a1, friction);
-        mine.spill = t > 0 ? &spills_[t - 1] : nullptr;
         // Compile-time variants: friction (torques), walls, damping kind, kick.
         auto run = [&](auto fr, auto wl, auto kk) {
             constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
-            switch (damping) {
-            case kernel::Damping::None: kernel::accumulate<F, W, kernel::Damping::None, K>(p, mine, a0, a1, touches); break;
-            case kernel::Damping::Global: kernel::accumulate<F, W, kernel::Damping::Global, K>(p, mine, a0, a1, touches); break;
-            case kernel::Damping::Particle: kernel::accumulate<F, W, kernel::Damping::Particle, K>(p, mine, a0, a1, touches); break;
+            for (Index ch = c0; ch < c1; ++ch) {
+                kernel::sumChunk<F>(p, scratch_, pair_forces_, ch);
+                const Index a0 = ch * kernel::kSumChunk, a1 = std::min<Index>(a0 + kernel::kSumChunk, n);
+                switch (damping) {
+                case kernel::Damping::None: kernel::accumulate<F, W, kernel::Damping::None, K>(p, in, a0, a1, touches); break;
+                case kernel::Damping::Global: kernel::accumulate<F, W, kernel::Damping::Global, K>(p, in, a0, a1, touches); break;
+                case kernel::Damping::Particle: kernel::accumulate<F, W, kernel::Damping::Particle, K>(p, in, a0, a1, touches); break;
+                }
             }
         };
         using Y = std::true_type;

@@ -150,7 +150,7 @@ private:
     std::shared_ptr<WorkerPool> pool_;
     kernel::PairScratch scratch_;
     std::vector<kernel::PairStats> pair_stats_;
-    std::vector<kernel::Spill> spills_;
+    kernel::PairForces pair_forces_; // the pair pass's results, for the per-disk pass
     std::vector<std::vector<kernel::WallTouch>> touches_;
     struct RangeMax { Real v2 = 0, ref2 = 0; }; // largest speed and displacement, squared
     std::vector<RangeMax> range_max_;

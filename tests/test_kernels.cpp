@@ -63,21 +63,24 @@ void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real 
     const Real mu = friction ? 0.25 : 0, dt = 1e-5, max_ov = 0.04;
     PairList ref = s.c;
     kernel::PairStats st;
-    kernel::Spill spill;
     kernel::Geometry g;
     if (periodic) g = {s.box.lx, s.box.ly, 1 / s.box.lx, 1 / s.box.ly};
     const Index n = s.p.size();
     kernel::PairScratch rows;
     kernel::buildRows(s.c, n, rows);
+    kernel::PairForces out;
+    out.resize(s.c.size());
     const Index* row = rows.row.data();
-    if (friction && periodic) kernel::pairPass<double, true, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
-    if (friction && !periodic) kernel::pairPass<double, true, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
-    if (!friction && periodic) kernel::pairPass<double, false, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
-    if (!friction && !periodic) kernel::pairPass<double, false, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, spill, st);
-    EXPECT_TRUE(spill.fx.empty()) << "one range: nothing beyond it";
+    if (friction && periodic) kernel::pairPass<double, true, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
+    if (friction && !periodic) kernel::pairPass<double, true, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
+    if (!friction && periodic) kernel::pairPass<double, false, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
+    if (!friction && !periodic) kernel::pairPass<double, false, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
+    if (friction) kernel::sumPairs<true>(s.p, rows, out);
+    else kernel::sumPairs<false>(s.p, rows, out);
     // The serial scatter of the one-pair law, in list order.
     std::vector<Real> fx(n, 0), fy(n, 0), tq(n, 0);
     std::int64_t touching = 0, sliding = 0, over = 0, transitions[kTransitionCount] = {};
+    Real reset = 0;
     for (Index k = 0; k < ref.size(); ++k) {
         const Index a = ref.i[k], b = ref.j[k];
         Real dx = s.p.x[a] - s.p.x[b], dy = s.p.y[a] - s.p.y[b];
@@ -98,6 +101,7 @@ void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real 
             ft = f.ft;
             spring = f.spring;
             if (f.status == ContactStatus::Sliding) ++sliding;
+            reset += f.reset_energy;
             if (kin.delta - max_ov * std::min(s.p.r[a], s.p.r[b]) > 0) ++over;
             const Real px = f.fn * kin.nx - f.ft * kin.ny, py = f.fn * kin.ny + f.ft * kin.nx;
             fx[a] += px;
@@ -133,6 +137,13 @@ void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real 
     EXPECT_GT(over, 0);
     EXPECT_EQ(st.over, over);
     for (int t = 0; t < kTransitionCount; ++t) EXPECT_EQ(st.count[t], transitions[t]) << t;
+    // The cap's energy, summed in another order (lanes of blocks): equal to round-off.
+    if (friction) {
+        EXPECT_LT(reset, 0);
+        EXPECT_NEAR(st.reset_energy, reset, 1e-12 * std::abs(reset));
+    } else {
+        EXPECT_EQ(st.reset_energy, 0);
+    }
 }
 
 TEST(Kernels, FrictionalPairPassEqualsTheContactLawBitForBit) { expectKernelMatchesLaw(true, false); }
@@ -150,25 +161,31 @@ TEST(Kernels, ADiskWithMorePairsThanABlockIsDoneInPiecesInOrder) {
     expectKernelMatchesLaw(true, false, 2000, 0.3);
 }
 
-// Two ranges: the first's pairs reaching into the second go to its spill, and the sums
-// agree with one range to round-off (the spill is added after the second range's own pairs).
-TEST(Kernels, TwoRangesWithASpillAgreeWithOneRange) {
+// Two ranges: the pair pass of each half writes only its own pairs, and the per-disk sums
+// gather them in one fixed order: the halves give the forces of one range bit for bit.
+TEST(Kernels, TwoRangesGiveTheForcesOfOneRangeBitForBit) {
     Packed one = packed(600, false, 5), two = one;
     kernel::PairScratch rows;
     kernel::buildRows(two.c, two.p.size(), rows);
     kernel::PairStats st;
-    kernel::Spill s1, s2, s3;
+    kernel::PairForces f1, f2;
+    f1.resize(one.c.size());
+    f2.resize(two.c.size());
     const Index n = one.p.size(), h = n / 2;
     const Index* row = rows.row.data();
-    kernel::pairPass<double, true, false>(one.p, one.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, s1, st);
-    kernel::pairPass<double, true, false>(two.p, two.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, 0, h, s2, st);
-    kernel::pairPass<double, true, false>(two.p, two.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, h, n, s3, st);
-    EXPECT_FALSE(s2.fx.empty()) << "pairs of the first half reach into the second";
-    EXPECT_TRUE(s3.fx.empty());
-    kernel::accumulateSpill(two.p, s2, h, n, true);
+    Index across = 0; // pairs of the first half whose j is in the second
+    for (Index k = row[0]; k < row[h]; ++k) across += two.c.j[k] >= h;
+    EXPECT_GT(across, 0) << "pairs of the first half should reach into the second";
+    kernel::pairPass<double, true, false>(one.p, one.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, f1, st);
+    kernel::sumPairs<true>(one.p, rows, f1);
+    // The second half first: the order of the ranges does not matter.
+    kernel::pairPass<double, true, false>(two.p, two.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, h, n, f2, st);
+    kernel::pairPass<double, true, false>(two.p, two.c, row, ContactParams{}, 0.25, 1e-5, 1, {}, 0, h, f2, st);
+    kernel::sumPairs<true>(two.p, rows, f2);
     for (Index a = 0; a < n; ++a) {
-        ASSERT_NEAR(two.p.fx[a], one.p.fx[a], 1e-12 * (1 + std::abs(one.p.fx[a]))) << a;
-        ASSERT_NEAR(two.p.torque[a], one.p.torque[a], 1e-12 * (1 + std::abs(one.p.torque[a]))) << a;
+        ASSERT_EQ(two.p.fx[a], one.p.fx[a]) << a;
+        ASSERT_EQ(two.p.fy[a], one.p.fy[a]) << a;
+        ASSERT_EQ(two.p.torque[a], one.p.torque[a]) << a;
     }
 }
 
@@ -179,10 +196,11 @@ TEST(Kernels, FloatAgreesWithDoubleToFloatPrecision) {
     Packed s = packed(600, false, 3);
     Packed f = s;
     kernel::PairStats st;
-    kernel::Spill sp;
     const Index n = s.p.size();
     kernel::PairScratch rows;
     kernel::buildRows(s.c, n, rows);
+    kernel::PairForces sp;
+    sp.resize(s.c.size());
     kernel::pairPass<double, true, false>(s.p, s.c, rows.row.data(), ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, sp, st);
     kernel::pairPass<float, true, false>(f.p, f.c, rows.row.data(), ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, sp, st);
     int compared = 0;
@@ -228,7 +246,7 @@ void expectSameState(const State& a, const State& b) {
     EXPECT_EQ(a.transitions, b.transitions);
 }
 
-TEST(Threads, EachThreadCountReproducesItselfBitForBit) {
+TEST(Threads, EveryThreadCountGivesTheSerialResultBitForBit) {
     const Simulation one = denseRun(1), one_again = denseRun(1), two = denseRun(2), two_again = denseRun(2),
                      three = denseRun(3), three_again = denseRun(3);
     expectSameState(three.state(), three_again.state());
@@ -236,12 +254,9 @@ TEST(Threads, EachThreadCountReproducesItselfBitForBit) {
     EXPECT_EQ(three.threads(), 3);
     expectSameState(one.state(), one_again.state());
     expectSameState(two.state(), two_again.state());
-    // Other counts add the shares across a range boundary in another order: round-off only.
-    const auto& p1 = one.state().particles;
-    const auto& p3 = three.state().particles;
-    Real worst = 0;
-    for (Index k = 0; k < p1.size(); ++k) worst = std::max(worst, std::abs(p1.x[k] - p3.x[k]));
-    EXPECT_LT(worst, 1e-9);
+    // Every count adds each disk's pairs in the serial loop's order: the same state bit for bit.
+    expectSameState(one.state(), two.state());
+    expectSameState(one.state(), three.state());
     EXPECT_GT(one.state().pairs.rebuilds, 1) << "the run should rebuild its list on the way";
 }
 
