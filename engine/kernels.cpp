@@ -2,7 +2,8 @@
 
 namespace gs::kernel {
 
-void buildRows(const PairList& c, Index n, PairScratch& s) {
+void buildRows(const PairList& c, const Particles& p, PairScratch& s) {
+    const Index n = p.size();
     const auto size = static_cast<std::size_t>(n) + 1;
     const Index m = c.size();
     s.row.assign(size, 0);
@@ -42,6 +43,8 @@ void buildRows(const PairList& c, Index n, PairScratch& s) {
         }
     }
     s.chunk_entry[static_cast<std::size_t>(chunks)] = t;
+    s.inv_mass.resize(static_cast<std::size_t>(n));
+    for (Index a = 0; a < n; ++a) s.inv_mass[static_cast<std::size_t>(a)] = 1 / p.mass[a];
     s.version = c.version;
     s.size = m;
 }

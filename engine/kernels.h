@@ -44,6 +44,7 @@ constexpr Index kSumChunk = 64;
 // for its i is PairForces entry k, for its j entry size + k.
 struct PairScratch {
     std::vector<Index> row;
+    std::vector<Real> inv_mass;        // 1 / mass of each slot (the slots move with the list)
     std::vector<Index> order, count;   // by chunk, then by number of pairs
     std::vector<std::uint32_t> entry;  // the shares of order[0], order[1], ... (PairForces entries)
     std::vector<Index> chunk_entry;    // where each chunk's shares begin in entry
@@ -290,6 +291,7 @@ struct AccumulateInput {
     Real cx = 0, cy = 0;  // global damping: c_g V_cm (force per unit mass)
     Real c = 0;           // particle damping rate
     Real half_dt = 0;     // kick: v += half_dt f / m
+    const Real* inv_mass = nullptr; // 1 / m (PairScratch::inv_mass)
 };
 
 // Per-disk pass over the disks [a0, a1), whose fx, fy and torque hold the sums of their
@@ -304,6 +306,7 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
     Real* __restrict w = p.omega.data();
     const Real* __restrict r = p.r.data();
     const Real* __restrict mass = p.mass.data();
+    const Real* __restrict inv_mass = in.inv_mass;
     const Real* __restrict inertia = p.inertia.data();
     Real* __restrict fxo = p.fx.data();
     Real* __restrict fyo = p.fy.data();
@@ -343,7 +346,7 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
         fyo[a] = fy;
         tqo[a] = tq;
         if constexpr (Kick) {
-            const Real im = 1 / mass[a];
+            const Real im = inv_mass[a]; // 1 / mass[a]
             vx[a] += half_dt * fx * im;
             vy[a] += half_dt * fy * im;
             w[a] += half_dt * tq / inertia[a];
@@ -351,7 +354,7 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
     }
 }
 
-// The rows of the list and the order of the per-disk sums, for n disks.
-void buildRows(const PairList& c, Index n, PairScratch& s);
+// The rows of the list, the order of the per-disk sums and the inverse masses.
+void buildRows(const PairList& c, const Particles& p, PairScratch& s);
 
 } // namespace gs::kernel

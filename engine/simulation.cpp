@@ -142,6 +142,7 @@ void Simulation::updateDrive(Real t) {
 // Verlet's first half kick) or h = dt (symplectic Euler's kick). Reads f; writes v, x, work;
 // finds the fastest disk and the largest displacement since the last rebuild.
 void Simulation::predict() {
+    refreshScratch(); // its inverse masses
     auto& p = state_.particles;
     const Real h = params_.integrator.scheme == Scheme::Euler ? dt_ : Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
@@ -155,7 +156,7 @@ void Simulation::predict() {
         const Real* __restrict fx = p.fx.data();
         const Real* __restrict fy = p.fy.data();
         const Real* __restrict tq = p.torque.data();
-        const Real* __restrict m = p.mass.data();
+        const Real* __restrict inv_m = scratch_.inv_mass.data();
         const Real* __restrict in = p.inertia.data();
         const Real* __restrict xr = state_.pairs.x_ref.data();
         const Real* __restrict yr = state_.pairs.y_ref.data();
@@ -163,7 +164,7 @@ void Simulation::predict() {
         // above infinity), and integer maxima vectorise.
         std::int64_t m2 = 0, ref2 = 0;
         for (Index k = k0; k < k1; ++k) {
-            const Real im = 1 / m[k];
+            const Real im = inv_m[k]; // 1 / m[k]
             vx[k] += h * fx[k] * im;
             vy[k] += h * fy[k] * im;
             w[k] += h * tq[k] / in[k];
@@ -233,14 +234,20 @@ void Simulation::rebuildNeighbors(bool reorder) {
     max_ref_disp2_ = 0;
 }
 
+// What the kernels derive from the list and the slots (PairScratch), once per list.
+void Simulation::refreshScratch() {
+    const auto& c = state_.pairs;
+    if (scratch_.version == c.version && scratch_.size == c.size() &&
+        scratch_.inv_mass.size() == static_cast<std::size_t>(state_.particles.size()))
+        return;
+    kernel::buildRows(c, state_.particles, scratch_);
+    pair_forces_.resize(c.size());
+}
+
 // forces: pair contacts, wall contacts, preparation damping, and (kick) the disks' second
 // half kick. Reads x, v; writes f, v, pairs.
 void Simulation::computeForces(Real spring_dt, bool kick) {
-    auto& c = state_.pairs;
-    if (scratch_.version != c.version || scratch_.size != c.size()) {
-        kernel::buildRows(c, state_.particles.size(), scratch_);
-        pair_forces_.resize(c.size());
-    }
+    refreshScratch();
     kernel::PairStats total;
     const auto t0 = Clock::now();
     if (params_.integrator.precision == Precision::Float)
@@ -326,6 +333,7 @@ void Simulation::accumulatePass(bool kick) {
     in.walls = &state_.walls;
     in.contact = params_.contact;
     in.half_dt = Real(0.5) * dt_;
+    in.inv_mass = scratch_.inv_mass.data();
     kernel::Damping damping = kernel::Damping::None;
     if (drive_.global_damping > 0) {
         damping = kernel::Damping::Global;

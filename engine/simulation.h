@@ -117,6 +117,7 @@ private:
     void computeForces(Real spring_dt, bool kick);
     template <class T>
     void pairPass(Real spring_dt, kernel::PairStats& total);
+    void refreshScratch();
     void accumulatePass(bool kick);
     void integrate();
     void relax();

@@ -67,7 +67,7 @@ void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real 
     if (periodic) g = {s.box.lx, s.box.ly, 1 / s.box.lx, 1 / s.box.ly};
     const Index n = s.p.size();
     kernel::PairScratch rows;
-    kernel::buildRows(s.c, n, rows);
+    kernel::buildRows(s.c, s.p, rows);
     kernel::PairForces out;
     out.resize(s.c.size());
     const Index* row = rows.row.data();
@@ -154,7 +154,7 @@ TEST(Kernels, PeriodicFrictionlessPairPassEqualsTheContactLaw) { expectKernelMat
 TEST(Kernels, ADiskWithMorePairsThanABlockIsDoneInPiecesInOrder) {
     Packed s = packed(2000, false, 11, 0.3);
     kernel::PairScratch rows;
-    kernel::buildRows(s.c, s.p.size(), rows);
+    kernel::buildRows(s.c, s.p, rows);
     Index most = 0;
     for (Index a = 0; a < s.p.size(); ++a) most = std::max(most, rows.row[a + 1] - rows.row[a]);
     ASSERT_GT(most, kernel::kBlock) << "the big disk should have more pairs than a block";
@@ -166,7 +166,7 @@ TEST(Kernels, ADiskWithMorePairsThanABlockIsDoneInPiecesInOrder) {
 TEST(Kernels, TwoRangesGiveTheForcesOfOneRangeBitForBit) {
     Packed one = packed(600, false, 5), two = one;
     kernel::PairScratch rows;
-    kernel::buildRows(two.c, two.p.size(), rows);
+    kernel::buildRows(two.c, two.p, rows);
     kernel::PairStats st;
     kernel::PairForces f1, f2;
     f1.resize(one.c.size());
@@ -198,7 +198,7 @@ TEST(Kernels, FloatAgreesWithDoubleToFloatPrecision) {
     kernel::PairStats st;
     const Index n = s.p.size();
     kernel::PairScratch rows;
-    kernel::buildRows(s.c, n, rows);
+    kernel::buildRows(s.c, s.p, rows);
     kernel::PairForces sp;
     sp.resize(s.c.size());
     kernel::pairPass<double, true, false>(s.p, s.c, rows.row.data(), ContactParams{}, 0.25, 1e-5, 1, {}, 0, n, sp, st);
