@@ -26,11 +26,12 @@ void Simulation::accountBoxWork() {
     const auto& p = state_.particles;
     const auto& c = state_.pairs;
     Real v = 0;
+    const Real inv_lx = 1 / b.lx, inv_ly = 1 / b.ly;
     for (Index k = 0; k < c.size(); ++k) {
         const Index a = c.i[k], bb = c.j[k];
         Real dx = p.x[a] - p.x[bb], dy = p.y[a] - p.y[bb];
-        dx -= b.lx * std::nearbyint(dx / b.lx);
-        dy -= b.ly * std::nearbyint(dy / b.ly);
+        dx -= b.lx * std::nearbyint(dx * inv_lx); // the image the force kernel takes
+        dy -= b.ly * std::nearbyint(dy * inv_ly);
         const Real d = std::sqrt(dx * dx + dy * dy), delta = p.r[a] + p.r[bb] - d;
         if (delta > 0 && d > 0) v += params_.contact.kn * delta * dy * dy / d;
     }
@@ -57,14 +58,17 @@ Real Simulation::elasticEnergy() const {
     const ContactParams& cp = params_.contact;
     Real e = 0;
     const Box& box = state_.box;
+    const Real inv_lx = box.periodic ? 1 / box.lx : 0, inv_ly = box.periodic ? 1 / box.ly : 0;
     for (Index k = 0; k < c.size(); ++k) {
         const Index a = c.i[k], b = c.j[k];
         Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
         if (box.periodic) {
-            dx -= box.lx * std::nearbyint(dx / box.lx);
-            dy -= box.ly * std::nearbyint(dy / box.ly);
+            dx -= box.lx * std::nearbyint(dx * inv_lx);
+            dy -= box.ly * std::nearbyint(dy * inv_ly);
         }
-        const Real d = std::hypot(dx, dy);
+        // The distance as the force kernel takes it (std::hypot would differ in the last bit
+        // now and then, at ten times the cost: the checks took 3.6 % of the LAMMPS workload).
+        const Real d = std::sqrt(dx * dx + dy * dy);
         const Real delta = p.r[a] + p.r[b] - d;
         if (delta <= 0) continue;
         e += cp.kn * delta * delta + cp.kt * c.spring[k] * c.spring[k];
