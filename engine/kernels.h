@@ -206,37 +206,40 @@ inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactP
     return sliding;
 }
 
-// Pair pass of one thread: the pairs [row[a0], row[a1]) of the disks [a0, a1), into `out`.
+// State::reset_energy's share of the disks [a0, a1): in blocks of whole disks (at most
+// kBlock pairs; a disk with more is done in pieces), eight sums in fixed lanes each (they
+// vectorise, and a chain of adds per pair would cost a tenth of the pass), then added lane
+// by lane.
+inline Real resetEnergy(const Index* row, const PairForces& out, Index a0, Index a1) {
+    const Real* __restrict R = out.reset.data();
+    Real reset = 0;
+    Index d0 = a0;
+    while (d0 < a1) {
+        Index d1 = d0 + 1;
+        while (d1 < a1 && row[d1 + 1] - row[d0] <= kBlock) ++d1;
+        for (Index q0 = row[d0]; q0 < row[d1]; q0 += kBlock) {
+            const Index m = std::min(kBlock, row[d1] - q0);
+            Real lane[8] = {};
+            Index q = 0;
+            for (; q + 8 <= m; q += 8)
+                for (int l = 0; l < 8; ++l) lane[l] += R[q0 + q + l];
+            for (int l = 0; q + l < m; ++l) lane[l] += R[q0 + q + l];
+            for (int l = 0; l < 8; ++l) reset += lane[l];
+        }
+        d0 = d1;
+    }
+    return reset;
+}
+
+// Pair pass alone (the kernel tests): the pairs [row[a0], row[a1]) of the disks [a0, a1), into `out`.
 template <class T, bool Friction, bool Periodic>
 void pairPass(const Particles& p, PairList& c, const Index* row, const ContactParams& cp, Real mu, Real dt,
               Real max_overlap, const Geometry& g, Index a0, Index a1, PairForces& out, PairStats& st) {
     const Index k0 = row[a0], k1 = row[a1];
     const std::int64_t sliding =
         contactRange<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, k0, k1, out, st);
-    if constexpr (Friction) {
-        if (sliding == 0) return;
-        // State::reset_energy's share: in blocks of whole disks (at most kBlock pairs; a disk
-        // with more is done in pieces), eight sums in fixed lanes each (they vectorise, and a
-        // chain of adds per pair would cost a tenth of the pass), then added lane by lane.
-        const Real* __restrict R = out.reset.data();
-        Real reset = 0;
-        Index d0 = a0;
-        while (d0 < a1) {
-            Index d1 = d0 + 1;
-            while (d1 < a1 && row[d1 + 1] - row[d0] <= kBlock) ++d1;
-            for (Index q0 = row[d0]; q0 < row[d1]; q0 += kBlock) {
-                const Index m = std::min(kBlock, row[d1] - q0);
-                Real lane[8] = {};
-                Index q = 0;
-                for (; q + 8 <= m; q += 8)
-                    for (int l = 0; l < 8; ++l) lane[l] += R[q0 + q + l];
-                for (int l = 0; q + l < m; ++l) lane[l] += R[q0 + q + l];
-                for (int l = 0; l < 8; ++l) reset += lane[l];
-            }
-            d0 = d1;
-        }
-        st.reset_energy += reset;
-    }
+    if constexpr (Friction)
+        if (sliding > 0) st.reset_energy += resetEnergy(row, out, a0, a1);
 }
 
 // The disks of chunk `chunk`: fx, fy and torque set to the sums of their pairs, in the order
@@ -352,6 +355,58 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
             w[a] += half_dt * tq / inertia[a];
         }
     }
+}
+
+// The per-disk work of one chunk once all its pairs are done: the sums of its disks' pairs,
+// then the walls, the damping and the kick. Chosen once per step (a pointer, so that the
+// pair pass is not instantiated for every variant of the per-disk pass).
+using ChunkFinish = void (*)(Particles&, const PairScratch&, const PairForces&, const AccumulateInput&, Index chunk,
+                             std::vector<WallTouch>&);
+
+template <bool Friction, bool HasWalls, Damping D, bool Kick>
+void finishChunk(Particles& p, const PairScratch& s, const PairForces& f, const AccumulateInput& in, Index chunk,
+                 std::vector<WallTouch>& touches) {
+    sumChunk<Friction>(p, s, f, chunk);
+    const Index a0 = chunk * kSumChunk, a1 = std::min<Index>(a0 + kSumChunk, p.size());
+    accumulate<Friction, HasWalls, D, Kick>(p, in, a0, a1, touches);
+}
+
+// The force pass of one thread, over the chunks [c0, c1) of disks and the pairs whose i is
+// theirs: the contact law in runs of whole vectors (multiples of 8 pairs), and each chunk's
+// per-disk work (`finish`) as soon as all its pairs are done, while its shares are still in
+// the cache (at a million disks they would otherwise come back from memory). A pair (i, j)
+// has j > i, so the pairs still to come never read a finished chunk's disks. A chunk marked
+// in `deferred` holds a disk that pairs of another thread's range read (as their j): it is
+// finished after all threads are done (the caller's second stage); no `deferred` leaves every
+// chunk to that stage.
+template <class T, bool Friction, bool Periodic>
+void forcePass(Particles& p, PairList& c, const PairScratch& ps, const ContactParams& cp, Real mu, Real dt,
+               Real max_overlap, const Geometry& g, Index c0, Index c1, const char* deferred, PairForces& out,
+               PairStats& st, ChunkFinish finish, const AccumulateInput& in, std::vector<WallTouch>& touches) {
+    if (c1 <= c0) return;
+    const Index n = p.size();
+    const Index* row = ps.row.data();
+    auto chunkEnd = [n](Index ch) { return std::min<Index>((ch + 1) * kSumChunk, n); };
+    const Index a0 = c0 * kSumChunk, a1 = chunkEnd(c1 - 1);
+    const Index k0 = row[a0], k1 = row[a1];
+    Index done = k0, next = c0; // pairs done; the next chunk to finish
+    std::int64_t sliding = 0;
+    if (!deferred) { // every chunk left to the second stage: the pairs in one run
+        sliding = contactRange<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, k0, k1, out, st);
+        c1 = c0;
+    }
+    for (Index ch = c0; ch < c1; ++ch) {
+        const Index want = row[chunkEnd(ch)];
+        const Index upto = ch + 1 == c1 ? k1 : k0 + (want - k0) / 8 * 8;
+        if (upto > done) {
+            sliding += contactRange<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, done, upto, out, st);
+            done = upto;
+        }
+        for (; next < c1 && row[chunkEnd(next)] <= done; ++next)
+            if (!deferred[next]) finish(p, ps, out, in, next, touches);
+    }
+    if constexpr (Friction)
+        if (sliding > 0) st.reset_energy += resetEnergy(row, out, a0, a1);
 }
 
 // The rows of the list, the order of the per-disk sums and the inverse masses.

@@ -234,6 +234,9 @@ void Simulation::rebuildNeighbors(bool reorder) {
     max_ref_disp2_ = 0;
 }
 
+// With more than one thread, the force pass finishes chunks itself only from this many disks.
+constexpr Index kFinishInPassFrom = 65536;
+
 // What the kernels derive from the list and the slots (PairScratch), once per list.
 void Simulation::refreshScratch() {
     const auto& c = state_.pairs;
@@ -242,18 +245,47 @@ void Simulation::refreshScratch() {
         return;
     kernel::buildRows(c, state_.particles, scratch_);
     pair_forces_.resize(c.size());
+    // The chunks holding a disk that a pair of another thread's range reads (as its j): the
+    // force pass leaves them to the second stage.
+    const Index n = state_.particles.size();
+    const Index chunks = (n + kernel::kSumChunk - 1) / kernel::kSumChunk;
+    deferred_.assign(static_cast<std::size_t>(chunks), 0);
+    deferred_any_ = deferred_all_ = false;
+    if (threads_ > 1 && n < kFinishInPassFrom) {
+        // Small enough for the shares to stay in the cache between the stages: every chunk in
+        // the second stage, which keeps the threads' loads even (measured 4 % faster at 16384
+        // disks on two threads; at 262144 and more the pass's finishing is 5 to 15 % faster).
+        std::fill(deferred_.begin(), deferred_.end(), 1);
+        deferred_any_ = deferred_all_ = chunks > 0;
+    } else if (threads_ > 1) {
+        std::vector<int> owner(static_cast<std::size_t>(chunks));
+        for (int t = 0; t < threads_; ++t) {
+            std::int64_t b, e;
+            splitRange(chunks, threads_, t, b, e);
+            for (std::int64_t ch = b; ch < e; ++ch) owner[static_cast<std::size_t>(ch)] = t;
+        }
+        for (Index k = 0; k < c.size(); ++k) {
+            const auto ci = static_cast<std::size_t>(c.i[k] / kernel::kSumChunk);
+            const auto cj = static_cast<std::size_t>(c.j[k] / kernel::kSumChunk);
+            if (owner[ci] != owner[cj]) deferred_[cj] = 1;
+        }
+        deferred_any_ = std::find(deferred_.begin(), deferred_.end(), 1) != deferred_.end();
+    }
 }
 
 // forces: pair contacts, wall contacts, preparation damping, and (kick) the disks' second
-// half kick. Reads x, v; writes f, v, pairs.
+// half kick. Reads x, v; writes f, v, pairs. One stage does the pairs and, chunk by chunk as
+// their pairs are done, the per-disk work; a second finishes the chunks whose disks pairs of
+// other threads' ranges read (none with one thread).
 void Simulation::computeForces(Real spring_dt, bool kick) {
     refreshScratch();
+    const kernel::ChunkFinish finish = prepareFinish(kick); // before any kick: global damping reads v
     kernel::PairStats total;
     const auto t0 = Clock::now();
     if (params_.integrator.precision == Precision::Float)
-        pairPass<float>(spring_dt, total);
+        forcePass<float>(spring_dt, finish, total);
     else
-        pairPass<double>(spring_dt, total);
+        forcePass<double>(spring_dt, finish, total);
     profile_.pairs += secondsSince(t0);
     state_.reset_energy += total.reset_energy;
     for (int t = 0; t < kTransitionCount; ++t) {
@@ -262,11 +294,11 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     }
     max_overlap_excess_ = 0;
     if (total.over > 0) findWorstPair(); // sets max_overlap_excess_ > 0
-    accumulatePass(kick);
+    finishDeferred(finish);
 }
 
 template <class T>
-void Simulation::pairPass(Real spring_dt, kernel::PairStats& total) {
+void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::PairStats& total) {
     auto& p = state_.particles;
     auto& c = state_.pairs;
     const ContactParams& cp = params_.contact;
@@ -279,17 +311,22 @@ void Simulation::pairPass(Real spring_dt, kernel::PairStats& total) {
         g.inv_lx = 1 / g.lx;
         g.inv_ly = 1 / g.ly;
     }
-    forEachRange(p.size(), [&](int t, Index a0, Index a1) {
+    const Index chunks = (p.size() + kernel::kSumChunk - 1) / kernel::kSumChunk;
+    const char* d = deferred_all_ ? nullptr : deferred_.data();
+    forEachRange(chunks, [&](int t, Index c0, Index c1) {
         kernel::PairStats& st = pair_stats_[t];
         st = {};
+        auto& touches = touches_[t];
+        touches.clear();
         kernel::PairForces& out = pair_forces_;
-        const Index* row = scratch_.row.data();
+        const kernel::PairScratch& ps = scratch_;
+        const kernel::AccumulateInput& in = accumulate_in_;
         if (mu > 0) {
-            if (periodic) kernel::pairPass<T, true, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
-            else kernel::pairPass<T, true, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
+            if (periodic) kernel::forcePass<T, true, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
+            else kernel::forcePass<T, true, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
         } else {
-            if (periodic) kernel::pairPass<T, false, true>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
-            else kernel::pairPass<T, false, false>(p, c, row, cp, mu, spring_dt, max_ov, g, a0, a1, out, st);
+            if (periodic) kernel::forcePass<T, false, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
+            else kernel::forcePass<T, false, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
         }
     });
     for (int t = 0; t < threads_; ++t) {
@@ -326,10 +363,13 @@ namespace {
 constexpr std::int64_t kReduceChunk = 8192;
 }
 
-void Simulation::accumulatePass(bool kick) {
+// The per-disk pass's input for this step (global damping: the momentum before any kick) and
+// its compile-time variant: friction (torques), walls, damping kind, kick.
+kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
     auto& p = state_.particles;
     const Index n = p.size();
-    kernel::AccumulateInput in;
+    kernel::AccumulateInput& in = accumulate_in_;
+    in = {};
     in.walls = &state_.walls;
     in.contact = params_.contact;
     in.half_dt = Real(0.5) * dt_;
@@ -367,37 +407,42 @@ void Simulation::accumulatePass(bool kick) {
         in.c = drive_.particle_damping;
     }
     const bool friction = drive_.mu > 0, walls = state_.walls.present;
-    // Whole chunks of disks a thread: the sums of their pairs, then the rest of the pass.
-    const Index chunks = (n + kernel::kSumChunk - 1) / kernel::kSumChunk;
-    forEachRange(chunks, [&](int t, Index c0, Index c1) {
-        auto& touches = touches_[t];
-        touches.clear();
-        // Compile-time variants: friction (torques), walls, damping kind, kick.
-        auto run = [&](auto fr, auto wl, auto kk) {
-            constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
-            for (Index ch = c0; ch < c1; ++ch) {
-                kernel::sumChunk<F>(p, scratch_, pair_forces_, ch);
-                const Index a0 = ch * kernel::kSumChunk, a1 = std::min<Index>(a0 + kernel::kSumChunk, n);
-                switch (damping) {
-                case kernel::Damping::None: kernel::accumulate<F, W, kernel::Damping::None, K>(p, in, a0, a1, touches); break;
-                case kernel::Damping::Global: kernel::accumulate<F, W, kernel::Damping::Global, K>(p, in, a0, a1, touches); break;
-                case kernel::Damping::Particle: kernel::accumulate<F, W, kernel::Damping::Particle, K>(p, in, a0, a1, touches); break;
-                }
-            }
-        };
-        using Y = std::true_type;
-        using N = std::false_type;
-        if (friction) {
-            if (walls) kick ? run(Y{}, Y{}, Y{}) : run(Y{}, Y{}, N{});
-            else kick ? run(Y{}, N{}, Y{}) : run(Y{}, N{}, N{});
-        } else {
-            if (walls) kick ? run(N{}, Y{}, Y{}) : run(N{}, Y{}, N{});
-            else kick ? run(N{}, N{}, Y{}) : run(N{}, N{}, N{});
+    auto pick = [damping](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
+        constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
+        switch (damping) {
+        case kernel::Damping::Global: return &kernel::finishChunk<F, W, kernel::Damping::Global, K>;
+        case kernel::Damping::Particle: return &kernel::finishChunk<F, W, kernel::Damping::Particle, K>;
+        default: return &kernel::finishChunk<F, W, kernel::Damping::None, K>;
         }
-    });
+    };
+    using Y = std::true_type;
+    using N = std::false_type;
+    if (friction) {
+        if (walls) return kick ? pick(Y{}, Y{}, Y{}) : pick(Y{}, Y{}, N{});
+        return kick ? pick(Y{}, N{}, Y{}) : pick(Y{}, N{}, N{});
+    }
+    if (walls) return kick ? pick(N{}, Y{}, Y{}) : pick(N{}, Y{}, N{});
+    return kick ? pick(N{}, N{}, Y{}) : pick(N{}, N{}, N{});
+}
+
+// The chunks the force pass left (their disks are read by pairs of other threads' ranges),
+// then the wall totals.
+void Simulation::finishDeferred(kernel::ChunkFinish finish) {
+    auto& p = state_.particles;
+    if (deferred_any_) {
+        const Index chunks = (p.size() + kernel::kSumChunk - 1) / kernel::kSumChunk;
+        forEachRange(chunks, [&](int t, Index c0, Index c1) {
+            for (Index ch = c0; ch < c1; ++ch)
+                if (deferred_[static_cast<std::size_t>(ch)]) finish(p, scratch_, pair_forces_, accumulate_in_, ch, touches_[t]);
+        });
+    }
     auto& w = state_.walls;
     if (!w.present) return;
-    // Wall totals over the touching disks in slot order (the others add exact zeros).
+    // Wall totals over the touching disks in slot order (the others add exact zeros); the
+    // deferred chunks came last, so put them back in order first.
+    if (deferred_any_)
+        for (auto& t : touches_)
+            std::sort(t.begin(), t.end(), [](const kernel::WallTouch& u, const kernel::WallTouch& v) { return u.slot < v.slot; });
     Real fl = 0, fr = 0, fb = 0, ft = 0;
     for (int t = 0; t < threads_; ++t)
         for (const auto& q : touches_[t]) {

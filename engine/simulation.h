@@ -41,7 +41,8 @@ public:
 // Wall-clock seconds spent in each stage.
 struct StepProfile {
     double predict = 0, neighbors = 0, forces = 0, integrate = 0, checks = 0;
-    double pairs = 0; // the pair pass, part of forces (the rest: sums per disk, walls, damping, kick)
+    double pairs = 0; // the force pass: pairs and, chunk by chunk, the disks' sums, walls, damping, kick
+                      // (part of forces; the rest: the chunks left to a second stage, the wall totals)
     std::int64_t steps = 0;
 };
 
@@ -116,9 +117,10 @@ private:
     void accountBoxWork(); // a deforming periodic box's work since the last check (before checkState)
     void computeForces(Real spring_dt, bool kick);
     template <class T>
-    void pairPass(Real spring_dt, kernel::PairStats& total);
+    void forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::PairStats& total);
     void refreshScratch();
-    void accumulatePass(bool kick);
+    kernel::ChunkFinish prepareFinish(bool kick);
+    void finishDeferred(kernel::ChunkFinish finish);
     void integrate();
     void relax();
     void deform();
@@ -152,6 +154,9 @@ private:
     kernel::PairScratch scratch_;
     std::vector<kernel::PairStats> pair_stats_;
     kernel::PairForces pair_forces_; // the pair pass's results, for the per-disk pass
+    kernel::AccumulateInput accumulate_in_; // the per-disk pass's input of this step
+    std::vector<char> deferred_;     // per chunk: finished in the second stage (refreshScratch)
+    bool deferred_any_ = false, deferred_all_ = false;
     std::vector<std::vector<kernel::WallTouch>> touches_;
     struct RangeMax { Real v2 = 0, ref2 = 0; }; // largest speed and displacement, squared
     std::vector<RangeMax> range_max_;

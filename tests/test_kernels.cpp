@@ -260,6 +260,32 @@ TEST(Threads, EveryThreadCountGivesTheSerialResultBitForBit) {
     EXPECT_GT(one.state().pairs.rebuilds, 1) << "the run should rebuild its list on the way";
 }
 
+// From 65536 disks on, the force pass finishes each chunk as soon as its pairs are done and
+// leaves to the second stage only the chunks that other threads' pairs read: still the
+// serial result, bit for bit.
+TEST(Threads, ChunksFinishedInTheForcePassGiveTheSerialResultBitForBit) {
+    // A square lattice of 265 x 265 disks squeezed by 4 % with random velocities and spins.
+    auto run = [](int threads) {
+        Random lat(8);
+        std::vector<test::Disk> disks;
+        for (int iy = 0; iy < 265; ++iy)
+            for (int ix = 0; ix < 265; ++ix)
+                disks.push_back({ix * 0.0192, iy * 0.0192, 0.01 * lat.uniform(0.99, 1.0), lat.uniform(-0.05, 0.05),
+                                 lat.uniform(-0.05, 0.05), lat.uniform(-5, 5)});
+        SceneParams p = test::freeScene(disks);
+        p.contact.mu = 0.25;
+        p.integrator.threads = threads;
+        p.checks.max_overlap = 1;
+        Simulation sim(p, makeInitialState(p));
+        for (int k = 0; k < 20; ++k) sim.step();
+        return sim;
+    };
+    const Simulation one = run(1), two = run(2), three = run(3);
+    ASSERT_GE(one.state().particles.size(), 65536);
+    expectSameState(one.state(), two.state());
+    expectSameState(one.state(), three.state());
+}
+
 TEST(Threads, ResumeFromACopiedStateContinuesBitIdenticallyWithTwoThreads) {
     Simulation whole = denseRun(2, 3000, 100);
     Simulation first = denseRun(2, 3000, 50);
