@@ -35,7 +35,7 @@ LMP="$WORK/lammps_warm.h5"; BIAX="$WORK/biaxial_4096.h5"
 
 echo "## The step, stage by stage (ns per particle-step, medians of $REPS; wall time)"
 echo
-echo "| state | threads | precision | total | predict | neighbours | pairs (law + sums) | per disk (walls, damping, kick) | rest | particle-steps/s |"
+echo "| state | threads | precision | total | predict | neighbours | force pass (pairs; per-disk work where finished in it) | per disk (second stage) | rest | particle-steps/s |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
 for state in "$LMP:LAMMPS workload, N = 16384, periodic" "$BIAX:biaxial loading, N = 4096, walls"; do
   file=${state%%:*}; name=${state#*:}
