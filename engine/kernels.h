@@ -1,17 +1,19 @@
 // The force kernels of the step, specialised at compile time for what a phase models.
 //
-// The pair pass runs the contact law over a range of the list as one straight-line loop
-// with selects instead of branches, on doubles (or floats) only, so that the compiler
-// vectorises it (gathers of the two disks). It writes each pair's force and torques to
-// arrays parallel to the list (PairForces) and counts the pairs' status transitions in the
-// same loop. The per-disk pass then gathers each disk's sum from those arrays, in the order
-// of the plain serial scatter loop (first the pairs where the disk is j, then those where it
-// is i, each in list order), adds the walls and the preparation damping, and gives the
-// second half kick. Forces skipped by nothing and added in one fixed order: every thread
-// count gives the results of the serial loop bit for bit.
+// The contact law runs over a range of the list as one straight-line loop with selects
+// instead of branches, on doubles (or floats) only, so that the compiler vectorises it
+// (gathers of the two disks). It writes each pair's shares (the force on i, its opposite
+// for j, the two torques) to arrays parallel to the list (PairForces); a second short loop
+// sets the statuses and counts their transitions. The per-disk work then takes each disk's
+// sum from those arrays in the order of the plain serial scatter loop (first the pairs where
+// the disk is j, then those where it is i, each in list order), adds the walls and the
+// preparation damping, and gives the second half kick. Every force is added in one fixed
+// order: every thread count gives the results of the serial loop bit for bit.
 //
-// Threads own contiguous ranges of disks: the pair pass takes the pairs whose i is theirs
-// (the list is sorted by i), the per-disk pass their disks, after all pairs are done.
+// The force pass (forcePass) does the per-disk work of each 64-disk chunk as soon as all the
+// chunk's pairs are done, while its shares are in the cache; threads own runs of chunks and
+// the pairs whose i is theirs (the list is sorted by i), and a chunk whose disks other
+// threads' pairs read waits for a second stage after all pairs are done.
 //
 // Internal to the engine (simulation.cpp and the kernel tests).
 #pragma once
