@@ -160,9 +160,7 @@ void Simulation::predict() {
         const Real* __restrict in = p.inertia.data();
         const Real* __restrict xr = state_.pairs.x_ref.data();
         const Real* __restrict yr = state_.pairs.y_ref.data();
-        // Maxima as integers: the bits of a double >= 0 order as the number does (and NaN
-        // above infinity), and integer maxima vectorise.
-        std::int64_t m2 = 0, ref2 = 0;
+        std::int64_t m2 = 0, ref2 = 0; // as integers (trackLargestMove)
         for (Index k = k0; k < k1; ++k) {
             const Real im = inv_m[k]; // 1 / m[k]
             vx[k] += h * fx[k] * im;
@@ -171,12 +169,7 @@ void Simulation::predict() {
             x[k] += dt * vx[k];
             y[k] += dt * vy[k];
             th[k] += dt * w[k];
-            const Real v2 = vx[k] * vx[k] + vy[k] * vy[k];
-            const Real ex = x[k] - xr[k], ey = y[k] - yr[k];
-            const Real e2 = ex * ex + ey * ey;
-            const std::int64_t bv = std::bit_cast<std::int64_t>(v2), be = std::bit_cast<std::int64_t>(e2);
-            m2 = bv > m2 ? bv : m2;
-            ref2 = be > ref2 ? be : ref2;
+            trackLargestMove(vx[k], vy[k], x[k] - xr[k], y[k] - yr[k], m2, ref2);
         }
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });

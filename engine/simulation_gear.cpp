@@ -129,12 +129,7 @@ void Simulation::predictGear() {
         const Real* __restrict yr = state_.pairs.y_ref.data();
         std::int64_t m2 = 0, ref2 = 0;
         for (Index k = k0; k < k1; ++k) {
-            const Real v2 = vx[k] * vx[k] + vy[k] * vy[k];
-            const Real ex = x[k] - xr[k], ey = y[k] - yr[k];
-            const Real e2 = ex * ex + ey * ey;
-            const std::int64_t bv = std::bit_cast<std::int64_t>(v2), be = std::bit_cast<std::int64_t>(e2);
-            m2 = bv > m2 ? bv : m2;
-            ref2 = be > ref2 ? be : ref2;
+            trackLargestMove(vx[k], vy[k], x[k] - xr[k], y[k] - yr[k], m2, ref2);
         }
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });

@@ -6,6 +6,9 @@
 #include "parallel.h"
 #include "simulation.h"
 
+#include <bit>
+#include <cstdint>
+
 namespace gs {
 
 template <class F>
@@ -16,6 +19,17 @@ void Simulation::forEachRange(std::int64_t n, F&& fn) {
         splitRange(n, parts, t, b, e);
         fn(t, static_cast<Index>(b), static_cast<Index>(e));
     });
+}
+
+// One disk's share of the step's largest speed and displacement since the rebuild (predict,
+// predictGear): maxima as integers, since the bits of a double >= 0 order as the number does
+// (and NaN above infinity), and integer maxima vectorise.
+inline void trackLargestMove(Real vx, Real vy, Real ex, Real ey, std::int64_t& m2, std::int64_t& ref2) {
+    const Real v2 = vx * vx + vy * vy;
+    const Real e2 = ex * ex + ey * ey;
+    const std::int64_t bv = std::bit_cast<std::int64_t>(v2), be = std::bit_cast<std::int64_t>(e2);
+    m2 = bv > m2 ? bv : m2;
+    ref2 = be > ref2 ? be : ref2;
 }
 
 } // namespace gs
