@@ -20,15 +20,17 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <exception>
 #include <string>
 #include <vector>
 
 using namespace gs;
 
 int main(int argc, char** argv) {
-    if (argc < 2) {
-        std::fprintf(stderr, "usage: %s RUN.h5 [--steps K] [--reps R] [--threads T] [--float] [--skin S]\n", argv[0]);
-        return 2;
+    const char* usage = "usage: %s RUN.h5 [--steps K] [--reps R] [--threads T] [--float] [--skin S]\n";
+    if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+        std::fprintf(argc < 2 ? stderr : stdout, usage, argv[0]);
+        return argc < 2 ? 2 : 0;
     }
     const std::string path = argv[1];
     int steps = 2000, reps = 5, threads = 1;
@@ -43,16 +45,24 @@ int main(int argc, char** argv) {
         else if (a == "--skin" && k + 1 < argc) skin = std::atof(argv[++k]);
         else {
             std::fprintf(stderr, "unknown argument %s\n", a.c_str());
+            std::fprintf(stderr, usage, argv[0]);
             return 2;
         }
+    }
+    if (steps < 1 || reps < 1 || threads < 1) {
+        std::fprintf(stderr, "--steps, --reps and --threads must be at least 1 (got %d, %d, %d)\n", steps, reps, threads);
+        return 2;
     }
     h5::silenceErrors();
     SceneParams scene;
     State st;
-    {
+    try {
         h5::Handle f = h5::openFile(path, false);
         scene = parseScene(readSceneText(f, path), path + ":/scene");
         st = readCheckpoint(f);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "%s: %s\n", path.c_str(), e.what());
+        return 2;
     }
     scene.integrator.threads = threads;
     if (single) scene.integrator.precision = Precision::Float;
