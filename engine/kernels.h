@@ -78,7 +78,7 @@ struct PairForces {
 struct PairStats {
     std::int64_t count[kTransitionCount] = {};
     std::int64_t over = 0; // pairs overlapping beyond checks.max_overlap
-    Real reset_energy = 0; // sum of the pairs' PairForce::reset_energy, in list order
+    Real reset_energy = 0; // sum of the pairs' PairForce::reset_energy (resetEnergy's order)
 };
 
 struct Geometry {
@@ -208,27 +208,36 @@ inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactP
     return sliding;
 }
 
-// State::reset_energy's share of the disks [a0, a1): in blocks of whole disks (at most
-// kBlock pairs; a disk with more is done in pieces), eight sums in fixed lanes each (they
-// vectorise, and a chain of adds per pair would cost a tenth of the pass), then added lane
-// by lane.
-inline Real resetEnergy(const Index* row, const PairForces& out, Index a0, Index a1) {
-    const Real* __restrict R = out.reset.data();
-    Real reset = 0;
+// State::reset_energy's share of the disks [a0, a1) is summed in pieces: blocks of whole
+// disks of at most kBlock pairs (a disk with more is cut into pieces of kBlock), each summed
+// in eight fixed lanes (pair q of a piece starting at q0 in lane (q - q0) % 8, in list
+// order), the lanes then added in turn: the order of its sums since the kernels were first
+// vectorised. resetPieces gives the pieces' bounds (derived from the rows once per list).
+inline void resetPieces(const Index* row, Index a0, Index a1, std::vector<Index>& bounds) {
+    bounds.clear();
     Index d0 = a0;
     while (d0 < a1) {
         Index d1 = d0 + 1;
         while (d1 < a1 && row[d1 + 1] - row[d0] <= kBlock) ++d1;
-        for (Index q0 = row[d0]; q0 < row[d1]; q0 += kBlock) {
-            const Index m = std::min(kBlock, row[d1] - q0);
-            Real lane[8] = {};
-            Index q = 0;
-            for (; q + 8 <= m; q += 8)
-                for (int l = 0; l < 8; ++l) lane[l] += R[q0 + q + l];
-            for (int l = 0; q + l < m; ++l) lane[l] += R[q0 + q + l];
-            for (int l = 0; l < 8; ++l) reset += lane[l];
-        }
+        for (Index q0 = row[d0]; q0 < row[d1]; q0 += kBlock) bounds.push_back(q0);
         d0 = d1;
+    }
+    bounds.push_back(row[a1]);
+}
+
+// The sum over the pieces of `bounds` (resetPieces, derived once per list: finding them
+// anew every step cost 4 % of the step).
+inline Real resetEnergy(const std::vector<Index>& bounds, const PairForces& out) {
+    const Real* __restrict R = out.reset.data();
+    Real reset = 0;
+    for (std::size_t k = 0; k + 1 < bounds.size(); ++k) {
+        const Index q0 = bounds[k], m = bounds[k + 1] - q0;
+        Real lane[8] = {};
+        Index q = 0;
+        for (; q + 8 <= m; q += 8)
+            for (int l = 0; l < 8; ++l) lane[l] += R[q0 + q + l];
+        for (int l = 0; q + l < m; ++l) lane[l] += R[q0 + q + l];
+        for (int l = 0; l < 8; ++l) reset += lane[l];
     }
     return reset;
 }
@@ -241,7 +250,11 @@ void pairPass(const Particles& p, PairList& c, const Index* row, const ContactPa
     const std::int64_t sliding =
         contactRange<T, Friction, Periodic>(p, c, cp, mu, dt, max_overlap, g, k0, k1, out, st);
     if constexpr (Friction)
-        if (sliding > 0) st.reset_energy += resetEnergy(row, out, a0, a1);
+        if (sliding > 0) {
+            std::vector<Index> bounds;
+            resetPieces(row, a0, a1, bounds);
+            st.reset_energy += resetEnergy(bounds, out);
+        }
 }
 
 // The disks of chunk `chunk`: fx, fy and torque set to the sums of their pairs, in the order
@@ -257,20 +270,48 @@ inline void sumChunk(Particles& p, const PairScratch& s, const PairForces& f, In
     Real* __restrict fy = p.fy.data();
     Real* __restrict tq = p.torque.data();
     const Index b = chunk * kSumChunk, e = std::min<Index>(b + kSumChunk, p.size());
+    const Index* __restrict order = s.order.data();
+    const Index* __restrict count = s.count.data();
     Index t = s.chunk_entry[chunk];
-    for (Index pos = b; pos < e; ++pos) {
-        const Index a = s.order[pos], cnt = s.count[pos];
+    // Two disks with as many pairs (most neighbours in the order by count) are summed side by
+    // side: two independent chains of adds instead of one, each in its disk's own order.
+    for (Index pos = b; pos < e;) {
+        const Index a = order[pos], cnt = count[pos];
+        const std::uint32_t* __restrict e1 = entry + t;
         Real x = 0, y = 0, q = 0;
-        for (Index u = 0; u < cnt; ++u) {
-            const std::uint32_t k = entry[t + u];
-            x += pfx[k];
-            y += pfy[k];
-            if constexpr (Friction) q -= pt[k];
+        if (pos + 1 < e && count[pos + 1] == cnt) {
+            const Index a2 = order[pos + 1];
+            const std::uint32_t* __restrict e2 = e1 + cnt;
+            Real x2 = 0, y2 = 0, q2 = 0;
+            for (Index u = 0; u < cnt; ++u) {
+                const std::uint32_t k = e1[u], k2 = e2[u];
+                x += pfx[k];
+                y += pfy[k];
+                x2 += pfx[k2];
+                y2 += pfy[k2];
+                if constexpr (Friction) {
+                    q -= pt[k];
+                    q2 -= pt[k2];
+                }
+            }
+            fx[a2] = x2;
+            fy[a2] = y2;
+            tq[a2] = q2;
+            t += cnt;
+            ++pos;
+        } else {
+            for (Index u = 0; u < cnt; ++u) {
+                const std::uint32_t k = e1[u];
+                x += pfx[k];
+                y += pfy[k];
+                if constexpr (Friction) q -= pt[k];
+            }
         }
-        t += cnt;
         fx[a] = x;
         fy[a] = y;
         tq[a] = q;
+        t += cnt;
+        ++pos;
     }
 }
 
@@ -380,11 +421,12 @@ void finishChunk(Particles& p, const PairScratch& s, const PairForces& f, const 
 // has j > i, so the pairs still to come never read a finished chunk's disks. A chunk marked
 // in `deferred` holds a disk that pairs of another thread's range read (as their j): it is
 // finished after all threads are done (the caller's second stage); no `deferred` leaves every
-// chunk to that stage.
+// chunk to that stage. reset_bounds: resetPieces of the range's disks (Friction kernels).
 template <class T, bool Friction, bool Periodic>
 void forcePass(Particles& p, PairList& c, const PairScratch& ps, const ContactParams& cp, Real mu, Real dt,
                Real max_overlap, const Geometry& g, Index c0, Index c1, const char* deferred, PairForces& out,
-               PairStats& st, ChunkFinish finish, const AccumulateInput& in, std::vector<WallTouch>& touches) {
+               PairStats& st, ChunkFinish finish, const AccumulateInput& in, std::vector<WallTouch>& touches,
+               const std::vector<Index>& reset_bounds) {
     if (c1 <= c0) return;
     const Index n = p.size();
     const Index* row = ps.row.data();
@@ -408,7 +450,7 @@ void forcePass(Particles& p, PairList& c, const PairScratch& ps, const ContactPa
             if (!deferred[next]) finish(p, ps, out, in, next, touches);
     }
     if constexpr (Friction)
-        if (sliding > 0) st.reset_energy += resetEnergy(row, out, a0, a1);
+        if (sliding > 0) st.reset_energy += resetEnergy(reset_bounds, out);
 }
 
 // The rows of the list, the order of the per-disk sums and the inverse masses.

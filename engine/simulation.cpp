@@ -238,10 +238,19 @@ void Simulation::refreshScratch() {
         return;
     kernel::buildRows(c, state_.particles, scratch_);
     pair_forces_.resize(c.size());
-    // The chunks holding a disk that a pair of another thread's range reads (as its j): the
-    // force pass leaves them to the second stage.
     const Index n = state_.particles.size();
     const Index chunks = (n + kernel::kSumChunk - 1) / kernel::kSumChunk;
+    // The pieces in which each thread's range (whole chunks) sums the reset energy.
+    reset_bounds_.resize(static_cast<std::size_t>(threads_));
+    for (int t = 0; t < threads_; ++t) {
+        std::int64_t b, e;
+        splitRange(chunks, threads_, t, b, e);
+        const Index a0 = std::min<Index>(static_cast<Index>(b) * kernel::kSumChunk, n);
+        const Index a1 = std::min<Index>(static_cast<Index>(e) * kernel::kSumChunk, n);
+        kernel::resetPieces(scratch_.row.data(), a0, a1, reset_bounds_[static_cast<std::size_t>(t)]);
+    }
+    // The chunks holding a disk that a pair of another thread's range reads (as its j): the
+    // force pass leaves them to the second stage.
     deferred_.assign(static_cast<std::size_t>(chunks), 0);
     deferred_any_ = deferred_all_ = false;
     if (threads_ > 1 && n < kFinishInPassFrom) {
@@ -314,12 +323,13 @@ void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::P
         kernel::PairForces& out = pair_forces_;
         const kernel::PairScratch& ps = scratch_;
         const kernel::AccumulateInput& in = accumulate_in_;
+        const std::vector<Index>& rb = reset_bounds_[static_cast<std::size_t>(t)];
         if (mu > 0) {
-            if (periodic) kernel::forcePass<T, true, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
-            else kernel::forcePass<T, true, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
+            if (periodic) kernel::forcePass<T, true, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
+            else kernel::forcePass<T, true, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
         } else {
-            if (periodic) kernel::forcePass<T, false, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
-            else kernel::forcePass<T, false, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches);
+            if (periodic) kernel::forcePass<T, false, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
+            else kernel::forcePass<T, false, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
         }
     });
     for (int t = 0; t < threads_; ++t) {

@@ -155,6 +155,7 @@ private:
     std::vector<kernel::PairStats> pair_stats_;
     kernel::PairForces pair_forces_; // the pair pass's results, for the per-disk pass
     kernel::AccumulateInput accumulate_in_; // the per-disk pass's input of this step
+    std::vector<std::vector<Index>> reset_bounds_; // per thread: kernel::resetPieces of its disks
     std::vector<char> deferred_;     // per chunk: finished in the second stage (refreshScratch)
     bool deferred_any_ = false, deferred_all_ = false;
     std::vector<std::vector<kernel::WallTouch>> touches_;

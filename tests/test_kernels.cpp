@@ -189,6 +189,56 @@ TEST(Kernels, TwoRangesGiveTheForcesOfOneRangeBitForBit) {
     }
 }
 
+// The reset energy summed in the pieces found once per list equals the sum that finds its
+// blocks of whole disks as it goes (the order since the kernels were first vectorised) bit for
+// bit, whatever the disks' numbers of pairs (none, more than a block) and the sliding pattern.
+TEST(Kernels, ResetEnergyInPiecesFoundOncePerListIsTheBlockSumBitForBit) {
+    Random rng(17);
+    const Index n = 300;
+    std::vector<Index> row(n + 1, 0);
+    for (Index a = 0; a < n; ++a) {
+        const double u = rng.uniform();
+        const Index pairs = u < 0.1 ? 0 : u < 0.97 ? static_cast<Index>(rng.uniform(1, 9)) : static_cast<Index>(rng.uniform(129, 400));
+        row[a + 1] = row[a] + pairs;
+    }
+    const Index m = row[n];
+    // The reference: the blocks found disk by disk, each summed in eight lanes.
+    auto dense = [&](const std::vector<Real>& R, Index a0, Index a1) {
+        Real reset = 0;
+        Index d0 = a0;
+        while (d0 < a1) {
+            Index d1 = d0 + 1;
+            while (d1 < a1 && row[d1 + 1] - row[d0] <= kernel::kBlock) ++d1;
+            for (Index q0 = row[d0]; q0 < row[d1]; q0 += kernel::kBlock) {
+                const Index len = std::min(kernel::kBlock, row[d1] - q0);
+                Real lane[8] = {};
+                for (Index q = 0; q < len; ++q) lane[q % 8] += R[q0 + q];
+                for (Real l : lane) reset += l;
+            }
+            d0 = d1;
+        }
+        return reset;
+    };
+    for (double fraction : {0.0, 0.02, 0.3, 1.0}) {
+        kernel::PairForces out;
+        out.resize(m);
+        for (const auto& [a0, a1] : {std::pair<Index, Index>{0, n}, {64, 192}, {192, n}, {5, 5}}) {
+            std::fill(out.reset.begin(), out.reset.end(), Real(0));
+            for (Index q = row[a0]; q < row[a1]; ++q) {
+                if (rng.uniform() < fraction) // the sliding pairs' shares, over 13 decades: the order shows
+                    out.reset[q] = -std::exp(rng.uniform(-30, 0));
+            }
+            std::vector<Index> bounds;
+            kernel::resetPieces(row.data(), a0, a1, bounds);
+            const Real pieces = kernel::resetEnergy(bounds, out);
+            EXPECT_EQ(pieces, dense(out.reset, a0, a1)) << fraction << " " << a0 << " " << a1;
+            if (fraction > 0 && a1 > a0) {
+                EXPECT_LT(pieces, 0);
+            }
+        }
+    }
+}
+
 // Single precision keeps the digits of small overlaps: the centre differences are taken in
 // double. Forces agree with double to float's precision over the overlaps of the packing
 // (delta/r down to ~1e-3: the error of d = |x_i - x_j| in float is ~1e-7 d).
