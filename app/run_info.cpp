@@ -276,6 +276,10 @@ std::string runSummary(const std::string& path, bool json) {
     const double wall = h5::hasAttr(f, "wall_seconds") ? h5::getAttrDouble(f, "wall_seconds") : NAN;
     const double steps = h5::hasAttr(f, "steps_run") ? static_cast<double>(h5::getAttrInt(f, "steps_run")) : NAN;
     const std::string last_stop = h5::hasAttr(f, "last_stop") ? h5::getAttrString(f, "last_stop") : "running or killed";
+    // Who made the file (its first segment; resumes do not change these).
+    auto rootText = [&f](const char* key) { return h5::hasAttr(f, key) ? h5::getAttrString(f, key) : std::string("unknown"); };
+    const std::string version = rootText("grainscope_version"), commit = rootText("git_commit"),
+                      created = rootText("created_utc");
 
     add("n", fmt::format("N = {}", n), n, true);
     // The time step: as recorded by the last segment, else (older files) derived from /scene.
@@ -434,8 +438,10 @@ std::string runSummary(const std::string& path, bool json) {
 
     std::ostringstream o;
     if (json) {
-        o << "{\n  \"file\": \"" << path << "\",\n  \"scene\": \"" << scene.name << "\",\n  \"type\": \""
-          << type << "\",\n  \"last_stop\": \"" << last_stop << "\"";
+        o << "{\n  \"file\": " << jsonString(path) << ",\n  \"scene\": " << jsonString(scene.name)
+          << ",\n  \"type\": \"" << type << "\",\n  \"last_stop\": " << jsonString(last_stop)
+          << ",\n  \"created_by\": {\"grainscope_version\": " << jsonString(version)
+          << ", \"git_commit\": " << jsonString(commit) << ", \"created_utc\": " << jsonString(created) << "}";
         o << ",\n  \"dt_set_by\": \"" << dt_set_by << "\",\n  \"limits\": {";
         for (std::size_t k = 0; k < choice.limits.size(); ++k)
             o << (k ? ", " : "") << "\"" << choice.limits[k].name << "\": {\"h\": " << jsonNumber(choice.limits[k].h, false)
@@ -452,6 +458,7 @@ std::string runSummary(const std::string& path, bool json) {
         o << "\n}\n";
     } else {
         o << path << " (" << scene.name << ", " << type << ", last stop: " << last_stop << ")\n";
+        o << "  created by grainscope " << version << " (commit " << commit << ") at " << created << "\n";
         for (const auto& fl : fields) // values that do not exist (yet) are left out of the text
             if (!fl.text.empty() &&
                 (std::isfinite(fl.value) || fl.always || fl.key == "failure_f_over_f0" || fl.key == "t_checkpoint"))

@@ -5,6 +5,8 @@
 #include "recorder.h"
 #include "scene_file.h"
 
+#include "version.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -165,6 +167,11 @@ TEST_F(BiaxialTiny, InfoSummarisesTheRun) {
     EXPECT_NE(r.output.find("\"failure_f_over_f0\": "), std::string::npos);
     EXPECT_EQ(r.output.find("\"failure_f_over_f0\": null"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("\"mean_overlap_ratio_prepared\""), std::string::npos);
+    // Who made it: this build's commit, as the file's root attribute has it.
+    EXPECT_NE(r.output.find(std::string("\"git_commit\": \"") + gitCommit() + "\""), std::string::npos) << r.output;
+    const auto text = test::runCommand(test::grainscope() + " info " + path_);
+    ASSERT_EQ(text.code, 0) << text.output;
+    EXPECT_NE(text.output.find(std::string("(commit ") + gitCommit() + ") at "), std::string::npos) << text.output;
 }
 
 } // namespace
