@@ -275,11 +275,13 @@ std::string runSummary(const std::string& path, bool json) {
     const double t_end = t.empty() ? 0 : t.back();
     const double wall = h5::hasAttr(f, "wall_seconds") ? h5::getAttrDouble(f, "wall_seconds") : NAN;
     const double steps = h5::hasAttr(f, "steps_run") ? static_cast<double>(h5::getAttrInt(f, "steps_run")) : NAN;
-    const std::string last_stop = h5::hasAttr(f, "last_stop") ? h5::getAttrString(f, "last_stop") : "running or killed";
+    auto rootText = [&f](const char* key, const char* absent) {
+        return h5::hasAttr(f, key) ? h5::getAttrString(f, key) : std::string(absent);
+    };
+    const std::string last_stop = rootText("last_stop", "running or killed");
     // Who made the file (its first segment; resumes do not change these).
-    auto rootText = [&f](const char* key) { return h5::hasAttr(f, key) ? h5::getAttrString(f, key) : std::string("unknown"); };
-    const std::string version = rootText("grainscope_version"), commit = rootText("git_commit"),
-                      created = rootText("created_utc");
+    const std::string version = rootText("grainscope_version", "unknown"), commit = rootText("git_commit", "unknown"),
+                      created = rootText("created_utc", "unknown");
 
     add("n", fmt::format("N = {}", n), n, true);
     // The time step: as recorded by the last segment, else (older files) derived from /scene.
