@@ -67,6 +67,12 @@ if(GRAINSCOPE_SANITIZE)
     add_compile_options(-fsanitize=fuzzer-no-link) # coverage for libFuzzer in every target
   endif()
   message(STATUS "grainscope: sanitizer build (${GRAINSCOPE_SANITIZE})")
+  if(GRAINSCOPE_SANITIZE STREQUAL "address" AND NOT GRAINSCOPE_ARCH STREQUAL "portable")
+    message(WARNING "AddressSanitizer with GRAINSCOPE_ARCH=${GRAINSCOPE_ARCH}: "
+                    "where AVX-512 is on, 64-byte aligned moves of stack arrays fault on the frames of ASan's fake "
+                    "stack (detect_stack_use_after_return=1); configure with -DGRAINSCOPE_ARCH=portable, as "
+                    "tools/sanitize does")
+  endif()
 endif()
 
 # Every dependency comes from Debian packages (see README.md).
