@@ -30,6 +30,30 @@ endif()
 add_compile_options(${GRAINSCOPE_ARCH_FLAGS} -ffp-contract=off)
 message(STATUS "grainscope: instruction set ${GRAINSCOPE_ARCH} (${GRAINSCOPE_ARCH_FLAGS})")
 
+# Gathers in the force pass (engine/pair_pass.cpp): "on" lets GCC use AVX-512 gathers for the
+# two disks of each pair, "off" has it load them one by one (-mtune-ctrl=^use_gather), "auto"
+# (default) turns them off for a native build on an AMD CPU, where they measured slower than
+# the loads (docs/performance.md), and leaves them on elsewhere. The results are the same.
+set(GRAINSCOPE_GATHERS "auto" CACHE STRING "Gathers in the force pass: auto, on or off")
+set_property(CACHE GRAINSCOPE_GATHERS PROPERTY STRINGS auto on off)
+if(GRAINSCOPE_GATHERS STREQUAL "auto")
+  set(_gs_gathers ON)
+  if(GRAINSCOPE_ARCH STREQUAL "native" AND EXISTS /proc/cpuinfo)
+    file(STRINGS /proc/cpuinfo _gs_vendor REGEX "^vendor_id" LIMIT_COUNT 1)
+    if(_gs_vendor MATCHES "AuthenticAMD")
+      set(_gs_gathers OFF)
+    endif()
+  endif()
+elseif(GRAINSCOPE_GATHERS STREQUAL "on")
+  set(_gs_gathers ON)
+elseif(GRAINSCOPE_GATHERS STREQUAL "off")
+  set(_gs_gathers OFF)
+else()
+  message(FATAL_ERROR "GRAINSCOPE_GATHERS=${GRAINSCOPE_GATHERS}: expected auto, on or off")
+endif()
+set(GRAINSCOPE_GATHERS_USED ${_gs_gathers} CACHE INTERNAL "Whether the force pass uses gathers (from GRAINSCOPE_GATHERS)")
+message(STATUS "grainscope: gathers in the force pass ${GRAINSCOPE_GATHERS_USED} (GRAINSCOPE_GATHERS=${GRAINSCOPE_GATHERS})")
+
 # Checking builds (README "Sanitizers and fuzzing"), each in its own build directory:
 #   -DGRAINSCOPE_SANITIZE=address  AddressSanitizer + UndefinedBehaviorSanitizer (UB aborts)
 #   -DGRAINSCOPE_SANITIZE=thread   ThreadSanitizer

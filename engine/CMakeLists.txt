@@ -7,6 +7,7 @@ add_library(grainscope_engine STATIC
   simulation.cpp
   stability.cpp
   kernels.cpp
+  pair_pass.cpp
   parallel.cpp
   simulation_params.cpp
   simulation_gear.cpp
@@ -22,6 +23,10 @@ target_include_directories(grainscope_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # vectors where the CPU has them) and round exactly as scalar code would (no contraction
 # into FMA, set for every target): results are the same for every instruction set.
 target_compile_options(grainscope_engine PRIVATE -fno-math-errno -fno-trapping-math -mprefer-vector-width=512)
+# The force passes (pair_pass.cpp) with or without gathers (GRAINSCOPE_GATHERS, top level).
+if(NOT GRAINSCOPE_GATHERS_USED AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(pair_pass.cpp PROPERTIES COMPILE_OPTIONS "-mtune-ctrl=^use_gather")
+endif()
 target_link_libraries(grainscope_engine PUBLIC Eigen3::Eigen)
 find_package(Threads REQUIRED)
 target_link_libraries(grainscope_engine PRIVATE Threads::Threads)

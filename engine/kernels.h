@@ -28,6 +28,17 @@
 #include <cstdint>
 #include <vector>
 
+// A loop whose iterations write only their own elements, whatever the pointers (the
+// compiler cannot prove it through the gathers and the arrays of a vector): vectorise it
+// without the runtime checks of overlap.
+#if defined(__clang__)
+#define GS_IVDEP _Pragma("clang loop vectorize(assume_safety)")
+#elif defined(__GNUC__)
+#define GS_IVDEP _Pragma("GCC ivdep")
+#else
+#define GS_IVDEP
+#endif
+
 namespace gs::kernel {
 
 // The blocks in which State::reset_energy is summed (whole disks, at most kBlock pairs):
@@ -118,9 +129,7 @@ inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactP
     const T mov = T(max_overlap);
     constexpr std::int32_t C = 0, S = 1, O = 2;
     std::int64_t over = 0, sliding = 0, cs = 0, sc = 0, so = 0, co = 0, os = 0, oc = 0;
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC ivdep // pairs write only their own slots; the gathers read the disks
-#endif
+    GS_IVDEP // pairs write only their own slots; the gathers read the disks
     for (Index q = k0; q < k1; ++q) {
         const Index a = I[q], b = J[q];
         Real dxd = x[a] - x[b], dyd = y[a] - y[b];
@@ -341,7 +350,10 @@ struct AccumulateInput {
 };
 
 // Per-disk pass over the disks [a0, a1), whose fx, fy and torque hold the sums of their
-// pairs (sumChunk): the walls, the damping and (Kick) the second half kick. Wall contacts go to `touches` in slot order.
+// pairs (sumChunk): the walls, the damping and (Kick) the second half kick. Wall contacts go
+// to `touches` in slot order. In three loops over each run of kSumChunk disks, so that the
+// last (every disk) vectorises: the disks overlapping a wall, found with selects; their wall
+// forces, one by one (a few disks at the edges); the damping and the kick.
 template <bool Friction, bool HasWalls, Damping D, bool Kick>
 void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std::vector<WallTouch>& touches) {
     const ContactParams cp = in.contact;
@@ -360,42 +372,66 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
     const Real half_dt = in.half_dt, cx = in.cx, cy = in.cy, c = in.c;
     Walls wl{};
     if constexpr (HasWalls) wl = *in.walls;
-    for (Index a = a0; a < a1; ++a) {
-        Real fx = fxo[a], fy = fyo[a], tq = tqo[a];
+    // How far disk a reaches into each wall (positive: it touches).
+    auto reach = [&](Index a, Real& dl, Real& dr, Real& db, Real& dtp) {
+        const Real ra = r[a];
+        dl = ra - (x[a] - wl.x_left);
+        dr = ra - (wl.x_right - x[a]);
+        db = ra - (y[a] - wl.y_bottom);
+        dtp = ra - (wl.y_top - y[a]);
+    };
+    std::uint8_t touching[kSumChunk];
+    for (Index b0 = a0; b0 < a1; b0 += kSumChunk) {
+        const Index b1 = std::min<Index>(b0 + kSumChunk, a1);
         if constexpr (HasWalls) {
-            const Real ra = r[a];
-            const Real dl = ra - (x[a] - wl.x_left), dr = ra - (wl.x_right - x[a]);
-            const Real db = ra - (y[a] - wl.y_bottom), dtp = ra - (wl.y_top - y[a]);
-            if (dl > 0 || dr > 0 || db > 0 || dtp > 0) [[unlikely]] {
-                auto press = [&cp](Real delta, Real rate) { return delta > 0 ? wallNormalForce(cp, delta, rate) : Real(0); };
-                const Real left = press(dl, -vx[a]);
-                const Real right = press(dr, vx[a] - wl.v_right);
-                const Real bottom = press(db, -vy[a]);
-                const Real top = press(dtp, vy[a] - wl.v_top);
-                fx += left - right;
-                fy += bottom - top;
-                touches.push_back({a, left, right, bottom, top});
-            } else {
-                fx += Real(0) - Real(0); // as a disk away from the walls always did (-0 becomes +0)
-                fy += Real(0) - Real(0);
+            int any = 0;
+            for (Index a = b0; a < b1; ++a) {
+                Real dl, dr, db, dtp;
+                reach(a, dl, dr, db, dtp);
+                const int t = (dl > 0) | (dr > 0) | (db > 0) | (dtp > 0);
+                touching[a - b0] = static_cast<std::uint8_t>(t);
+                any |= t;
             }
+            if (any)
+                for (Index a = b0; a < b1; ++a) {
+                    if (!touching[a - b0]) continue;
+                    Real dl, dr, db, dtp;
+                    reach(a, dl, dr, db, dtp);
+                    auto press = [&cp](Real delta, Real rate) { return delta > 0 ? wallNormalForce(cp, delta, rate) : Real(0); };
+                    const Real left = press(dl, -vx[a]);
+                    const Real right = press(dr, vx[a] - wl.v_right);
+                    const Real bottom = press(db, -vy[a]);
+                    const Real top = press(dtp, vy[a] - wl.v_top);
+                    fxo[a] += left - right;
+                    fyo[a] += bottom - top;
+                    touches.push_back({a, left, right, bottom, top});
+                }
         }
-        if constexpr (D == Damping::Global) {
-            fx -= cx * mass[a];
-            fy -= cy * mass[a];
-        } else if constexpr (D == Damping::Particle) {
-            fx -= c * mass[a] * vx[a];
-            fy -= c * mass[a] * vy[a];
-            tq -= c * inertia[a] * w[a];
-        }
-        fxo[a] = fx;
-        fyo[a] = fy;
-        tqo[a] = tq;
-        if constexpr (Kick) {
-            const Real im = inv_mass[a]; // 1 / mass[a]
-            vx[a] += half_dt * fx * im;
-            vy[a] += half_dt * fy * im;
-            w[a] += half_dt * tq / inertia[a];
+        GS_IVDEP // each disk writes only its own elements
+        for (Index a = b0; a < b1; ++a) {
+            Real fx = fxo[a], fy = fyo[a], tq = tqo[a];
+            if constexpr (HasWalls) {
+                // A disk away from the walls adds 0 - 0 as it always did (-0 becomes +0).
+                fx = touching[a - b0] ? fx : fx + (Real(0) - Real(0));
+                fy = touching[a - b0] ? fy : fy + (Real(0) - Real(0));
+            }
+            if constexpr (D == Damping::Global) {
+                fx -= cx * mass[a];
+                fy -= cy * mass[a];
+            } else if constexpr (D == Damping::Particle) {
+                fx -= c * mass[a] * vx[a];
+                fy -= c * mass[a] * vy[a];
+                tq -= c * inertia[a] * w[a];
+            }
+            fxo[a] = fx;
+            fyo[a] = fy;
+            tqo[a] = tq;
+            if constexpr (Kick) {
+                const Real im = inv_mass[a]; // 1 / mass[a]
+                vx[a] += half_dt * fx * im;
+                vy[a] += half_dt * fy * im;
+                w[a] += half_dt * tq / inertia[a];
+            }
         }
     }
 }
@@ -452,6 +488,19 @@ void forcePass(Particles& p, PairList& c, const PairScratch& ps, const ContactPa
     if constexpr (Friction)
         if (sliding > 0) st.reset_energy += resetEnergy(reset_bounds, out);
 }
+
+// The force passes the engine runs are compiled once, in pair_pass.cpp (which can be built
+// with flags of its own: GRAINSCOPE_GATHERS in CMakeLists.txt); X(T, Friction, Periodic).
+#define GS_FORCE_PASSES(X)                                                                                              \
+    X(double, true, true) X(double, true, false) X(double, false, true) X(double, false, false)                        \
+    X(float, true, true) X(float, true, false) X(float, false, true) X(float, false, false)
+#define GS_DECLARE_FORCE_PASS(T, F, P)                                                                                  \
+    extern template void forcePass<T, F, P>(Particles&, PairList&, const PairScratch&, const ContactParams&, Real,      \
+                                            Real, Real, const Geometry&, Index, Index, const char*, PairForces&,        \
+                                            PairStats&, ChunkFinish, const AccumulateInput&, std::vector<WallTouch>&,   \
+                                            const std::vector<Index>&);
+GS_FORCE_PASSES(GS_DECLARE_FORCE_PASS)
+#undef GS_DECLARE_FORCE_PASS
 
 // The rows of the list, the order of the per-disk sums and the inverse masses.
 void buildRows(const PairList& c, const Particles& p, PairScratch& s);

@@ -161,6 +161,7 @@ void Simulation::predict() {
         const Real* __restrict xr = state_.pairs.x_ref.data();
         const Real* __restrict yr = state_.pairs.y_ref.data();
         std::int64_t m2 = 0, ref2 = 0; // as integers (trackLargestMove)
+        GS_IVDEP // each disk writes only its own elements
         for (Index k = k0; k < k1; ++k) {
             const Real im = inv_m[k]; // 1 / m[k]
             vx[k] += h * fx[k] * im;
@@ -227,7 +228,8 @@ void Simulation::rebuildNeighbors(bool reorder) {
     max_ref_disp2_ = 0;
 }
 
-// With more than one thread, the force pass finishes chunks itself only from this many disks.
+// The force pass finishes chunks itself only from this many disks; below, for every thread
+// count, the per-disk work is a second stage after all pairs.
 constexpr Index kFinishInPassFrom = 65536;
 
 // What the kernels derive from the list and the slots (PairScratch), once per list.
@@ -253,10 +255,11 @@ void Simulation::refreshScratch() {
     // force pass leaves them to the second stage.
     deferred_.assign(static_cast<std::size_t>(chunks), 0);
     deferred_any_ = deferred_all_ = false;
-    if (threads_ > 1 && n < kFinishInPassFrom) {
+    if (n < kFinishInPassFrom) {
         // Small enough for the shares to stay in the cache between the stages: every chunk in
-        // the second stage, which keeps the threads' loads even (measured 4 % faster at 16384
-        // disks on two threads; at 262144 and more the pass's finishing is 5 to 15 % faster).
+        // the second stage, which keeps the threads' loads even and lets the contact law run
+        // as one loop (at 16384 disks faster on one thread and on two; at 262144 and more the
+        // pass's finishing is 5 to 15 % faster).
         std::fill(deferred_.begin(), deferred_.end(), 1);
         deferred_any_ = deferred_all_ = chunks > 0;
     } else if (threads_ > 1) {
