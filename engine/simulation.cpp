@@ -102,7 +102,7 @@ void Simulation::step() {
     }
     if (params_.checks.interval > 0 && state_.step % params_.checks.interval == 0) {
         accountBoxWork();
-        checkState();
+        checkStateThreaded();
     }
     profile_.checks += secondsSince(t0);
     ++profile_.steps;

@@ -107,6 +107,7 @@ public:
     void checkState() const;
 
 private:
+    friend struct SimulationProbe; // tests/test_kernels.cpp: the step's own sums against the public ones
     void updateDrive(Real t);
     void predict();
     void predictGear();
@@ -115,6 +116,12 @@ private:
     void collectRangeMax(Real dt); // after predict/predictGear: the largest moves, and the disk past the skin
     void updateNeighbors();
     void accountBoxWork(); // a deforming periodic box's work since the last check (before checkState)
+    void checkStateThreaded();    // checkState with the sums' terms on the worker threads (the step's)
+    Real checkedEnergyThreaded(); // checkedEnergy, the terms on the worker threads (the same bits)
+    void checkFinite(Real sum) const;
+    void checkEnergy(Real e) const;
+    template <class Term>
+    Real orderedSum(Index n, Real sum, Term term);
     void computeForces(Real spring_dt, bool kick);
     template <class T>
     void forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::PairStats& total);
@@ -162,6 +169,7 @@ private:
     struct RangeMax { Real v2 = 0, ref2 = 0; }; // largest speed and displacement, squared
     std::vector<RangeMax> range_max_;
     std::vector<Real> partial_; // chunk sums of fixed-size reductions
+    std::vector<Real> terms_;   // the terms of an ordered sum (orderedSum)
 };
 
 // Time step of a scene: integrator.dt, or the smallest of the contact time t_c of the

@@ -2,12 +2,99 @@
 // walls or of a deforming box), and the numerical-failure message (docs/stability.md).
 #include "simulation.h"
 
+#include "simulation_ranges.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
 
 namespace gs {
+
+namespace {
+
+// The terms of the energy sums, one function each, shared by the public energies (plain
+// serial sums) and the checks (the terms found on the worker threads, then added in the same
+// order): both give the same bits. A term that the loops of before skipped is an exact zero
+// here: every sum is of terms >= 0, so x + 0 is x.
+struct EnergyTerms {
+    const Particles& p;
+    const PairList& c;
+    const Box& box;
+    const Walls& w;
+    ContactParams cp;
+    Real inv_lx, inv_ly;
+
+    EnergyTerms(const State& s, const ContactParams& contact)
+        : p(s.particles), c(s.pairs), box(s.box), w(s.walls), cp(contact),
+          inv_lx(s.box.periodic ? 1 / s.box.lx : 0), inv_ly(s.box.periodic ? 1 / s.box.ly : 0) {}
+
+    // m v^2 + I w^2 of disk k.
+    Real kinetic(Index k) const {
+        return p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) + p.inertia[k] * p.omega[k] * p.omega[k];
+    }
+    // The centre difference of pair k as the force kernel takes it (the minimum image in a
+    // periodic box; std::hypot would differ in the last bit now and then, at ten times the
+    // cost: the checks took 3.6 % of the LAMMPS workload).
+    void separation(Index k, Real& dx, Real& dy, Real& d, Real& delta) const {
+        const Index a = c.i[k], b = c.j[k];
+        dx = p.x[a] - p.x[b];
+        dy = p.y[a] - p.y[b];
+        if (box.periodic) {
+            dx -= box.lx * std::nearbyint(dx * inv_lx);
+            dy -= box.ly * std::nearbyint(dy * inv_ly);
+        }
+        d = std::sqrt(dx * dx + dy * dy);
+        delta = p.r[a] + p.r[b] - d;
+    }
+    // kn delta^2 + kt D^2 of pair k, 0 apart.
+    Real pairElastic(Index k) const {
+        Real dx, dy, d, delta;
+        separation(k, dx, dy, d, delta);
+        return delta <= 0 ? Real(0) : cp.kn * delta * delta + cp.kt * c.spring[k] * c.spring[k];
+    }
+    // kn delta^2 of disk k / 4 against wall k % 4 (left, right, bottom, top), 0 apart.
+    Real wallElastic(Index q) const {
+        const Index k = q / 4;
+        const Real r = p.r[k];
+        Real d = 0;
+        switch (q % 4) {
+        case 0: d = r - (p.x[k] - w.x_left); break;
+        case 1: d = r - (w.x_right - p.x[k]); break;
+        case 2: d = r - (p.y[k] - w.y_bottom); break;
+        default: d = r - (w.y_top - p.y[k]); break;
+        }
+        return d > 0 ? cp.kn * d * d : Real(0);
+    }
+    // kn delta dy^2 / d of pair k (a deforming box's work), 0 apart.
+    Real boxWork(Index k) const {
+        Real dx, dy, d, delta;
+        separation(k, dx, dy, d, delta);
+        return delta > 0 && d > 0 ? cp.kn * delta * dy * dy / d : Real(0);
+    }
+};
+
+template <class Term>
+Real serialSum(Index n, Real sum, Term term) {
+    for (Index k = 0; k < n; ++k) sum += term(k);
+    return sum;
+}
+
+} // namespace
+
+// sum + term(0) + term(1) + ... + term(n - 1), added in that order; the terms found first on
+// the worker threads (into terms_).
+template <class Term>
+Real Simulation::orderedSum(Index n, Real sum, Term term) {
+    terms_.resize(static_cast<std::size_t>(n));
+    forEachRange(n, [&](int, Index k0, Index k1) {
+        Real* __restrict out = terms_.data();
+        for (Index k = k0; k < k1; ++k) out[k] = term(k);
+    });
+    const Real* __restrict in = terms_.data();
+    for (Index k = 0; k < n; ++k) sum += in[k];
+    return sum;
+}
 
 // The work of a deforming periodic box, booked at each check for the steps since the one
 // before. The affine remap y -> yc + s (y - yc) changes no velocity and no tangential spring
@@ -23,27 +110,14 @@ void Simulation::accountBoxWork() {
     if (!b.periodic || params_.periodic.erate_y == 0) return;
     const Real t_then = std::max<Real>(0, state_.time - params_.checks.interval * dt_);
     const Real ly_then = params_.periodic.ly * (1 + params_.periodic.erate_y * t_then);
-    const auto& p = state_.particles;
-    const auto& c = state_.pairs;
-    Real v = 0;
-    const Real inv_lx = 1 / b.lx, inv_ly = 1 / b.ly;
-    for (Index k = 0; k < c.size(); ++k) {
-        const Index a = c.i[k], bb = c.j[k];
-        Real dx = p.x[a] - p.x[bb], dy = p.y[a] - p.y[bb];
-        dx -= b.lx * std::nearbyint(dx * inv_lx); // the image the force kernel takes
-        dy -= b.ly * std::nearbyint(dy * inv_ly);
-        const Real d = std::sqrt(dx * dx + dy * dy), delta = p.r[a] + p.r[bb] - d;
-        if (delta > 0 && d > 0) v += params_.contact.kn * delta * dy * dy / d;
-    }
+    const EnergyTerms e(state_, params_.contact);
+    const Real v = orderedSum(state_.pairs.size(), 0, [&e](Index k) { return e.boxWork(k); });
     state_.work -= std::log(b.ly / ly_then) * v;
 }
 
 Real Simulation::kineticEnergy() const {
-    const auto& p = state_.particles;
-    Real e = 0;
-    for (Index k = 0; k < p.size(); ++k)
-        e += p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) + p.inertia[k] * p.omega[k] * p.omega[k];
-    return Real(0.5) * e;
+    const EnergyTerms e(state_, params_.contact);
+    return Real(0.5) * serialSum(state_.particles.size(), 0, [&e](Index k) { return e.kinetic(k); });
 }
 
 Real Simulation::wallKineticEnergy() const {
@@ -53,79 +127,94 @@ Real Simulation::wallKineticEnergy() const {
 }
 
 Real Simulation::elasticEnergy() const {
-    const auto& p = state_.particles;
-    const auto& c = state_.pairs;
-    const ContactParams& cp = params_.contact;
-    Real e = 0;
-    const Box& box = state_.box;
-    const Real inv_lx = box.periodic ? 1 / box.lx : 0, inv_ly = box.periodic ? 1 / box.ly : 0;
-    for (Index k = 0; k < c.size(); ++k) {
-        const Index a = c.i[k], b = c.j[k];
-        Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
-        if (box.periodic) {
-            dx -= box.lx * std::nearbyint(dx * inv_lx);
-            dy -= box.ly * std::nearbyint(dy * inv_ly);
-        }
-        // The distance as the force kernel takes it (std::hypot would differ in the last bit
-        // now and then, at ten times the cost: the checks took 3.6 % of the LAMMPS workload).
-        const Real d = std::sqrt(dx * dx + dy * dy);
-        const Real delta = p.r[a] + p.r[b] - d;
-        if (delta <= 0) continue;
-        e += cp.kn * delta * delta + cp.kt * c.spring[k] * c.spring[k];
-    }
-    const auto& w = state_.walls;
-    if (w.present) {
-        for (Index k = 0; k < p.size(); ++k) {
-            const Real r = p.r[k];
-            for (Real d : {r - (p.x[k] - w.x_left), r - (w.x_right - p.x[k]), r - (p.y[k] - w.y_bottom),
-                           r - (w.y_top - p.y[k])})
-                if (d > 0) e += cp.kn * d * d;
-        }
-    }
-    return Real(0.5) * e;
+    const EnergyTerms e(state_, params_.contact);
+    Real sum = serialSum(state_.pairs.size(), 0, [&e](Index k) { return e.pairElastic(k); });
+    if (state_.walls.present) sum = serialSum(4 * state_.particles.size(), sum, [&e](Index q) { return e.wallElastic(q); });
+    return Real(0.5) * sum;
 }
 
 Real Simulation::checkedEnergy() const {
     return kineticEnergy() + wallKineticEnergy() + elasticEnergy() - state_.reset_energy;
 }
 
+// checkedEnergy with the terms found on the worker threads: the same bits.
+Real Simulation::checkedEnergyThreaded() {
+    const EnergyTerms e(state_, params_.contact);
+    const Index n = state_.particles.size();
+    const Real kinetic = Real(0.5) * orderedSum(n, 0, [&e](Index k) { return e.kinetic(k); });
+    Real sum = orderedSum(state_.pairs.size(), 0, [&e](Index k) { return e.pairElastic(k); });
+    if (state_.walls.present) sum = orderedSum(4 * n, sum, [&e](Index q) { return e.wallElastic(q); });
+    return kinetic + wallKineticEnergy() + Real(0.5) * sum - state_.reset_energy;
+}
+
 void Simulation::checkState() const {
     const auto& p = state_.particles;
     Real sum = 0;
     for (Index k = 0; k < p.size(); ++k) sum += p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k];
+    checkFinite(sum);
+    checkEnergy(checkedEnergy());
+}
+
+// checkState as the step runs it: the sums' terms on the worker threads.
+void Simulation::checkStateThreaded() {
+    const auto& p = state_.particles;
+    // The sum of everything in fixed chunks, so that every thread count decides alike.
+    const Index n = p.size();
+    constexpr Index kChunk = 8192;
+    const Index chunks = (n + kChunk - 1) / kChunk;
+    partial_.assign(static_cast<std::size_t>(chunks), 0);
+    forEachRange(chunks, [&](int, Index c0, Index c1) {
+        for (Index q = c0; q < c1; ++q) {
+            Real s = 0;
+            for (Index k = q * kChunk; k < std::min(n, (q + 1) * kChunk); ++k) s += p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k];
+            partial_[static_cast<std::size_t>(q)] = s;
+        }
+    });
+    Real sum = 0;
+    for (Real s : partial_) sum += s;
+    checkFinite(sum);
+    checkEnergy(checkedEnergyThreaded());
+}
+
+// sum: of the disks' positions and velocities; not finite, the disk (or wall) to blame.
+void Simulation::checkFinite(Real sum) const {
+    const auto& p = state_.particles;
     const auto& w = state_.walls;
     sum += w.x_right + w.y_top + w.v_right + w.v_top;
-    if (!std::isfinite(sum)) {
-        for (Index k = 0; k < p.size(); ++k)
-            if (!std::isfinite(p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k]))
-                fail("non-finite position or velocity of disk " + std::to_string(p.id[k]));
-        fail("non-finite wall position or velocity");
-    }
-    const Real e = checkedEnergy();
+    if (std::isfinite(sum)) return;
+    for (Index k = 0; k < p.size(); ++k)
+        if (!std::isfinite(p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k]))
+            fail("non-finite position or velocity of disk " + std::to_string(p.id[k]));
+    fail("non-finite wall position or velocity");
+}
+
+// e: the mechanical energy (checkedEnergy); beyond the energy balance, a failure.
+void Simulation::checkEnergy(Real e) const {
+    const auto& p = state_.particles;
+    const auto& w = state_.walls;
     const Real allowed = state_.energy0 + state_.work;
     const Real scale = std::abs(state_.energy0) + std::abs(state_.work);
-    if (e > allowed + params_.checks.energy_tolerance * scale) {
-        // Where the energy sits: the disk with the most kinetic energy.
-        Index hot = 0;
-        Real hot_e = -1;
-        for (Index k = 0; k < p.size(); ++k) {
-            const Real ek = p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) + p.inertia[k] * p.omega[k] * p.omega[k];
-            if (ek > hot_e) {
-                hot_e = ek;
-                hot = k;
-            }
+    if (!(e > allowed + params_.checks.energy_tolerance * scale)) return;
+    // Where the energy sits: the disk with the most kinetic energy.
+    Index hot = 0;
+    Real hot_e = -1;
+    for (Index k = 0; k < p.size(); ++k) {
+        const Real ek = p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) + p.inertia[k] * p.omega[k] * p.omega[k];
+        if (ek > hot_e) {
+            hot_e = ek;
+            hot = k;
         }
-        std::ostringstream m, o;
-        m << "mechanical energy " << e << " exceeds the initial energy plus the work of the "
-          << (state_.box.periodic ? "box" : "walls") << " (" << allowed
-          << ") by more than checks.energy_tolerance = " << params_.checks.energy_tolerance
-          << ": the integration is creating energy";
-        if (p.size() > 0) m << " (the most energetic disk: " << p.id[hot] << ", kinetic energy " << Real(0.5) * hot_e << ")";
-        if (w.present) m << "; walls' kinetic energy " << wallKineticEnergy();
-        o << "the energy balance itself (checks.energy_tolerance = " << params_.checks.energy_tolerance
-          << ") may be too tight for this scene";
-        fail(m.str(), o.str());
     }
+    std::ostringstream m, o;
+    m << "mechanical energy " << e << " exceeds the initial energy plus the work of the "
+      << (state_.box.periodic ? "box" : "walls") << " (" << allowed
+      << ") by more than checks.energy_tolerance = " << params_.checks.energy_tolerance
+      << ": the integration is creating energy";
+    if (p.size() > 0) m << " (the most energetic disk: " << p.id[hot] << ", kinetic energy " << Real(0.5) * hot_e << ")";
+    if (w.present) m << "; walls' kinetic energy " << wallKineticEnergy();
+    o << "the energy balance itself (checks.energy_tolerance = " << params_.checks.energy_tolerance
+      << ") may be too tight for this scene";
+    fail(m.str(), o.str());
 }
 
 void Simulation::fail(const std::string& what, const std::string& otherwise) const {

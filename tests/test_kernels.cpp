@@ -7,6 +7,7 @@
 #include "neighbor.h"
 #include "observables.h"
 #include "parallel.h"
+#include "scene_file.h"
 
 #include <gtest/gtest.h>
 
@@ -15,6 +16,12 @@
 #include <numeric>
 
 namespace gs {
+
+// The step's private sums, for the tests below.
+struct SimulationProbe {
+    static Real checkedEnergyThreaded(Simulation& s) { return s.checkedEnergyThreaded(); }
+};
+
 namespace {
 
 // A dense random gas with overlaps everywhere (up to 5 % of a radius), random velocities,
@@ -492,6 +499,50 @@ TEST(Periodic, ACompressedElasticPackingGainsTheWorkOfTheBox) {
     const auto [e0_100, e_100, w_100] = run(100);
     EXPECT_EQ(e0_100, e0);
     EXPECT_NEAR(w_100, w, 0.05 * w) << "booked every 100 steps";
+}
+
+// The checks of the step find the terms of their energy sums on the worker threads and add
+// them in the serial order: the energy the step checks is checkedEnergy() bit for bit, walls
+// included, for every thread count; and a deforming box's work is booked alike.
+TEST(Checks, TheStepsThreadedEnergyIsTheSerialSumBitForBit) {
+    for (int threads : {1, 2, 3}) {
+        SceneParams p = loadScene(test::sourceDir() + "/scenes/biaxial_small.toml");
+        p.contact.mu = 0.25; // the preparation is frictionless: springs too
+        p.integrator.threads = threads;
+        Simulation sim(p, makeInitialState(p));
+        for (int k = 0; k < 400; ++k) sim.step();
+        const auto& w = sim.state().walls;
+        ASSERT_GT(w.f_left + w.f_right + w.f_bottom + w.f_top, 0) << "disks should press on the walls";
+        const Real serial = sim.checkedEnergy();
+        EXPECT_EQ(SimulationProbe::checkedEnergyThreaded(sim), serial) << threads << " threads";
+        EXPECT_GT(serial, 0);
+    }
+    auto boxWork = [](int threads) {
+        // A 40 x 40 lattice of overlapping disks (3 % of r), jittered, in a shrinking box.
+        const int k = 40;
+        const Real box = 1.0, h = box / k, r = 0.0127;
+        std::vector<test::Disk> disks;
+        Random rng(6);
+        for (int a = 0; a < k; ++a)
+            for (int b = 0; b < k; ++b)
+                disks.push_back({(a + Real(0.5)) * h + rng.uniform(-2e-4, 2e-4),
+                                 (b + Real(0.5)) * h + rng.uniform(-2e-4, 2e-4), r});
+        SceneParams p = test::freeScene(disks);
+        p.type = SceneType::Periodic;
+        p.packing.r_min = r;
+        p.packing.density = 1;
+        p.periodic.lx = p.periodic.ly = box;
+        p.periodic.erate_y = -0.05;
+        p.contact.mu = 0.25;
+        p.integrator.threads = threads;
+        Simulation sim(p, makeInitialState(p));
+        for (int q = 0; q < 500; ++q) sim.step();
+        return sim.state().work;
+    };
+    const Real one = boxWork(1);
+    EXPECT_GT(one, 0) << "the box's compression does work";
+    EXPECT_EQ(boxWork(2), one);
+    EXPECT_EQ(boxWork(3), one);
 }
 
 } // namespace
