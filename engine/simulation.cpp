@@ -138,6 +138,36 @@ void Simulation::updateDrive(Real t) {
     }
 }
 
+namespace {
+
+// predict's loop over the disks [k0, k1): the kick and the drift, and the largest speed and
+// displacement since the rebuild (squared, as integers: trackLargestMove). A function of its
+// own, never inlined: inlined into the one-thread path (WorkerPool::run calls fn(0) there) GCC
+// left the loop scalar ("latch block not empty"), 4.9 ns a disk against 1.0 at two threads.
+[[gnu::noinline]] void predictRange(Real* __restrict x, Real* __restrict y, Real* __restrict vx, Real* __restrict vy,
+                                    Real* __restrict th, Real* __restrict w, const Real* __restrict fx,
+                                    const Real* __restrict fy, const Real* __restrict tq,
+                                    const Real* __restrict inv_m, const Real* __restrict in,
+                                    const Real* __restrict xr, const Real* __restrict yr, Real h, Real dt, Index k0,
+                                    Index k1, std::int64_t& m2_out, std::int64_t& ref2_out) {
+    std::int64_t m2 = 0, ref2 = 0;
+    GS_IVDEP // each disk writes only its own elements
+    for (Index k = k0; k < k1; ++k) {
+        const Real im = inv_m[k]; // 1 / m[k]
+        vx[k] += h * fx[k] * im;
+        vy[k] += h * fy[k] * im;
+        w[k] += h * tq[k] / in[k];
+        x[k] += dt * vx[k];
+        y[k] += dt * vy[k];
+        th[k] += dt * w[k];
+        trackLargestMove(vx[k], vy[k], x[k] - xr[k], y[k] - yr[k], m2, ref2);
+    }
+    m2_out = m2;
+    ref2_out = ref2;
+}
+
+} // namespace
+
 // predict: v += h f/m, x += dt v for disks and movable walls, with h = dt/2 (velocity
 // Verlet's first half kick) or h = dt (symplectic Euler's kick). Reads f; writes v, x, work;
 // finds the fastest disk and the largest displacement since the last rebuild.
@@ -147,31 +177,10 @@ void Simulation::predict() {
     const Real h = params_.integrator.scheme == Scheme::Euler ? dt_ : Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
     forEachRange(n, [&](int t, Index k0, Index k1) {
-        Real* __restrict x = p.x.data();
-        Real* __restrict y = p.y.data();
-        Real* __restrict vx = p.vx.data();
-        Real* __restrict vy = p.vy.data();
-        Real* __restrict th = p.theta.data();
-        Real* __restrict w = p.omega.data();
-        const Real* __restrict fx = p.fx.data();
-        const Real* __restrict fy = p.fy.data();
-        const Real* __restrict tq = p.torque.data();
-        const Real* __restrict inv_m = scratch_.inv_mass.data();
-        const Real* __restrict in = p.inertia.data();
-        const Real* __restrict xr = state_.pairs.x_ref.data();
-        const Real* __restrict yr = state_.pairs.y_ref.data();
-        std::int64_t m2 = 0, ref2 = 0; // as integers (trackLargestMove)
-        GS_IVDEP // each disk writes only its own elements
-        for (Index k = k0; k < k1; ++k) {
-            const Real im = inv_m[k]; // 1 / m[k]
-            vx[k] += h * fx[k] * im;
-            vy[k] += h * fy[k] * im;
-            w[k] += h * tq[k] / in[k];
-            x[k] += dt * vx[k];
-            y[k] += dt * vy[k];
-            th[k] += dt * w[k];
-            trackLargestMove(vx[k], vy[k], x[k] - xr[k], y[k] - yr[k], m2, ref2);
-        }
+        std::int64_t m2, ref2;
+        predictRange(p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.theta.data(), p.omega.data(), p.fx.data(),
+                     p.fy.data(), p.torque.data(), scratch_.inv_mass.data(), p.inertia.data(),
+                     state_.pairs.x_ref.data(), state_.pairs.y_ref.data(), h, dt, k0, k1, m2, ref2);
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
     collectRangeMax(dt);
