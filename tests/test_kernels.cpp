@@ -466,22 +466,29 @@ TEST(Periodic, PressureOfOnePairAcrossTheSideIsFnDOverTwiceTheArea) {
 // error; booked every 100 steps (the default) from the sum at the check, within a few per cent
 // of that, far inside the check's 10 % tolerance. W is of the size of the elastic energy it
 // starts with (a fifth of E0 here), so a balance without it would fail the check.
-TEST(Periodic, ACompressedElasticPackingGainsTheWorkOfTheBox) {
-    const int k = 12;
-    const Real box = 0.5, h = box / k, r = 0.0212; // overlap 2 r - h = 7.3e-4 = 3.5 % of r
+// A k x k square lattice of disks of radius r in a periodic box of side `box`, each moved by
+// up to `jitter`, the box's height shrinking at 5 % a time unit.
+SceneParams shrinkingLattice(int k, Real box, Real r, Real jitter, unsigned long long seed) {
+    const Real h = box / k;
     std::vector<test::Disk> disks;
-    Random rng(5);
+    Random rng(seed);
     for (int a = 0; a < k; ++a)
         for (int b = 0; b < k; ++b)
-            disks.push_back({(a + Real(0.5)) * h + rng.uniform(-3e-4, 3e-4),
-                             (b + Real(0.5)) * h + rng.uniform(-3e-4, 3e-4), r});
+            disks.push_back({(a + Real(0.5)) * h + rng.uniform(-jitter, jitter),
+                             (b + Real(0.5)) * h + rng.uniform(-jitter, jitter), r});
+    SceneParams p = test::freeScene(disks);
+    p.type = SceneType::Periodic;
+    p.packing.r_min = r;
+    p.packing.density = 1;
+    p.periodic.lx = p.periodic.ly = box;
+    p.periodic.erate_y = -0.05;
+    return p;
+}
+
+TEST(Periodic, ACompressedElasticPackingGainsTheWorkOfTheBox) {
+    const Real box = 0.5; // 12 x 12 disks of r = 0.0212: overlap 2 r - h = 7.3e-4 = 3.5 % of r
     auto run = [&](int interval) {
-        SceneParams p = test::freeScene(disks);
-        p.type = SceneType::Periodic;
-        p.packing.r_min = r;
-        p.packing.density = 1;
-        p.periodic.lx = p.periodic.ly = box;
-        p.periodic.erate_y = -0.05;
+        SceneParams p = shrinkingLattice(12, box, 0.0212, 3e-4, 5);
         p.contact.gamma_n = p.contact.gamma_t = 0;
         p.contact.mu = 0;
         p.checks.interval = interval;
@@ -518,21 +525,8 @@ TEST(Checks, TheStepsThreadedEnergyIsTheSerialSumBitForBit) {
         EXPECT_GT(serial, 0);
     }
     auto boxWork = [](int threads) {
-        // A 40 x 40 lattice of overlapping disks (3 % of r), jittered, in a shrinking box.
-        const int k = 40;
-        const Real box = 1.0, h = box / k, r = 0.0127;
-        std::vector<test::Disk> disks;
-        Random rng(6);
-        for (int a = 0; a < k; ++a)
-            for (int b = 0; b < k; ++b)
-                disks.push_back({(a + Real(0.5)) * h + rng.uniform(-2e-4, 2e-4),
-                                 (b + Real(0.5)) * h + rng.uniform(-2e-4, 2e-4), r});
-        SceneParams p = test::freeScene(disks);
-        p.type = SceneType::Periodic;
-        p.packing.r_min = r;
-        p.packing.density = 1;
-        p.periodic.lx = p.periodic.ly = box;
-        p.periodic.erate_y = -0.05;
+        // 40 x 40 overlapping disks (3 % of r), jittered.
+        SceneParams p = shrinkingLattice(40, 1.0, 0.0127, 2e-4, 6);
         p.contact.mu = 0.25;
         p.integrator.threads = threads;
         Simulation sim(p, makeInitialState(p));
