@@ -10,10 +10,11 @@
 // preparation damping, and gives the second half kick. Every force is added in one fixed
 // order: every thread count gives the results of the serial loop bit for bit.
 //
-// The force pass (forcePass) does the per-disk work of each 64-disk chunk as soon as all the
-// chunk's pairs are done, while its shares are in the cache; threads own runs of chunks and
-// the pairs whose i is theirs (the list is sorted by i), and a chunk whose disks other
-// threads' pairs read waits for a second stage after all pairs are done.
+// The force pass (forcePass): threads own runs of 64-disk chunks and the pairs whose i is
+// theirs (the list is sorted by i). Below 65536 disks (Simulation::refreshScratch) every
+// chunk's per-disk work is a second stage after all pairs; from there on the pass does it
+// as soon as all of a chunk's pairs are done, while its shares are in the cache, and only a
+// chunk whose disks other threads' pairs read waits for the second stage.
 //
 // Internal to the engine (simulation.cpp and the kernel tests).
 #pragma once
