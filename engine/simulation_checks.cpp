@@ -74,6 +74,9 @@ struct EnergyTerms {
     }
 };
 
+// The sum of disk k's position and velocities: not finite if any of them is not.
+Real motion(const Particles& p, Index k) { return p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k]; }
+
 template <class Term>
 Real serialSum(Index n, Real sum, Term term) {
     for (Index k = 0; k < n; ++k) sum += term(k);
@@ -150,7 +153,7 @@ Real Simulation::checkedEnergyThreaded() {
 void Simulation::checkState() const {
     const auto& p = state_.particles;
     Real sum = 0;
-    for (Index k = 0; k < p.size(); ++k) sum += p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k];
+    for (Index k = 0; k < p.size(); ++k) sum += motion(p, k);
     checkFinite(sum);
     checkEnergy(checkedEnergy());
 }
@@ -166,7 +169,7 @@ void Simulation::checkStateThreaded() {
     forEachRange(chunks, [&](int, Index c0, Index c1) {
         for (Index q = c0; q < c1; ++q) {
             Real s = 0;
-            for (Index k = q * kChunk; k < std::min(n, (q + 1) * kChunk); ++k) s += p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k];
+            for (Index k = q * kChunk; k < std::min(n, (q + 1) * kChunk); ++k) s += motion(p, k);
             partial_[static_cast<std::size_t>(q)] = s;
         }
     });
@@ -183,7 +186,7 @@ void Simulation::checkFinite(Real sum) const {
     sum += w.x_right + w.y_top + w.v_right + w.v_top;
     if (std::isfinite(sum)) return;
     for (Index k = 0; k < p.size(); ++k)
-        if (!std::isfinite(p.x[k] + p.y[k] + p.vx[k] + p.vy[k] + p.omega[k]))
+        if (!std::isfinite(motion(p, k)))
             fail("non-finite position or velocity of disk " + std::to_string(p.id[k]));
     fail("non-finite wall position or velocity");
 }
@@ -196,10 +199,11 @@ void Simulation::checkEnergy(Real e) const {
     const Real scale = std::abs(state_.energy0) + std::abs(state_.work);
     if (!(e > allowed + params_.checks.energy_tolerance * scale)) return;
     // Where the energy sits: the disk with the most kinetic energy.
+    const EnergyTerms terms(state_, params_.contact);
     Index hot = 0;
     Real hot_e = -1;
     for (Index k = 0; k < p.size(); ++k) {
-        const Real ek = p.mass[k] * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k]) + p.inertia[k] * p.omega[k] * p.omega[k];
+        const Real ek = terms.kinetic(k);
         if (ek > hot_e) {
             hot_e = ek;
             hot = k;
