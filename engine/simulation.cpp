@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -453,11 +454,15 @@ void Simulation::finishDeferred(kernel::ChunkFinish finish) {
     }
     auto& w = state_.walls;
     if (!w.present) return;
-    // Wall totals over the touching disks in slot order (the others add exact zeros); the
-    // deferred chunks came last, so put them back in order first.
-    if (deferred_any_)
-        for (auto& t : touches_)
-            std::sort(t.begin(), t.end(), [](const kernel::WallTouch& u, const kernel::WallTouch& v) { return u.slot < v.slot; });
+    // Wall totals over the touching disks in slot order (the others add exact zeros). When some
+    // chunks were finished in the pass and others deferred, the deferred came last: put them
+    // back in order first. With every chunk deferred each thread pushed its touches in slot
+    // order already (its run of chunks, in order, in the stage above).
+    auto bySlot = [](const kernel::WallTouch& u, const kernel::WallTouch& v) { return u.slot < v.slot; };
+    if (deferred_any_ && !deferred_all_)
+        for (auto& t : touches_) std::sort(t.begin(), t.end(), bySlot);
+    else
+        for ([[maybe_unused]] const auto& t : touches_) assert(std::is_sorted(t.begin(), t.end(), bySlot)); // sanitizer builds
     Real fl = 0, fr = 0, fb = 0, ft = 0;
     for (int t = 0; t < threads_; ++t)
         for (const auto& q : touches_[t]) {
