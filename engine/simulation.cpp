@@ -167,6 +167,17 @@ namespace {
     ref2_out = ref2;
 }
 
+// FIRE's mix of the disks [k0, k1), v <- (1 - a) v + s F: out of line for the reason of
+// predictRange (inlined into the one-thread path, the loop stayed scalar).
+[[gnu::noinline]] void fireMixRange(Real* __restrict vx, Real* __restrict vy, const Real* __restrict fx,
+                                    const Real* __restrict fy, Real a, Real s, Index k0, Index k1) {
+    GS_IVDEP // each disk writes only its own elements
+    for (Index k = k0; k < k1; ++k) {
+        vx[k] = (1 - a) * vx[k] + s * fx[k];
+        vy[k] = (1 - a) * vy[k] + s * fy[k];
+    }
+}
+
 } // namespace
 
 // predict: v += h f/m, x += dt v for disks and movable walls, with h = dt/2 (velocity
@@ -539,10 +550,7 @@ void Simulation::relax() {
         const Real a = pr.fire_alpha;
         const Real s = f2 > 0 ? a * std::sqrt(v2 / f2) : 0;
         forEachRange(n, [&](int, Index k0, Index k1) {
-            for (Index k = k0; k < k1; ++k) {
-                p.vx[k] = (1 - a) * p.vx[k] + s * p.fx[k];
-                p.vy[k] = (1 - a) * p.vy[k] + s * p.fy[k];
-            }
+            fireMixRange(p.vx.data(), p.vy.data(), p.fx.data(), p.fy.data(), a, s, k0, k1);
         });
         if (w.present) {
             w.v_right = (1 - a) * w.v_right + s * fwx;
