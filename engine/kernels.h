@@ -89,8 +89,9 @@ struct PairForces {
 // What one range of the pair pass found.
 struct PairStats {
     std::int64_t count[kTransitionCount] = {};
-    std::int64_t over = 0; // pairs overlapping beyond checks.max_overlap
-    Real reset_energy = 0; // sum of the pairs' PairForce::reset_energy (resetEnergy's order)
+    std::int64_t over = 0;    // pairs overlapping beyond checks.max_overlap
+    std::int64_t sliding = 0; // pairs sliding after this step (forcePass)
+    Real reset_energy = 0;    // sum of the pairs' PairForce::reset_energy (resetEnergy's order)
 };
 
 struct Geometry {
@@ -486,6 +487,7 @@ void forcePass(Particles& p, PairList& c, const PairScratch& ps, const ContactPa
         for (; next < c1 && row[chunkEnd(next)] <= done; ++next)
             if (!deferred[next]) finish(p, ps, out, in, next, touches);
     }
+    st.sliding += sliding;
     if constexpr (Friction)
         if (sliding > 0) st.reset_energy += resetEnergy(reset_bounds, out);
 }

@@ -83,6 +83,33 @@ void WorkerPool::work(int t) {
     }
 }
 
+void ItemQueue::reset(std::int64_t n, int parts) {
+    if (static_cast<int>(ranges_.size()) != parts) ranges_ = std::vector<Range>(static_cast<std::size_t>(parts));
+    for (int t = 0; t < parts; ++t) {
+        std::int64_t b, e;
+        splitRange(n, parts, t, b, e);
+        ranges_[static_cast<std::size_t>(t)].v.store(static_cast<std::uint64_t>(b) | static_cast<std::uint64_t>(e) << 32,
+                                                     std::memory_order_relaxed);
+    }
+}
+
+std::int64_t ItemQueue::take(int t) {
+    const int parts = static_cast<int>(ranges_.size());
+    for (int k = 0; k < parts; ++k) {
+        auto& r = ranges_[static_cast<std::size_t>((t + k) % parts)].v;
+        std::uint64_t v = r.load(std::memory_order_relaxed);
+        for (;;) {
+            const std::uint64_t front = v & 0xffffffffu, back = v >> 32;
+            if (front >= back) break;
+            // Our own range from the front, the others' from the back.
+            const std::uint64_t next = k == 0 ? v + 1 : v - (std::uint64_t{1} << 32);
+            if (r.compare_exchange_weak(v, next, std::memory_order_relaxed))
+                return static_cast<std::int64_t>(k == 0 ? front : back - 1);
+        }
+    }
+    return -1;
+}
+
 std::shared_ptr<WorkerPool> WorkerPool::shared(int threads) {
     static std::mutex m;
     static std::map<int, std::weak_ptr<WorkerPool>> pools;

@@ -1,7 +1,9 @@
 // Worker threads for the step: a fixed set of threads that run one function each per
 // call and then wait for the next call. The engine splits its loops into contiguous
 // ranges of equal size, one per thread; every result that combines several ranges is
-// combined in range order, so a given thread count reproduces itself bit for bit.
+// combined in range order, so a given thread count reproduces itself bit for bit. Work
+// whose every result is its own (the force pass's chunks below 65536 disks) goes as items
+// (ItemQueue): each thread its own range first, then what the others have left.
 //
 // std::thread rather than OpenMP: the pool spins briefly and then sleeps on an atomic
 // (C++20 wait/notify), needs no runtime library, and ThreadSanitizer understands it.
@@ -63,6 +65,29 @@ private:
     std::atomic<int> pending_{0};
     std::atomic<bool> stop_{false};
     std::vector<std::thread> workers_;
+};
+
+// Items [0, n) for the threads of one WorkerPool::run, split into contiguous ranges as
+// splitRange does: each thread takes the items of its own range from the front, and when
+// they are done takes those left in the other ranges from their back. So each thread keeps
+// working on the data it had the step before (in its core's cache), and a thread slowed by
+// its vCPU's host is relieved of the end of its range. For work whose results do not depend
+// on which thread does it. reset() before the run (the pool's hand-over publishes it); a copy
+// starts empty.
+class ItemQueue {
+public:
+    ItemQueue() = default;
+    ItemQueue(const ItemQueue&) {}
+    ItemQueue& operator=(const ItemQueue&) { return *this; }
+    void reset(std::int64_t n, int parts);
+    // The next item for thread t, or -1 when none is left.
+    std::int64_t take(int t);
+
+private:
+    struct alignas(64) Range {
+        std::atomic<std::uint64_t> v{0}; // front in the low 32 bits, back in the high 32
+    };
+    std::vector<Range> ranges_;
 };
 
 // The range [begin, end) of part t of n items split into `parts` contiguous parts.

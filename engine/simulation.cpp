@@ -313,15 +313,22 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     else
         forcePass<double>(spring_dt, finish, total);
     profile_.pairs += secondsSince(t0);
-    state_.reset_energy += total.reset_energy;
     for (int t = 0; t < kTransitionCount; ++t) {
         state_.transitions[t] += total.count[t];
         state_.transitions_sample[t] += total.count[t];
     }
     max_overlap_excess_ = 0;
     if (total.over > 0) findWorstPair(); // sets max_overlap_excess_ > 0
-    finishDeferred(finish);
+    finishDeferred(finish, total.sliding > 0);
+    // The reset energy: each thread range's pieces (summed in the pass, or by the second stage
+    // when the threads took the pass's chunks in turn), added in range order.
+    Real reset = 0;
+    for (int t = 0; t < threads_; ++t) reset += pair_stats_[t].reset_energy;
+    state_.reset_energy += reset;
 }
+
+// The force pass's items when the threads take them in turn: runs of this many chunks.
+constexpr Index kChunksPerItem = 4;
 
 template <class T>
 void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::PairStats& total) {
@@ -338,16 +345,14 @@ void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::P
         g.inv_ly = 1 / g.ly;
     }
     const Index chunks = (p.size() + kernel::kSumChunk - 1) / kernel::kSumChunk;
-    const char* d = deferred_all_ ? nullptr : deferred_.data();
-    forEachRange(chunks, [&](int t, Index c0, Index c1) {
+    // The chunks [c0, c1) of thread t: the pairs, and (deferred non-null) each chunk's per-disk
+    // work as soon as its pairs are done; rb: the reset energy's pieces to sum (none: later).
+    auto pass = [&](int t, Index c0, Index c1, const char* d, const std::vector<Index>& rb) {
         kernel::PairStats& st = pair_stats_[t];
-        st = {};
         auto& touches = touches_[t];
-        touches.clear();
         kernel::PairForces& out = pair_forces_;
         const kernel::PairScratch& ps = scratch_;
         const kernel::AccumulateInput& in = accumulate_in_;
-        const std::vector<Index>& rb = reset_bounds_[static_cast<std::size_t>(t)];
         if (mu > 0) {
             if (periodic) kernel::forcePass<T, true, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
             else kernel::forcePass<T, true, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
@@ -355,11 +360,34 @@ void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::P
             if (periodic) kernel::forcePass<T, false, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
             else kernel::forcePass<T, false, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
         }
-    });
+    };
+    for (int t = 0; t < threads_; ++t) {
+        pair_stats_[t] = {};
+        touches_[t].clear();
+    }
+    if (itemised()) {
+        // Every chunk's per-disk work is in the second stage: the pairs of runs of
+        // kChunksPerItem chunks, each thread its own range's first, then what is left of the
+        // others' (ItemQueue). Each pair's results are its
+        // own and the counts are integers, so the bits do not depend on who did what; the
+        // reset energy is summed by thread range in the second stage (finishDeferred).
+        static const std::vector<Index> later;
+        const Index items = (chunks + kChunksPerItem - 1) / kChunksPerItem;
+        items_.reset(items, threads_);
+        pool_->run([&](int t) {
+            for (std::int64_t b = items_.take(t); b >= 0; b = items_.take(t)) {
+                const Index c0 = static_cast<Index>(b) * kChunksPerItem;
+                pass(t, c0, std::min<Index>(c0 + kChunksPerItem, chunks), nullptr, later);
+            }
+        });
+    } else {
+        const char* d = deferred_all_ ? nullptr : deferred_.data();
+        forEachRange(chunks, [&](int t, Index c0, Index c1) { pass(t, c0, c1, d, reset_bounds_[static_cast<std::size_t>(t)]); });
+    }
     for (int t = 0; t < threads_; ++t) {
         for (int q = 0; q < kTransitionCount; ++q) total.count[q] += pair_stats_[t].count[q];
         total.over += pair_stats_[t].over;
-        total.reset_energy += pair_stats_[t].reset_energy;
+        total.sliding += pair_stats_[t].sliding;
     }
 }
 
@@ -454,16 +482,37 @@ kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
 
 // The chunks the force pass left (their disks are read by pairs of other threads' ranges),
 // then the wall totals.
-void Simulation::finishDeferred(kernel::ChunkFinish finish) {
+void Simulation::finishDeferred(kernel::ChunkFinish finish, bool sliding) {
     auto& p = state_.particles;
+    const Index chunks = (p.size() + kernel::kSumChunk - 1) / kernel::kSumChunk;
+    auto& w = state_.walls;
+    if (itemised()) {
+        // Each thread sums the reset energy of its range's pieces (as the pass does when the
+        // chunks are split by range: a range without sliding pairs sums to +0, as if skipped);
+        // then the runs of chunks as in the pass (ItemQueue), each run's wall touches in
+        // a list of its own, added below in run order (slot order).
+        const Index items = (chunks + kChunksPerItem - 1) / kChunksPerItem;
+        touches_item_.resize(static_cast<std::size_t>(items));
+        for (auto& v : touches_item_) v.clear();
+        items_.reset(items, threads_);
+        pool_->run([&](int t) {
+            if (sliding && drive_.mu > 0)
+                pair_stats_[t].reset_energy += kernel::resetEnergy(reset_bounds_[static_cast<std::size_t>(t)], pair_forces_);
+            for (std::int64_t b = items_.take(t); b >= 0; b = items_.take(t)) {
+                const Index c0 = static_cast<Index>(b) * kChunksPerItem, c1 = std::min<Index>(c0 + kChunksPerItem, chunks);
+                for (Index ch = c0; ch < c1; ++ch)
+                    finish(p, scratch_, pair_forces_, accumulate_in_, ch, touches_item_[static_cast<std::size_t>(b)]);
+            }
+        });
+        if (w.present) sumWallTouches(touches_item_);
+        return;
+    }
     if (deferred_any_) {
-        const Index chunks = (p.size() + kernel::kSumChunk - 1) / kernel::kSumChunk;
         forEachRange(chunks, [&](int t, Index c0, Index c1) {
             for (Index ch = c0; ch < c1; ++ch)
                 if (deferred_[static_cast<std::size_t>(ch)]) finish(p, scratch_, pair_forces_, accumulate_in_, ch, touches_[t]);
         });
     }
-    auto& w = state_.walls;
     if (!w.present) return;
     // Wall totals over the touching disks in slot order (the others add exact zeros). When some
     // chunks were finished in the pass and others deferred, the deferred came last: put them
@@ -474,14 +523,21 @@ void Simulation::finishDeferred(kernel::ChunkFinish finish) {
         for (auto& t : touches_) std::sort(t.begin(), t.end(), bySlot);
     else
         for ([[maybe_unused]] const auto& t : touches_) assert(std::is_sorted(t.begin(), t.end(), bySlot)); // sanitizer builds
+    sumWallTouches(touches_);
+}
+
+// The wall totals: the touches of the lists in turn (each list in slot order, the lists in
+// slot order: the disks away from the walls add exact zeros, left out).
+void Simulation::sumWallTouches(const std::vector<std::vector<kernel::WallTouch>>& lists) {
     Real fl = 0, fr = 0, fb = 0, ft = 0;
-    for (int t = 0; t < threads_; ++t)
-        for (const auto& q : touches_[t]) {
+    for (const auto& list : lists)
+        for (const auto& q : list) {
             fl += q.left;
             fr += q.right;
             fb += q.bottom;
             ft += q.top;
         }
+    auto& w = state_.walls;
     w.f_left = fl;
     w.f_right = fr;
     w.f_bottom = fb;

@@ -18,6 +18,7 @@
 #pragma once
 
 #include "kernels.h"
+#include "parallel.h"
 #include "params.h"
 #include "stability.h"
 #include "state.h"
@@ -53,7 +54,6 @@ struct Drive {
     Real particle_damping = 0;  // c_p (damps each disk's velocity and spin)
 };
 
-class WorkerPool;
 
 class Simulation {
 public:
@@ -127,7 +127,8 @@ private:
     void forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::PairStats& total);
     void refreshScratch();
     kernel::ChunkFinish prepareFinish(bool kick);
-    void finishDeferred(kernel::ChunkFinish finish);
+    void finishDeferred(kernel::ChunkFinish finish, bool sliding);
+    void sumWallTouches(const std::vector<std::vector<kernel::WallTouch>>& lists);
     void integrate();
     void relax();
     void deform();
@@ -165,7 +166,10 @@ private:
     std::vector<std::vector<Index>> reset_bounds_; // per thread: kernel::resetPieces of its disks
     std::vector<char> deferred_;     // per chunk: finished in the second stage (refreshScratch)
     bool deferred_any_ = false, deferred_all_ = false;
-    std::vector<std::vector<kernel::WallTouch>> touches_;
+    std::vector<std::vector<kernel::WallTouch>> touches_;      // per thread (chunks by range)
+    std::vector<std::vector<kernel::WallTouch>> touches_item_; // per item (chunks taken in turn)
+    ItemQueue items_; // the force pass's items, when the threads take them in turn (itemised())
+    bool itemised() const { return deferred_all_ && threads_ > 1; }
     struct RangeMax { Real v2 = 0, ref2 = 0; }; // largest speed and displacement, squared
     std::vector<RangeMax> range_max_;
     std::vector<Real> partial_; // chunk sums of fixed-size reductions

@@ -317,6 +317,41 @@ TEST(Threads, EveryThreadCountGivesTheSerialResultBitForBit) {
     EXPECT_GT(one.state().pairs.rebuilds, 1) << "the run should rebuild its list on the way";
 }
 
+// Below 65536 disks, with more than one thread, the threads take the force pass's chunks in
+// turn (runs of four, whoever is free). On a walled frictional scene with sliding pairs, 2 and
+// 4 threads (4 on this 2-core machine: the OS interleaves them, so the order in which the runs
+// are taken differs from run to run) give the serial state bit for bit, the wall forces
+// included, and each count reproduces its own reset energy (summed by thread range).
+TEST(Threads, ChunksTakenInTurnGiveTheSerialResultBitForBit) {
+    auto run = [](int threads) {
+        SceneParams p = loadScene(test::sourceDir() + "/scenes/biaxial_small.toml");
+        p.prepare.global_damping_time = p.prepare.particle_damping_time = 0; // loading (friction) at once
+        p.packing.box = 0.92; // fast disks in a tight box: the walls pressed, pairs sliding
+        p.packing.v_init = 3;
+        p.integrator.threads = threads;
+        Simulation sim(p, makeInitialState(p));
+        for (int k = 0; k < 1500; ++k) sim.step();
+        return sim;
+    };
+    const Simulation one = run(1), two = run(2), two_again = run(2), four = run(4), four_again = run(4);
+    ASSERT_EQ(four.threads(), 4);
+    const auto& w = one.state().walls;
+    ASSERT_GT(w.f_left + w.f_right + w.f_bottom + w.f_top, 0) << "disks should press on the walls";
+    ASSERT_NE(one.state().reset_energy, 0) << "some pairs should have slid";
+    for (const Simulation* s : {&two, &two_again, &four, &four_again}) {
+        expectSameState(one.state(), s->state());
+        const auto& v = s->state().walls;
+        EXPECT_EQ(v.f_left, w.f_left);
+        EXPECT_EQ(v.f_right, w.f_right);
+        EXPECT_EQ(v.f_bottom, w.f_bottom);
+        EXPECT_EQ(v.f_top, w.f_top);
+        EXPECT_EQ(v.x_right, w.x_right);
+        EXPECT_EQ(v.y_top, w.y_top);
+    }
+    EXPECT_EQ(two.state().reset_energy, two_again.state().reset_energy);
+    EXPECT_EQ(four.state().reset_energy, four_again.state().reset_energy);
+}
+
 // From 65536 disks on, the force pass finishes each chunk as soon as its pairs are done and
 // leaves to the second stage only the chunks that other threads' pairs read: still the
 // serial result, bit for bit.
