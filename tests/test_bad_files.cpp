@@ -67,9 +67,10 @@ protected:
 std::string* BadFiles::dir_ = nullptr;
 std::string* BadFiles::bytes_ = nullptr;
 
-// Runs a reader; checks that it either succeeded or refused cleanly. Returns the exit code.
-int readerOutcome(const std::string& cmd, const std::string& file, const std::string& what) {
-    const auto r = test::runCommand(cmd);
+// Runs a reader; checks that it either succeeded or refused cleanly. Returns what it printed
+// and its exit code (readerOutcome: the code).
+test::CommandResult readerRun(const std::string& cmd, const std::string& file, const std::string& what) {
+    auto r = test::runCommand(cmd);
     EXPECT_TRUE(r.code == 0 || r.code == 2) << what << ": exit " << r.code << "\n" << r.output;
     EXPECT_EQ(r.output.find("HDF5-DIAG"), std::string::npos) << what << ": HDF5's error stack leaked\n" << r.output;
     if (r.code == 2) {
@@ -77,7 +78,11 @@ int readerOutcome(const std::string& cmd, const std::string& file, const std::st
                                                           << r.output;
         EXPECT_NE(r.output.find("grainscope: "), std::string::npos) << what << ": no message\n" << r.output;
     }
-    return r.code;
+    return r;
+}
+
+int readerOutcome(const std::string& cmd, const std::string& file, const std::string& what) {
+    return readerRun(cmd, file, what).code;
 }
 
 TEST_F(BadFiles, TruncatedAtManyOffsetsIsRefusedByEveryReader) {
@@ -117,8 +122,8 @@ TEST_F(BadFiles, FlippedBytesAreRefusedOrReadCorrectly) {
         b[at] = static_cast<char>(b[at] ^ 0x5a);
         writeAll(file, b);
         const std::string what = fmt::format("byte {} of {} flipped", at, size);
-        const auto r = test::runCommand(kGs + " info " + file + " --json");
-        const int info = readerOutcome(kGs + " info " + file + " --json", file, what + " (info)");
+        const auto r = readerRun(kGs + " info " + file + " --json", file, what + " (info)");
+        const int info = r.code;
         // info either refuses or prints what the good file gives (the flip was in bytes it
         // does not read): a flip must never change the numbers silently.
         if (info == 0) {

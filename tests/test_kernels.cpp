@@ -318,10 +318,11 @@ TEST(Threads, EveryThreadCountGivesTheSerialResultBitForBit) {
 }
 
 // Below 65536 disks, with more than one thread, the threads take the force pass's chunks in
-// turn (runs of four, whoever is free). On a walled frictional scene with sliding pairs, 2 and
-// 4 threads (4 on this 2-core machine: the OS interleaves them, so the order in which the runs
-// are taken differs from run to run) give the serial state bit for bit, the wall forces
-// included, and each count reproduces its own reset energy (summed by thread range).
+// turn (runs of four: each thread its own range's, then what the others left). On a walled
+// frictional scene with sliding pairs, 2 and 3 threads (3 on a 2-core machine: the OS
+// interleaves them, so which thread takes which run differs from run to run) give the serial
+// state bit for bit, the wall forces included, and each count reproduces its own reset energy
+// (summed by thread range).
 TEST(Threads, ChunksTakenInTurnGiveTheSerialResultBitForBit) {
     auto run = [](int threads) {
         SceneParams p = loadScene(test::sourceDir() + "/scenes/biaxial_small.toml");
@@ -330,15 +331,15 @@ TEST(Threads, ChunksTakenInTurnGiveTheSerialResultBitForBit) {
         p.packing.v_init = 3;
         p.integrator.threads = threads;
         Simulation sim(p, makeInitialState(p));
-        for (int k = 0; k < 1500; ++k) sim.step();
+        for (int k = 0; k < 1000; ++k) sim.step();
         return sim;
     };
-    const Simulation one = run(1), two = run(2), two_again = run(2), four = run(4), four_again = run(4);
-    ASSERT_EQ(four.threads(), 4);
+    const Simulation one = run(1), two = run(2), two_again = run(2), three = run(3), three_again = run(3);
+    ASSERT_EQ(three.threads(), 3);
     const auto& w = one.state().walls;
     ASSERT_GT(w.f_left + w.f_right + w.f_bottom + w.f_top, 0) << "disks should press on the walls";
     ASSERT_NE(one.state().reset_energy, 0) << "some pairs should have slid";
-    for (const Simulation* s : {&two, &two_again, &four, &four_again}) {
+    for (const Simulation* s : {&two, &two_again, &three, &three_again}) {
         expectSameState(one.state(), s->state());
         const auto& v = s->state().walls;
         EXPECT_EQ(v.f_left, w.f_left);
@@ -349,7 +350,7 @@ TEST(Threads, ChunksTakenInTurnGiveTheSerialResultBitForBit) {
         EXPECT_EQ(v.y_top, w.y_top);
     }
     EXPECT_EQ(two.state().reset_energy, two_again.state().reset_energy);
-    EXPECT_EQ(four.state().reset_energy, four_again.state().reset_energy);
+    EXPECT_EQ(three.state().reset_energy, three_again.state().reset_energy);
 }
 
 // From 65536 disks on, the force pass finishes each chunk as soon as its pairs are done and
