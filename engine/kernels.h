@@ -12,7 +12,9 @@
 //
 // The force pass (forcePass): threads own runs of 64-disk chunks and the pairs whose i is
 // theirs (the list is sorted by i). Below 65536 disks (Simulation::refreshScratch) every
-// chunk's per-disk work is a second stage after all pairs; from there on the pass does it
+// chunk's per-disk work is a second stage after all pairs, and with more than one thread the
+// runs are items that the threads take in turn (Simulation::forcePass, ItemQueue in
+// parallel.h: each its own range's first); from there on the pass does it
 // as soon as all of a chunk's pairs are done, while its shares are in the cache, and only a
 // chunk whose disks other threads' pairs read waits for the second stage.
 //
