@@ -327,8 +327,11 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     state_.reset_energy += reset;
 }
 
-// The force pass's items when the threads take them in turn: runs of this many chunks.
+// The force pass's items when the threads take them in turn: runs of this many chunks, item b
+// the chunks [b kChunksPerItem, min((b + 1) kChunksPerItem, chunks)).
 constexpr Index kChunksPerItem = 4;
+constexpr Index itemCount(Index chunks) { return (chunks + kChunksPerItem - 1) / kChunksPerItem; }
+constexpr Index itemEnd(Index b, Index chunks) { return std::min<Index>((b + 1) * kChunksPerItem, chunks); }
 
 template <class T>
 void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::PairStats& total) {
@@ -368,16 +371,15 @@ void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::P
     if (itemised()) {
         // Every chunk's per-disk work is in the second stage: the pairs of runs of
         // kChunksPerItem chunks, each thread its own range's first, then what is left of the
-        // others' (ItemQueue). Each pair's results are its
-        // own and the counts are integers, so the bits do not depend on who did what; the
-        // reset energy is summed by thread range in the second stage (finishDeferred).
+        // others' (ItemQueue). Each pair's results are its own and the counts are integers, so
+        // the bits do not depend on who did what; the reset energy is summed by thread range
+        // in the second stage (finishDeferred).
         static const std::vector<Index> later;
-        const Index items = (chunks + kChunksPerItem - 1) / kChunksPerItem;
-        items_.reset(items, threads_);
+        items_.reset(itemCount(chunks), threads_);
         pool_->run([&](int t) {
             for (std::int64_t b = items_.take(t); b >= 0; b = items_.take(t)) {
-                const Index c0 = static_cast<Index>(b) * kChunksPerItem;
-                pass(t, c0, std::min<Index>(c0 + kChunksPerItem, chunks), nullptr, later);
+                const auto item = static_cast<Index>(b);
+                pass(t, item * kChunksPerItem, itemEnd(item, chunks), nullptr, later);
             }
         });
     } else {
@@ -491,7 +493,7 @@ void Simulation::finishDeferred(kernel::ChunkFinish finish, bool sliding) {
         // chunks are split by range: a range without sliding pairs sums to +0, as if skipped);
         // then the runs of chunks as in the pass (ItemQueue), each run's wall touches in
         // a list of its own, added below in run order (slot order).
-        const Index items = (chunks + kChunksPerItem - 1) / kChunksPerItem;
+        const Index items = itemCount(chunks);
         touches_item_.resize(static_cast<std::size_t>(items));
         for (auto& v : touches_item_) v.clear();
         items_.reset(items, threads_);
@@ -499,9 +501,9 @@ void Simulation::finishDeferred(kernel::ChunkFinish finish, bool sliding) {
             if (sliding && drive_.mu > 0)
                 pair_stats_[t].reset_energy += kernel::resetEnergy(reset_bounds_[static_cast<std::size_t>(t)], pair_forces_);
             for (std::int64_t b = items_.take(t); b >= 0; b = items_.take(t)) {
-                const Index c0 = static_cast<Index>(b) * kChunksPerItem, c1 = std::min<Index>(c0 + kChunksPerItem, chunks);
-                for (Index ch = c0; ch < c1; ++ch)
-                    finish(p, scratch_, pair_forces_, accumulate_in_, ch, touches_item_[static_cast<std::size_t>(b)]);
+                const auto item = static_cast<Index>(b);
+                for (Index ch = item * kChunksPerItem; ch < itemEnd(item, chunks); ++ch)
+                    finish(p, scratch_, pair_forces_, accumulate_in_, ch, touches_item_[static_cast<std::size_t>(item)]);
             }
         });
         if (w.present) sumWallTouches(touches_item_);
