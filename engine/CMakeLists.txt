@@ -12,6 +12,7 @@ add_library(grainscope_engine STATIC
   simulation_params.cpp
   simulation_gear.cpp
   simulation_checks.cpp
+  simulation_forces.cpp
   observables.cpp
   analysis.cpp
   stiffness.cpp

@@ -7,9 +7,20 @@
 #include "simulation.h"
 
 #include <bit>
+#include <chrono>
 #include <cstdint>
 
 namespace gs {
+
+using Clock = std::chrono::steady_clock;
+
+inline double secondsSince(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Sums over all disks (momentum, FIRE's power) are taken in fixed chunks of 8192 added in
+// order: the same for every thread count, and a plain serial sum when n <= 8192.
+constexpr std::int64_t kReduceChunk = 8192;
 
 template <class F>
 void Simulation::forEachRange(std::int64_t n, F&& fn) {
