@@ -7,16 +7,54 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 namespace gs::test {
+
+namespace {
+
+// The scratch directories this test process made: removed at its end when every test passed
+// (a suite leaves gigabytes of runs, movies and checkpoints behind otherwise), kept and named
+// when one failed, kept always with GS_KEEP_SCRATCH=1. At the program's end, not the test's:
+// some suites share one directory between their tests (made in SetUpTestSuite).
+std::vector<std::filesystem::path>& scratchDirs() {
+    static std::vector<std::filesystem::path> dirs;
+    return dirs;
+}
+
+class ScratchCleanup : public testing::EmptyTestEventListener {
+    void OnTestProgramEnd(const testing::UnitTest& unit) override {
+        const char* keep = std::getenv("GS_KEEP_SCRATCH");
+        const bool kept = !unit.Passed() || (keep && std::string(keep) == "1");
+        for (const auto& d : scratchDirs()) {
+            if (kept) {
+                std::fprintf(stderr, "scratch directory kept: %s\n", d.c_str());
+            } else {
+                std::error_code ec;
+                std::filesystem::remove_all(d, ec);
+            }
+        }
+    }
+};
+
+// gtest_main runs the tests; the listener joins before it, at static initialisation.
+[[maybe_unused]] const bool kCleanupListening = [] {
+    testing::UnitTest::GetInstance()->listeners().Append(new ScratchCleanup);
+    return true;
+}();
+
+} // namespace
 
 std::string scratchDir(const std::string& name) {
     namespace fs = std::filesystem;
     const fs::path p = fs::temp_directory_path() / ("grainscope_test_" + name + "_" + std::to_string(getpid()));
     fs::remove_all(p);
     fs::create_directories(p);
+    scratchDirs().push_back(p);
     return p.string();
 }
 

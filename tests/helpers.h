@@ -107,7 +107,9 @@ inline CommandResult runCommand(const std::string& cmd) {
 inline std::string grainscope() { return GRAINSCOPE_BIN; }
 inline std::string sourceDir() { return GRAINSCOPE_SOURCE_DIR; }
 
-// A fresh scratch directory for one test.
+// A fresh scratch directory for one test, under the system's temporary directory and named
+// by NAME and the process: removed at the end of the test process when all its tests passed,
+// kept (and its path printed) when one failed or GS_KEEP_SCRATCH=1.
 std::string scratchDir(const std::string& name);
 
 // `grainscope run ARGS -o FILE --quiet`, recorded once for all the test processes of this

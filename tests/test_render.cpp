@@ -1,6 +1,7 @@
 // render/: colour maps, views, the GL renderer (pixels of known disks, zoom, HUD region),
 // PNG round trip, MP4 frames, the render thread (back-pressure, segments, errors).
 #include "colormap.h"
+#include "helpers.h"
 #include "gl_context.h"
 #include "movie.h"
 #include "pipeline.h"
@@ -23,10 +24,11 @@
 using namespace gs::render;
 namespace fs = std::filesystem;
 
-// Under AddressSanitizer with fast_unwind_on_malloc=0 (tools/sanitize sets it for HDF5), llvmpipe's
-// LLVM JIT deadlocks: registering a shader's EH frames allocates inside libgcc's FDE lookup, and
-// ASan's slow unwinder takes the same libgcc lock again. Those builds render with softpipe (no
-// JIT, GL 3.3, slow but enough for these small frames), chosen before the first context.
+// Under AddressSanitizer with fast_unwind_on_malloc=0 (tools/sanitize set it until 2026-12-21),
+// llvmpipe's LLVM JIT deadlocks: registering a shader's EH frames allocates inside libgcc's FDE
+// lookup, and ASan's slow unwinder takes the same libgcc lock again. Those builds render with
+// softpipe (no JIT, GL 3.3, slow but enough for these small frames), chosen before the first
+// context, so that a run with full stacks (to name a leak's function) still works.
 #if defined(__SANITIZE_ADDRESS__)
 #define GS_TEST_ASAN 1
 #elif defined(__has_feature)
@@ -55,14 +57,9 @@ extern "C" const char* __tsan_default_suppressions() { return "race:libOSMesa.so
 
 namespace {
 
-// Per process: other checkouts may run the suite on this machine at the same time.
-fs::path freshDir(const std::string& name) {
-    const fs::path d =
-        fs::temp_directory_path() / ("grainscope_test_render_" + std::to_string(::getpid()) + "_" + name);
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-}
+// Per process (other checkouts may run the suite on this machine at the same time); removed
+// when the process's tests pass.
+fs::path freshDir(const std::string& name) { return gs::test::scratchDir("render_" + name); }
 
 // Three disks of known positions, radii and kinetic energies in a walled 10 x 10 box.
 Frame threeDisks() {
