@@ -81,6 +81,26 @@ void printProfile(const Simulation& sim, double wall) {
                  pct(p.integrate), pct(p.checks), wall > 0 ? 100.0 * (wall - total) / wall : 0.0);
 }
 
+// The films of a resumed run go beside the earlier ones, never over them: BASE-resumeN, with
+// N the first from 1 for which nothing named BASE-resumeN-* exists yet in BASE's directory.
+std::string resumedFilmBase(const std::string& base) {
+    namespace fs = std::filesystem;
+    const fs::path b(base);
+    const fs::path dir = b.has_parent_path() ? b.parent_path() : fs::path(".");
+    const std::string stem = b.filename().string();
+    for (int n = 1;; ++n) {
+        const std::string prefix = fmt::format("{}-resume{}-", stem, n);
+        bool taken = false;
+        std::error_code ec;
+        for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+            if (it->path().filename().string().rfind(prefix, 0) == 0) {
+                taken = true;
+                break;
+            }
+        if (!taken) return fmt::format("{}-resume{}", base, n);
+    }
+}
+
 int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh, bool profile) {
     installSignalHandlers();
     control.interrupt = &g_interrupt;
@@ -92,6 +112,7 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
     if (!sim.params().render.views.empty()) {
         std::string base = rec.path();
         if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
+        if (!fresh) base = resumedFilmBase(base); // the earlier segments' films stay as they are
         try {
             film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt());
             if (!fresh) film->setContext(contextFromFile(rec.file(), sim.params(), sim.state().time));

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 
 namespace gs {
@@ -162,6 +163,18 @@ void RenderObserver::finish(bool quiet) {
         pipeline_->close();
     } catch (const std::exception& e) {
         fail(e);
+    }
+    if (submitted_ == 0 && !precursor_mode_) {
+        // The run stopped before its first frame (--until inside the preparation with
+        // render.on = "loading", say): no header-only movie, no empty frame directory.
+        for (const std::string& w : written_) {
+            std::error_code ec;
+            std::filesystem::remove(w.back() == '/' ? w.substr(0, w.size() - 1) : w, ec); // a directory only if empty
+        }
+        written_.clear();
+        if (!quiet)
+            std::fprintf(stderr, "grainscope: no frame to film in this run (render.on = \"%s\"): no movie written\n",
+                         scene_.render.on.c_str());
     }
     if (!quiet && !written_.empty()) {
         std::fprintf(stderr, "grainscope: filmed %lld frames:", submitted_);

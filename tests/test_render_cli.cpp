@@ -13,6 +13,7 @@
 #include "scene_file.h"
 #include "views.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -149,6 +150,49 @@ TEST_F(RenderCli, LiveMoviesHoldEveryFrameOfTheLoading) {
         EXPECT_EQ(last.w, 320);
         EXPECT_EQ(last.h, 240);
     }
+}
+
+// A run stopped with --until and resumed films the rest beside its first movie, not over it;
+// a run that stops before its first frame leaves no movie (no header-only MP4, no empty
+// frame directory). Together the two movies hold the straight run's frames.
+TEST_F(RenderCli, AResumedRunFilmsBesideTheEarlierMovieAndTogetherTheyHoldEveryFrame) {
+    const RunFacts& r = facts();
+    const std::int64_t every = std::llround(0.25 / r.dt);
+    long long expected = 0;
+    for (std::int64_t s = r.loading_step; s <= r.last_step; ++s) expected += s % every == 0;
+    const std::string dir = test::scratchDir("render_cli_resume");
+    const std::string sets = " --set output.snapshot_interval=0.5 --set 'render.views=[\"ke\"]' --set render.interval=0.25 "
+                             "--set 'render.on=\"loading\"' --set 'render.size=\"320x240\"' --set render.frames=true";
+    const double t_load = r.loading_step * r.dt, t_end = r.last_step * r.dt;
+
+    // Stopped before the loading: nothing filmed, nothing left behind; the resume films it all.
+    auto c = test::runCommand(fmt::format("{} run {}{} -o {}/early.h5 --until {:.6g}", kGs, tinyScene(), sets, dir,
+                                          0.5 * t_load));
+    ASSERT_EQ(c.code, 0) << c.output;
+    EXPECT_TRUE(contains(c.output, "no frame to film")) << c.output;
+    EXPECT_FALSE(fs::exists(dir + "/early-ke.mp4"));
+    EXPECT_FALSE(fs::exists(dir + "/early-ke"));
+    c = test::runCommand(fmt::format("{} resume {}/early.h5 --quiet", kGs, dir));
+    ASSERT_EQ(c.code, 0) << c.output;
+    EXPECT_EQ(render::probeMovie(dir + "/early-resume1-ke.mp4").frames, expected);
+
+    // Stopped inside the loading: the first movie keeps its frames, the rest go to -resume1-.
+    c = test::runCommand(fmt::format("{} run {}{} -o {}/mid.h5 --quiet --until {:.6g}", kGs, tinyScene(), sets, dir,
+                                     t_load + 0.5 * (t_end - t_load)));
+    ASSERT_EQ(c.code, 0) << c.output;
+    const int first = render::probeMovie(dir + "/mid-ke.mp4").frames;
+    EXPECT_GT(first, 0);
+    c = test::runCommand(fmt::format("{} resume {}/mid.h5", kGs, dir));
+    ASSERT_EQ(c.code, 0) << c.output;
+    EXPECT_TRUE(contains(c.output, dir + "/mid-resume1-ke.mp4")) << c.output; // says where the film went
+    EXPECT_EQ(render::probeMovie(dir + "/mid-ke.mp4").frames, first);
+    const int second = render::probeMovie(dir + "/mid-resume1-ke.mp4").frames;
+    EXPECT_GT(second, 0);
+    EXPECT_EQ(first + second, expected);
+    long long pngs = 0;
+    for (const char* d : {"/mid-ke", "/mid-resume1-ke"})
+        for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir + d)) ++pngs;
+    EXPECT_EQ(pngs, expected);
 }
 
 TEST_F(RenderCli, RenderDrawsEveryViewAtTheRequestedSize) {
