@@ -265,6 +265,9 @@ void Recorder::beginSegment(const Simulation& sim) {
     // attributes have none, and `info` derives both from /scene.
     h5::setAttr(file_, "dt", sim.dt());
     h5::setAttr(file_, "dt_set_by", sim.timeStepChoice().set_by);
+    // Who ran each segment, from which step: a resume by another build shows in `info`.
+    const std::string log = h5::hasAttr(file_, "segments") ? h5::getAttrString(file_, "segments") : std::string();
+    h5::setAttr(file_, "segments", log + fmt::format("{} {} {}\n", utcNow(), gitCommit(), sim.state().step));
     flush();
 }
 

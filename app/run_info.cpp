@@ -15,6 +15,7 @@
 #include <map>
 #include <optional>
 #include <sstream>
+#include <vector>
 
 namespace gs {
 
@@ -282,6 +283,17 @@ std::string runSummary(const std::string& path, bool json) {
     // Who made the file (its first segment; resumes do not change these).
     const std::string version = rootText("grainscope_version", "unknown"), commit = rootText("git_commit", "unknown"),
                       created = rootText("created_utc", "unknown");
+    // The segments' log (recorder.cpp: "<utc> <commit> <first step>" a line); older files have none.
+    struct Segment {
+        std::string utc, commit;
+        long long step = 0;
+    };
+    std::vector<Segment> segments;
+    {
+        std::istringstream log(rootText("segments", ""));
+        Segment sg;
+        while (log >> sg.utc >> sg.commit >> sg.step) segments.push_back(sg);
+    }
 
     add("n", fmt::format("N = {}", n), n, true);
     // The time step: as recorded by the last segment, else (older files) derived from /scene.
@@ -444,6 +456,11 @@ std::string runSummary(const std::string& path, bool json) {
           << ",\n  \"type\": \"" << type << "\",\n  \"last_stop\": " << jsonString(last_stop)
           << ",\n  \"created_by\": {\"grainscope_version\": " << jsonString(version)
           << ", \"git_commit\": " << jsonString(commit) << ", \"created_utc\": " << jsonString(created) << "}";
+        o << ",\n  \"segments\": [";
+        for (std::size_t k = 0; k < segments.size(); ++k)
+            o << (k ? ", " : "") << "{\"started_utc\": " << jsonString(segments[k].utc)
+              << ", \"git_commit\": " << jsonString(segments[k].commit) << ", \"from_step\": " << segments[k].step << "}";
+        o << "]";
         o << ",\n  \"dt_set_by\": \"" << dt_set_by << "\",\n  \"limits\": {";
         for (std::size_t k = 0; k < choice.limits.size(); ++k)
             o << (k ? ", " : "") << "\"" << choice.limits[k].name << "\": {\"h\": " << jsonNumber(choice.limits[k].h, false)
@@ -461,6 +478,13 @@ std::string runSummary(const std::string& path, bool json) {
     } else {
         o << path << " (" << scene.name << ", " << type << ", last stop: " << last_stop << ")\n";
         o << "  created by grainscope " << version << " (commit " << commit << ") at " << created << "\n";
+        if (segments.size() > 1) {
+            o << "  resumed " << segments.size() - 1 << (segments.size() == 2 ? " time:" : " times:");
+            for (std::size_t k = 1; k < segments.size(); ++k)
+                o << (k > 1 ? "," : "") << " at step " << segments[k].step << " by commit " << segments[k].commit
+                  << (segments[k].commit != commit ? " (not the creator's)" : "") << " at " << segments[k].utc;
+            o << "\n";
+        }
         for (const auto& fl : fields) // values that do not exist (yet) are left out of the text
             if (!fl.text.empty() &&
                 (std::isfinite(fl.value) || fl.always || fl.key == "failure_f_over_f0" || fl.key == "t_checkpoint"))

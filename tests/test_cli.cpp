@@ -2,11 +2,16 @@
 #include "checkpoint.h"
 #include "h5.h"
 #include "helpers.h"
+#include "version.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <fstream>
+#include <regex>
+#include <string>
+#include <vector>
 
 namespace gs {
 namespace {
@@ -100,11 +105,18 @@ TEST(Cli, NumericalFailureExitsWithOneAndKeepsTheFile) {
     for (double v : x) EXPECT_TRUE(std::isfinite(v));
 }
 
+// Shell words that wait until the run has created FILE (up to 20 s), then 0.5 s more: a fixed
+// sleep alone signalled a process still starting up on a busy machine (the handlers are
+// installed right after the file is created).
+std::string afterStart(const std::string& file) {
+    return "for i in $(seq 400); do [ -s " + file + " ] && break; sleep 0.05; done; sleep 0.5;";
+}
+
 TEST(Cli, InterruptWritesCheckpointAndResumeFinishes) {
     h5::silenceErrors();
     const std::string out = test::scratchDir("cli_int") + "/int.h5";
     const auto r = test::runCommand("sh -c '" + kGs + " run " + scene("biaxial_tiny.toml") + " -o " + out +
-                                    " --quiet & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo exit=$?'");
+                                    " --quiet & pid=$!; " + afterStart(out) + " kill -INT $pid; wait $pid; echo exit=$?'");
     EXPECT_NE(r.output.find("exit=130"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("grainscope resume"), std::string::npos) << r.output;
     double t_int;
@@ -129,7 +141,7 @@ TEST(Cli, ASignalDeliveredTwiceStillStopsCleanly) {
     h5::silenceErrors();
     const std::string out = test::scratchDir("cli_twice") + "/twice.h5";
     const auto r = test::runCommand("sh -c '" + kGs + " run " + scene("biaxial_tiny.toml") + " -o " + out +
-                                    " --quiet & pid=$!; sleep 0.5; kill -INT $pid; kill -INT $pid; wait $pid; echo exit=$?'");
+                                    " --quiet & pid=$!; " + afterStart(out) + " kill -INT $pid; kill -INT $pid; wait $pid; echo exit=$?'");
     EXPECT_NE(r.output.find("exit=130"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("checkpoint written"), std::string::npos) << r.output;
     h5::Handle f = h5::openFile(out, false);
@@ -154,6 +166,26 @@ TEST(Cli, RunUntilThenResumeIsBitIdenticalToOneRun) {
         ASSERT_EQ(u.size(), v.size()) << name;
         EXPECT_EQ(std::memcmp(u.data(), v.data(), u.size() * sizeof(double)), 0) << name;
     }
+    a.reset();
+    b.reset();
+    // The segments' log: one line a segment, who ran it from which step.
+    const auto info = test::runCommand(kGs + " info " + dir + "/two.h5 --json");
+    ASSERT_EQ(info.code, 0) << info.output;
+    const std::regex seg("\\{\"started_utc\": \"[0-9T:Z-]+\", \"git_commit\": \"([^\"]*)\", \"from_step\": ([0-9]+)\\}");
+    std::vector<long long> from;
+    for (std::sregex_iterator it(info.output.begin(), info.output.end(), seg), end; it != end; ++it) {
+        EXPECT_EQ((*it)[1].str(), gitCommit());
+        from.push_back(std::stoll((*it)[2].str()));
+    }
+    ASSERT_EQ(from.size(), 3u) << info.output;
+    EXPECT_EQ(from[0], 0);
+    EXPECT_GT(from[1], 0);
+    EXPECT_GT(from[2], from[1]);
+    const auto text = test::runCommand(kGs + " info " + dir + "/two.h5");
+    EXPECT_NE(text.output.find(fmt::format("resumed 2 times: at step {} by commit {}", from[1], gitCommit())),
+              std::string::npos)
+        << text.output;
+    EXPECT_EQ(test::runCommand(kGs + " info " + dir + "/one.h5").output.find("resumed"), std::string::npos);
 }
 
 } // namespace
