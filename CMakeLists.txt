@@ -58,9 +58,12 @@ message(STATUS "grainscope: gathers in the force pass ${GRAINSCOPE_GATHERS_USED}
 #   -DGRAINSCOPE_SANITIZE=address  AddressSanitizer + UndefinedBehaviorSanitizer (UB aborts)
 #   -DGRAINSCOPE_SANITIZE=thread   ThreadSanitizer
 #   -DGRAINSCOPE_FUZZ=ON           libFuzzer targets in tests/fuzz/ (clang, ASan + UBSan)
-# They apply to every target and compile at -O1 -g with frame pointers, assertions on.
+# They apply to every target and compile at -O1 with line tables (-g1: reports name the file and
+# line; GRAINSCOPE_SANITIZE_DEBUG=-g for full debug information, about 30 % longer to compile),
+# frame pointers, assertions on.
 set(GRAINSCOPE_SANITIZE "" CACHE STRING "Sanitizer build: empty (off), address (ASan + UBSan) or thread (TSan)")
 set_property(CACHE GRAINSCOPE_SANITIZE PROPERTY STRINGS "" address thread)
+set(GRAINSCOPE_SANITIZE_DEBUG "-g1" CACHE STRING "Debug information of the sanitizer builds (-g1 line tables, -g full)")
 option(GRAINSCOPE_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang only; implies ASan + UBSan)" OFF)
 if(GRAINSCOPE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -85,7 +88,7 @@ elseif(GRAINSCOPE_SANITIZE)
 endif()
 if(GRAINSCOPE_SANITIZE)
   # After the build type's flags on the command line, so -O1 and -UNDEBUG win.
-  add_compile_options(${_gs_sanitize} -O1 -g -fno-omit-frame-pointer -UNDEBUG)
+  add_compile_options(${_gs_sanitize} -O1 ${GRAINSCOPE_SANITIZE_DEBUG} -fno-omit-frame-pointer -UNDEBUG)
   add_link_options(${_gs_sanitize})
   if(GRAINSCOPE_FUZZ)
     add_compile_options(-fsanitize=fuzzer-no-link) # coverage for libFuzzer in every target

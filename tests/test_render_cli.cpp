@@ -154,7 +154,7 @@ TEST_F(RenderCli, LiveMoviesHoldEveryFrameOfTheLoading) {
 
 // A run stopped with --until and resumed films the rest beside its first movie, not over it;
 // a run that stops before its first frame leaves no movie (no header-only MP4, no empty
-// frame directory). Together the two movies hold the straight run's frames.
+// frame directory). Together the movies hold the straight run's frames.
 TEST_F(RenderCli, AResumedRunFilmsBesideTheEarlierMovieAndTogetherTheyHoldEveryFrame) {
     const RunFacts& r = facts();
     const std::int64_t every = std::llround(0.25 / r.dt);
@@ -165,32 +165,29 @@ TEST_F(RenderCli, AResumedRunFilmsBesideTheEarlierMovieAndTogetherTheyHoldEveryF
                              "--set 'render.on=\"loading\"' --set 'render.size=\"320x240\"' --set render.frames=true";
     const double t_load = r.loading_step * r.dt, t_end = r.last_step * r.dt;
 
-    // Stopped before the loading: nothing filmed, nothing left behind; the resume films it all.
-    auto c = test::runCommand(fmt::format("{} run {}{} -o {}/early.h5 --until {:.6g}", kGs, tinyScene(), sets, dir,
+    // Stopped before the loading: nothing filmed, nothing left behind.
+    auto c = test::runCommand(fmt::format("{} run {}{} -o {}/seg.h5 --until {:.6g}", kGs, tinyScene(), sets, dir,
                                           0.5 * t_load));
     ASSERT_EQ(c.code, 0) << c.output;
     EXPECT_TRUE(contains(c.output, "no frame to film")) << c.output;
-    EXPECT_FALSE(fs::exists(dir + "/early-ke.mp4"));
-    EXPECT_FALSE(fs::exists(dir + "/early-ke"));
-    c = test::runCommand(fmt::format("{} resume {}/early.h5 --quiet", kGs, dir));
+    EXPECT_FALSE(fs::exists(dir + "/seg-ke.mp4"));
+    EXPECT_FALSE(fs::exists(dir + "/seg-ke"));
+    // Resumed to the middle of the loading (-resume1-), then to the end (-resume2-): the first
+    // movie keeps its frames, and each resume says where its film went.
+    c = test::runCommand(fmt::format("{} resume {}/seg.h5 --until {:.6g}", kGs, dir, t_load + 0.5 * (t_end - t_load)));
     ASSERT_EQ(c.code, 0) << c.output;
-    EXPECT_EQ(render::probeMovie(dir + "/early-resume1-ke.mp4").frames, expected);
-
-    // Stopped inside the loading: the first movie keeps its frames, the rest go to -resume1-.
-    c = test::runCommand(fmt::format("{} run {}{} -o {}/mid.h5 --quiet --until {:.6g}", kGs, tinyScene(), sets, dir,
-                                     t_load + 0.5 * (t_end - t_load)));
-    ASSERT_EQ(c.code, 0) << c.output;
-    const int first = render::probeMovie(dir + "/mid-ke.mp4").frames;
+    EXPECT_TRUE(contains(c.output, dir + "/seg-resume1-ke.mp4")) << c.output;
+    const int first = render::probeMovie(dir + "/seg-resume1-ke.mp4").frames;
     EXPECT_GT(first, 0);
-    c = test::runCommand(fmt::format("{} resume {}/mid.h5", kGs, dir));
+    c = test::runCommand(fmt::format("{} resume {}/seg.h5", kGs, dir));
     ASSERT_EQ(c.code, 0) << c.output;
-    EXPECT_TRUE(contains(c.output, dir + "/mid-resume1-ke.mp4")) << c.output; // says where the film went
-    EXPECT_EQ(render::probeMovie(dir + "/mid-ke.mp4").frames, first);
-    const int second = render::probeMovie(dir + "/mid-resume1-ke.mp4").frames;
+    EXPECT_TRUE(contains(c.output, dir + "/seg-resume2-ke.mp4")) << c.output;
+    EXPECT_EQ(render::probeMovie(dir + "/seg-resume1-ke.mp4").frames, first);
+    const int second = render::probeMovie(dir + "/seg-resume2-ke.mp4").frames;
     EXPECT_GT(second, 0);
     EXPECT_EQ(first + second, expected);
     long long pngs = 0;
-    for (const char* d : {"/mid-ke", "/mid-resume1-ke"})
+    for (const char* d : {"/seg-resume1-ke", "/seg-resume2-ke"})
         for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir + d)) ++pngs;
     EXPECT_EQ(pngs, expected);
 }
