@@ -49,7 +49,7 @@ constexpr bool kTsan = false;
 // Under AddressSanitizer the preloaded library comes before ASan's runtime: tell ASan that
 // this is meant (the library only wraps write and pwrite).
 const std::string kPreload = std::string(kAsan ? "ASAN_OPTIONS=verify_asan_link_order=0:$ASAN_OPTIONS " : "") +
-                             "LD_PRELOAD=" + GS_FAULT_LIB;
+                             "LD_PRELOAD=" + std::string(test::kFaultLib);
 
 struct Calibration {
     long writes = 0;                       // writes to the run file in a whole run
