@@ -24,6 +24,7 @@ add_library(grainscope_app STATIC
   param_changes.cpp
   tradeoff.cpp
   tradeoff_cases.cpp
+  tradeoff_report.cpp
   console/expression.cpp
   console/session.cpp
   console/session_look.cpp

@@ -12,6 +12,8 @@
 
 #include "simulation.h"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <string>
 #include <vector>
 
@@ -91,6 +93,14 @@ HeadOn runHeadOn(Simulation& sim);
 
 // Runs case `c` in this process and writes DIR/cases/<id>.json; returns an exit code.
 int runCase(const Study& s, const Case& c, const std::string& dir);
+
+// Whether case `c` has finished in DIR (DIR/cases/<id>.json, complete); its JSON to `out`.
+bool caseDone(const std::string& dir, const Case& c, nlohmann::json* out = nullptr);
+std::string hms(double seconds); // h:mm:ss
+
+// Writes DIR/tradeoff.csv, tradeoff.md and pareto.png/.svg from the cases done so far
+// (tradeoff_report.cpp); `elapsed` is the study's wall time. Returns an exit code.
+int writeReport(const Study& s, const TradeoffOptions& o, double elapsed);
 
 } // namespace tradeoff
 } // namespace gs
