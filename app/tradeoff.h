@@ -6,8 +6,9 @@
 // time), each writing DIR/cases/ID.json when it is complete, so that a rerun skips them.
 // Then DIR/tradeoff.csv, DIR/tradeoff.md and DIR/pareto.{png,svg}.
 //
-//   tradeoff.cpp        the matrix, the scheduler (progress, resume) and the report
-//   tradeoff_cases.cpp  one case in a child process: the runs and the figures measured
+//   tradeoff.cpp         the matrix and the scheduler (progress, resume)
+//   tradeoff_cases.cpp   one case in a child process: the runs and the figures measured
+//   tradeoff_report.cpp  the report: statistics, differences, tables, the Pareto figure
 #pragma once
 
 #include "simulation.h"

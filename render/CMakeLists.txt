@@ -27,6 +27,7 @@ add_library(grainscope_render STATIC
   gl_context.cpp
   views.cpp
   renderer.cpp
+  scene_builder.cpp
   hud.cpp
   png.cpp
   movie.cpp
