@@ -1,7 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The files of the longest tests first (the crash sweep, the byte flips, the CLI's runs and
+# resumes, the trade study): ctest -j2 starts tests in this order on a clean build, which has no
+# timings of an earlier run to schedule by, and a long test started last is the suite's tail.
 add_executable(grainscope_tests
+  test_crash.cpp
+  test_bad_files.cpp
+  test_cli.cpp
+  test_tradeoff.cpp
   test_contact_law.cpp
   test_render.cpp
   test_collisions.cpp
@@ -12,10 +19,7 @@ add_executable(grainscope_tests
   test_h5.cpp
   test_resume.cpp
   test_biaxial.cpp
-  test_cli.cpp
   test_fuzz_corpus.cpp
-  test_crash.cpp
-  test_bad_files.cpp
   test_analysis.cpp
   test_stiffness.cpp
   test_precursors.cpp
@@ -28,7 +32,6 @@ add_executable(grainscope_tests
   test_lammps_data.cpp
   test_kernels.cpp
   test_schemes.cpp
-  test_tradeoff.cpp
   test_console.cpp
   test_extremes.cpp
   test_workbench.cpp
@@ -69,7 +72,8 @@ add_test(NAME WorkbenchHttp
 add_test(NAME WorkbenchBrowser
          COMMAND ${GS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_workbench_browser.py
                  --grainscope $<TARGET_FILE:grainscope> --source ${CMAKE_SOURCE_DIR})
-set_tests_properties(WorkbenchHttp PROPERTIES TIMEOUT 900)
+# COST: started first (a minute, and about 60 s under ASan, that would otherwise be the suite's tail).
+set_tests_properties(WorkbenchHttp PROPERTIES TIMEOUT 900 COST 1000)
 set_tests_properties(WorkbenchBrowser PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 if(GRAINSCOPE_SANITIZE STREQUAL "address")
   # As test_render.cpp does for the suite's processes: llvmpipe's JIT deadlocks under ASan's slow unwinder.
