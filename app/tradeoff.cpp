@@ -24,8 +24,6 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
-#include <thread>
 
 extern char** environ;
 
@@ -198,8 +196,6 @@ Study makeStudy(const TradeoffOptions& o) {
 }
 
 namespace {
-
-using nlohmann::json;
 
 std::atomic<int> g_signal{0};
 void onTradeoffSignal(int sig) { g_signal = sig; }
