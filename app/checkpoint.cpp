@@ -160,6 +160,8 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     h5::writeDoubles(g, "x_ref", c.x_ref);
     h5::writeDoubles(g, "y_ref", c.y_ref);
     setAttr(g, "rebuilds", c.rebuilds);
+    setAttr(g, "list_skin", c.skin);
+    setAttr(g, "list_built_step", c.built_step);
 
     // Gear's derivatives (integrator.scheme = "gear"): one dataset of kGearArrays x N values
     // in gearIndex order and the walls' eight; the attribute says whether this slot holds them
@@ -244,6 +246,10 @@ State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(
     c.x_ref = h5::readDoubles(g, "x_ref");
     c.y_ref = h5::readDoubles(g, "y_ref");
     c.rebuilds = getAttrInt(g, "rebuilds");
+    // The list's skin and its last rebuild (files before the adaptive skin have neither: their
+    // list was built for neighbor.skin, which Simulation then takes).
+    c.skin = h5::hasAttr(g, "list_skin") ? getAttrDouble(g, "list_skin") : 0;
+    c.built_step = h5::hasAttr(g, "list_built_step") ? getAttrInt(g, "list_built_step") : 0;
 
     if (h5::hasAttr(g, "gear") && getAttrInt(g, "gear") == 1) {
         const std::vector<Real> flat = h5::readDoubles(g, "gear");

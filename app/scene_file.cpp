@@ -35,7 +35,7 @@ const std::map<std::string, std::set<std::string>> kSchema = {
                  "fire_time", "fire_ekin", "fire_alpha", "fire_f_alpha", "fire_n_min"}},
     {"load", {"alpha", "ramp_time", "stop_strain", "failure_strain", "max_time"}},
     {"integrator", {"scheme", "steps_per_contact", "dt", "threads", "precision"}},
-    {"neighbor", {"skin"}},
+    {"neighbor", {"skin", "adaptive"}},
     {"checks", {"max_overlap", "energy_tolerance", "interval"}},
     {"run", {"duration", "steps"}},
     {"deform", {"erate_y"}},
@@ -518,6 +518,7 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
                                  : Precision::Double;
     if (p.type != SceneType::Biaxial) readRun(r, p);
     r.real("neighbor", "skin", p.neighbor.skin, positive);
+    p.neighbor.adaptive = r.boolean("neighbor", "adaptive", p.neighbor.adaptive);
     r.real("checks", "max_overlap", p.checks.max_overlap, positive);
     r.real("checks", "energy_tolerance", p.checks.energy_tolerance, positive);
     std::int64_t interval = p.checks.interval;

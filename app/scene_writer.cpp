@@ -92,7 +92,7 @@ std::string sceneToToml(const SceneParams& p) {
                       {"precision", p.integrator.precision == Precision::Float ? "float" : "double"}};
     if (p.integrator.dt > 0) integ.insert("dt", p.integrator.dt);
     root.insert("integrator", std::move(integ));
-    root.insert("neighbor", toml::table{{"skin", p.neighbor.skin}});
+    root.insert("neighbor", toml::table{{"skin", p.neighbor.skin}, {"adaptive", p.neighbor.adaptive}});
     root.insert("checks", toml::table{{"max_overlap", p.checks.max_overlap},
                                       {"energy_tolerance", p.checks.energy_tolerance},
                                       {"interval", static_cast<std::int64_t>(p.checks.interval)}});

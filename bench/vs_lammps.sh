@@ -18,7 +18,8 @@
 # env: REPS (5) NWARM (2000) NSTEPS (20000; must exceed NWARM: the LAMMPS log's timed run is
 #      its longest) ERATE (0.003) THREADS ("1 2") RANKS ("1 2") PEER (../shared/peers/lammps
 #      beside the repository) WORK (scratch directory, created when missing) GS=0 (LAMMPS only)
-#      LAMMPS=0 (grainscope only)
+#      LAMMPS=0 (grainscope only) GS_SET (more `--set KEY=VALUE` for grainscope's run, space
+#      separated: GS_SET="neighbor.adaptive=false" times the fixed skin of LAMMPS, 0.2857 r_max)
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")/.." && pwd)"
 GSBIN=${GSBIN:-$HERE/build/app/grainscope}
@@ -34,10 +35,12 @@ RESULTS="$WORK/results.txt"; : > "$RESULTS"
 
 commit="$(git -C "$HERE" rev-parse --short HEAD)$(git -C "$HERE" diff --quiet HEAD -- 2>/dev/null || echo -dirty)"
 echo "# $(date -u +%FT%TZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//'), nproc=$(nproc), loadavg=$(cut -d' ' -f1-3 /proc/loadavg)"
-echo "# grainscope $commit, REPS=$REPS, NWARM=$NWARM, NSTEPS=$NSTEPS, ERATE=$ERATE, packing $PEER/packing.data"
+echo "# grainscope $commit${GS_SET:+ (--set $GS_SET)}, REPS=$REPS, NWARM=$NWARM, NSTEPS=$NSTEPS, ERATE=$ERATE, packing $PEER/packing.data"
 
 # ---- grainscope ----
 GS_OK=()
+GS_EXTRA=()
+for kv in ${GS_SET:-}; do GS_EXTRA+=(--set "$kv"); done
 if [ "${GS:-1}" = 1 ]; then
   [ -x "$GSBIN" ] || { echo "build first: cmake -S . -B build -DCMAKE_BUILD_TYPE=Release && cmake --build build -j2" >&2; exit 2; }
   # The warm-up ends at NWARM dt (the scene's explicit dt; --until stops within half a step of it).
@@ -46,7 +49,7 @@ if [ "${GS:-1}" = 1 ]; then
   for t in $THREADS; do
     if OMP_NUM_THREADS=$t "$GSBIN" run "$SCENE" -o "$WORK/warm_t$t.h5" --force --quiet --until "$TWARM" \
          --set packing.file="$PEER/packing.data" --set integrator.threads="$t" \
-         --set run.steps=$((NWARM + NSTEPS)) --set deform.erate_y=-"$ERATE" > "$WORK/warm_t$t.log" 2>&1; then
+         --set run.steps=$((NWARM + NSTEPS)) --set deform.erate_y=-"$ERATE" "${GS_EXTRA[@]}" > "$WORK/warm_t$t.log" 2>&1; then
       GS_OK+=("$t")
     else
       echo "grainscope-${t}thread unavailable: $(tail -1 "$WORK/warm_t$t.log")"

@@ -82,7 +82,8 @@ struct IntegratorParams {
 };
 
 struct NeighborParams {
-    Real skin = 0.3; // Verlet skin as a fraction of r_max
+    Real skin = 0.3;      // Verlet skin as a fraction of r_max (the largest, when adaptive)
+    bool adaptive = true; // at each rebuild, the skin for the next list from the last one's rate of motion
 };
 
 // Numerical-trouble detection (each is a named failure with a likely cause).

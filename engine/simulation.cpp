@@ -27,6 +27,11 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
     Real rmax = 0;
     for (Real r : state_.particles.r) rmax = std::max(rmax, r);
     skin_ = params_.neighbor.skin * rmax;
+    rmax_ = rmax;
+    // A list from a checkpoint keeps the skin it was built for (an older file's was neighbor.skin;
+    // one larger than today's neighbor.skin is only taken as today's: it holds more pairs).
+    auto& list = state_.pairs;
+    if (list.skin <= 0 || list.skin > skin_ || !params_.neighbor.adaptive) list.skin = skin_;
     threads_ = params_.integrator.threads > 0 ? params_.integrator.threads
                                               : defaultThreads(state_.particles.size(), reserved_threads);
     pool_ = WorkerPool::shared(threads_);
@@ -35,7 +40,7 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
     range_max_.resize(threads_);
     updateDrive(state_.time);
     if (!forces_valid) {
-        rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true, &state_.box);
+        rebuildList(skin_, /*reorder=*/true);
         computeForces(/*spring_dt=*/0, /*kick=*/false); // initial forces: springs of touching pairs start at 0
         state_.energy0 = checkedEnergy();
     }
@@ -221,23 +226,60 @@ void Simulation::collectRangeMax(Real dt) {
     }
 }
 
-// neighbours: rebuild (and reorder) only past half the skin. Reads x; writes pairs.
+// neighbours: rebuild (and reorder) past half the list's skin. With neighbor.adaptive also
+// when, 64, 128, 256, ... steps into a list, the disks move so slowly that a list of less
+// than half its skin would do (the first list of a run, built for neighbor.skin before
+// anything is known of the motion; a compression's list when the loading begins). Reads x;
+// writes pairs.
 void Simulation::updateNeighbors() {
-    const Real half = Real(0.5) * skin_;
+    const Real half = Real(0.5) * state_.pairs.skin;
     if (max_ref_disp2_ > half * half) {
-        rebuildPairs(state_.particles, state_.pairs, skin_, /*reorder=*/true, &state_.box);
-        max_ref_disp2_ = 0;
+        rebuildList(nextSkin(), /*reorder=*/true);
+        return;
     }
+    if (!params_.neighbor.adaptive) return;
+    const std::int64_t n = state_.step - state_.pairs.built_step;
+    if (n >= 64 && (n & (n - 1)) == 0) {
+        const Real s = nextSkin();
+        if (s < half) rebuildList(s, /*reorder=*/true);
+    }
+}
+
+// The skin of the next list (neighbor.adaptive): the one that minimises the cost a step of
+// the pairs it adds and of the rebuilds it spares, if the disks go on moving as fast as since
+// the last rebuild. A list of skin s holds about n0 + b s pairs, and is rebuilt about every
+// (s / 2) / u steps, u the largest displacement a step; a rebuild costs as much as R pairs'
+// worth of steps. So the cost a step is b s + 2 R u / s: least at s = sqrt(2 (R / b) u).
+// Measured on the LAMMPS workload (docs/performance.md, "Adaptive skin"): a rebuild costs
+// about 200 ns a disk, and a skin of one r_max more about 50 ns a disk a step (the pair and
+// the per-disk pass): 2 R / b = 8 r_max. Taken between kMinSkin r_max and neighbor.skin.
+// Deterministic: from the steps and the displacements only, never from clocks; the list's
+// skin and step go to the checkpoint, so a resumed run chooses alike.
+Real Simulation::nextSkin() const {
+    if (!params_.neighbor.adaptive) return skin_;
+    constexpr Real kTwoRebuildOverPair = 8; // 2 R / b, in r_max
+    constexpr Real kMinSkin = Real(0.005);
+    const std::int64_t steps = std::max<std::int64_t>(1, state_.step - state_.pairs.built_step);
+    const Real u = std::sqrt(max_ref_disp2_) / static_cast<Real>(steps) / rmax_;
+    const Real s = std::sqrt(kTwoRebuildOverPair * u) * rmax_;
+    const Real lo = std::min(kMinSkin * rmax_, skin_);
+    if (!(s >= lo)) return s == s ? lo : skin_; // NaN: the step's checks stop the run
+    return std::min(s, skin_);
+}
+
+// Builds the list for `skin`, as of this step.
+void Simulation::rebuildList(Real skin, bool reorder) {
+    rebuildPairs(state_.particles, state_.pairs, skin, reorder, &state_.box);
+    state_.pairs.skin = skin;
+    state_.pairs.built_step = state_.step;
+    max_ref_disp2_ = 0;
 }
 
 void Simulation::permuteParticles(const std::vector<Index>& perm) {
     gs::permuteParticles(state_.particles, state_.pairs, perm);
 }
 
-void Simulation::rebuildNeighbors(bool reorder) {
-    rebuildPairs(state_.particles, state_.pairs, skin_, reorder, &state_.box);
-    max_ref_disp2_ = 0;
-}
+void Simulation::rebuildNeighbors(bool reorder) { rebuildList(state_.pairs.skin, reorder); }
 
 // integrate: velocity Verlet's second half kick of the walls (the disks' is in the
 // accumulate pass); symplectic Euler has none (its whole kick is in predict).

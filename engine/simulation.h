@@ -71,7 +71,8 @@ public:
     Real dt() const { return dt_; }
     // How dt was chosen: the stability limits of the scene and the one that set it.
     const TimeStepChoice& timeStepChoice() const { return step_choice_; }
-    Real skin() const { return skin_; }
+    Real skin() const { return skin_; }            // neighbor.skin as a length: the largest list skin
+    Real listSkin() const { return state_.pairs.skin; } // the skin of the list now (neighbor.adaptive)
     const StepProfile& profile() const { return profile_; }
     int threads() const { return threads_; }
     const Drive& drive() const { return drive_; }
@@ -115,6 +116,8 @@ private:
     void initSchemeState(); // Gear's derivatives from the forces of now (or none for the others)
     void collectRangeMax(Real dt); // after predict/predictGear: the largest moves, and the disk past the skin
     void updateNeighbors();
+    Real nextSkin() const;                    // neighbor.adaptive: the skin of the next list
+    void rebuildList(Real skin, bool reorder); // the list for `skin` as of this step
     void accountBoxWork(); // a deforming periodic box's work since the last check (before checkState)
     void checkStateThreaded();    // checkState with the sums' terms on the worker threads (the step's)
     Real checkedEnergyThreaded(); // checkedEnergy, the terms on the worker threads (the same bits)
@@ -145,7 +148,8 @@ private:
     State state_;
     Drive drive_;
     Real dt_ = 0;
-    Real skin_ = 0;
+    Real skin_ = 0; // neighbor.skin r_max
+    Real rmax_ = 0;
     Real t_c_ = 0;
     TimeStepChoice step_choice_;
     Real max_step_disp2_ = 0; // largest squared displacement in the last drift

@@ -80,6 +80,8 @@ struct PairList {
     std::vector<ContactStatus> status;        // C, S or O after the last force computation
     std::vector<Real> fn, ft;                 // last normal (>= 0) and tangential force
     std::vector<Real> x_ref, y_ref;           // particle positions at the last rebuild (per slot)
+    Real skin = 0;                            // the list's skin (a length; 0: not yet known)
+    std::int64_t built_step = 0;              // State::step at the last rebuild
     std::int64_t rebuilds = 0;
     std::uint64_t version = 0;                // changes with every change of (i, j): rebuilds, permutations
 

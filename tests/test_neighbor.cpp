@@ -44,7 +44,7 @@ TEST(Neighbor, TouchingPairsAreAlwaysListedWhileAGasEvolves) {
         if (sim.state().pairs.rebuilds != rebuilds) { // an automatic rebuild (with reordering) just happened
             rebuilds = sim.state().pairs.rebuilds;
             EXPECT_EQ(listedPairs(sim.state().particles, sim.state().pairs),
-                      bruteForcePairs(sim.state().particles, sim.skin()));
+                      bruteForcePairs(sim.state().particles, sim.listSkin()));
             ++compared;
         }
         const auto listed = listedPairs(sim.state().particles, sim.state().pairs);
@@ -55,7 +55,7 @@ TEST(Neighbor, TouchingPairsAreAlwaysListedWhileAGasEvolves) {
     EXPECT_EQ(compared, sim.state().pairs.rebuilds - rebuilds0);
     // Right after a forced rebuild the list is exactly the brute-force one.
     sim.rebuildNeighbors(true);
-    EXPECT_EQ(listedPairs(sim.state().particles, sim.state().pairs), bruteForcePairs(sim.state().particles, sim.skin()));
+    EXPECT_EQ(listedPairs(sim.state().particles, sim.state().pairs), bruteForcePairs(sim.state().particles, sim.listSkin()));
 }
 
 std::map<std::pair<Id, Id>, std::pair<Real, ContactStatus>> history(const State& s) {
@@ -67,6 +67,53 @@ std::map<std::pair<Id, Id>, std::pair<Real, ContactStatus>> history(const State&
         h[{std::min(a, b), std::max(a, b)}] = {c.spring[k], c.status[k]};
     }
     return h;
+}
+
+// neighbor.adaptive: every list after the first is built for min(neighbor.skin, max(0.005 r_max,
+// sqrt(8 u / r_max) r_max)), u the largest displacement since the last rebuild over the steps it
+// took (Simulation::nextSkin), computed here from the disks' own positions; a slow gas gets a
+// thin skin (also early, at the review 64 steps into a list), a fast one keeps more; and with
+// adaptive = false every list is built for neighbor.skin.
+TEST(Neighbor, AdaptiveSkinIsChosenFromTheMotionSinceTheLastRebuild) {
+    Real thinnest[2] = {};
+    for (int fast = 0; fast < 2; ++fast)
+        for (bool adaptive : {true, false}) {
+            SceneParams p = test::gasScene(300, 0.5, 0.01, fast ? 1.0 : 1e-3, 5);
+            p.neighbor.adaptive = adaptive;
+            Simulation sim(p, makeInitialState(p));
+            Real rmax = 0;
+            for (Real r : sim.state().particles.r) rmax = std::max(rmax, r);
+            const Real largest = p.neighbor.skin * rmax;
+            EXPECT_EQ(sim.listSkin(), largest) << "the first list: nothing is known of the motion yet";
+            Real thin = largest;
+            int lists = 0;
+            for (int k = 0; k < (fast ? 3000 : 20000); ++k) {
+                const PairList before = sim.state().pairs;
+                std::map<Id, std::pair<Real, Real>> ref; // each disk's position at the last rebuild
+                for (Index a = 0; a < sim.state().particles.size(); ++a)
+                    ref[sim.state().particles.id[a]] = {before.x_ref[a], before.y_ref[a]};
+                sim.step();
+                if (sim.state().pairs.rebuilds == before.rebuilds) continue;
+                ++lists;
+                const Particles& q = sim.state().particles;
+                Real d2 = 0;
+                for (Index a = 0; a < q.size(); ++a) {
+                    const auto [x0, y0] = ref.at(q.id[a]);
+                    d2 = std::max(d2, (q.x[a] - x0) * (q.x[a] - x0) + (q.y[a] - y0) * (q.y[a] - y0));
+                }
+                const Real u = std::sqrt(d2) / static_cast<Real>(sim.state().step - 1 - before.built_step) / rmax;
+                const Real want = adaptive ? std::min(largest, std::max(0.005 * rmax, std::sqrt(8 * u) * rmax)) : largest;
+                ASSERT_NEAR(sim.listSkin(), want, 1e-12 * largest) << "list " << lists << ", fast " << fast;
+                EXPECT_EQ(sim.state().pairs.built_step, sim.state().step - 1);
+                EXPECT_EQ(listedPairs(q, sim.state().pairs), bruteForcePairs(q, sim.listSkin()));
+                thin = std::min(thin, sim.listSkin());
+            }
+            if (adaptive || fast) EXPECT_GT(lists, 0) << "fast " << fast << ", adaptive " << adaptive;
+            if (adaptive) thinnest[fast] = thin;
+            else EXPECT_EQ(thin, largest);
+        }
+    EXPECT_LT(thinnest[0], 0.5 * thinnest[1]) << "the slow gas's lists are the thinner";
+    EXPECT_LT(thinnest[0], 0.2 * 0.3 * 0.01) << "a slow gas's list is far thinner than neighbor.skin";
 }
 
 TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
