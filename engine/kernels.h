@@ -29,6 +29,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 // A loop whose iterations write only their own elements, whatever the pointers (the
@@ -353,6 +354,14 @@ struct AccumulateInput {
     const Real* inv_mass = nullptr; // 1 / m (PairScratch::inv_mass)
 };
 
+// Eight flags of one byte each (0 or 1) as one word: flag l at bit 8 l.
+inline std::uint64_t flags8(const std::uint8_t* f) {
+    static_assert(std::endian::native == std::endian::little);
+    std::uint64_t word;
+    std::memcpy(&word, f, sizeof word);
+    return word;
+}
+
 // Per-disk pass over the disks [a0, a1), whose fx, fy and torque hold the sums of their
 // pairs (sumChunk): the walls, the damping and (Kick) the second half kick. Wall contacts go
 // to `touches` in slot order. In three loops over each run of kSumChunk disks, so that the
@@ -396,9 +405,14 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
                 touching[a - b0] = static_cast<std::uint8_t>(t);
                 any |= t;
             }
-            if (any)
-                for (Index a = b0; a < b1; ++a) {
-                    if (!touching[a - b0]) continue;
+            if (any) {
+                // The touching disks in slot order, eight flags a word: most chunks hold a disk
+                // at the left or right wall (the rows of cells run from wall to wall), and a
+                // test of each of the 64 flags mispredicted.
+                if (b1 - b0 < kSumChunk) std::fill(touching + (b1 - b0), touching + kSumChunk, std::uint8_t(0));
+                for (Index w0 = 0; w0 < b1 - b0; w0 += 8)
+                    for (std::uint64_t word = flags8(touching + w0); word; word &= word - 1) {
+                    const Index a = b0 + w0 + std::countr_zero(word) / 8;
                     Real dl, dr, db, dtp;
                     reach(a, dl, dr, db, dtp);
                     auto press = [&cp](Real delta, Real rate) { return delta > 0 ? wallNormalForce(cp, delta, rate) : Real(0); };
@@ -410,6 +424,7 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
                     fyo[a] += bottom - top;
                     touches.push_back({a, left, right, bottom, top});
                 }
+            }
         }
         GS_IVDEP // each disk writes only its own elements
         for (Index a = b0; a < b1; ++a) {
