@@ -34,7 +34,7 @@ int modesCommand(const ModesOptions& o) {
         std::vector<Id> ids;
         {
             h5::Handle f = openRunFile(o.file);
-            scene = parseScene(readSceneText(f, o.file), o.file + ":/scene");
+            scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
             const std::string snap = "snapshots/" + snapshotName(o.step);
             if (!h5::exists(f, snap)) {
                 std::string list;

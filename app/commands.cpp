@@ -259,7 +259,7 @@ int resumeCommand(const ResumeOptions& o) {
     try {
         checkRunFilePath(o.file);
         rec = Recorder::open(o.file);
-        scene = parseScene(readSceneText(rec->file(), o.file), o.file + ":/scene");
+        scene = parseStoredScene(readSceneText(rec->file(), o.file), o.file + ":/scene");
         // --set: what may change mid-run, from the checkpoint on (the recorder and /scene
         // take the new values; the simulation derives them from the old, see setParams).
         changed = scene;

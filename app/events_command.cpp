@@ -75,7 +75,7 @@ std::vector<double> column(hid_t f, const std::string& name, bool required, cons
 Rebuild readRebuild(const std::string& path, const std::vector<Override>& overrides) {
     Rebuild r;
     h5::Handle f = openRunFile(path);
-    const SceneParams scene = parseScene(readSceneText(f, path), path + ":/scene", overrides);
+    const SceneParams scene = parseStoredScene(readSceneText(f, path), path + ":/scene", overrides);
     if (scene.type != SceneType::Biaxial)
         throw h5::H5Error("a free scene has no loading: precursors are events of the loading of biaxial scenes");
     r.params.threshold = scene.events.threshold;

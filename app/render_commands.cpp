@@ -150,7 +150,7 @@ int renderCommand(const RenderOptions& o) {
         if (by_step && o.step < 0) throw UsageError(fmt::format("--step {}: a step is >= 0", o.step));
         render::RenderSettings rs = settingsFrom(o);
         h5::Handle f = openRunFile(o.file);
-        const SceneParams scene = parseScene(readSceneText(f, o.file), o.file + ":/scene");
+        const SceneParams scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
         const auto snaps = listSnapshots(f, scene);
         if (snaps.empty())
             throw UsageError(fmt::format("{} has no snapshots to draw (set output.snapshot_interval when running)", o.file));
@@ -213,7 +213,7 @@ int movieCommand(const MovieOptions& o) {
         if (o.fps < 1 || o.fps > 240) throw UsageError(fmt::format("--fps {}: must be in 1 .. 240", o.fps));
         if (o.from > o.to) throw UsageError(fmt::format("--from {} is after --to {}", o.from, o.to));
         h5::Handle f = openRunFile(o.file);
-        const SceneParams scene = parseScene(readSceneText(f, o.file), o.file + ":/scene");
+        const SceneParams scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
         const auto snaps = listSnapshots(f, scene);
         std::vector<const SnapInfo*> pick;
         for (const SnapInfo& s : snaps)

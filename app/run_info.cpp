@@ -223,7 +223,7 @@ std::string regimesText(const Regime& a, const Regime& b, bool to_failure) {
 
 std::string runSummary(const std::string& path, bool json) {
     h5::Handle f = openRunFile(path);
-    const SceneParams scene = parseScene(readSceneText(f, path), path + ":/scene");
+    const SceneParams scene = parseStoredScene(readSceneText(f, path), path + ":/scene");
     std::vector<Field> fields;
     std::optional<std::vector<Precursor>> precursors;
     std::optional<std::pair<Regime, Regime>> regimes;

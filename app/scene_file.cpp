@@ -695,6 +695,14 @@ SceneParams parseScene(const std::string& text, const std::string& origin, const
     return read(root, origin, overridden);
 }
 
+SceneParams parseStoredScene(const std::string& text, const std::string& origin, const std::vector<Override>& overrides) {
+    std::set<std::string> overridden;
+    const toml::table root = parseRoot(text, origin, overrides, overridden);
+    SceneParams p = read(root, origin, overridden);
+    if (!root["neighbor"]["adaptive"]) p.neighbor.adaptive = false;
+    return p;
+}
+
 SceneParams loadScene(const std::string& path, const std::vector<Override>& overrides) {
     std::ifstream in(path);
     if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));

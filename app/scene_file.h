@@ -28,6 +28,13 @@ SceneParams loadScene(const std::string& path, const std::vector<Override>& over
 SceneParams parseScene(const std::string& text, const std::string& origin,
                        const std::vector<Override>& overrides = {});
 
+// A run file's /scene (sceneToToml of its run), read as parseScene does, except for what
+// an older engine wrote without a key whose default changed since: a /scene without
+// neighbor.adaptive was run with the fixed skin, and keeps it (its resumed run continues as
+// it began).
+SceneParams parseStoredScene(const std::string& text, const std::string& origin,
+                             const std::vector<Override>& overrides = {});
+
 // The resolved scene (every default and derived value filled in) as TOML text;
 // parseScene(sceneToToml(p)) gives p back.
 std::string sceneToToml(const SceneParams& p);

@@ -4,7 +4,8 @@
 //
 //   grainscope_bench_step RUN.h5 [--steps K] [--reps R] [--threads T] [--float] [--skin S]
 //
-// --skin S sets neighbor.skin (a fraction of r_max) and rebuilds the list before timing.
+// --skin S sets neighbor.skin (a fraction of r_max), fixed (neighbor.adaptive = false), and rebuilds
+// the list before timing; without it the run file's scene decides (adaptive by default).
 //
 // Prints, per repetition of K steps, ns per particle-step of the whole step and of each
 // stage; then the minimum and the median over the R repetitions. Every repetition starts
@@ -67,7 +68,10 @@ int main(int argc, char** argv) {
     scene.integrator.threads = threads;
     if (single) scene.integrator.precision = Precision::Float;
     scene.checks.interval = 0;
-    if (skin >= 0) scene.neighbor.skin = skin;
+    if (skin >= 0) {
+        scene.neighbor.skin = skin;
+        scene.neighbor.adaptive = false;
+    }
     struct Row {
         double total, predict, neighbors, pairs, perdisk, rest, cpu;
     };

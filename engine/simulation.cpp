@@ -29,9 +29,11 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
     skin_ = params_.neighbor.skin * rmax;
     rmax_ = rmax;
     // A list from a checkpoint keeps the skin it was built for (an older file's was neighbor.skin;
-    // one larger than today's neighbor.skin is only taken as today's: it holds more pairs).
+    // one larger than today's neighbor.skin is taken as today's: it holds more pairs than that
+    // needs). A thinner one stays thinner, adaptive or not, until its next rebuild: labelled
+    // thicker it would miss pairs.
     auto& list = state_.pairs;
-    if (list.skin <= 0 || list.skin > skin_ || !params_.neighbor.adaptive) list.skin = skin_;
+    if (list.skin <= 0 || list.skin > skin_) list.skin = skin_;
     threads_ = params_.integrator.threads > 0 ? params_.integrator.threads
                                               : defaultThreads(state_.particles.size(), reserved_threads);
     pool_ = WorkerPool::shared(threads_);

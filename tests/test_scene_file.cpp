@@ -91,6 +91,29 @@ TEST(SceneFile, DerivedRadiiFollowThePapersMassAndSize) {
     EXPECT_NEAR(p.packing.r_min, 0.7 * 3.5e-3 * 4, 1e-15);
 }
 
+// neighbor.adaptive defaults to true in a scene file; a run file's /scene written before the
+// key existed (no adaptive in [neighbor]) reads as the fixed skin it was run with; one written
+// since says which, and is read as written.
+TEST(SceneFile, StoredSceneWithoutAdaptiveKeepsTheFixedSkin) {
+    const std::string base = "[scene]\ntype = \"biaxial\"\n[packing]\nn = 4\n[neighbor]\nskin = 0.2\n";
+    EXPECT_TRUE(parseScene(base, "s.toml").neighbor.adaptive);
+    EXPECT_FALSE(parseStoredScene(base, "r.h5:/scene").neighbor.adaptive);
+    EXPECT_FALSE(parseStoredScene("[scene]\ntype = \"biaxial\"\n[packing]\nn = 4\n", "r.h5:/scene").neighbor.adaptive);
+    for (bool adaptive : {true, false}) {
+        SceneParams p = parseScene(base, "s.toml");
+        p.neighbor.adaptive = adaptive;
+        const SceneParams q = parseStoredScene(sceneToToml(p), "r.h5:/scene");
+        EXPECT_EQ(q.neighbor.adaptive, adaptive);
+        EXPECT_EQ(q.neighbor.skin, 0.2);
+    }
+    try {
+        parseScene(base + "adaptive = 1\n", "s.toml");
+        FAIL() << "adaptive = 1 accepted";
+    } catch (const SceneError& e) {
+        EXPECT_NE(std::string(e.what()).find("adaptive"), std::string::npos) << e.what();
+    }
+}
+
 TEST(SceneFile, ResolvedTomlRoundTrips) {
     namespace fs = std::filesystem;
     int count = 0;

@@ -213,7 +213,7 @@ std::unique_ptr<Session> Session::open(const std::string& target, const std::vec
             fs::copy_file(target, s->rec_path_);
             if (fs::exists(target + ".journal")) fs::copy_file(target + ".journal", s->rec_path_ + ".journal");
             s->rec_ = Recorder::open(s->rec_path_);
-            const SceneParams scene = parseScene(readSceneText(s->rec_->file(), target), target + ":/scene");
+            const SceneParams scene = parseStoredScene(readSceneText(s->rec_->file(), target), target + ":/scene");
             CheckpointInfo info;
             State st = readCheckpoint(s->rec_->file(), &info);
             checkCheckpointFitsScene(st, scene, target);
