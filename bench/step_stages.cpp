@@ -5,7 +5,8 @@
 //   grainscope_bench_step RUN.h5 [--steps K] [--reps R] [--threads T] [--float] [--skin S]
 //
 // --skin S sets neighbor.skin (a fraction of r_max), fixed (neighbor.adaptive = false), and rebuilds
-// the list before timing; without it the run file's scene decides (adaptive by default).
+// the list before timing; without it the run file's scene decides (neighbor.adaptive, true by
+// default, also in a file from before the key: so that the engine of now is timed).
 //
 // Prints, per repetition of K steps, ns per particle-step of the whole step and of each
 // stage; then the minimum and the median over the R repetitions. Every repetition starts

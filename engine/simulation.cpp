@@ -32,8 +32,11 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
     // one larger than today's neighbor.skin is taken as today's: it holds more pairs than that
     // needs). A thinner one stays thinner, adaptive or not, until its next rebuild: labelled
     // thicker it would miss pairs.
+    // A list of unknown age (an older file) counts from now, for the reviews of updateNeighbors.
     auto& list = state_.pairs;
+    if (list.skin <= 0) list.built_step = state_.step;
     if (list.skin <= 0 || list.skin > skin_) list.skin = skin_;
+    list.built_step = std::min(list.built_step, state_.step);
     threads_ = params_.integrator.threads > 0 ? params_.integrator.threads
                                               : defaultThreads(state_.particles.size(), reserved_threads);
     pool_ = WorkerPool::shared(threads_);
