@@ -116,6 +116,32 @@ TEST(Neighbor, AdaptiveSkinIsChosenFromTheMotionSinceTheLastRebuild) {
     EXPECT_LT(thinnest[0], 0.2 * 0.3 * 0.01) << "a slow gas's list is far thinner than neighbor.skin";
 }
 
+// The same through a biaxial preparation and loading (walls, friction, the slow creep where
+// the adaptive skin is thinnest): at every step every touching pair is in the list.
+TEST(Neighbor, TouchingPairsAreAlwaysListedThroughABiaxialRunWithTheAdaptiveSkin) {
+    SceneParams p;
+    p.type = SceneType::Biaxial;
+    p.packing.n = 150;
+    p.seed = 5;
+    deriveRadii(p.packing);
+    p.prepare.global_damping_time = 0.3;
+    p.prepare.particle_damping_time = 0.3;
+    p.load.alpha = 0.5;
+    p.integrator.steps_per_contact = 25;
+    ASSERT_TRUE(p.neighbor.adaptive);
+    Simulation sim(p, makeInitialState(p));
+    Real thinnest = sim.listSkin();
+    for (int k = 0; k < 40000 && !sim.done(); ++k) {
+        sim.step();
+        const auto listed = listedPairs(sim.state().particles, sim.state().pairs);
+        for (const auto& pr : bruteForcePairs(sim.state().particles, 0.0))
+            ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(), pr)) << "step " << k;
+        thinnest = std::min(thinnest, sim.listSkin());
+    }
+    EXPECT_EQ(sim.state().protocol.phase, Phase::Loading);
+    EXPECT_LT(thinnest, 0.1 * sim.skin()) << "the loading's lists should be thin";
+}
+
 TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
     // A converging gas forms a cluster full of loaded tangential springs.
     SceneParams p = test::gasScene(400, 0.4, 0.01, 0.1, 9);
