@@ -108,9 +108,14 @@ TEST(Neighbor, AdaptiveSkinIsChosenFromTheMotionSinceTheLastRebuild) {
                 EXPECT_EQ(listedPairs(q, sim.state().pairs), bruteForcePairs(q, sim.listSkin()));
                 thin = std::min(thin, sim.listSkin());
             }
-            if (adaptive || fast) EXPECT_GT(lists, 0) << "fast " << fast << ", adaptive " << adaptive;
-            if (adaptive) thinnest[fast] = thin;
-            else EXPECT_EQ(thin, largest);
+            if (adaptive || fast) {
+                EXPECT_GT(lists, 0) << "fast " << fast << ", adaptive " << adaptive;
+            }
+            if (adaptive) {
+                thinnest[fast] = thin;
+            } else {
+                EXPECT_EQ(thin, largest);
+            }
         }
     EXPECT_LT(thinnest[0], 0.5 * thinnest[1]) << "the slow gas's lists are the thinner";
     EXPECT_LT(thinnest[0], 0.2 * 0.3 * 0.01) << "a slow gas's list is far thinner than neighbor.skin";
