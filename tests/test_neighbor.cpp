@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <map>
 #include <numeric>
 
@@ -145,6 +146,46 @@ TEST(Neighbor, TouchingPairsAreAlwaysListedThroughABiaxialRunWithTheAdaptiveSkin
     }
     EXPECT_EQ(sim.state().protocol.phase, Phase::Loading);
     EXPECT_LT(thinnest, 0.1 * sim.skin()) << "the loading's lists should be thin";
+}
+
+// The skin changes only the round-off: from one loading state, the fixed and the adaptive
+// skin give the same disks to within round-off's growth over a few thousand steps.
+TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffFromOneLoadingState) {
+    SceneParams p;
+    p.type = SceneType::Biaxial;
+    p.packing.n = 150;
+    p.seed = 5;
+    deriveRadii(p.packing);
+    p.prepare.global_damping_time = 0.3;
+    p.prepare.particle_damping_time = 0.3;
+    p.load.alpha = 0.5;
+    p.integrator.steps_per_contact = 25;
+    p.neighbor.adaptive = false;
+    Simulation prep(p, makeInitialState(p));
+    while (prep.state().protocol.phase != Phase::Loading) prep.step();
+    for (int k = 0; k < 2000; ++k) prep.step();
+    SceneParams q = p;
+    q.neighbor.adaptive = true;
+    Simulation fixed(p, prep.state(), /*forces_valid=*/true), adaptive(q, prep.state(), /*forces_valid=*/true);
+    Real rmax = 0;
+    for (Real r : prep.state().particles.r) rmax = std::max(rmax, r);
+    for (int k = 0; k < 4000; ++k) {
+        fixed.step();
+        adaptive.step();
+    }
+    ASSERT_LT(adaptive.listSkin(), 0.5 * adaptive.skin()) << "the adaptive lists should be thinner";
+    ASSERT_GT(adaptive.state().pairs.rebuilds, fixed.state().pairs.rebuilds);
+    std::map<Id, std::pair<Real, Real>> at;
+    const Particles& a = fixed.state().particles;
+    for (Index k = 0; k < a.size(); ++k) at[a.id[k]] = {a.x[k], a.y[k]};
+    const Particles& b = adaptive.state().particles;
+    Real worst = 0;
+    for (Index k = 0; k < b.size(); ++k) {
+        const auto [x, y] = at.at(b.id[k]);
+        worst = std::max(worst, std::hypot(b.x[k] - x, b.y[k] - y));
+    }
+    EXPECT_LT(worst, 1e-9 * rmax) << "the two runs part by more than round-off";
+    std::printf("largest difference of a disk's position after 4000 steps: %.3g r_max\n", worst / rmax);
 }
 
 TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
