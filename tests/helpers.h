@@ -35,6 +35,21 @@ inline SceneParams freeScene(const std::vector<Disk>& disks, Real duration = 1.0
     return p;
 }
 
+// A biaxial scene of 150 disks with short preparation stages and a fast load: through both
+// preparation stages into loading in some 20000 steps.
+inline SceneParams tinyBiaxial() {
+    SceneParams p;
+    p.type = SceneType::Biaxial;
+    p.packing.n = 150;
+    p.seed = 5;
+    deriveRadii(p.packing);
+    p.prepare.global_damping_time = 0.3;
+    p.prepare.particle_damping_time = 0.3;
+    p.load.alpha = 0.5;
+    p.integrator.steps_per_contact = 25;
+    return p;
+}
+
 // A random gas of n disks in a square of side `box`, without overlaps.
 inline SceneParams gasScene(int n, Real box, Real r, Real speed, unsigned long long seed) {
     Random rng(seed);

@@ -125,15 +125,7 @@ TEST(Neighbor, AdaptiveSkinIsChosenFromTheMotionSinceTheLastRebuild) {
 // The same through a biaxial preparation and loading (walls, friction, the slow creep where
 // the adaptive skin is thinnest): at every step every touching pair is in the list.
 TEST(Neighbor, TouchingPairsAreAlwaysListedThroughABiaxialRunWithTheAdaptiveSkin) {
-    SceneParams p;
-    p.type = SceneType::Biaxial;
-    p.packing.n = 150;
-    p.seed = 5;
-    deriveRadii(p.packing);
-    p.prepare.global_damping_time = 0.3;
-    p.prepare.particle_damping_time = 0.3;
-    p.load.alpha = 0.5;
-    p.integrator.steps_per_contact = 25;
+    SceneParams p = test::tinyBiaxial();
     ASSERT_TRUE(p.neighbor.adaptive);
     Simulation sim(p, makeInitialState(p));
     Real thinnest = sim.listSkin();
@@ -151,15 +143,7 @@ TEST(Neighbor, TouchingPairsAreAlwaysListedThroughABiaxialRunWithTheAdaptiveSkin
 // The skin changes only the round-off: from one loading state, the fixed and the adaptive
 // skin give the same disks to within round-off's growth over a few thousand steps.
 TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffFromOneLoadingState) {
-    SceneParams p;
-    p.type = SceneType::Biaxial;
-    p.packing.n = 150;
-    p.seed = 5;
-    deriveRadii(p.packing);
-    p.prepare.global_damping_time = 0.3;
-    p.prepare.particle_damping_time = 0.3;
-    p.load.alpha = 0.5;
-    p.integrator.steps_per_contact = 25;
+    SceneParams p = test::tinyBiaxial();
     p.neighbor.adaptive = false;
     Simulation prep(p, makeInitialState(p));
     while (prep.state().protocol.phase != Phase::Loading) prep.step();

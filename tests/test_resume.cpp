@@ -34,21 +34,8 @@ void expectIdentical(const State& a, const State& b) {
     EXPECT_EQ(a.work, b.work);
 }
 
-SceneParams tinyBiaxial() {
-    SceneParams p;
-    p.type = SceneType::Biaxial;
-    p.packing.n = 150;
-    p.seed = 5;
-    deriveRadii(p.packing);
-    p.prepare.global_damping_time = 0.3;
-    p.prepare.particle_damping_time = 0.3;
-    p.load.alpha = 0.5;
-    p.integrator.steps_per_contact = 25;
-    return p;
-}
-
 TEST(Determinism, SameSceneAndSeedGiveIdenticalBits) {
-    const SceneParams p = tinyBiaxial();
+    const SceneParams p = test::tinyBiaxial();
     Simulation a(p, makeInitialState(p)), b(p, makeInitialState(p));
     for (int k = 0; k < 20000; ++k) {
         a.step();
@@ -64,7 +51,7 @@ TEST(Determinism, SameSceneAndSeedGiveIdenticalBits) {
 
 TEST(Resume, HalfThenCheckpointThenHalfIsBitIdentical) {
     h5::silenceErrors();
-    const SceneParams p = tinyBiaxial();
+    const SceneParams p = test::tinyBiaxial();
     const int n = 30000; // crosses both preparation stages into loading
     Simulation straight(p, makeInitialState(p));
     for (int k = 0; k < n; ++k) straight.step();
