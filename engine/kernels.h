@@ -406,24 +406,24 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
                 any |= t;
             }
             if (any) {
-                // The touching disks in slot order, eight flags a word: most chunks hold a disk
-                // at the left or right wall (the rows of cells run from wall to wall), and a
-                // test of each of the 64 flags mispredicted.
+                // The touching disks in slot order, eight flags a word, instead of a test of each
+                // of the 64 (most chunks hold a disk at the left or right wall: the rows of
+                // cells run from wall to wall).
                 if (b1 - b0 < kSumChunk) std::fill(touching + (b1 - b0), touching + kSumChunk, std::uint8_t(0));
                 for (Index w0 = 0; w0 < b1 - b0; w0 += 8)
                     for (std::uint64_t word = flags8(touching + w0); word; word &= word - 1) {
-                    const Index a = b0 + w0 + std::countr_zero(word) / 8;
-                    Real dl, dr, db, dtp;
-                    reach(a, dl, dr, db, dtp);
-                    auto press = [&cp](Real delta, Real rate) { return delta > 0 ? wallNormalForce(cp, delta, rate) : Real(0); };
-                    const Real left = press(dl, -vx[a]);
-                    const Real right = press(dr, vx[a] - wl.v_right);
-                    const Real bottom = press(db, -vy[a]);
-                    const Real top = press(dtp, vy[a] - wl.v_top);
-                    fxo[a] += left - right;
-                    fyo[a] += bottom - top;
-                    touches.push_back({a, left, right, bottom, top});
-                }
+                        const Index a = b0 + w0 + std::countr_zero(word) / 8;
+                        Real dl, dr, db, dtp;
+                        reach(a, dl, dr, db, dtp);
+                        auto press = [&cp](Real delta, Real rate) { return delta > 0 ? wallNormalForce(cp, delta, rate) : Real(0); };
+                        const Real left = press(dl, -vx[a]);
+                        const Real right = press(dr, vx[a] - wl.v_right);
+                        const Real bottom = press(db, -vy[a]);
+                        const Real top = press(dtp, vy[a] - wl.v_top);
+                        fxo[a] += left - right;
+                        fyo[a] += bottom - top;
+                        touches.push_back({a, left, right, bottom, top});
+                    }
             }
         }
         GS_IVDEP // each disk writes only its own elements

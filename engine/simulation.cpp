@@ -31,8 +31,8 @@ Simulation::Simulation(const SceneParams& params, State state, bool forces_valid
     // A list from a checkpoint keeps the skin it was built for (an older file's was neighbor.skin;
     // one larger than today's neighbor.skin is taken as today's: it holds more pairs than that
     // needs). A thinner one stays thinner, adaptive or not, until its next rebuild: labelled
-    // thicker it would miss pairs.
-    // A list of unknown age (an older file) counts from now, for the reviews of updateNeighbors.
+    // thicker it would miss pairs. A list of unknown age (an older file) counts from now, for
+    // the reviews of updateNeighbors.
     auto& list = state_.pairs;
     if (list.skin <= 0) list.built_step = state_.step;
     if (list.skin <= 0 || list.skin > skin_) list.skin = skin_;
