@@ -5,7 +5,7 @@
 //             (integrator.scheme: "verlet" half kick and drift, "euler" full kick and
 //             drift, "gear" the Taylor predictor of x, v and the higher derivatives)
 //   drive     protocol sets applied wall forces, damping and friction for t + dt
-//   neighbours rebuild the Verlet list past half the skin      (reads x, writes pairs)
+//   neighbours rebuild the Verlet list past half its skin       (reads x, writes pairs)
 //   forces    pairs, walls, damping, and the disks' second half kick
 //                                                             (reads x, v, writes f, v, pairs)
 //   integrate verlet: the walls' second half kick; gear: the corrector of disks and walls;
