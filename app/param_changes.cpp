@@ -18,6 +18,7 @@ const std::map<std::string, std::set<std::string>>& changeable() {
         {"prepare", {"global_damping", "particle_damping"}},
         {"contact", {"gamma_n", "gamma_t", "mu"}},
         {"checks", {"max_overlap", "energy_tolerance", "interval"}},
+        {"neighbor", {"skin", "adaptive"}},
         {"output", {"sample_interval", "snapshot_interval", "dense_interval", "dense_snapshot_interval", "pretrigger",
                     "dense_window"}},
         {"render", {"*"}},
@@ -38,7 +39,6 @@ std::string whyNotChangeable(const std::string& section, const std::string& key)
     if (section == "walls") return "the walls' mass and f0 are fixed for a run (f0 is the load's reference f/f0)";
     if (section == "contact")
         return "kn and kt set the contact time and the springs' history; only gamma_n, gamma_t and mu may change";
-    if (section == "neighbor") return "the Verlet list is built for its skin";
     if (section == "prepare")
         return "the preparation's stages and their durations are fixed; only their damping rates may change";
     if (section == "load") return "the ramp shapes the load history; alpha, the stop and failure strains and max_time may change";

@@ -98,10 +98,11 @@ public:
 
     // Changes the parameters between two steps (grainscope step's `set`, resume --set):
     // the time step is derived again, and a change of load.alpha keeps the applied load
-    // continuous (the rate changes from now on; ProtocolState::load_offset), and a stop
-    // condition that no longer holds lets a finished run go on. The caller
-    // allows only what may change mid-run (app/param_changes.h): not N, radii, masses,
-    // stiffnesses, the skin or the scene type. Implemented in simulation_params.cpp.
+    // continuous (the rate changes from now on; ProtocolState::load_offset), a stop
+    // condition that no longer holds lets a finished run go on, and a new neighbor.skin or
+    // neighbor.adaptive applies from the list's next rebuild (a thinner skin at once). The
+    // caller allows only what may change mid-run (app/param_changes.h): not N, radii, masses,
+    // stiffnesses or the scene type. Implemented in simulation_params.cpp.
     void setParams(const SceneParams& params);
 
     // The O(N) checks (NaN, energy balance); throws NumericalError.

@@ -2,6 +2,8 @@
 // own file, simulation.cpp).
 #include "simulation.h"
 
+#include <algorithm>
+
 namespace gs {
 
 void Simulation::setParams(const SceneParams& params) {
@@ -23,6 +25,10 @@ void Simulation::setParams(const SceneParams& params) {
         else if (pr.phase == Phase::Loading)
             pr.done = strain() >= params_.load.stop_strain || tl >= params_.load.max_time - half;
     }
+    // neighbor.skin: the list of now holds every pair within its own skin, so labelled with a
+    // thinner one it is whole; a thicker skin (or neighbor.adaptive) takes effect at its rebuild.
+    skin_ = params_.neighbor.skin * rmax_;
+    state_.pairs.skin = std::min(state_.pairs.skin, skin_);
     initSchemeState(); // a change of integrator.scheme: Gear's derivatives from the forces of now
     // The drive of the next step is set by step() itself (updateDrive of t + dt); the forces
     // of now were computed under the old parameters, as a Verlet step expects.

@@ -3,6 +3,7 @@
 #include "helpers.h"
 #include "run_compare.h"
 
+#include "checkpoint.h"
 #include "h5.h"
 #include "observables.h"
 #include "precursors.h"
@@ -16,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -523,13 +525,18 @@ TEST(ConsoleCli, SavedRunResumesAndResumeSetChangesTheTimeStep) {
     auto r = test::runCommand(test::grainscope() + " step " + tinyScene() + " --script " + script);
     ASSERT_EQ(r.code, 0) << r.output;
     r = test::runCommand(test::grainscope() + " resume " + dir + "/s.h5 --until 6 --quiet --set integrator.dt=2e-5 "
-                                              "--set load.alpha=0.1");
+                                              "--set load.alpha=0.1 --set neighbor.adaptive=false --set neighbor.skin=0.2");
     ASSERT_EQ(r.code, 0) << r.output;
     h5::silenceErrors();
     h5::Handle f = openRunFile(dir + "/s.h5");
     const SceneParams scene = parseScene(readSceneText(f, dir + "/s.h5"), "s");
     EXPECT_EQ(scene.integrator.dt, 2e-5);
     EXPECT_EQ(scene.load.alpha, 0.1);
+    EXPECT_FALSE(scene.neighbor.adaptive);
+    EXPECT_EQ(scene.neighbor.skin, 0.2);
+    // The engine took the new skin: the list at the end is one of the fixed 0.2 r_max.
+    const State st = readCheckpoint(f);
+    EXPECT_EQ(st.pairs.skin, 0.2 * *std::max_element(st.particles.r.begin(), st.particles.r.end()));
     const auto t = h5::readDoubles(f, "series/t"), fy = h5::readDoubles(f, "series/f_y"),
                dense = h5::readDoubles(f, "series/dense");
     // f_y has no jump where the rate changed (t ~ 5.5): between regular rows it rises at most
