@@ -140,6 +140,46 @@ TEST(Neighbor, TouchingPairsAreAlwaysListedThroughABiaxialRunWithTheAdaptiveSkin
     EXPECT_LT(thinnest, 0.1 * sim.skin()) << "the loading's lists should be thin";
 }
 
+// The largest distance between the positions of a disk (matched by id) in two states.
+Real largestParting(const State& a, const State& b) {
+    std::map<Id, std::pair<Real, Real>> at;
+    for (Index k = 0; k < a.particles.size(); ++k) at[a.particles.id[k]] = {a.particles.x[k], a.particles.y[k]};
+    Real worst = 0;
+    for (Index k = 0; k < b.particles.size(); ++k) {
+        const auto [x, y] = at.at(b.particles.id[k]);
+        worst = std::max(worst, std::hypot(b.particles.x[k] - x, b.particles.y[k] - y));
+    }
+    return worst;
+}
+
+// From one state, `steps` steps with the fixed skin and with the adaptive one; and, as the
+// yardstick of round-off, the fixed skin from the same state with one disk moved by one ulp.
+// Returns both partings in r_max and the adaptive list's skin at the end as a fraction of the
+// fixed one; checks that the adaptive run did rebuild more often.
+struct Parting {
+    Real skins, yardstick, list_skin;
+};
+Parting partingOfTheSkins(const SceneParams& fixed_params, const State& from, int steps) {
+    SceneParams q = fixed_params;
+    q.neighbor.adaptive = true;
+    State nudged = from;
+    nudged.particles.x[0] = std::nextafter(nudged.particles.x[0], Real(1e9));
+    Simulation fixed(fixed_params, from, /*forces_valid=*/true), adaptive(q, from, /*forces_valid=*/true),
+        ulp(fixed_params, nudged, /*forces_valid=*/true);
+    for (int k = 0; k < steps; ++k) {
+        fixed.step();
+        adaptive.step();
+        ulp.step();
+    }
+    EXPECT_GT(adaptive.state().pairs.rebuilds, fixed.state().pairs.rebuilds);
+    Real rmax = 0;
+    for (Real r : from.particles.r) rmax = std::max(rmax, r);
+    const Real skins = largestParting(fixed.state(), adaptive.state()) / rmax;
+    const Real yardstick = largestParting(fixed.state(), ulp.state()) / rmax;
+    std::printf("after %d steps the skins part by %.3g r_max, a one-ulp nudge by %.3g\n", steps, skins, yardstick);
+    return {skins, yardstick, adaptive.listSkin() / adaptive.skin()};
+}
+
 // The skin changes only the round-off: from one loading state, the fixed and the adaptive
 // skin give the same disks to within round-off's growth over a few thousand steps.
 TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffFromOneLoadingState) {
@@ -148,28 +188,81 @@ TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffFromOneLoadingState) {
     Simulation prep(p, makeInitialState(p));
     while (prep.state().protocol.phase != Phase::Loading) prep.step();
     for (int k = 0; k < 2000; ++k) prep.step();
-    SceneParams q = p;
-    q.neighbor.adaptive = true;
-    Simulation fixed(p, prep.state(), /*forces_valid=*/true), adaptive(q, prep.state(), /*forces_valid=*/true);
-    Real rmax = 0;
-    for (Real r : prep.state().particles.r) rmax = std::max(rmax, r);
-    for (int k = 0; k < 4000; ++k) {
-        fixed.step();
-        adaptive.step();
-    }
-    ASSERT_LT(adaptive.listSkin(), 0.5 * adaptive.skin()) << "the adaptive lists should be thinner";
-    ASSERT_GT(adaptive.state().pairs.rebuilds, fixed.state().pairs.rebuilds);
-    std::map<Id, std::pair<Real, Real>> at;
-    const Particles& a = fixed.state().particles;
-    for (Index k = 0; k < a.size(); ++k) at[a.id[k]] = {a.x[k], a.y[k]};
-    const Particles& b = adaptive.state().particles;
-    Real worst = 0;
-    for (Index k = 0; k < b.size(); ++k) {
-        const auto [x, y] = at.at(b.id[k]);
-        worst = std::max(worst, std::hypot(b.x[k] - x, b.y[k] - y));
-    }
-    EXPECT_LT(worst, 1e-9 * rmax) << "the two runs part by more than round-off";
-    std::printf("largest difference of a disk's position after 4000 steps: %.3g r_max\n", worst / rmax);
+    const auto [skins, yardstick, list_skin] = partingOfTheSkins(p, prep.state(), 4000);
+    EXPECT_LT(skins, 1e-9) << "the two runs part by more than round-off";
+    EXPECT_GT(yardstick, 0);
+    EXPECT_LT(list_skin, 0.5) << "the adaptive lists should be thinner";
+}
+
+// The same through the preparation, where the failure load of a run is decided (two runs of
+// biaxial_small from one prepared packing, one with each skin, failed at f/f0 = 2.22401 and
+// 2.21903, and 2.00806 and 2.00559 from another): from the initial gas, through the
+// global damping and into the grain damping.
+TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffThroughThePreparation) {
+    SceneParams p = test::tinyBiaxial();
+    p.neighbor.adaptive = false;
+    const Simulation start(p, makeInitialState(p)); // its list and forces at step 0
+    Simulation probe = start;
+    int global_damping_steps = 0;
+    for (; probe.state().protocol.phase == Phase::GlobalDamping; ++global_damping_steps) probe.step();
+    ASSERT_LT(global_damping_steps, 3500) << "4500 steps should reach into the grain damping";
+    const auto [skins, yardstick, list_skin] = partingOfTheSkins(p, start.state(), 4500);
+    // The colliding gas magnifies round-off fast (here the nudge grows eight orders in 4500
+    // steps): the skins must part no more than such a nudge does.
+    EXPECT_LT(skins, 10 * yardstick) << "the two runs part by more than round-off";
+    EXPECT_LT(skins, 1e-6);
+    EXPECT_GT(yardstick, 0);
+    EXPECT_LT(list_skin, 1) << "the adaptive lists should be thinner";
+}
+
+// neighbor.skin and neighbor.adaptive changed mid-run (resume --set, the console's set): a
+// thinner skin labels the list of now at once (it holds every pair within its old skin), a
+// thicker one or another rule applies from the next rebuild; the list stays whole throughout.
+TEST(Neighbor, ASkinChangedMidRunAppliesFromTheNextRebuildAndTheListStaysWhole) {
+    SceneParams p = test::tinyBiaxial();
+    ASSERT_TRUE(p.neighbor.adaptive);
+    Simulation sim(p, makeInitialState(p));
+    while (sim.state().protocol.phase != Phase::Loading) sim.step();
+    for (int k = 0; k < 1000; ++k) sim.step();
+    const Real rmax = sim.skin() / p.neighbor.skin;
+    auto stepToTheNextRebuild = [&sim] {
+        const std::int64_t rebuilds = sim.state().pairs.rebuilds;
+        for (int k = 0; k < 200000 && sim.state().pairs.rebuilds == rebuilds; ++k) {
+            sim.step();
+            const auto listed = listedPairs(sim.state().particles, sim.state().pairs);
+            for (const auto& pr : bruteForcePairs(sim.state().particles, 0.0))
+                ASSERT_TRUE(std::binary_search(listed.begin(), listed.end(), pr)) << "step " << sim.state().step;
+        }
+        ASSERT_GT(sim.state().pairs.rebuilds, rebuilds) << "no rebuild";
+    };
+    const Real adaptive_skin = sim.listSkin();
+    ASSERT_LT(adaptive_skin, 0.1 * rmax) << "the loading's adaptive list should be thin";
+
+    // Fixed, and thinner than neighbor.skin of before, yet thicker than the adaptive list of now.
+    SceneParams fixed = p;
+    fixed.neighbor.adaptive = false;
+    fixed.neighbor.skin = 0.1;
+    sim.setParams(fixed);
+    EXPECT_EQ(sim.skin(), 0.1 * rmax);
+    EXPECT_EQ(sim.listSkin(), adaptive_skin) << "the thinner list keeps its skin";
+    stepToTheNextRebuild();
+    EXPECT_EQ(sim.listSkin(), 0.1 * rmax);
+
+    // Thinner than the list of now: labelled so at once, and built so from then on.
+    fixed.neighbor.skin = 0.05;
+    sim.setParams(fixed);
+    EXPECT_EQ(sim.listSkin(), 0.05 * rmax);
+    stepToTheNextRebuild();
+    EXPECT_EQ(sim.listSkin(), 0.05 * rmax);
+
+    // Adaptive again, neighbor.skin 0.3: the next list's skin chosen by the rule again (from the
+    // motion: its value is AdaptiveSkinIsChosenFromTheMotionSinceTheLastRebuild's matter).
+    sim.setParams(p);
+    EXPECT_EQ(sim.skin(), 0.3 * rmax);
+    EXPECT_EQ(sim.listSkin(), 0.05 * rmax);
+    stepToTheNextRebuild();
+    EXPECT_NE(sim.listSkin(), 0.05 * rmax);
+    EXPECT_LT(sim.listSkin(), 0.3 * rmax);
 }
 
 TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
