@@ -1,5 +1,7 @@
 #include "kernels.h"
 
+#include <algorithm>
+
 namespace gs::kernel {
 
 void buildRows(const PairList& c, const Particles& p, PairScratch& s) {
@@ -26,13 +28,18 @@ void buildRows(const PairList& c, const Particles& p, PairScratch& s) {
     const Index chunks = (n + kSumChunk - 1) / kSumChunk;
     s.chunk_entry.assign(static_cast<std::size_t>(chunks) + 1, 0);
     Index t = 0;
-    std::vector<Index> sorted;
+    std::vector<Index> sorted, slots;
     for (Index ch = 0; ch < chunks; ++ch) {
         const Index b = ch * kSumChunk, e = std::min<Index>(b + kSumChunk, n);
         auto pairs = [&](Index a) { return (s.row[a + 1] - s.row[a]) + (col[a + 1] - col[a]); };
+        // A counting sort by the number of pairs: stable, as std::stable_sort, in O(disks).
+        Index most = 0;
+        for (Index a = b; a < e; ++a) most = std::max(most, pairs(a));
+        slots.assign(static_cast<std::size_t>(most) + 2, 0);
+        for (Index a = b; a < e; ++a) ++slots[static_cast<std::size_t>(pairs(a)) + 1];
+        for (std::size_t c = 1; c < slots.size(); ++c) slots[c] += slots[c - 1];
         sorted.resize(static_cast<std::size_t>(e - b));
-        for (Index a = b; a < e; ++a) sorted[static_cast<std::size_t>(a - b)] = a;
-        std::stable_sort(sorted.begin(), sorted.end(), [&](Index u, Index v) { return pairs(u) < pairs(v); });
+        for (Index a = b; a < e; ++a) sorted[static_cast<std::size_t>(slots[static_cast<std::size_t>(pairs(a))]++)] = a;
         s.chunk_entry[static_cast<std::size_t>(ch)] = t;
         for (Index pos = b; pos < e; ++pos) {
             const Index a = sorted[static_cast<std::size_t>(pos - b)];

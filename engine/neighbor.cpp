@@ -1,5 +1,7 @@
 #include "neighbor.h"
 
+#include "parallel.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -58,7 +60,7 @@ Grid makeGrid(const Particles& p, Real range) {
 
 } // namespace
 
-void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const Box* box) {
+void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const Box* box, WorkerPool* pool) {
     const Index n = p.size();
     const bool periodic = box && box->periodic;
     if (periodic) // wrap into [lo, lo + l)
@@ -126,65 +128,82 @@ void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const 
     } else {
         for (Index k = 0; k < n; ++k) old_slot[k] = k;
     }
-    // slot -> position in cell order, to emit pairs (i < j by slot) sorted by i.
+    // 3. The pairs (i < j by slot) of the disks of each thread's range of slots, each disk's
+    //    partners sorted by slot: the ranges' lists joined in range order are the list
+    //    sorted by (i, j), the same for every thread count.
     pairs.clear();
-    for (Index a = 0; a < n; ++a) {
-        const int c = cell[a];
-        const int cx = c % g.nx, cy = c / g.nx;
-        for (int oy = -1; oy <= 1; ++oy) {
-            int yy = cy + oy;
-            if (periodic) yy = (yy + g.ny) % g.ny;
-            else if (yy < 0 || yy >= g.ny) continue;
-            for (int ox = -1; ox <= 1; ++ox) {
-                int xx = cx + ox;
-                if (periodic) xx = (xx + g.nx) % g.nx;
-                else if (xx < 0 || xx >= g.nx) continue;
-                const int cc = yy * g.nx + xx;
-                for (Index s = start[cc]; s < start[cc + 1]; ++s) {
-                    const Index b = order[s];
-                    if (b <= a) continue;
-                    Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
-                    if (periodic) {
-                        dx -= lx * std::nearbyint(dx / lx);
-                        dy -= ly * std::nearbyint(dy / ly);
-                    }
-                    const Real cut = p.r[a] + p.r[b] + skin;
-                    if (dx * dx + dy * dy < cut * cut) {
-                        pairs.i.push_back(a);
-                        pairs.j.push_back(b);
+    const int parts = pool ? pool->threads() : 1;
+    std::vector<std::vector<Index>> part_i(static_cast<std::size_t>(parts - 1)), part_j(part_i.size());
+    auto search = [&](int t) {
+        std::vector<Index>& out_i = t == 0 ? pairs.i : part_i[static_cast<std::size_t>(t - 1)];
+        std::vector<Index>& out_j = t == 0 ? pairs.j : part_j[static_cast<std::size_t>(t - 1)];
+        std::int64_t a0, a1;
+        splitRange(n, parts, t, a0, a1);
+        for (Index a = static_cast<Index>(a0); a < static_cast<Index>(a1); ++a) {
+            const std::size_t first = out_j.size();
+            const int c = cell[a];
+            const int cx = c % g.nx, cy = c / g.nx;
+            for (int oy = -1; oy <= 1; ++oy) {
+                int yy = cy + oy;
+                if (periodic) yy = (yy + g.ny) % g.ny;
+                else if (yy < 0 || yy >= g.ny) continue;
+                for (int ox = -1; ox <= 1; ++ox) {
+                    int xx = cx + ox;
+                    if (periodic) xx = (xx + g.nx) % g.nx;
+                    else if (xx < 0 || xx >= g.nx) continue;
+                    const int cc = yy * g.nx + xx;
+                    for (Index s = start[cc]; s < start[cc + 1]; ++s) {
+                        const Index b = order[s];
+                        if (b <= a) continue;
+                        Real dx = p.x[a] - p.x[b], dy = p.y[a] - p.y[b];
+                        if (periodic) {
+                            dx -= lx * std::nearbyint(dx / lx);
+                            dy -= ly * std::nearbyint(dy / ly);
+                        }
+                        const Real cut = p.r[a] + p.r[b] + skin;
+                        if (dx * dx + dy * dy < cut * cut) {
+                            out_i.push_back(a);
+                            out_j.push_back(b);
+                        }
                     }
                 }
             }
+            // The partners in the order of the cell sweep: sorted, for the canonical list.
+            std::sort(out_j.begin() + static_cast<std::ptrdiff_t>(first), out_j.end());
         }
+    };
+    if (parts == 1) search(0);
+    else pool->run([&search](int t) { search(t); });
+    for (std::size_t t = 0; t < part_i.size(); ++t) {
+        pairs.i.insert(pairs.i.end(), part_i[t].begin(), part_i[t].end());
+        pairs.j.insert(pairs.j.end(), part_j[t].begin(), part_j[t].end());
     }
-    // Within one i the order of j follows the cell sweep; sort each (short) run of j for a
-    // canonical list sorted by (i, j).
-    for (std::size_t k = 0; k < pairs.i.size();) {
-        std::size_t e = k + 1;
-        while (e < pairs.i.size() && pairs.i[e] == pairs.i[k]) ++e;
-        std::sort(pairs.j.begin() + static_cast<std::ptrdiff_t>(k), pairs.j.begin() + static_cast<std::ptrdiff_t>(e));
-        k = e;
-    }
-    // 3. Re-attach the history.
+    // 4. Re-attach the history (each pair its own: any split of the list gives the same).
     const Index m = pairs.size();
     pairs.spring.assign(m, 0);
     pairs.status.assign(m, ContactStatus::Open);
     pairs.fn.assign(m, 0);
     pairs.ft.assign(m, 0);
-    for (Index k = 0; k < m; ++k) {
-        Index lo = old_slot[pairs.i[k]], hi = old_slot[pairs.j[k]];
-        if (lo > hi) std::swap(lo, hi); // the spring is symmetric under i <-> j
-        for (Index s = rows[lo]; s < rows[lo + 1]; ++s) {
-            if (old.j[s] != hi) continue;
-            if (old.status[s] != ContactStatus::Open) {
-                pairs.spring[k] = old.spring[s];
-                pairs.status[k] = old.status[s];
-                pairs.fn[k] = old.fn[s];
-                pairs.ft[k] = old.ft[s];
+    auto attach = [&](int t) {
+        std::int64_t k0, k1;
+        splitRange(m, parts, t, k0, k1);
+        for (Index k = static_cast<Index>(k0); k < static_cast<Index>(k1); ++k) {
+            Index lo = old_slot[pairs.i[k]], hi = old_slot[pairs.j[k]];
+            if (lo > hi) std::swap(lo, hi); // the spring is symmetric under i <-> j
+            for (Index s = rows[lo]; s < rows[lo + 1]; ++s) {
+                if (old.j[s] != hi) continue;
+                if (old.status[s] != ContactStatus::Open) {
+                    pairs.spring[k] = old.spring[s];
+                    pairs.status[k] = old.status[s];
+                    pairs.fn[k] = old.fn[s];
+                    pairs.ft[k] = old.ft[s];
+                }
+                break;
             }
-            break;
         }
-    }
+    };
+    if (parts == 1) attach(0);
+    else pool->run([&attach](int t) { attach(t); });
     pairs.x_ref = p.x;
     pairs.y_ref = p.y;
     ++pairs.rebuilds;

@@ -12,11 +12,16 @@
 
 namespace gs {
 
+class WorkerPool;
+
 // Rebuilds pairs for range r_i + r_j + skin. When reorder is true the particles are
 // permuted into cell order first. History (spring, status) of touching pairs survives.
 // With a periodic box the disks are first wrapped into it and pairs are found across its
 // sides (minimum image); the box must be at least three cells of 2 r_max + skin wide.
-void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const Box* box = nullptr);
+// With a pool, the search and the history's re-attachment run on its threads; the list is
+// the same for every thread count.
+void rebuildPairs(Particles& p, PairList& pairs, Real skin, bool reorder, const Box* box = nullptr,
+                  WorkerPool* pool = nullptr);
 
 // Moves the disks to new slots (new slot k takes old slot perm[k]) and renumbers the
 // pair list to match, history included.

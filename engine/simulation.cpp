@@ -274,7 +274,7 @@ Real Simulation::nextSkin() const {
 
 // Builds the list for `skin`, as of this step.
 void Simulation::rebuildList(Real skin, bool reorder) {
-    rebuildPairs(state_.particles, state_.pairs, skin, reorder, &state_.box);
+    rebuildPairs(state_.particles, state_.pairs, skin, reorder, &state_.box, pool_.get());
     state_.pairs.skin = skin;
     state_.pairs.built_step = state_.step;
     max_ref_disp2_ = 0;

@@ -1,6 +1,7 @@
 // The Verlet list against brute force, and contact history across rebuilds and reorderings.
 #include "helpers.h"
 #include "neighbor.h"
+#include "parallel.h"
 
 #include <gtest/gtest.h>
 
@@ -263,6 +264,39 @@ TEST(Neighbor, ASkinChangedMidRunAppliesFromTheNextRebuildAndTheListStaysWhole) 
     stepToTheNextRebuild();
     EXPECT_NE(sim.listSkin(), 0.05 * rmax);
     EXPECT_LT(sim.listSkin(), 0.3 * rmax);
+}
+
+// A rebuild on a pool's threads (the search and the history split by slots and pairs) gives
+// the list of one thread, entry for entry, history included; so does the renumbering.
+TEST(Neighbor, ARebuildOnThreadsGivesTheListOfOneThread) {
+    SceneParams p = test::gasScene(400, 0.4, 0.01, 0.1, 9);
+    for (std::size_t k = 0; k < p.particles.x.size(); ++k) { // converging: loaded springs
+        p.particles.vx[k] -= 2.0 * (p.particles.x[k] - 0.2);
+        p.particles.vy[k] -= 2.0 * (p.particles.y[k] - 0.2);
+    }
+    p.duration = 1.0;
+    p.integrator.threads = 1;
+    Simulation a(p, makeInitialState(p));
+    while (a.state().time < 0.15) a.step();
+    for (bool reorder : {true, false}) {
+        State one = a.state();
+        rebuildPairs(one.particles, one.pairs, 0.002, reorder, &one.box);
+        ASSERT_GT(one.pairs.size(), 100);
+        for (int threads : {2, 3}) {
+            State many = a.state();
+            rebuildPairs(many.particles, many.pairs, 0.002, reorder, &many.box, WorkerPool::shared(threads).get());
+            EXPECT_EQ(many.particles.id, one.particles.id) << threads << " threads";
+            EXPECT_EQ(many.pairs.i, one.pairs.i) << threads << " threads";
+            EXPECT_EQ(many.pairs.j, one.pairs.j);
+            EXPECT_EQ(many.pairs.spring, one.pairs.spring);
+            EXPECT_EQ(many.pairs.status, one.pairs.status);
+            EXPECT_EQ(many.pairs.fn, one.pairs.fn);
+            EXPECT_EQ(many.pairs.ft, one.pairs.ft);
+        }
+        int loaded = 0;
+        for (Index k = 0; k < one.pairs.size(); ++k) loaded += one.pairs.spring[k] != 0;
+        EXPECT_GT(loaded, 10) << "the list should carry history";
+    }
 }
 
 TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
