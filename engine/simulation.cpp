@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 #include <type_traits>
 
 namespace gs {
@@ -21,6 +22,17 @@ Real timeStep(const SceneParams& p) { return chooseTimeStep(p).dt; }
 
 Simulation::Simulation(const SceneParams& params, State state, bool forces_valid, int reserved_threads)
     : params_(params), state_(std::move(state)) {
+    // Valid forces come with the list they were computed from: its reference positions (a
+    // checkpoint carries them), from which the next rebuild is decided.
+    const auto n = static_cast<std::size_t>(state_.particles.size());
+    if (forces_valid && (state_.pairs.x_ref.size() != n || state_.pairs.y_ref.size() != n)) {
+        std::ostringstream msg;
+        msg << "Simulation: the state is said to hold valid forces, but its pair list has "
+            << state_.pairs.x_ref.size() << " reference positions for " << n
+            << " disks (a state that a Simulation or a checkpoint made has one a disk; pass "
+               "forces_valid = false to compute the forces anew)";
+        throw std::invalid_argument(msg.str());
+    }
     step_choice_ = chooseTimeStep(params_);
     dt_ = step_choice_.dt;
     t_c_ = step_choice_.t_c;

@@ -58,7 +58,8 @@ struct Drive {
 class Simulation {
 public:
     // `state` must hold the disks (and walls for biaxial scenes); forces are computed
-    // at once unless `forces_valid` (a restored checkpoint) says they already are.
+    // at once unless `forces_valid` (a restored checkpoint) says they already are; such a
+    // state must carry its list's reference positions (std::invalid_argument otherwise).
     // `reserved_threads`: cores that something else beside the engine keeps busy (the
     // renderer's thread while filming); the default thread count leaves them free.
     Simulation(const SceneParams& params, State state, bool forces_valid = false, int reserved_threads = 0);

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <map>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 namespace gs {
 namespace {
@@ -343,6 +345,26 @@ TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
         EXPECT_NEAR(pa.vx[k], pb.vx[j], 1e-8);
         EXPECT_NEAR(pa.omega[k], pb.omega[j], 1e-6);
     }
+}
+
+// Valid forces come with their list's reference positions: a state that no Simulation made
+// (none) is refused with a message saying what is missing, instead of being read past its end.
+TEST(Neighbor, AStateSaidToHoldValidForcesMustCarryItsListsReferencePositions) {
+    const SceneParams p = test::tinyBiaxial();
+    const State bare = makeInitialState(p);
+    ASSERT_TRUE(bare.pairs.x_ref.empty());
+    try {
+        Simulation sim(p, bare, /*forces_valid=*/true);
+        ADD_FAILURE() << "a state without reference positions was taken as holding valid forces";
+    } catch (const std::invalid_argument& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("0 reference positions for " + std::to_string(bare.particles.size()) + " disks"),
+                  std::string::npos)
+            << what;
+        EXPECT_NE(what.find("forces_valid = false"), std::string::npos) << what;
+    }
+    const Simulation made(p, bare);
+    EXPECT_NO_THROW(Simulation(p, made.state(), /*forces_valid=*/true));
 }
 
 } // namespace
