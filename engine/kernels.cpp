@@ -24,6 +24,7 @@ void buildRows(const PairList& c, const Particles& p, PairScratch& s) {
     // shares in that order.
     s.order.resize(static_cast<std::size_t>(n));
     s.count.resize(static_cast<std::size_t>(n));
+    s.lanes.resize(static_cast<std::size_t>(n));
     s.entry.resize(2 * static_cast<std::size_t>(m));
     const Index chunks = (n + kSumChunk - 1) / kSumChunk;
     s.chunk_entry.assign(static_cast<std::size_t>(chunks) + 1, 0);
@@ -41,12 +42,38 @@ void buildRows(const PairList& c, const Particles& p, PairScratch& s) {
         sorted.resize(static_cast<std::size_t>(e - b));
         for (Index a = b; a < e; ++a) sorted[static_cast<std::size_t>(slots[static_cast<std::size_t>(pairs(a))]++)] = a;
         s.chunk_entry[static_cast<std::size_t>(ch)] = t;
-        for (Index pos = b; pos < e; ++pos) {
-            const Index a = sorted[static_cast<std::size_t>(pos - b)];
-            s.order[static_cast<std::size_t>(pos)] = a;
-            s.count[static_cast<std::size_t>(pos)] = pairs(a);
-            for (Index u = col[a]; u < col[a + 1]; ++u) s.entry[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(m + by_j[u]);
-            for (Index k = s.row[a]; k < s.row[a + 1]; ++k) s.entry[static_cast<std::size_t>(t++)] = static_cast<std::uint32_t>(k);
+        // Share u of disk a (its u-th term, in the order of its sum).
+        auto share = [&](Index a, Index u) {
+            const Index as_j = col[a + 1] - col[a];
+            return static_cast<std::uint32_t>(u < as_j ? m + by_j[col[a] + u] : s.row[a] + (u - as_j));
+        };
+        for (Index pos = b; pos < e;) {
+            const Index a = sorted[static_cast<std::size_t>(pos - b)], cnt = pairs(a);
+            Index run = pos + 1; // the disks from pos on with as many pairs
+            while (run < e && pairs(sorted[static_cast<std::size_t>(run - b)]) == cnt) ++run;
+            // Whole groups of kLanes: their shares interleaved (term u of the group's disks
+            // side by side), summed in lanes; the rest of the run disk after disk.
+            for (; pos < run; ++pos) {
+                const auto q = static_cast<std::size_t>(pos);
+                const bool group = run - pos >= kLanes && cnt > 0;
+                if (group) {
+                    for (Index l = 0; l < kLanes; ++l) {
+                        const Index d = sorted[static_cast<std::size_t>(pos + l - b)];
+                        s.order[q + l] = d;
+                        s.count[q + l] = cnt;
+                        s.lanes[q + l] = l == 0;
+                    }
+                    for (Index u = 0; u < cnt; ++u)
+                        for (Index l = 0; l < kLanes; ++l) s.entry[static_cast<std::size_t>(t++)] = share(s.order[q + l], u);
+                    pos += kLanes - 1;
+                    continue;
+                }
+                const Index d = sorted[static_cast<std::size_t>(pos - b)];
+                s.order[q] = d;
+                s.count[q] = cnt;
+                s.lanes[q] = 0;
+                for (Index u = 0; u < cnt; ++u) s.entry[static_cast<std::size_t>(t++)] = share(d, u);
+            }
         }
     }
     s.chunk_entry[static_cast<std::size_t>(chunks)] = t;

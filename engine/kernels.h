@@ -53,16 +53,25 @@ constexpr Index kBlock = 128;
 // is a run of whole chunks).
 constexpr Index kSumChunk = 64;
 
+// Disks of a chunk with as many pairs are summed kLanes at a time, each in a lane of its own
+// (its own order of terms), their shares interleaved in PairScratch::entry.
+constexpr Index kLanes = 8;
+
 // Derived from the pair list (not state). row[a] .. row[a + 1] are the pairs whose i is a.
 // For the per-disk sums: within each chunk of kSumChunk disks, the disks ordered by their
 // number of pairs (order, count; so that the loop over a disk's pairs runs the same number
 // of times for long stretches and its exit is predicted), and each disk's shares in entry,
 // first those where it is j, then those where it is i, each in list order: pair k's share
-// for its i is PairForces entry k, for its j entry size + k.
+// for its i is PairForces entry k, for its j entry size + k. Within each run of disks with
+// as many pairs (cnt), whole groups of kLanes disks come first, their shares interleaved
+// (term u of the group's disk l at u kLanes + l: lanes[pos] = 1 at the group's first
+// position), so that the group is summed as kLanes independent sums; the rest of the run
+// disk after disk.
 struct PairScratch {
     std::vector<Index> row;
     std::vector<Real> inv_mass;        // 1 / mass of each slot (the slots move with the list)
     std::vector<Index> order, count;   // by chunk, then by number of pairs
+    std::vector<std::uint8_t> lanes;   // 1 where order[pos] begins a group of kLanes (below)
     std::vector<std::uint32_t> entry;  // the shares of order[0], order[1], ... (PairForces entries)
     std::vector<Index> chunk_entry;    // where each chunk's shares begin in entry
     std::uint64_t version = ~0ull;     // pairs.version of the list described
@@ -286,11 +295,33 @@ inline void sumChunk(Particles& p, const PairScratch& s, const PairForces& f, In
     const Index b = chunk * kSumChunk, e = std::min<Index>(b + kSumChunk, p.size());
     const Index* __restrict order = s.order.data();
     const Index* __restrict count = s.count.data();
+    const std::uint8_t* __restrict lanes = s.lanes.data();
     Index t = s.chunk_entry[chunk];
-    // Two disks with as many pairs (most neighbours in the order by count) are summed side by
-    // side: two independent chains of adds instead of one, each in its disk's own order.
     for (Index pos = b; pos < e;) {
         const Index a = order[pos], cnt = count[pos];
+        if (lanes[pos]) {
+            // kLanes disks with cnt pairs each: kLanes independent chains of adds, each in its
+            // disk's own order (term u of lane l at entry t + u kLanes + l).
+            Real x[kLanes] = {}, y[kLanes] = {}, q[kLanes] = {};
+            const std::uint32_t* __restrict g = entry + t;
+            for (Index u = 0; u < cnt; ++u, g += kLanes)
+                for (Index l = 0; l < kLanes; ++l) {
+                    x[l] += pfx[g[l]];
+                    y[l] += pfy[g[l]];
+                    if constexpr (Friction) q[l] -= pt[g[l]];
+                }
+            for (Index l = 0; l < kLanes; ++l) {
+                const Index d = order[pos + l];
+                fx[d] = x[l];
+                fy[d] = y[l];
+                tq[d] = q[l];
+            }
+            t += kLanes * cnt;
+            pos += kLanes;
+            continue;
+        }
+        // Two disks with as many pairs are summed side by side: two independent chains of
+        // adds instead of one, each in its disk's own order.
         const std::uint32_t* __restrict e1 = entry + t;
         Real x = 0, y = 0, q = 0;
         if (pos + 1 < e && count[pos + 1] == cnt) {
