@@ -48,26 +48,23 @@ void buildRows(const PairList& c, const Particles& p, PairScratch& s) {
             return static_cast<std::uint32_t>(u < as_j ? m + by_j[col[a] + u] : s.row[a] + (u - as_j));
         };
         for (Index pos = b; pos < e;) {
-            const Index a = sorted[static_cast<std::size_t>(pos - b)], cnt = pairs(a);
+            const Index cnt = pairs(sorted[static_cast<std::size_t>(pos - b)]);
             Index run = pos + 1; // the disks from pos on with as many pairs
             while (run < e && pairs(sorted[static_cast<std::size_t>(run - b)]) == cnt) ++run;
             // Whole groups of kLanes: their shares interleaved (term u of the group's disks
             // side by side), summed in lanes; the rest of the run disk after disk.
+            for (; run - pos >= kLanes; pos += kLanes) {
+                const auto q = static_cast<std::size_t>(pos);
+                for (Index l = 0; l < kLanes; ++l) {
+                    s.order[q + l] = sorted[static_cast<std::size_t>(pos + l - b)];
+                    s.count[q + l] = cnt;
+                    s.lanes[q + l] = l == 0;
+                }
+                for (Index u = 0; u < cnt; ++u)
+                    for (Index l = 0; l < kLanes; ++l) s.entry[static_cast<std::size_t>(t++)] = share(s.order[q + l], u);
+            }
             for (; pos < run; ++pos) {
                 const auto q = static_cast<std::size_t>(pos);
-                const bool group = run - pos >= kLanes && cnt > 0;
-                if (group) {
-                    for (Index l = 0; l < kLanes; ++l) {
-                        const Index d = sorted[static_cast<std::size_t>(pos + l - b)];
-                        s.order[q + l] = d;
-                        s.count[q + l] = cnt;
-                        s.lanes[q + l] = l == 0;
-                    }
-                    for (Index u = 0; u < cnt; ++u)
-                        for (Index l = 0; l < kLanes; ++l) s.entry[static_cast<std::size_t>(t++)] = share(s.order[q + l], u);
-                    pos += kLanes - 1;
-                    continue;
-                }
                 const Index d = sorted[static_cast<std::size_t>(pos - b)];
                 s.order[q] = d;
                 s.count[q] = cnt;

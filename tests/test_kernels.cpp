@@ -140,7 +140,7 @@ void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real 
     EXPECT_GT(touching, 300) << "the test packing should be dense";
     // Both ways of summing were taken: disks in groups of kernel::kLanes, and disks alone.
     const auto groups = std::count(rows.lanes.begin(), rows.lanes.end(), std::uint8_t(1));
-    EXPECT_GT(groups * kernel::kLanes, n / 4) << "most disks should be summed in groups";
+    EXPECT_GT(groups * kernel::kLanes, n / 4) << "a good part of the disks should be summed in groups";
     EXPECT_LT(groups * kernel::kLanes, n) << "some disks should be summed alone";
     if (friction) {
         EXPECT_GT(sliding, 10) << "some contacts should slide";
