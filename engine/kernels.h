@@ -198,7 +198,8 @@ inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactP
             bfxj[q] = -fxq;
             bfyj[q] = -fyq;
         } else {
-            spring[q] = 0;
+            // No spring and no ft: both stay 0 (Simulation zeroes them when a frictionless
+            // phase begins: computeForces' prepareModes).
             const Real fxq = Real(fn * nx), fyq = Real(fn * ny);
             bfx[q] = fxq;
             bfy[q] = fyq;
@@ -207,7 +208,7 @@ inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactP
         }
         code[q] = after;
         fn_out[q] = Real(fn);
-        ft_out[q] = Real(ft);
+        if constexpr (Friction) ft_out[q] = Real(ft);
     }
     // The statuses and their transitions (a loop of its own: with the bytes of the statuses in
     // it, the loop above would not vectorise).
@@ -282,8 +283,9 @@ void pairPass(const Particles& p, PairList& c, const Index* row, const ContactPa
 
 // The disks of chunk `chunk`: fx, fy and torque set to the sums of their pairs, in the order
 // of the serial scatter loop (minus the pairs where the disk is j, then plus those where it
-// is i, each in list order; x + (-f) is x - f exactly).
-template <bool Friction>
+// is i, each in list order; x + (-f) is x - f exactly). Spin = false (frictionless, and no
+// disk turning: Simulation::prepareModes) leaves the torques alone: they are all 0.
+template <bool Friction, bool Spin = true>
 inline void sumChunk(Particles& p, const PairScratch& s, const PairForces& f, Index chunk) {
     const Real* __restrict pfx = f.fx.data();
     const Real* __restrict pfy = f.fy.data();
@@ -314,7 +316,7 @@ inline void sumChunk(Particles& p, const PairScratch& s, const PairForces& f, In
                 const Index d = order[pos + l];
                 fx[d] = x[l];
                 fy[d] = y[l];
-                tq[d] = q[l];
+                if constexpr (Spin) tq[d] = q[l];
             }
             t += kLanes * cnt;
             pos += kLanes;
@@ -341,7 +343,7 @@ inline void sumChunk(Particles& p, const PairScratch& s, const PairForces& f, In
             }
             fx[a2] = x2;
             fy[a2] = y2;
-            tq[a2] = q2;
+            if constexpr (Spin) tq[a2] = q2;
             t += cnt;
             ++pos;
         } else {
@@ -354,17 +356,17 @@ inline void sumChunk(Particles& p, const PairScratch& s, const PairForces& f, In
         }
         fx[a] = x;
         fy[a] = y;
-        tq[a] = q;
+        if constexpr (Spin) tq[a] = q;
         t += cnt;
         ++pos;
     }
 }
 
 // The disks' fx, fy and torque: the sums of their pairs only (all chunks).
-template <bool Friction>
+template <bool Friction, bool Spin = true>
 void sumPairs(Particles& p, const PairScratch& s, const PairForces& f) {
     const Index chunks = (p.size() + kSumChunk - 1) / kSumChunk;
-    for (Index c = 0; c < chunks; ++c) sumChunk<Friction>(p, s, f, c);
+    for (Index c = 0; c < chunks; ++c) sumChunk<Friction, Spin>(p, s, f, c);
 }
 
 enum class Damping { None, Global, Particle };
@@ -397,8 +399,9 @@ inline std::uint64_t flags8(const std::uint8_t* f) {
 // pairs (sumChunk): the walls, the damping and (Kick) the second half kick. Wall contacts go
 // to `touches` in slot order. In three loops over each run of kSumChunk disks, so that the
 // last (every disk) vectorises: the disks overlapping a wall, found with selects; their wall
-// forces, one by one (a few disks at the edges); the damping and the kick.
-template <bool Friction, bool HasWalls, Damping D, bool Kick>
+// forces, one by one (a few disks at the edges); the damping and the kick. Spin = false
+// (no friction, no disk turning) leaves the torques and the angular velocities alone.
+template <bool Friction, bool Spin, bool HasWalls, Damping D, bool Kick>
 void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std::vector<WallTouch>& touches) {
     const ContactParams cp = in.contact;
     const Real* __restrict x = p.x.data();
@@ -459,7 +462,7 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
         }
         GS_IVDEP // each disk writes only its own elements
         for (Index a = b0; a < b1; ++a) {
-            Real fx = fxo[a], fy = fyo[a], tq = tqo[a];
+            Real fx = fxo[a], fy = fyo[a], tq = Spin ? tqo[a] : Real(0);
             if constexpr (HasWalls) {
                 // A disk away from the walls adds 0 - 0 as it always did (-0 becomes +0).
                 fx = touching[a - b0] ? fx : fx + (Real(0) - Real(0));
@@ -471,16 +474,16 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
             } else if constexpr (D == Damping::Particle) {
                 fx -= c * mass[a] * vx[a];
                 fy -= c * mass[a] * vy[a];
-                tq -= c * inertia[a] * w[a];
+                if constexpr (Spin) tq -= c * inertia[a] * w[a];
             }
             fxo[a] = fx;
             fyo[a] = fy;
-            tqo[a] = tq;
+            if constexpr (Spin) tqo[a] = tq;
             if constexpr (Kick) {
                 const Real im = inv_mass[a]; // 1 / mass[a]
                 vx[a] += half_dt * fx * im;
                 vy[a] += half_dt * fy * im;
-                w[a] += half_dt * tq / inertia[a];
+                if constexpr (Spin) w[a] += half_dt * tq / inertia[a];
             }
         }
     }
@@ -492,12 +495,13 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
 using ChunkFinish = void (*)(Particles&, const PairScratch&, const PairForces&, const AccumulateInput&, Index chunk,
                              std::vector<WallTouch>&);
 
-template <bool Friction, bool HasWalls, Damping D, bool Kick>
+template <bool Friction, bool Spin, bool HasWalls, Damping D, bool Kick>
 void finishChunk(Particles& p, const PairScratch& s, const PairForces& f, const AccumulateInput& in, Index chunk,
                  std::vector<WallTouch>& touches) {
-    sumChunk<Friction>(p, s, f, chunk);
+    static_assert(Spin || !Friction, "friction turns the disks");
+    sumChunk<Friction, Spin>(p, s, f, chunk);
     const Index a0 = chunk * kSumChunk, a1 = std::min<Index>(a0 + kSumChunk, p.size());
-    accumulate<Friction, HasWalls, D, Kick>(p, in, a0, a1, touches);
+    accumulate<Friction, Spin, HasWalls, D, Kick>(p, in, a0, a1, touches);
 }
 
 // The force pass of one thread, over the chunks [c0, c1) of disks and the pairs whose i is

@@ -38,7 +38,7 @@ void sampleNow(Simulation& sim, const std::vector<Observer*>& observers, bool re
     s.dense = regular ? 0 : 1;
     for (std::size_t k = 0; k < observers.size(); ++k)
         if (told[k]) observers[k]->onSample(sim, s);
-    sim.mutableState().transitions_sample.fill(0);
+    sim.resetSampleTransitions();
 }
 
 StopReason run(Simulation& sim, const std::vector<Observer*>& observers, const RunControl& control) {

@@ -157,6 +157,9 @@ namespace {
 // displacement since the rebuild (squared, as integers: trackLargestMove). A function of its
 // own, never inlined: inlined into the one-thread path (WorkerPool::run calls fn(0) there) GCC
 // left the loop scalar ("latch block not empty"), 4.9 ns a disk against 1.0 at two threads.
+// Spin = false (no friction, no disk turning: Simulation::prepareModes) leaves the angular
+// velocities and the angles alone (their kick and drift would add exact zeros).
+template <bool Spin>
 [[gnu::noinline]] void predictRange(Real* __restrict x, Real* __restrict y, Real* __restrict vx, Real* __restrict vy,
                                     Real* __restrict th, Real* __restrict w, const Real* __restrict fx,
                                     const Real* __restrict fy, const Real* __restrict tq,
@@ -169,10 +172,10 @@ namespace {
         const Real im = inv_m[k]; // 1 / m[k]
         vx[k] += h * fx[k] * im;
         vy[k] += h * fy[k] * im;
-        w[k] += h * tq[k] / in[k];
+        if constexpr (Spin) w[k] += h * tq[k] / in[k];
         x[k] += dt * vx[k];
         y[k] += dt * vy[k];
-        th[k] += dt * w[k];
+        if constexpr (Spin) th[k] += dt * w[k];
         trackLargestMove(vx[k], vy[k], x[k] - xr[k], y[k] - yr[k], m2, ref2);
     }
     m2_out = m2;
@@ -200,9 +203,10 @@ void Simulation::predict() {
     auto& p = state_.particles;
     const Real h = params_.integrator.scheme == Scheme::Euler ? dt_ : Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
+    auto range = spin_ ? &predictRange<true> : &predictRange<false>;
     forEachRange(n, [&](int t, Index k0, Index k1) {
         std::int64_t m2, ref2;
-        predictRange(p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.theta.data(), p.omega.data(), p.fx.data(),
+        range(p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.theta.data(), p.omega.data(), p.fx.data(),
                      p.fy.data(), p.torque.data(), scratch_.inv_mass.data(), p.inertia.data(),
                      state_.pairs.x_ref.data(), state_.pairs.y_ref.data(), h, dt, k0, k1, m2, ref2);
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};

@@ -68,7 +68,14 @@ public:
 
     const SceneParams& params() const { return params_; }
     const State& state() const { return state_; }
-    State& mutableState() { return state_; } // tests and setup only
+    // The status changes counted since the last series row start again (the runner, after a row).
+    void resetSampleTransitions() { state_.transitions_sample.fill(0); }
+    // Tests and setup only; what the step derived from the state (prepareModes) is derived anew.
+    State& mutableState() {
+        frictionless_ready_ = false;
+        spin_ = true;
+        return state_;
+    }
     Real dt() const { return dt_; }
     // How dt was chosen: the stability limits of the scene and the one that set it.
     const TimeStepChoice& timeStepChoice() const { return step_choice_; }
@@ -128,6 +135,7 @@ private:
     template <class Term>
     Real orderedSum(Index n, Real sum, Term term);
     void computeForces(Real spring_dt, bool kick);
+    void prepareModes(); // a frictionless phase's zeros, and whether any disk turns (spin_)
     template <class T>
     void forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::PairStats& total);
     void refreshScratch();
@@ -168,6 +176,11 @@ private:
     kernel::PairScratch scratch_;
     std::vector<kernel::PairStats> pair_stats_;
     kernel::PairForces pair_forces_; // the pair pass's results, for the per-disk pass
+    // prepareModes: whether the disks turn (false: predict and the per-disk pass leave the
+    // rotation out), and whether the frictionless zeros of the springs, tangential forces and
+    // (spin_ false) torques are in place. Derived from the state, never stored.
+    bool spin_ = true;
+    bool frictionless_ready_ = false;
     kernel::AccumulateInput accumulate_in_; // the per-disk pass's input of this step
     std::vector<std::vector<Index>> reset_bounds_; // per thread: kernel::resetPieces of its disks
     std::vector<char> deferred_;     // per chunk: finished in the second stage (refreshScratch)

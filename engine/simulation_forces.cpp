@@ -71,6 +71,7 @@ void Simulation::refreshScratch() {
 // other threads' ranges read (none with one thread).
 void Simulation::computeForces(Real spring_dt, bool kick) {
     refreshScratch();
+    prepareModes();
     const kernel::ChunkFinish finish = prepareFinish(kick); // before any kick: global damping reads v
     kernel::PairStats total;
     const auto t0 = Clock::now();
@@ -180,6 +181,28 @@ void Simulation::findWorstPair() {
     max_overlap_excess_ = worst;
 }
 
+// What a frictionless phase leaves out (the kernels' Friction = false, Spin = false): when one
+// begins (or the state was changed from outside: mutableState), the springs and the
+// tangential forces are set to 0 once, as the frictionless law would set them every step
+// (its kernel no longer writes them); and when no disk turns, the torques are set to 0 and
+// spin_ turns the rotation off (predict, the per-disk pass): without friction nothing turns
+// a disk that does not turn. Gear's scheme keeps the general path.
+void Simulation::prepareModes() {
+    if (drive_.mu > 0 || params_.integrator.scheme == Scheme::Gear) {
+        spin_ = true;
+        frictionless_ready_ = false;
+        return;
+    }
+    if (frictionless_ready_) return;
+    auto& c = state_.pairs;
+    std::fill(c.spring.begin(), c.spring.end(), Real(0));
+    std::fill(c.ft.begin(), c.ft.end(), Real(0));
+    auto& p = state_.particles;
+    spin_ = std::any_of(p.omega.begin(), p.omega.end(), [](Real w) { return w != 0; });
+    if (!spin_) std::fill(p.torque.begin(), p.torque.end(), Real(0));
+    frictionless_ready_ = true;
+}
+
 // The per-disk pass's input for this step (global damping: the momentum before any kick) and
 // its compile-time variant: friction (torques), walls, damping kind, kick.
 kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
@@ -224,12 +247,21 @@ kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
         in.c = drive_.particle_damping;
     }
     const bool friction = drive_.mu > 0, walls = state_.walls.present;
-    auto pick = [damping](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
+    auto pick = [damping, spin = spin_](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
         constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
+        if constexpr (!F) {
+            if (!spin) {
+                switch (damping) {
+                case kernel::Damping::Global: return &kernel::finishChunk<false, false, W, kernel::Damping::Global, K>;
+                case kernel::Damping::Particle: return &kernel::finishChunk<false, false, W, kernel::Damping::Particle, K>;
+                default: return &kernel::finishChunk<false, false, W, kernel::Damping::None, K>;
+                }
+            }
+        }
         switch (damping) {
-        case kernel::Damping::Global: return &kernel::finishChunk<F, W, kernel::Damping::Global, K>;
-        case kernel::Damping::Particle: return &kernel::finishChunk<F, W, kernel::Damping::Particle, K>;
-        default: return &kernel::finishChunk<F, W, kernel::Damping::None, K>;
+        case kernel::Damping::Global: return &kernel::finishChunk<F, true, W, kernel::Damping::Global, K>;
+        case kernel::Damping::Particle: return &kernel::finishChunk<F, true, W, kernel::Damping::Particle, K>;
+        default: return &kernel::finishChunk<F, true, W, kernel::Damping::None, K>;
         }
     };
     using Y = std::true_type;

@@ -13,6 +13,8 @@ void Simulation::setParams(const SceneParams& params) {
     const Real tl = state_.time - pr.t_load_start;
     const Real before = loading ? loadForce(tl) : 0;
     params_ = params;
+    frictionless_ready_ = false; // prepareModes derives them anew (a change of scheme)
+    spin_ = true;
     if (loading && tl > 0) pr.load_offset += before - loadForce(tl);
     step_choice_ = chooseTimeStep(params_);
     dt_ = step_choice_.dt;

@@ -66,6 +66,10 @@ Packed packed(int n, bool periodic, unsigned long long seed, Real big = 0) {
 // The reference: the one-pair law of contact_law.h, pair by pair.
 void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real big = 0) {
     Packed s = packed(disks, periodic, 11, big);
+    if (!friction) { // the frictionless kernel's springs and ft: 0, and left so (Simulation::prepareModes)
+        std::fill(s.c.spring.begin(), s.c.spring.end(), 0);
+        std::fill(s.c.ft.begin(), s.c.ft.end(), 0);
+    }
     ContactParams cp;
     const Real mu = friction ? 0.25 : 0, dt = 1e-5, max_ov = 0.04;
     PairList ref = s.c;
@@ -580,4 +584,72 @@ TEST(Checks, TheStepsThreadedEnergyIsTheSerialSumBitForBit) {
 }
 
 } // namespace
+
+namespace {
+
+// tinyBiaxial to t: the frictionless preparation (global, then grain damping, walls moving).
+// spin: one disk turning from the start (the general path: Spin = true); smudge: springs and
+// tangential forces left in the state (mutableState), which a frictionless step clears.
+Simulation frictionlessPreparation(Real t, bool spin, bool smudge) {
+    SceneParams p = test::tinyBiaxial();
+    p.integrator.threads = 1;
+    Simulation sim(p, makeInitialState(p));
+    if (spin) {
+        auto& d = sim.mutableState().particles;
+        for (Index k = 0; k < d.size(); ++k)
+            if (d.id[k] == 7) d.omega[k] = 3;
+    }
+    if (smudge) {
+        auto& c = sim.mutableState().pairs;
+        std::fill(c.spring.begin(), c.spring.end(), 1e-4);
+        std::fill(c.ft.begin(), c.ft.end(), 0.5);
+    }
+    while (sim.state().time < t) sim.step();
+    EXPECT_EQ(sim.state().protocol.phase, Phase::ParticleDamping);
+    return sim;
+}
+
+} // namespace
+
+// The frictionless preparation without rotation (Spin = false: no torques, no angular kick or
+// drift) moves the disks exactly as the general path, which adds the exact zeros.
+TEST(Kernels, AFrictionlessPreparationLeavesTheRotationOutAndMovesTheDisksAsTheGeneralPath) {
+    const Simulation still = frictionlessPreparation(0.45, false, false);
+    const Simulation turning = frictionlessPreparation(0.45, true, false);
+    const auto& a = still.state().particles;
+    const auto& b = turning.state().particles;
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(still.state().pairs.size(), 100);
+    for (Index k = 0; k < a.size(); ++k) {
+        ASSERT_EQ(a.id[k], b.id[k]);
+        ASSERT_EQ(a.x[k], b.x[k]) << k;
+        ASSERT_EQ(a.y[k], b.y[k]) << k;
+        ASSERT_EQ(a.vx[k], b.vx[k]) << k;
+        ASSERT_EQ(a.vy[k], b.vy[k]) << k;
+        ASSERT_EQ(a.omega[k], 0) << k;
+        ASSERT_EQ(a.theta[k], 0) << k;
+        ASSERT_EQ(a.torque[k], 0) << k;
+    }
+    // The turning disk: grain damping slows it (rate c), nothing else acts on it.
+    Index spun = -1;
+    for (Index k = 0; k < b.size(); ++k)
+        if (b.id[k] == 7) spun = k;
+    ASSERT_GE(spun, 0);
+    EXPECT_GT(b.omega[spun], 0);
+    EXPECT_LT(b.omega[spun], 3);
+    EXPECT_GT(b.theta[spun], 0.3 * 3 * 0.9); // about 3 rad/s for the 0.3 of global damping
+}
+
+// A frictionless step sets the springs and tangential forces to 0 (its kernel no longer
+// writes them: they are cleared once when the phase begins or the state was changed).
+TEST(Kernels, AFrictionlessStepClearsSpringsAndTangentialForcesLeftInTheState) {
+    const Simulation clean = frictionlessPreparation(0.35, false, false);
+    const Simulation smudged = frictionlessPreparation(0.35, false, true);
+    const auto& c = smudged.state().pairs;
+    for (Index k = 0; k < c.size(); ++k) {
+        ASSERT_EQ(c.spring[k], 0) << k;
+        ASSERT_EQ(c.ft[k], 0) << k;
+    }
+    for (Index k = 0; k < c.size(); ++k) ASSERT_EQ(c.fn[k], clean.state().pairs.fn[k]) << k;
+}
 } // namespace gs
