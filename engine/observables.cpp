@@ -117,7 +117,21 @@ EvaluationCounts evaluationCounts() {
     return {g_ttest.load(), g_stiffness.load(), g_hot.load(), g_elastic.load()};
 }
 
-Sample measure(const Simulation& sim, Needs needs) {
+Sample measure(const Simulation& sim, Needs needs, bool workers) {
+    if (workers && (needs & kQStiffness) && sim.threads() > 1) {
+        // The stiffness (a pass over the pairs, about half of a whole row at 16384 disks:
+        // bench/observables_cost.cpp) beside everything else.
+        Sample s;
+        Real k = 0;
+        sim.alongside([&] { s = measure(sim, needs & ~kQStiffness); },
+                      [&] {
+                          ++g_stiffness;
+                          k = stiffnessQuotient(sim);
+                      });
+        s.stiffness = k;
+        s.measured = needs;
+        return s;
+    }
     const State& st = sim.state();
     const auto& w = st.walls;
     const auto& pr = st.protocol;

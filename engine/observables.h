@@ -63,8 +63,11 @@ Needs needsOfColumns(const std::vector<std::string>& names);
 std::vector<int> columnIndex(const std::vector<std::string>& names);
 
 // Measures the state: only the quantities in `needs` (others are NaN). Transition counts
-// are those accumulated since the last sample.
-Sample measure(const Simulation& sim, Needs needs = kAllNeeds);
+// are those accumulated since the last sample. `workers`: between steps, on the thread that
+// steps `sim` (the runner's series rows): the stiffness quotient is found on one of the
+// step's worker threads while the calling thread finds the rest (Simulation::alongside;
+// the same values: each is computed as alone).
+Sample measure(const Simulation& sim, Needs needs = kAllNeeds, bool workers = false);
 
 // How many times each expensive quantity was evaluated in this process (tests check that
 // nobody pays for what nobody asked for).

@@ -33,7 +33,7 @@ void sampleNow(Simulation& sim, const std::vector<Observer*>& observers, bool re
         wanted = wanted || told[k];
     }
     if (!wanted) return; // a dense row nobody wants: not measured, the row counters go on
-    Sample s = measure(sim, needs);
+    Sample s = measure(sim, needs, /*workers=*/true);
     s.regular = regular;
     s.dense = regular ? 0 : 1;
     for (std::size_t k = 0; k < observers.size(); ++k)

@@ -68,6 +68,21 @@ public:
 
     const SceneParams& params() const { return params_; }
     const State& state() const { return state_; }
+    // Between steps, on the thread that steps: a() on this thread and b() on one of the step's
+    // workers at the same time (one after the other with one thread). For reads of the state
+    // (measure's series rows); the pool is the step's, so never while another thread steps.
+    template <class A, class B>
+    void alongside(A&& a, B&& b) const {
+        if (threads_ < 2) {
+            a();
+            b();
+            return;
+        }
+        pool_->run([&](int t) {
+            if (t == 0) a();
+            else if (t == 1) b();
+        });
+    }
     // The status changes counted since the last series row start again (the runner, after a row).
     void resetSampleTransitions() { state_.transitions_sample.fill(0); }
     // Tests and setup only; what the step derived from the state (prepareModes) is derived anew.

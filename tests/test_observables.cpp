@@ -93,6 +93,31 @@ TEST(DeclaredNeeds, ARecorderOfAllColumnsEvaluatesEachOncePerRow) {
     EXPECT_EQ(h5::children(h5::openGroup(f, "series")).size(), sampleNames().size());
 }
 
+// The runner's rows (measure with the step's workers: the stiffness on a worker thread
+// beside the rest) hold the values of the serial measure, bit for bit, and count once.
+TEST(DeclaredNeeds, MeasureWithTheStepsWorkersGivesTheSerialRowBitForBit) {
+    SceneParams scene = shortTiny({"integrator.threads=2"});
+    Simulation sim(scene, makeInitialState(scene));
+    ASSERT_EQ(sim.threads(), 2);
+    while (sim.state().protocol.phase != Phase::Loading) sim.step();
+    for (int k = 0; k < 400; ++k) sim.step();
+    const Sample serial = measure(sim, kAllNeeds);
+    const EvaluationCounts before = evaluationCounts();
+    const Sample split = measure(sim, kAllNeeds, /*workers=*/true);
+    const EvaluationCounts after = evaluationCounts();
+    EXPECT_EQ(after.stiffness - before.stiffness, 1);
+    EXPECT_EQ(after.ttest - before.ttest, 1);
+    EXPECT_EQ(split.measured, kAllNeeds);
+    ASSERT_TRUE(std::isfinite(serial.stiffness));
+    const auto a = sampleValues(serial), b = sampleValues(split);
+    ASSERT_EQ(a.size(), b.size());
+    const auto names = sampleNames();
+    for (std::size_t k = 0; k < a.size(); ++k) {
+        if (std::isnan(a[k])) EXPECT_TRUE(std::isnan(b[k])) << names[k];
+        else EXPECT_EQ(a[k], b[k]) << names[k];
+    }
+}
+
 TEST(DeclaredNeeds, MeasureOfEkinLeavesEveryOtherFieldNaN) {
     const SceneParams scene = shortTiny({});
     Simulation sim(scene, makeInitialState(scene));
