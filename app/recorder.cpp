@@ -622,6 +622,7 @@ void Recorder::onPhase(const Simulation& sim, Phase phase) {
     h5::setAttr(g, "mean_overlap_ratio", meanOverlapRatio(sim));
     h5::setAttr(g, "lx", st.walls.lx());
     h5::setAttr(g, "ly", st.walls.ly());
+    h5::setAttr(g, "wall_seconds", wall_base_ + segmentSeconds()); // of the run's segments, to this event
     const Sample s = measure(sim, kQContacts);
     h5::setAttr(g, "contacts", s.contacts);
     // The packing at the end of the preparation: the reference of the rotation and
@@ -641,6 +642,7 @@ void Recorder::onFailure(const Simulation& sim) {
     h5::setAttr(g, "t_load", pr.t_failure - pr.t_load_start);
     h5::setAttr(g, "f_over_f0", pr.f_over_f0_failure);
     h5::setAttr(g, "step", pr.step_failure);
+    h5::setAttr(g, "wall_seconds", wall_base_ + segmentSeconds()); // from the run's start (its segments) to failure
     flush();
 }
 

@@ -363,6 +363,13 @@ std::string runSummary(const std::string& path, bool json) {
         else
             add("failure_f_over_f0", "failure: not reached", NAN);
         add("failure_t_load", "", tf);
+        // Wall time of the run's segments to the end of the preparation and to failure (files
+        // of 2026-12-22 on; a run taken in segments counts each segment's time, not the pauses).
+        const double w_prep = eventAttr(f, "loading_start", "wall_seconds");
+        const double w_fail = eventAttr(f, "failure", "wall_seconds");
+        add("prepared_wall_seconds", fmt::format("wall time of the preparation = {:.1f} s", w_prep), w_prep);
+        add("failure_wall_seconds",
+            fmt::format("wall time from the start to failure = {:.1f} s ({:.1f} min)", w_fail, w_fail / 60), w_fail);
         // The loading rows before failure: all of them (the sums of the transitions) and the
         // regular ones (dense == 0: extremes, trends and means, which the extra rows of the
         // trigger around events must not weight).

@@ -111,7 +111,8 @@ std::vector<std::string> runFileDifferences(const std::string& a, const std::str
     h5::Handle fa = h5::openFile(a, false), fb = h5::openFile(b, false);
     compareAttrs(fa, fb, "/", {"created_utc", "wall_seconds", "segments"}, diffs);
     if (datasetBytes(fa, "scene") != datasetBytes(fb, "scene")) diffs.push_back("/scene differs");
-    for (const char* g : {"series", "snapshots", "events"}) compareTree(fa, fb, g, g, {}, diffs);
+    for (const char* g : {"series", "snapshots"}) compareTree(fa, fb, g, g, {}, diffs);
+    compareTree(fa, fb, "events", "events", {"wall_seconds"}, diffs); // the wall clock at each event
     compareTree(fa, fb, newestCheckpoint(fa), newestCheckpoint(fb), {"sequence", "wall_seconds"}, diffs);
     return diffs;
 }

@@ -1,7 +1,7 @@
 // Bit-for-bit comparison of two run files, for the crash-consistency tests: every dataset
 // and attribute of /scene, /series, /snapshots, /events and of the newest checkpoint, and
-// the root attributes, except what differs by nature (creation time, wall time, and the
-// checkpoint's sequence number and wall time).
+// the root attributes, except what differs by nature (creation time, wall time, the events'
+// wall times, and the checkpoint's sequence number and wall time).
 #pragma once
 
 #include <string>

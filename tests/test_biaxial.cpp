@@ -45,6 +45,14 @@ TEST_F(BiaxialTiny, RunsThroughPreparationAndLoadingToFailure) {
     const double ff = h5::getAttrDouble(ev, "f_over_f0");
     EXPECT_GT(ff, 1.2);
     EXPECT_LT(ff, 4.0);
+    // The wall time to the end of the preparation and to failure, within the run's.
+    const double w_prep = h5::getAttrDouble(h5::openGroup(f, "events/loading_start"), "wall_seconds");
+    const double w_fail = h5::getAttrDouble(ev, "wall_seconds");
+    EXPECT_GT(w_prep, 0);
+    EXPECT_GT(w_fail, w_prep);
+    EXPECT_LE(w_fail, h5::getAttrDouble(f, "wall_seconds"));
+    const auto info = test::runCommand(test::grainscope() + " info " + path_);
+    EXPECT_NE(info.output.find("wall time from the start to failure = "), std::string::npos) << info.output;
     auto s = series(f);
     const auto& ph = s["phase"];
     EXPECT_EQ(ph.front(), 0);
