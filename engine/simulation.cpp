@@ -207,8 +207,8 @@ void Simulation::predict() {
     forEachRange(n, [&](int t, Index k0, Index k1) {
         std::int64_t m2, ref2;
         range(p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.theta.data(), p.omega.data(), p.fx.data(),
-                     p.fy.data(), p.torque.data(), scratch_.inv_mass.data(), p.inertia.data(),
-                     state_.pairs.x_ref.data(), state_.pairs.y_ref.data(), h, dt, k0, k1, m2, ref2);
+              p.fy.data(), p.torque.data(), scratch_.inv_mass.data(), p.inertia.data(), state_.pairs.x_ref.data(),
+              state_.pairs.y_ref.data(), h, dt, k0, k1, m2, ref2);
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
     collectRangeMax(dt);
