@@ -249,20 +249,17 @@ kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
     const bool friction = drive_.mu > 0, walls = state_.walls.present;
     auto pick = [damping, spin = spin_](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
         constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
-        if constexpr (!F) {
-            if (!spin) {
-                switch (damping) {
-                case kernel::Damping::Global: return &kernel::finishChunk<false, false, W, kernel::Damping::Global, K>;
-                case kernel::Damping::Particle: return &kernel::finishChunk<false, false, W, kernel::Damping::Particle, K>;
-                default: return &kernel::finishChunk<false, false, W, kernel::Damping::None, K>;
-                }
+        auto variant = [damping](auto sp) -> kernel::ChunkFinish {
+            constexpr bool S = decltype(sp)::value;
+            switch (damping) {
+            case kernel::Damping::Global: return &kernel::finishChunk<F, S, W, kernel::Damping::Global, K>;
+            case kernel::Damping::Particle: return &kernel::finishChunk<F, S, W, kernel::Damping::Particle, K>;
+            default: return &kernel::finishChunk<F, S, W, kernel::Damping::None, K>;
             }
-        }
-        switch (damping) {
-        case kernel::Damping::Global: return &kernel::finishChunk<F, true, W, kernel::Damping::Global, K>;
-        case kernel::Damping::Particle: return &kernel::finishChunk<F, true, W, kernel::Damping::Particle, K>;
-        default: return &kernel::finishChunk<F, true, W, kernel::Damping::None, K>;
-        }
+        };
+        if constexpr (!F) // without friction the disks turn only if they already do
+            if (!spin) return variant(std::false_type{});
+        return variant(std::true_type{});
     };
     using Y = std::true_type;
     using N = std::false_type;
