@@ -204,13 +204,25 @@ void Simulation::predict() {
     const Real h = params_.integrator.scheme == Scheme::Euler ? dt_ : Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
     auto range = spin_ ? &predictRange<true> : &predictRange<false>;
+    const bool pack = usesRecords();
+    if (pack) reserveRecords();
     forEachRange(n, [&](int t, Index k0, Index k1) {
-        std::int64_t m2, ref2;
-        range(p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.theta.data(), p.omega.data(), p.fx.data(),
-              p.fy.data(), p.torque.data(), scratch_.inv_mass.data(), p.inertia.data(), state_.pairs.x_ref.data(),
-              state_.pairs.y_ref.data(), h, dt, k0, k1, m2, ref2);
+        std::int64_t m2 = 0, ref2 = 0;
+        // In blocks, so that the records are packed from the first-level cache.
+        constexpr Index kBlock = 512;
+        for (Index b0 = k0; b0 < k1; b0 += kBlock) {
+            const Index b1 = std::min(b0 + kBlock, k1);
+            std::int64_t bm2, bref2;
+            range(p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.theta.data(), p.omega.data(), p.fx.data(),
+                  p.fy.data(), p.torque.data(), scratch_.inv_mass.data(), p.inertia.data(), state_.pairs.x_ref.data(),
+                  state_.pairs.y_ref.data(), h, dt, b0, b1, bm2, bref2);
+            m2 = std::max(m2, bm2);
+            ref2 = std::max(ref2, bref2);
+            if (pack) kernel::packRecords(p, b0, b1, records_); // for the force pass of this step
+        }
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
+    records_fresh_ = pack;
     collectRangeMax(dt);
     auto& w = state_.walls;
     if (w.present) {
@@ -294,10 +306,12 @@ void Simulation::rebuildList(Real skin, bool reorder) {
     state_.pairs.skin = skin;
     state_.pairs.built_step = state_.step;
     max_ref_disp2_ = 0;
+    records_fresh_ = false; // the disks renumbered
 }
 
 void Simulation::permuteParticles(const std::vector<Index>& perm) {
     gs::permuteParticles(state_.particles, state_.pairs, perm);
+    records_fresh_ = false;
 }
 
 void Simulation::rebuildNeighbors(bool reorder) { rebuildList(state_.pairs.skin, reorder); }

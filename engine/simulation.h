@@ -197,6 +197,14 @@ private:
     bool spin_ = true;
     bool frictionless_ready_ = false;
     kernel::AccumulateInput accumulate_in_; // the per-disk pass's input of this step
+    // kernel::packRecords of the disks for the force pass (double on AVX-512: usesRecords()),
+    // at records_ in records_buf_; fresh when predict packed them after its drift and no
+    // rebuild has renumbered the disks since (otherwise the force pass packs them itself).
+    kernel::Records records_buf_;
+    Real* records_ = nullptr;
+    bool records_fresh_ = false;
+    bool usesRecords() const;
+    void reserveRecords() { records_ = records_buf_.reserve(state_.particles.size()); }
     std::vector<std::vector<Index>> reset_bounds_; // per thread: kernel::resetPieces of its disks
     std::vector<char> deferred_;     // per chunk: finished in the second stage (refreshScratch)
     bool deferred_any_ = false, deferred_all_ = false;

@@ -75,6 +75,12 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     const kernel::ChunkFinish finish = prepareFinish(kick); // before any kick: global damping reads v
     kernel::PairStats total;
     const auto t0 = Clock::now();
+    if (usesRecords() && !records_fresh_) { // the disks moved since predict, or no predict came first
+        reserveRecords();
+        auto& p = state_.particles;
+        forEachRange(p.size(), [&](int, Index a0, Index a1) { kernel::packRecords(p, a0, a1, records_); });
+    }
+    records_fresh_ = false; // the kick below changes the velocities
     if (params_.integrator.precision == Precision::Float)
         forcePass<float>(spring_dt, finish, total);
     else
@@ -92,6 +98,11 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     Real reset = 0;
     for (int t = 0; t < threads_; ++t) reset += pair_stats_[t].reset_energy;
     state_.reset_energy += reset;
+}
+
+// The records of the disks (kernel::packRecords) serve the double pass on AVX-512 builds.
+bool Simulation::usesRecords() const {
+    return GS_RECORD_KERNEL && params_.integrator.precision == Precision::Double;
 }
 
 // The force pass's items when the threads take them in turn: runs of this many chunks, item b
@@ -123,12 +134,13 @@ void Simulation::forcePass(Real spring_dt, kernel::ChunkFinish finish, kernel::P
         kernel::PairForces& out = pair_forces_;
         const kernel::PairScratch& ps = scratch_;
         const kernel::AccumulateInput& in = accumulate_in_;
+        const Real* rec = usesRecords() ? records_ : nullptr;
         if (mu > 0) {
-            if (periodic) kernel::forcePass<T, true, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
-            else kernel::forcePass<T, true, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
+            if (periodic) kernel::forcePass<T, true, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, rec, c0, c1, d, out, st, finish, in, touches, rb);
+            else kernel::forcePass<T, true, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, rec, c0, c1, d, out, st, finish, in, touches, rb);
         } else {
-            if (periodic) kernel::forcePass<T, false, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
-            else kernel::forcePass<T, false, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, c0, c1, d, out, st, finish, in, touches, rb);
+            if (periodic) kernel::forcePass<T, false, true>(p, c, ps, cp, mu, spring_dt, max_ov, g, rec, c0, c1, d, out, st, finish, in, touches, rb);
+            else kernel::forcePass<T, false, false>(p, c, ps, cp, mu, spring_dt, max_ov, g, rec, c0, c1, d, out, st, finish, in, touches, rb);
         }
     };
     for (int t = 0; t < threads_; ++t) {

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 
 namespace gs {
@@ -63,9 +64,17 @@ Packed packed(int n, bool periodic, unsigned long long seed, Real big = 0) {
     return s;
 }
 
-// The reference: the one-pair law of contact_law.h, pair by pair.
-void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real big = 0) {
+// The reference: the one-pair law of contact_law.h, pair by pair. records: the pass reads the
+// disks from kernel::packRecords (the AVX-512 path of the double pass: eight pairs a block).
+void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real big = 0, bool records = false) {
     Packed s = packed(disks, periodic, 11, big);
+    kernel::Records storage;
+    const Real* rec = nullptr;
+    if (records) {
+        Real* r = storage.reserve(s.p.size());
+        kernel::packRecords(s.p, 0, s.p.size(), r);
+        rec = r;
+    }
     if (!friction) { // the frictionless kernel's springs and ft: 0, and left so (Simulation::prepareModes)
         std::fill(s.c.spring.begin(), s.c.spring.end(), 0);
         std::fill(s.c.ft.begin(), s.c.ft.end(), 0);
@@ -82,10 +91,10 @@ void expectKernelMatchesLaw(bool friction, bool periodic, int disks = 600, Real 
     kernel::PairForces out;
     out.resize(s.c.size());
     const Index* row = rows.row.data();
-    if (friction && periodic) kernel::pairPass<double, true, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
-    if (friction && !periodic) kernel::pairPass<double, true, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
-    if (!friction && periodic) kernel::pairPass<double, false, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
-    if (!friction && !periodic) kernel::pairPass<double, false, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st);
+    if (friction && periodic) kernel::pairPass<double, true, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st, rec);
+    if (friction && !periodic) kernel::pairPass<double, true, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st, rec);
+    if (!friction && periodic) kernel::pairPass<double, false, true>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st, rec);
+    if (!friction && !periodic) kernel::pairPass<double, false, false>(s.p, s.c, row, cp, mu, dt, max_ov, g, 0, n, out, st, rec);
     if (friction) kernel::sumPairs<true>(s.p, rows, out);
     else kernel::sumPairs<false>(s.p, rows, out);
     // The serial scatter of the one-pair law, in list order.
@@ -165,6 +174,39 @@ TEST(Kernels, FrictionalPairPassEqualsTheContactLawBitForBit) { expectKernelMatc
 TEST(Kernels, FrictionlessPairPassEqualsTheContactLawBitForBit) { expectKernelMatchesLaw(false, false); }
 TEST(Kernels, PeriodicPairPassEqualsTheContactLawWithMinimumImage) { expectKernelMatchesLaw(true, true); }
 TEST(Kernels, PeriodicFrictionlessPairPassEqualsTheContactLaw) { expectKernelMatchesLaw(false, true); }
+
+// The double pass on AVX-512 registers (kernel::contactBlocks, the disks from their records):
+// the one-pair law's results bit for bit, with every branch of it taken in some lane.
+void expectRecordKernelMatchesLaw(bool friction, bool periodic) {
+#if GS_RECORD_KERNEL
+    expectKernelMatchesLaw(friction, periodic, 600, 0, /*records=*/true);
+#else
+    (void)friction;
+    (void)periodic;
+    GTEST_SKIP() << "built without AVX-512: the double pass has no record path (GRAINSCOPE_ARCH)";
+#endif
+}
+TEST(Kernels, RecordPathFrictionalEqualsTheContactLawBitForBit) { expectRecordKernelMatchesLaw(true, false); }
+TEST(Kernels, RecordPathFrictionlessEqualsTheContactLawBitForBit) { expectRecordKernelMatchesLaw(false, false); }
+TEST(Kernels, RecordPathPeriodicEqualsTheContactLawWithMinimumImage) { expectRecordKernelMatchesLaw(true, true); }
+TEST(Kernels, RecordPathPeriodicFrictionlessEqualsTheContactLaw) { expectRecordKernelMatchesLaw(false, true); }
+
+TEST(Kernels, RecordsHoldEachDisksPositionVelocitySpinAndRadius) {
+    Packed s = packed(37, false, 5); // 37: blocks of eight and a rest
+    kernel::Records storage;
+    Real* rec = storage.reserve(s.p.size());
+    ASSERT_EQ(reinterpret_cast<std::uintptr_t>(rec) % 64, 0u) << "the pass loads whole records aligned";
+    kernel::packRecords(s.p, 0, s.p.size(), rec);
+    for (Index a = 0; a < s.p.size(); ++a) {
+        const Real* q = rec + kernel::kRecord * a;
+        EXPECT_EQ(q[0], s.p.x[a]);
+        EXPECT_EQ(q[1], s.p.y[a]);
+        EXPECT_EQ(q[2], s.p.vx[a]);
+        EXPECT_EQ(q[3], s.p.vy[a]);
+        EXPECT_EQ(q[4], s.p.omega[a]);
+        EXPECT_EQ(q[5], s.p.r[a]);
+    }
+}
 
 TEST(Kernels, ADiskWithMorePairsThanABlockIsDoneInPiecesInOrder) {
     Packed s = packed(2000, false, 11, 0.3);
