@@ -106,8 +106,8 @@ struct PairForces {
     }
 };
 
-// What one range of the pair pass found.
-struct PairStats {
+// What one range of the pair pass found (one per thread: a cache line of its own).
+struct alignas(64) PairStats {
     std::int64_t count[kTransitionCount] = {};
     std::int64_t over = 0;    // pairs overlapping beyond checks.max_overlap
     std::int64_t sliding = 0; // pairs sliding after this step (forcePass)
@@ -175,9 +175,19 @@ struct Records {
     }
 };
 
-// The records of the disks [a0, a1) from the state (rec: kRecord values a disk).
-inline void packRecords(const Particles& p, Index a0, Index a1, Real* __restrict rec) {
-    const Real* const src[6] = {p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.omega.data(), p.r.data()};
+// One disk's share of a step's largest speed and displacement since the rebuild (predict,
+// predictGear, the per-disk pass's next drift): maxima as integers, since the bits of a
+// double >= 0 order as the number does (and NaN above infinity), and integer maxima vectorise.
+inline void trackLargestMove(Real vx, Real vy, Real ex, Real ey, std::int64_t& m2, std::int64_t& ref2) {
+    const Real v2 = vx * vx + vy * vy;
+    const Real e2 = ex * ex + ey * ey;
+    const std::int64_t bv = std::bit_cast<std::int64_t>(v2), be = std::bit_cast<std::int64_t>(e2);
+    m2 = bv > m2 ? bv : m2;
+    ref2 = be > ref2 ? be : ref2;
+}
+
+// The records of the disks [a0, a1) from six arrays: x, y, vx, vy, omega, r.
+inline void packRecords(const Real* const src[6], Index a0, Index a1, Real* __restrict rec) {
     Index a = a0;
 #if GS_RECORD_KERNEL
     for (; a + 8 <= a1; a += 8) {
@@ -193,6 +203,12 @@ inline void packRecords(const Particles& p, Index a0, Index a1, Real* __restrict
         for (int f = 0; f < 6; ++f) q[f] = src[f][a];
         q[6] = q[7] = 0;
     }
+}
+
+// The records of the disks [a0, a1) from the state.
+inline void packRecords(const Particles& p, Index a0, Index a1, Real* __restrict rec) {
+    const Real* const src[6] = {p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.omega.data(), p.r.data()};
+    packRecords(src, a0, a1, rec);
 }
 
 #if GS_RECORD_KERNEL
@@ -330,7 +346,7 @@ inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactP
     const T mov = T(max_overlap);
     constexpr std::int32_t C = 0, S = 1, O = 2;
     std::int64_t over = 0, sliding = 0, cs = 0, sc = 0, so = 0, co = 0, os = 0, oc = 0;
-    Index q0 = k0;
+    Index q0 = k0; // where the loop below begins (contactBlocks did the pairs before)
 #if GS_RECORD_KERNEL
     if constexpr (std::is_same_v<T, double>)
         if (rec) q0 = contactBlocks<Friction, Periodic>(rec, c, cp, mu, dt, max_overlap, g, k0, k1, out, over, sliding);
@@ -578,6 +594,17 @@ struct AccumulateInput {
     Real c = 0;           // particle damping rate
     Real half_dt = 0;     // kick: v += half_dt f / m
     const Real* inv_mass = nullptr; // 1 / m (PairScratch::inv_mass)
+    // Ahead kernels (velocity Verlet): the next step's first half kick and drift, as predict
+    // would do them, written here instead of to the state (which stays at t): x, y, vx, vy,
+    // theta and omega of every disk (theta and omega with Spin only), the records of the next
+    // force pass (rec, or null), and each chunk's largest speed and displacement since the
+    // rebuild (moves[2 c], moves[2 c + 1], squared, as trackLargestMove has them).
+    Real dt = 0;
+    Real* ahead[6] = {};
+    const Real* x_ref = nullptr;
+    const Real* y_ref = nullptr;
+    Real* rec = nullptr;
+    std::int64_t* moves = nullptr;
 };
 
 // Eight flags of one byte each (0 or 1) as one word: flag l at bit 8 l.
@@ -593,9 +620,11 @@ inline std::uint64_t flags8(const std::uint8_t* f) {
 // to `touches` in slot order. In three loops over each run of kSumChunk disks, so that the
 // last (every disk) vectorises: the disks overlapping a wall, found with selects; their wall
 // forces, one by one (a few disks at the edges); the damping and the kick. Spin = false
-// (no friction, no disk turning) leaves the torques and the angular velocities alone.
-template <bool Friction, bool Spin, bool HasWalls, Damping D, bool Kick>
+// (no friction, no disk turning) leaves the torques and the angular velocities alone. Ahead
+// (with Kick): then the next step's half kick and drift into in.ahead (AccumulateInput).
+template <bool Friction, bool Spin, bool HasWalls, Damping D, bool Kick, bool Ahead = false>
 void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std::vector<WallTouch>& touches) {
+    static_assert(Kick || !Ahead, "the next half kick follows this one");
     const ContactParams cp = in.contact;
     const Real* __restrict x = p.x.data();
     const Real* __restrict y = p.y.data();
@@ -609,7 +638,16 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
     Real* __restrict fxo = p.fx.data();
     Real* __restrict fyo = p.fy.data();
     Real* __restrict tqo = p.torque.data();
-    const Real half_dt = in.half_dt, cx = in.cx, cy = in.cy, c = in.c;
+    const Real half_dt = in.half_dt, cx = in.cx, cy = in.cy, c = in.c, dt = in.dt;
+    const Real* __restrict th = p.theta.data();
+    Real* __restrict ax = in.ahead[0];
+    Real* __restrict ay = in.ahead[1];
+    Real* __restrict avx = in.ahead[2];
+    Real* __restrict avy = in.ahead[3];
+    Real* __restrict ath = in.ahead[4];
+    Real* __restrict aw = in.ahead[5];
+    const Real* __restrict xr = in.x_ref;
+    const Real* __restrict yr = in.y_ref;
     Walls wl{};
     if constexpr (HasWalls) wl = *in.walls;
     // How far disk a reaches into each wall (positive: it touches).
@@ -653,6 +691,7 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
                     }
             }
         }
+        std::int64_t m2 = 0, ref2 = 0;
         GS_IVDEP // each disk writes only its own elements
         for (Index a = b0; a < b1; ++a) {
             Real fx = fxo[a], fy = fyo[a], tq = Spin ? tqo[a] : Real(0);
@@ -674,9 +713,35 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
             if constexpr (Spin) tqo[a] = tq;
             if constexpr (Kick) {
                 const Real im = inv_mass[a]; // 1 / mass[a]
-                vx[a] += half_dt * fx * im;
-                vy[a] += half_dt * fy * im;
-                if constexpr (Spin) w[a] += half_dt * tq / inertia[a];
+                const Real kx = half_dt * fx * im, ky = half_dt * fy * im;
+                vx[a] += kx;
+                vy[a] += ky;
+                const Real kw = Spin ? half_dt * tq / inertia[a] : Real(0);
+                if constexpr (Spin) w[a] += kw;
+                if constexpr (Ahead) {
+                    // predict's v += h f / m and x += dt v of the next step, as it has them.
+                    const Real nvx = vx[a] + kx, nvy = vy[a] + ky;
+                    const Real nx = x[a] + dt * nvx, ny = y[a] + dt * nvy;
+                    ax[a] = nx;
+                    ay[a] = ny;
+                    avx[a] = nvx;
+                    avy[a] = nvy;
+                    if constexpr (Spin) {
+                        const Real nw = w[a] + kw;
+                        aw[a] = nw;
+                        ath[a] = th[a] + dt * nw;
+                    }
+                    trackLargestMove(nvx, nvy, nx - xr[a], ny - yr[a], m2, ref2);
+                }
+            }
+        }
+        if constexpr (Ahead) {
+            const Index chunk = b0 / kSumChunk;
+            in.moves[2 * chunk] = m2;
+            in.moves[2 * chunk + 1] = ref2;
+            if (in.rec) {
+                const Real* const src[6] = {ax, ay, avx, avy, Spin ? aw : w, r};
+                packRecords(src, b0, b1, in.rec);
             }
         }
     }
@@ -688,13 +753,13 @@ void accumulate(Particles& p, const AccumulateInput& in, Index a0, Index a1, std
 using ChunkFinish = void (*)(Particles&, const PairScratch&, const PairForces&, const AccumulateInput&, Index chunk,
                              std::vector<WallTouch>&);
 
-template <bool Friction, bool Spin, bool HasWalls, Damping D, bool Kick>
+template <bool Friction, bool Spin, bool HasWalls, Damping D, bool Kick, bool Ahead = false>
 void finishChunk(Particles& p, const PairScratch& s, const PairForces& f, const AccumulateInput& in, Index chunk,
                  std::vector<WallTouch>& touches) {
     static_assert(Spin || !Friction, "friction turns the disks");
     sumChunk<Friction, Spin>(p, s, f, chunk);
     const Index a0 = chunk * kSumChunk, a1 = std::min<Index>(a0 + kSumChunk, p.size());
-    accumulate<Friction, Spin, HasWalls, D, Kick>(p, in, a0, a1, touches);
+    accumulate<Friction, Spin, HasWalls, D, Kick, Ahead>(p, in, a0, a1, touches);
 }
 
 // The force pass of one thread, over the chunks [c0, c1) of disks and the pairs whose i is

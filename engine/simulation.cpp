@@ -203,6 +203,26 @@ void Simulation::predict() {
     auto& p = state_.particles;
     const Real h = params_.integrator.scheme == Scheme::Euler ? dt_ : Real(0.5) * dt_, dt = dt_;
     const Index n = p.size();
+    if (ahead_ready_) {
+        // The step before did this step's kick and drift (its per-disk pass, AccumulateInput::ahead).
+        std::swap(p.x, ahead_[0]);
+        std::swap(p.y, ahead_[1]);
+        std::swap(p.vx, ahead_[2]);
+        std::swap(p.vy, ahead_[3]);
+        if (spin_) {
+            std::swap(p.theta, ahead_[4]);
+            std::swap(p.omega, ahead_[5]);
+        }
+        std::int64_t m2 = 0, ref2 = 0;
+        for (std::size_t c = 0; c + 1 < ahead_moves_.size(); c += 2) {
+            m2 = std::max(m2, ahead_moves_[c]);
+            ref2 = std::max(ref2, ahead_moves_[c + 1]);
+        }
+        std::fill(range_max_.begin(), range_max_.end(), RangeMax{});
+        range_max_[0] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
+        records_fresh_ = usesRecords(); // packed with the drift
+        ahead_ready_ = false;
+    } else {
     auto range = spin_ ? &predictRange<true> : &predictRange<false>;
     const bool pack = usesRecords();
     if (pack) reserveRecords();
@@ -223,6 +243,7 @@ void Simulation::predict() {
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
     records_fresh_ = pack;
+    }
     collectRangeMax(dt);
     auto& w = state_.walls;
     if (w.present) {
@@ -307,11 +328,13 @@ void Simulation::rebuildList(Real skin, bool reorder) {
     state_.pairs.built_step = state_.step;
     max_ref_disp2_ = 0;
     records_fresh_ = false; // the disks renumbered
+    ahead_ready_ = false;
 }
 
 void Simulation::permuteParticles(const std::vector<Index>& perm) {
     gs::permuteParticles(state_.particles, state_.pairs, perm);
     records_fresh_ = false;
+    ahead_ready_ = false;
 }
 
 void Simulation::rebuildNeighbors(bool reorder) { rebuildList(state_.pairs.skin, reorder); }

@@ -23,6 +23,7 @@
 #include "stability.h"
 #include "state.h"
 
+#include <array>
 #include <chrono>
 #include <limits>
 #include <memory>
@@ -89,6 +90,7 @@ public:
     State& mutableState() {
         frictionless_ready_ = false;
         spin_ = true;
+        ahead_ready_ = false;
         return state_;
     }
     Real dt() const { return dt_; }
@@ -203,6 +205,16 @@ private:
     kernel::Records records_buf_;
     Real* records_ = nullptr;
     bool records_fresh_ = false;
+    // Velocity Verlet's next half kick and drift, done by the per-disk pass of the step before
+    // (kernel::AccumulateInput::ahead): x, y, vx, vy, theta, omega of the next step, swapped in
+    // by predict; each chunk's largest speed and displacement since the rebuild. Ready from the
+    // end of that step's force pass to the next predict, unless anything changed the state,
+    // the parameters or the order of the disks in between (mutableState, setParams,
+    // permuteParticles, a rebuild of the list).
+    std::array<std::vector<Real>, 6> ahead_;
+    std::vector<std::int64_t> ahead_moves_;
+    bool ahead_ready_ = false;
+    bool aheadPossible() const; // this step's per-disk pass may do the next half kick and drift
     bool usesRecords() const;
     void reserveRecords() { records_ = records_buf_.reserve(state_.particles.size()); }
     std::vector<std::vector<Index>> reset_bounds_; // per thread: kernel::resetPieces of its disks

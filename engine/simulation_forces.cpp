@@ -72,15 +72,15 @@ void Simulation::refreshScratch() {
 void Simulation::computeForces(Real spring_dt, bool kick) {
     refreshScratch();
     prepareModes();
-    const kernel::ChunkFinish finish = prepareFinish(kick); // before any kick: global damping reads v
-    kernel::PairStats total;
-    const auto t0 = Clock::now();
     if (usesRecords() && !records_fresh_) { // the disks moved since predict, or no predict came first
         reserveRecords();
         auto& p = state_.particles;
         forEachRange(p.size(), [&](int, Index a0, Index a1) { kernel::packRecords(p, a0, a1, records_); });
     }
     records_fresh_ = false; // the kick below changes the velocities
+    const kernel::ChunkFinish finish = prepareFinish(kick); // before any kick: global damping reads v
+    kernel::PairStats total;
+    const auto t0 = Clock::now();
     if (params_.integrator.precision == Precision::Float)
         forcePass<float>(spring_dt, finish, total);
     else
@@ -93,6 +93,7 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     max_overlap_excess_ = 0;
     if (total.over > 0) findWorstPair(); // sets max_overlap_excess_ > 0
     finishDeferred(finish, total.sliding > 0);
+    ahead_ready_ = accumulate_in_.moves != nullptr; // the per-disk pass did the next kick and drift
     // The reset energy: each thread range's pieces (summed in the pass, or by the second stage
     // when the threads took the pass's chunks in turn), added in range order.
     Real reset = 0;
@@ -100,9 +101,25 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
     state_.reset_energy += reset;
 }
 
-// The records of the disks (kernel::packRecords) serve the double pass on AVX-512 builds.
+// The per-disk pass does the next step's half kick and drift (AccumulateInput::ahead), and
+// packs the next force pass's records with them, when the pass uses records and nothing
+// between its kick and the next predict changes the disks: velocity Verlet, not in a FIRE
+// phase (relax mixes the velocities), not in a deforming periodic box (deform moves them).
+bool Simulation::aheadPossible() const {
+    if (!usesRecords() || params_.integrator.scheme != Scheme::Verlet) return false;
+    if (state_.protocol.phase == Phase::Fire) return false;
+    return !(state_.box.periodic && params_.periodic.erate_y != 0);
+}
+
+// The records of the disks (kernel::packRecords) serve the double pass on AVX-512 builds, with
+// friction and more than one thread: there the gathers of twelve values a pair were most of
+// the contact law's loop, and the paper's loading steps 5-10 % faster. The frictionless law is
+// short enough that packing cost more than it saved (the paper's preparation at two threads:
+// 6.0 against 6.4 ns a particle-step), and on one thread the packing and the next drift in the
+// per-disk pass cost about what the pairs saved (biaxial_small: 1-3 % slower;
+// docs/performance.md, "Records").
 bool Simulation::usesRecords() const {
-    return GS_RECORD_KERNEL && params_.integrator.precision == Precision::Double;
+    return GS_RECORD_KERNEL && params_.integrator.precision == Precision::Double && drive_.mu > 0 && threads_ > 1;
 }
 
 // The force pass's items when the threads take them in turn: runs of this many chunks, item b
@@ -226,6 +243,19 @@ kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
     in.contact = params_.contact;
     in.half_dt = Real(0.5) * dt_;
     in.inv_mass = scratch_.inv_mass.data();
+    const bool ahead = kick && aheadPossible();
+    if (ahead) {
+        for (auto& v : ahead_) v.resize(static_cast<std::size_t>(n));
+        ahead_moves_.assign(static_cast<std::size_t>(2 * ((n + kernel::kSumChunk - 1) / kernel::kSumChunk)), 0);
+        in.dt = dt_;
+        for (int k = 0; k < 6; ++k) in.ahead[k] = ahead_[static_cast<std::size_t>(k)].data();
+        in.x_ref = state_.pairs.x_ref.data();
+        in.y_ref = state_.pairs.y_ref.data();
+        // Read by this pass's pairs and written by its per-disk work: a chunk's records only once
+        // no pair still to come reads its disks (as for the kick's velocities).
+        in.rec = usesRecords() ? records_ : nullptr;
+        in.moves = ahead_moves_.data();
+    }
     kernel::Damping damping = kernel::Damping::None;
     if (drive_.global_damping > 0) {
         damping = kernel::Damping::Global;
@@ -259,14 +289,21 @@ kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
         in.c = drive_.particle_damping;
     }
     const bool friction = drive_.mu > 0, walls = state_.walls.present;
-    auto pick = [damping, spin = spin_](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
+    auto pick = [damping, ahead, spin = spin_](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
         constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
-        auto variant = [damping](auto sp) -> kernel::ChunkFinish {
+        auto variant = [damping, ahead](auto sp) -> kernel::ChunkFinish {
             constexpr bool S = decltype(sp)::value;
+            using D = kernel::Damping;
+            if constexpr (K)
+                if (ahead) switch (damping) {
+                    case D::Global: return &kernel::finishChunk<F, S, W, D::Global, K, true>;
+                    case D::Particle: return &kernel::finishChunk<F, S, W, D::Particle, K, true>;
+                    default: return &kernel::finishChunk<F, S, W, D::None, K, true>;
+                    }
             switch (damping) {
-            case kernel::Damping::Global: return &kernel::finishChunk<F, S, W, kernel::Damping::Global, K>;
-            case kernel::Damping::Particle: return &kernel::finishChunk<F, S, W, kernel::Damping::Particle, K>;
-            default: return &kernel::finishChunk<F, S, W, kernel::Damping::None, K>;
+            case D::Global: return &kernel::finishChunk<F, S, W, D::Global, K>;
+            case D::Particle: return &kernel::finishChunk<F, S, W, D::Particle, K>;
+            default: return &kernel::finishChunk<F, S, W, D::None, K>;
             }
         };
         if constexpr (!F) // without friction the disks turn only if they already do

@@ -15,6 +15,7 @@ void Simulation::setParams(const SceneParams& params) {
     params_ = params;
     frictionless_ready_ = false; // prepareModes derives them anew (a change of scheme)
     spin_ = true;
+    ahead_ready_ = false; // the next drift anew (a new dt or scheme)
     if (loading && tl > 0) pr.load_offset += before - loadForce(tl);
     step_choice_ = chooseTimeStep(params_);
     dt_ = step_choice_.dt;

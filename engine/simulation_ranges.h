@@ -32,15 +32,8 @@ void Simulation::forEachRange(std::int64_t n, F&& fn) {
     });
 }
 
-// One disk's share of the step's largest speed and displacement since the rebuild (predict,
-// predictGear): maxima as integers, since the bits of a double >= 0 order as the number does
-// (and NaN above infinity), and integer maxima vectorise.
-inline void trackLargestMove(Real vx, Real vy, Real ex, Real ey, std::int64_t& m2, std::int64_t& ref2) {
-    const Real v2 = vx * vx + vy * vy;
-    const Real e2 = ex * ex + ey * ey;
-    const std::int64_t bv = std::bit_cast<std::int64_t>(v2), be = std::bit_cast<std::int64_t>(e2);
-    m2 = bv > m2 ? bv : m2;
-    ref2 = be > ref2 ? be : ref2;
-}
+// One disk's share of the step's largest speed and displacement since the rebuild
+// (kernels.h, where the per-disk pass of velocity Verlet uses it too).
+using kernel::trackLargestMove;
 
 } // namespace gs

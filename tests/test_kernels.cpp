@@ -695,3 +695,51 @@ TEST(Kernels, AFrictionlessStepClearsSpringsAndTangentialForcesLeftInTheState) {
     for (Index k = 0; k < c.size(); ++k) ASSERT_EQ(c.fn[k], clean.state().pairs.fn[k]) << k;
 }
 } // namespace gs
+
+namespace gs {
+
+// Velocity Verlet's next half kick and drift done by the per-disk pass of the step before
+// (Simulation's ahead buffers, swapped in by predict, with the records of the force pass)
+// against predict's own pass: a run whose state is touched between every two steps
+// (mutableState: predict does the kick and drift itself) steps exactly as one left alone.
+void expectAheadStepsAsPredict(int threads) {
+#if !GS_RECORD_KERNEL
+    GTEST_SKIP() << "built without AVX-512: no records, predict does every kick and drift";
+#endif
+    SceneParams p = test::tinyBiaxial();
+    p.integrator.threads = threads;
+    Simulation left(p, makeInitialState(p));
+    while (left.state().protocol.phase != Phase::Loading) left.step();
+    Simulation touched = left;
+    for (int k = 0; k < 3000; ++k) {
+        left.step();
+        touched.mutableState(); // the state may have changed: what the step derived is derived anew
+        touched.step();
+    }
+    EXPECT_GT(left.state().pairs.rebuilds, 0);
+    const auto& a = left.state().particles;
+    const auto& b = touched.state().particles;
+    ASSERT_EQ(a.size(), b.size());
+    for (Index k = 0; k < a.size(); ++k) {
+        ASSERT_EQ(a.id[k], b.id[k]) << k;
+        ASSERT_EQ(a.x[k], b.x[k]) << k;
+        ASSERT_EQ(a.y[k], b.y[k]) << k;
+        ASSERT_EQ(a.vx[k], b.vx[k]) << k;
+        ASSERT_EQ(a.vy[k], b.vy[k]) << k;
+        ASSERT_EQ(a.theta[k], b.theta[k]) << k;
+        ASSERT_EQ(a.omega[k], b.omega[k]) << k;
+        ASSERT_EQ(a.fx[k], b.fx[k]) << k;
+        ASSERT_EQ(a.torque[k], b.torque[k]) << k;
+    }
+    const auto& c = left.state().pairs;
+    ASSERT_EQ(c.size(), touched.state().pairs.size());
+    for (Index k = 0; k < c.size(); ++k) ASSERT_EQ(c.spring[k], touched.state().pairs.spring[k]) << k;
+    EXPECT_EQ(left.state().walls.y_top, touched.state().walls.y_top);
+    EXPECT_EQ(left.state().transitions, touched.state().transitions);
+}
+
+// (Two threads: the records and the next drift in the per-disk pass serve more than one
+// thread only, Simulation::usesRecords.)
+TEST(Kernels, TheNextKickAndDriftInThePerDiskPassStepAsPredict) { expectAheadStepsAsPredict(2); }
+
+} // namespace gs
