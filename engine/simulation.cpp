@@ -197,41 +197,37 @@ template <bool Spin>
 
 // predict: v += h f/m, x += dt v for disks and movable walls, with h = dt/2 (velocity
 // Verlet's first half kick) or h = dt (symplectic Euler's kick). Reads f; writes v, x, work;
-// finds the fastest disk and the largest displacement since the last rebuild.
+// finds the fastest disk and the largest displacement since the last rebuild. The disks' part
+// was done by the step before's per-disk pass where it could (takeAhead), else here.
 void Simulation::predict() {
     refreshScratch(); // its inverse masses
-    auto& p = state_.particles;
     const Real h = params_.integrator.scheme == Scheme::Euler ? dt_ : Real(0.5) * dt_, dt = dt_;
-    const Index n = p.size();
-    if (ahead_ready_) {
-        // The step before did this step's kick and drift (its per-disk pass, AccumulateInput::ahead).
-        std::swap(p.x, ahead_[0]);
-        std::swap(p.y, ahead_[1]);
-        std::swap(p.vx, ahead_[2]);
-        std::swap(p.vy, ahead_[3]);
-        if (spin_) {
-            std::swap(p.theta, ahead_[4]);
-            std::swap(p.omega, ahead_[5]);
-        }
-        std::int64_t m2 = 0, ref2 = 0;
-        for (std::size_t c = 0; c + 1 < ahead_moves_.size(); c += 2) {
-            m2 = std::max(m2, ahead_moves_[c]);
-            ref2 = std::max(ref2, ahead_moves_[c + 1]);
-        }
-        std::fill(range_max_.begin(), range_max_.end(), RangeMax{});
-        range_max_[0] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
-        records_fresh_ = usesRecords(); // packed with the drift
-        ahead_ready_ = false;
-    } else {
+    if (ahead_ready_) takeAhead();
+    else predictDisks(h, dt);
+    collectRangeMax(dt);
+    auto& w = state_.walls;
+    if (w.present) {
+        const Real im = 1 / params_.walls.mass;
+        w.v_right += h * (w.f_right - w.f_applied_x) * im;
+        w.v_top += h * (w.f_top - w.f_applied_y) * im;
+        w.x_right += dt * w.v_right;
+        w.y_top += dt * w.v_top;
+        state_.work -= dt * (w.f_applied_x * w.v_right + w.f_applied_y * w.v_top);
+    }
+}
+
+// predict's pass over the disks: the kick and the drift, by thread range (and, where the force
+// pass reads records, the records of the disks moved, packed in blocks while in the cache).
+void Simulation::predictDisks(Real h, Real dt) {
+    auto& p = state_.particles;
     auto range = spin_ ? &predictRange<true> : &predictRange<false>;
     const bool pack = usesRecords();
     if (pack) reserveRecords();
-    forEachRange(n, [&](int t, Index k0, Index k1) {
+    forEachRange(p.size(), [&](int t, Index k0, Index k1) {
         std::int64_t m2 = 0, ref2 = 0;
-        // In blocks, so that the records are packed from the first-level cache.
-        constexpr Index kBlock = 512;
-        for (Index b0 = k0; b0 < k1; b0 += kBlock) {
-            const Index b1 = std::min(b0 + kBlock, k1);
+        const Index block = pack ? 512 : k1 - k0;
+        for (Index b0 = k0; b0 < k1; b0 += block) {
+            const Index b1 = std::min(b0 + block, k1);
             std::int64_t bm2, bref2;
             range(p.x.data(), p.y.data(), p.vx.data(), p.vy.data(), p.theta.data(), p.omega.data(), p.fx.data(),
                   p.fy.data(), p.torque.data(), scratch_.inv_mass.data(), p.inertia.data(), state_.pairs.x_ref.data(),
@@ -243,17 +239,29 @@ void Simulation::predict() {
         range_max_[t] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
     });
     records_fresh_ = pack;
+}
+
+// predict when the step before did this step's kick and drift (its per-disk pass:
+// AccumulateInput::ahead): the buffers swapped in, the chunks' largest moves merged.
+void Simulation::takeAhead() {
+    auto& p = state_.particles;
+    std::swap(p.x, ahead_[0]);
+    std::swap(p.y, ahead_[1]);
+    std::swap(p.vx, ahead_[2]);
+    std::swap(p.vy, ahead_[3]);
+    if (spin_) {
+        std::swap(p.theta, ahead_[4]);
+        std::swap(p.omega, ahead_[5]);
     }
-    collectRangeMax(dt);
-    auto& w = state_.walls;
-    if (w.present) {
-        const Real im = 1 / params_.walls.mass;
-        w.v_right += h * (w.f_right - w.f_applied_x) * im;
-        w.v_top += h * (w.f_top - w.f_applied_y) * im;
-        w.x_right += dt * w.v_right;
-        w.y_top += dt * w.v_top;
-        state_.work -= dt * (w.f_applied_x * w.v_right + w.f_applied_y * w.v_top);
+    std::int64_t m2 = 0, ref2 = 0;
+    for (std::size_t c = 0; c + 1 < ahead_moves_.size(); c += 2) {
+        m2 = std::max(m2, ahead_moves_[c]);
+        ref2 = std::max(ref2, ahead_moves_[c + 1]);
     }
+    std::fill(range_max_.begin(), range_max_.end(), RangeMax{});
+    range_max_[0] = {std::bit_cast<Real>(m2), std::bit_cast<Real>(ref2)};
+    records_fresh_ = usesRecords(); // packed with the drift
+    ahead_ready_ = false;
 }
 
 // The threads' largest speed and displacement since the last rebuild (range_max_, filled by

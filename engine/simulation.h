@@ -137,6 +137,8 @@ private:
     friend struct SimulationProbe; // tests/test_kernels.cpp: the step's own sums against the public ones
     void updateDrive(Real t);
     void predict();
+    void predictDisks(Real h, Real dt); // predict's own pass over the disks
+    void takeAhead();                   // predict from the step before's ahead buffers
     void predictGear();
     void correctGear();
     void initSchemeState(); // Gear's derivatives from the forces of now (or none for the others)
