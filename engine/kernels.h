@@ -129,7 +129,9 @@ constexpr Index kRecord = 8;
 
 #if GS_RECORD_KERNEL
 namespace simd {
-inline __m512d neg(__m512d a) { return _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(INT64_MIN))); }
+inline __m512d neg(__m512d a) {
+    return _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(a), _mm512_set1_epi64(INT64_MIN)));
+}
 // std::copysign(mag, sgn), bit for bit.
 inline __m512d copysign(__m512d mag, __m512d sgn) {
     const __m512i s = _mm512_set1_epi64(INT64_MIN);
@@ -279,7 +281,8 @@ inline Index contactBlocks(const Real* __restrict rec, PairList& c, const Contac
             const __m512d fcap = copysign(limit, f);
             const __m512d spcap = _mm512_div_pd(neg(_mm512_add_pd(fcap, _mm512_mul_pd(gt, rate))), kt);
             f = _mm512_mask_mov_pd(f, slide, fcap);
-            const __m512d du = _mm512_mul_pd(half_kt, _mm512_sub_pd(_mm512_mul_pd(spcap, spcap), _mm512_mul_pd(sp, sp)));
+            const __m512d du =
+                _mm512_mul_pd(half_kt, _mm512_sub_pd(_mm512_mul_pd(spcap, spcap), _mm512_mul_pd(sp, sp)));
             const __mmask8 ts = touch & slide;
             _mm512_storeu_pd(breset + q, _mm512_maskz_mov_pd(ts, du));
             sp = _mm512_mask_mov_pd(sp, slide, spcap);
@@ -320,8 +323,8 @@ inline Index contactBlocks(const Real* __restrict rec, PairList& c, const Contac
 // range, and every range without records, through the loop below.
 template <class T, bool Friction, bool Periodic>
 inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactParams& cp, Real mu, Real dt,
-                                 Real max_overlap, const Geometry& g, const Real* rec, Index k0, Index k1,
-                                 PairForces& out, PairStats& st) {
+                                 Real max_overlap, const Geometry& g, [[maybe_unused]] const Real* rec, Index k0,
+                                 Index k1, PairForces& out, PairStats& st) {
     const Index* __restrict I = c.i.data();
     const Index* __restrict J = c.j.data();
     const Real* __restrict x = p.x.data();
@@ -773,9 +776,9 @@ void finishChunk(Particles& p, const PairScratch& s, const PairForces& f, const 
 // rec: packRecords of every disk, or null (contactRange).
 template <class T, bool Friction, bool Periodic>
 void forcePass(Particles& p, PairList& c, const PairScratch& ps, const ContactParams& cp, Real mu, Real dt,
-               Real max_overlap, const Geometry& g, const Real* rec, Index c0, Index c1, const char* deferred, PairForces& out,
-               PairStats& st, ChunkFinish finish, const AccumulateInput& in, std::vector<WallTouch>& touches,
-               const std::vector<Index>& reset_bounds) {
+               Real max_overlap, const Geometry& g, const Real* rec, Index c0, Index c1, const char* deferred,
+               PairForces& out, PairStats& st, ChunkFinish finish, const AccumulateInput& in,
+               std::vector<WallTouch>& touches, const std::vector<Index>& reset_bounds) {
     if (c1 <= c0) return;
     const Index n = p.size();
     const Index* row = ps.row.data();
