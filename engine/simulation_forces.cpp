@@ -291,20 +291,19 @@ kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
     const bool friction = drive_.mu > 0, walls = state_.walls.present;
     auto pick = [damping, ahead, spin = spin_](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
         constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
-        auto variant = [damping, ahead](auto sp) -> kernel::ChunkFinish {
-            constexpr bool S = decltype(sp)::value;
+        auto damped = [damping](auto sp, auto ah) -> kernel::ChunkFinish {
+            constexpr bool S = decltype(sp)::value, A = decltype(ah)::value;
             using D = kernel::Damping;
-            if constexpr (K)
-                if (ahead) switch (damping) {
-                    case D::Global: return &kernel::finishChunk<F, S, W, D::Global, K, true>;
-                    case D::Particle: return &kernel::finishChunk<F, S, W, D::Particle, K, true>;
-                    default: return &kernel::finishChunk<F, S, W, D::None, K, true>;
-                    }
             switch (damping) {
-            case D::Global: return &kernel::finishChunk<F, S, W, D::Global, K>;
-            case D::Particle: return &kernel::finishChunk<F, S, W, D::Particle, K>;
-            default: return &kernel::finishChunk<F, S, W, D::None, K>;
+            case D::Global: return &kernel::finishChunk<F, S, W, D::Global, K, A>;
+            case D::Particle: return &kernel::finishChunk<F, S, W, D::Particle, K, A>;
+            default: return &kernel::finishChunk<F, S, W, D::None, K, A>;
             }
+        };
+        auto variant = [damped, ahead](auto sp) -> kernel::ChunkFinish {
+            if constexpr (K) // the next half kick and drift follow a kick only
+                if (ahead) return damped(sp, std::true_type{});
+            return damped(sp, std::false_type{});
         };
         if constexpr (!F) // without friction the disks turn only if they already do
             if (!spin) return variant(std::false_type{});
