@@ -72,6 +72,10 @@ target_link_libraries(grainscope_bench_observables PRIVATE grainscope_app)
 # Micro-benchmark: time per stage of the step on a recorded state (bench/step_stages.cpp).
 add_executable(grainscope_bench_step ${CMAKE_SOURCE_DIR}/bench/step_stages.cpp)
 target_link_libraries(grainscope_bench_step PRIVATE grainscope_app)
+# The machine's arithmetic peak and triad bandwidths, for the limit estimate of bench/performance.sh.
+find_package(Threads REQUIRED)
+add_executable(grainscope_bench_limits ${CMAKE_SOURCE_DIR}/bench/machine_limits.cpp)
+target_link_libraries(grainscope_bench_limits PRIVATE Threads::Threads)
 # The largest stable time step of each scheme (bench/stability_limits.sh, docs/stability.md).
 add_executable(grainscope_bench_stability ${CMAKE_SOURCE_DIR}/bench/stability_limits.cpp)
 target_link_libraries(grainscope_bench_stability PRIVATE grainscope_app)

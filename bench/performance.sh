@@ -2,7 +2,10 @@
 # The table of docs/performance.md, regenerated: machine, commit, the engine's ns per
 # particle-step per stage on the LAMMPS workload and on a biaxial loading state (1 and 2
 # threads, double and float; grainscope_bench_step, medians of REPS), then bench/vs_lammps.sh
-# (grainscope against LAMMPS on the identical work, medians of REPS, ratios).
+# (grainscope against LAMMPS on the identical work, medians of REPS, ratios), and the limit
+# estimate: grainscope_bench_limits's arithmetic peak and triad bandwidths of this machine
+# against the step's flops and bytes per particle-step on the LAMMPS workload (a model counted
+# from the code: docs/performance.md, "How far from the machine's limit").
 #
 #   bench/performance.sh > docs/performance-table.md
 # env: REPS (5) PEER (../shared/peers/lammps) WORK (scratch, created when missing) LAMMPS=0 (skip
@@ -10,12 +13,12 @@
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD=${BUILD:-$HERE/build}
-GS="$BUILD/app/grainscope"; STEP="$BUILD/app/grainscope_bench_step"
+GS="$BUILD/app/grainscope"; STEP="$BUILD/app/grainscope_bench_step"; LIMITS="$BUILD/app/grainscope_bench_limits"
 PEER="$(cd "${PEER:-$HERE/../shared/peers/lammps}" && pwd)"
 REPS=${REPS:-5}
 WORK=${WORK:-$(mktemp -d -t gs-perf.XXXX)}
 mkdir -p "$WORK"
-[ -x "$GS" ] && [ -x "$STEP" ] || { echo "build first: cmake -S . -B build && cmake --build build -j2" >&2; exit 2; }
+[ -x "$GS" ] && [ -x "$STEP" ] && [ -x "$LIMITS" ] || { echo "build first: cmake -S . -B build && cmake --build build -j2" >&2; exit 2; }
 
 echo "# grainscope performance table"
 echo
@@ -35,6 +38,7 @@ LMP="$WORK/lammps_warm.h5"; BIAX="$WORK/biaxial_4096.h5"
 
 echo "## The step, stage by stage (ns per particle-step, medians of $REPS; wall time)"
 echo
+declare -A STEP_NS; ENTRIES=""
 echo "| state | threads | precision | total | predict | neighbours | force pass (pairs; per-disk work where finished in it) | per disk (second stage) | rest | particle-steps/s |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
 for state in "$LMP:LAMMPS workload, N = 16384, periodic" "$BIAX:biaxial loading, N = 4096, walls"; do
@@ -42,13 +46,50 @@ for state in "$LMP:LAMMPS workload, N = 16384, periodic" "$BIAX:biaxial loading,
   for t in 1 2; do
     for pr in double float; do
       flag=""; [ "$pr" = float ] && flag=--float
-      line=$("$STEP" "$file" --steps 500 --reps "$REPS" --threads "$t" $flag | grep '^median:')
+      out=$("$STEP" "$file" --steps 500 --reps "$REPS" --threads "$t" $flag)
+      line=$(grep '^median:' <<<"$out")
       read -r _ tot pre nb pairs disk rest _ <<<"$line"
+      if [ "$file" = "$LMP" ] && [ "$pr" = double ]; then
+        STEP_NS[$t]=$tot
+        ENTRIES=$(sed -n 's/^# .*: N = \([0-9]*\), \([0-9]*\) pairs,.*/\2 \1/p' <<<"$out" | awk '{printf "%.3f", $1 / $2}')
+      fi
       rate=$(echo "$line" | sed 's/.*(\([0-9.e+]*\) particle-steps\/s).*/\1/')
       echo "| $name | $t | $pr | $tot | $pre | $nb | $pairs | $disk | $rest | $rate |"
     done
   done
 done
+echo
+
+echo "## How far from the machine's limit (LAMMPS workload, double)"
+echo
+LIM=$("$LIMITS" --reps "$REPS")
+val() { awk -v k="$1" '$1 == k {print $2}' <<<"$LIM"; }
+PEAK=$(val peak_gflops_1core); L3_1=$(val triad_l3_1thread); L3_2=$(val triad_l3_2threads)
+echo "Measured here by \`grainscope_bench_limits\` (best of $REPS): $(grep '^#' <<<"$LIM" | sed 's/^# //')."
+echo
+echo '```'
+grep -v '^#' <<<"$LIM"
+echo '```'
+echo
+# The model (docs/performance.md): 60 flops a list entry (the frictional contact law, five
+# divisions and a square root counted as one each) and 30 a disk (sums, kicks, drift); 150
+# bytes a list entry (the pair arrays 42, the shares of the per-disk sums 108) and 120 a disk
+# (15 doubles), all streamed from the last-level cache at N = 16384.
+awk -v e="$ENTRIES" -v peak="$PEAK" -v l31="$L3_1" -v l32="$L3_2" \
+    -v t1="${STEP_NS[1]}" -v t2="${STEP_NS[2]:-}" 'BEGIN {
+  f = 60 * e + 30; b = 150 * e + 120
+  printf "%.2f list entries a disk: about %.0f flops and %.0f bytes a particle-step.\n\n", e, f, b
+  print "| threads | arithmetic bound (ns) | last-level-cache bound (ns) | measured step (ns) | measured / larger bound |"
+  print "|---|---|---|---|---|"
+  a1 = f / peak; m1 = b / l31; printf "| 1 | %.2f | %.2f | %s | %.1f |\n", a1, m1, t1, t1 / (a1 > m1 ? a1 : m1)
+  if (t2 != "") {
+    a2 = f / (2 * peak); m2 = b / l32; printf "| 2 | %.2f | %.2f | %s | %.1f |\n", a2, m2, t2, t2 / (a2 > m2 ? a2 : m2)
+  }
+}'
+echo
+echo "The arithmetic bound takes each thread's core at the peak above (no FMA: the engine builds with"
+echo "\`-ffp-contract=off\`); the cache bound, the model's bytes at the triad's bandwidth with"
+echo "8 MB a thread. Neither counts the divider's latency or the gathers of the disks' data."
 echo
 
 if [ "${LAMMPS:-1}" != 0 ]; then

@@ -9,14 +9,41 @@
 namespace gs {
 
 namespace {
-// Waiting threads spin this many loads (about 100 microseconds: longer than the imbalance
-// between two threads' parts of a stage) before they sleep: waking a sleeping thread costs
-// tens of microseconds on this VM. Measured on an empty job: 1.7 us a hand-over with 20000
-// spins, 1.3 us with 2^18 (and 7.4 against 17 us on a job of 10 us a thread). No PAUSE
-// instruction in the loop: hypervisors take a vCPU that keeps pausing off its core
-// (measured: 0.6 ms a hand-over).
-constexpr int kSpins = 1 << 18;
-inline void pause() {}
+// A waiting thread spins on the atomic (no PAUSE instruction: hypervisors take a vCPU that
+// keeps pausing off its core; measured: 0.6 ms a hand-over), then yields its core kYields
+// times (a sched_yield returns in about 1 microsecond when nothing else wants the core), and
+// only then sleeps on the atomic: waking a sleeping thread costs tens of microseconds on this
+// VM. How long it spins adapts to how its waits end (SpinBudget): up to SpinBudget::kMax loads
+// (about 100 microseconds: longer than the imbalance between two threads' parts of a stage;
+// measured on an empty job: 1.7 us a hand-over with 20000 spins, 1.3 us with 2^18) while they
+// end in the spin, halved each time one does not, down to SpinBudget::kMin. So a run alone on its
+// cores hands over as before, and one that shares them with another run (more runnable
+// threads than cores) soon stops burning the core that the thread it waits for needs, and
+// yields it instead (measured on the 2-vCPU AMD EPYC, two 2-thread engines side by side:
+// docs/performance.md, "Threads on this machine").
+constexpr int kYields = 1 << 8;
+
+// Spins (budget.spins loads), yields, then sleeps until `a` differs from `old`; returns its
+// new value and adapts the budget.
+template <class T>
+T waitWhileEquals(const std::atomic<T>& a, T old, SpinBudget& budget) {
+    T v = a.load(std::memory_order_acquire);
+    for (int spin = 0; v == old && spin < budget.spins; ++spin) v = a.load(std::memory_order_acquire);
+    if (v != old) {
+        budget.endedInSpin();
+        return v;
+    }
+    budget.endedBeyond();
+    for (int y = 0; v == old && y < kYields; ++y) {
+        std::this_thread::yield();
+        v = a.load(std::memory_order_acquire);
+    }
+    while (v == old) {
+        a.wait(old, std::memory_order_acquire);
+        v = a.load(std::memory_order_acquire);
+    }
+    return v;
+}
 } // namespace
 
 int resolveThreads(int n) {
@@ -53,29 +80,16 @@ void WorkerPool::dispatch() {
     generation_.fetch_add(1, std::memory_order_acq_rel);
     generation_.notify_all();
     job_(arg_, 0);
-    for (int spin = 0; pending_.load(std::memory_order_acquire) != 0; ++spin) {
-        if (spin < kSpins) {
-            pause();
-            continue;
-        }
-        const int left = pending_.load(std::memory_order_acquire);
-        if (left != 0) pending_.wait(left, std::memory_order_acquire);
-    }
+    for (int left = pending_.load(std::memory_order_acquire); left != 0;)
+        left = waitWhileEquals(pending_, left, caller_spins_);
 }
 
 void WorkerPool::work(int t) {
     std::uint32_t seen = 0;
+    SpinBudget budget;
     for (;;) {
-        // Spin a little (the next step comes within microseconds), then sleep.
-        std::uint32_t g = generation_.load(std::memory_order_acquire);
-        for (int spin = 0; g == seen && spin < kSpins; ++spin) {
-            pause();
-            g = generation_.load(std::memory_order_acquire);
-        }
-        while (g == seen) {
-            generation_.wait(seen, std::memory_order_acquire);
-            g = generation_.load(std::memory_order_acquire);
-        }
+        // Spin a little (the next step comes within microseconds), yield, then sleep.
+        const std::uint32_t g = waitWhileEquals(generation_, seen, budget);
         seen = g;
         if (stop_.load(std::memory_order_acquire)) return;
         job_(arg_, t);

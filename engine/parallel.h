@@ -5,7 +5,7 @@
 // whose every result is its own (the force pass's chunks below 65536 disks) goes as items
 // (ItemQueue): each thread its own range first, then what the others have left.
 //
-// std::thread rather than OpenMP: the pool spins briefly and then sleeps on an atomic
+// std::thread rather than OpenMP: the pool spins briefly, yields, and then sleeps on an atomic
 // (C++20 wait/notify), needs no runtime library, and ThreadSanitizer understands it.
 #pragma once
 
@@ -28,6 +28,15 @@ constexpr int kDisksPerThread = 2048;
 // The default of integrator.threads = 0: resolveThreads(0) less `reserved` cores (the
 // renderer's while filming), at most one thread per kDisksPerThread disks, at least 1.
 int defaultThreads(std::int64_t disks, int reserved = 0);
+
+// How many loads a waiting thread of a WorkerPool spins before it yields: kMax while its
+// waits end in the spin, halved (down to kMin) each time one does not (parallel.cpp).
+struct SpinBudget {
+    static constexpr int kMax = 1 << 18, kMin = 1 << 10;
+    int spins = kMax;
+    void endedInSpin() { spins = spins < kMax / 2 ? 2 * spins : kMax; }
+    void endedBeyond() { spins = spins > 2 * kMin ? spins / 2 : kMin; }
+};
 
 class WorkerPool {
 public:
@@ -64,6 +73,7 @@ private:
     std::atomic<std::uint32_t> generation_{0};
     std::atomic<int> pending_{0};
     std::atomic<bool> stop_{false};
+    SpinBudget caller_spins_; // the calling thread's, waiting in dispatch
     std::vector<std::thread> workers_;
 };
 

@@ -290,9 +290,10 @@ kernel::ChunkFinish Simulation::prepareFinish(bool kick) {
     }
     const bool friction = drive_.mu > 0, walls = state_.walls.present;
     auto pick = [damping, ahead, spin = spin_](auto fr, auto wl, auto kk) -> kernel::ChunkFinish {
-        constexpr bool F = decltype(fr)::value, W = decltype(wl)::value, K = decltype(kk)::value;
+        constexpr bool F = decltype(fr)::value, K = decltype(kk)::value;
         auto damped = [damping](auto sp, auto ah) -> kernel::ChunkFinish {
-            constexpr bool S = decltype(sp)::value, A = decltype(ah)::value;
+            // W here, not beside F and K: GCC 12 calls an outer one set but not used.
+            constexpr bool S = decltype(sp)::value, A = decltype(ah)::value, W = decltype(wl)::value;
             using D = kernel::Damping;
             switch (damping) {
             case D::Global: return &kernel::finishChunk<F, S, W, D::Global, K, A>;

@@ -446,6 +446,26 @@ TEST(Threads, DefaultGivesEachThreadAtLeast2048DisksAndAnExplicitCountIsKept) {
     EXPECT_EQ(resolveThreads(5), 5);
 }
 
+// A waiting thread's spin: halved by every wait that outlasts it, down to its floor (a run
+// sharing its cores with another stops burning them), doubled back by every wait that ends
+// in it, up to its ceiling (a run alone hands over as fast as before).
+TEST(Threads, ASpinBudgetHalvesOnEachLongWaitAndDoublesBackWithinItsBounds) {
+    SpinBudget b;
+    EXPECT_EQ(b.spins, SpinBudget::kMax);
+    b.endedInSpin();
+    EXPECT_EQ(b.spins, SpinBudget::kMax);
+    b.endedBeyond();
+    EXPECT_EQ(b.spins, SpinBudget::kMax / 2);
+    for (int k = 0; k < 7; ++k) b.endedBeyond();
+    EXPECT_EQ(b.spins, SpinBudget::kMin);
+    b.endedBeyond();
+    EXPECT_EQ(b.spins, SpinBudget::kMin);
+    b.endedInSpin();
+    EXPECT_EQ(b.spins, 2 * SpinBudget::kMin);
+    for (int k = 0; k < 20; ++k) b.endedInSpin();
+    EXPECT_EQ(b.spins, SpinBudget::kMax);
+}
+
 // A permutation of the storage slots changes the order of the sums only: after a few
 // hundred steps the states agree to round-off, not bit for bit.
 TEST(Reorder, APermutationChangesOnlyTheRoundOff) {
