@@ -1,9 +1,9 @@
 // The machine's limits that bound the step (bench/performance.sh turns them into the limit
 // estimate of docs/performance-table.md): the double-precision arithmetic peak of one core
 // without FMA (the engine builds with -ffp-contract=off), for the instruction set this build
-// targets, and the bandwidth of a triad (a = b + s c) with its arrays in the second-level
-// cache, in the last-level cache and in memory, on one thread and on two (the thread counts of
-// the table).
+// targets; the rate of its divider (divisions and square roots share it); and the bandwidth
+// of a triad (a = b + s c) with its arrays in the second-level cache, in the last-level cache
+// and in memory, on one thread and on two (the thread counts of the table).
 //
 //   grainscope_bench_limits [--reps R]
 // Prints one line per measurement, `name value unit`, the best of R (default 5) repetitions.
@@ -45,6 +45,35 @@ typedef double Vec __attribute__((vector_size(kLanes * sizeof(double))));
     for (int k = 0; k < 16; ++k)
         for (int l = 0; l < kLanes; ++l) s += a[k][l];
     return s;
+}
+
+// 16 independent chains of divisions, a[k] = m / a[k] (the values go back and forth between
+// a and m / a): 16 kLanes divisions a round, as many as the divider takes at once.
+[[gnu::noinline]] double divideLoop(long rounds, double seed) {
+    Vec a[16], m;
+    for (int l = 0; l < kLanes; ++l) m[l] = 2 + seed;
+    for (int k = 0; k < 16; ++k)
+        for (int l = 0; l < kLanes; ++l) a[k][l] = 1 + 0.01 * k;
+    for (long r = 0; r < rounds; ++r)
+        for (int k = 0; k < 16; ++k) a[k] = m / a[k];
+    double s = 0;
+    for (int k = 0; k < 16; ++k)
+        for (int l = 0; l < kLanes; ++l) s += a[k][l];
+    return s;
+}
+
+// Doubles divided a nanosecond on one core, the best of reps.
+double dividesPerNs(int reps) {
+    const long rounds = 2'000'000;
+    double best = 0, sink = 0;
+    for (int r = 0; r < reps; ++r) {
+        const auto t0 = Clock::now();
+        sink += divideLoop(rounds, r);
+        const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+        best = std::max(best, 16.0 * kLanes * rounds / s * 1e-9);
+    }
+    if (sink == 0) std::printf("# (sink %g)\n", sink);
+    return best;
 }
 
 double peakGflops(int reps) {
@@ -110,6 +139,7 @@ int main(int argc, char** argv) {
     }
     std::printf("# best of %d; %d doubles a vector; %u cores\n", reps, kLanes, std::thread::hardware_concurrency());
     std::printf("peak_gflops_1core %.1f Gflop/s\n", peakGflops(reps));
+    std::printf("divides_1core %.2f per ns\n", dividesPerNs(reps));
     struct Size {
         const char* name;
         std::size_t bytes;

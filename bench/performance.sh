@@ -64,32 +64,38 @@ echo "## How far from the machine's limit (LAMMPS workload, double)"
 echo
 LIM=$("$LIMITS" --reps "$REPS")
 val() { awk -v k="$1" '$1 == k {print $2}' <<<"$LIM"; }
-PEAK=$(val peak_gflops_1core); L3_1=$(val triad_l3_1thread); L3_2=$(val triad_l3_2threads)
-echo "Measured here by \`grainscope_bench_limits\` (best of $REPS): $(grep '^#' <<<"$LIM" | sed 's/^# //')."
+PEAK=$(val peak_gflops_1core); DIV=$(val divides_1core); L3_1=$(val triad_l3_1thread); L3_2=$(val triad_l3_2threads)
+echo "Measured here by \`grainscope_bench_limits\` ($(grep '^#' <<<"$LIM" | sed 's/^# //')):"
 echo
 echo '```'
 grep -v '^#' <<<"$LIM"
 echo '```'
 echo
-# The model (docs/performance.md): 60 flops a list entry (the frictional contact law, five
-# divisions and a square root counted as one each) and 30 a disk (sums, kicks, drift); 150
-# bytes a list entry (the pair arrays 42, the shares of the per-disk sums 108) and 120 a disk
-# (15 doubles), all streamed from the last-level cache at N = 16384.
-awk -v e="$ENTRIES" -v peak="$PEAK" -v l31="$L3_1" -v l32="$L3_2" \
+# The model (docs/performance.md, "How far from the machine's limit"), counted from the code:
+# a list entry costs the frictional contact law's 60 flops, 6 of them on the divider (five
+# divisions and a square root), and 150 bytes (the pair arrays 42, the shares of the per-disk
+# sums 108); a disk 30 flops (sums, kicks, drift), 2 of them divisions (the angular kicks), and
+# 120 bytes (15 doubles); at N = 16384 all of it streams from the last-level cache.
+awk -v e="$ENTRIES" -v peak="$PEAK" -v div="$DIV" -v l31="$L3_1" -v l32="$L3_2" \
     -v t1="${STEP_NS[1]}" -v t2="${STEP_NS[2]:-}" 'BEGIN {
-  f = 60 * e + 30; b = 150 * e + 120
-  printf "%.2f list entries a disk: about %.0f flops and %.0f bytes a particle-step.\n\n", e, f, b
-  print "| threads | arithmetic bound (ns) | last-level-cache bound (ns) | measured step (ns) | measured / larger bound |"
-  print "|---|---|---|---|---|"
-  a1 = f / peak; m1 = b / l31; printf "| 1 | %.2f | %.2f | %s | %.1f |\n", a1, m1, t1, t1 / (a1 > m1 ? a1 : m1)
-  if (t2 != "") {
-    a2 = f / (2 * peak); m2 = b / l32; printf "| 2 | %.2f | %.2f | %s | %.1f |\n", a2, m2, t2, t2 / (a2 > m2 ? a2 : m2)
+  f = 60 * e + 30; d = 6 * e + 2; b = 150 * e + 120
+  printf "%.2f list entries a disk: about %.0f flops (%.0f of them divisions or square roots) and %.0f bytes a particle-step.\n\n", e, f, d, b
+  print "| threads | arithmetic bound (ns) | divider bound (ns) | last-level-cache bound (ns) | measured step (ns) | measured / largest bound |"
+  print "|---|---|---|---|---|---|"
+  for (t = 1; t <= 2; ++t) {
+    step = (t == 1) ? t1 : t2
+    if (step == "") continue
+    a = f / (t * peak); q = d / (t * div); m = b / ((t == 1) ? l31 : l32)
+    big = a; if (q > big) big = q; if (m > big) big = m
+    printf "| %d | %.2f | %.2f | %.2f | %s | %.1f |\n", t, a, q, m, step, step / big
   }
 }'
 echo
-echo "The arithmetic bound takes each thread's core at the peak above (no FMA: the engine builds with"
-echo "\`-ffp-contract=off\`); the cache bound, the model's bytes at the triad's bandwidth with"
-echo "8 MB a thread. Neither counts the divider's latency or the gathers of the disks' data."
+echo "Each bound takes every thread's core at the rate above: the arithmetic at the peak of adds"
+echo "and multiplies (no FMA: the engine builds with \`-ffp-contract=off\`), the divider at the"
+echo "rate of independent vector divisions, the cache at the triad's bandwidth with 8 MB a thread."
+echo "None counts the loads of the disks' data into vector lanes, the shuffles, the selects or the"
+echo "dependencies between them."
 echo
 
 if [ "${LAMMPS:-1}" != 0 ]; then
