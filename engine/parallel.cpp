@@ -10,20 +10,18 @@ namespace gs {
 
 namespace {
 // A waiting thread spins on the atomic (no PAUSE instruction: hypervisors take a vCPU that
-// keeps pausing off its core; measured: 0.6 ms a hand-over), then yields its core kYields
-// times (a sched_yield returns in about 1 microsecond when nothing else wants the core), and
-// only then sleeps on the atomic: waking a sleeping thread costs tens of microseconds on this
-// VM. How long it spins adapts to how its waits end (SpinBudget): up to SpinBudget::kMax loads
-// (about 100 microseconds: longer than the imbalance between two threads' parts of a stage;
-// measured on an empty job: 1.7 us a hand-over with 20000 spins, 1.3 us with 2^18) while they
-// end in the spin, halved each time one does not, down to SpinBudget::kMin. So a run alone on its
-// cores hands over as before, and one that shares them with another run (more runnable
-// threads than cores) soon stops burning the core that the thread it waits for needs, and
-// yields it instead (measured on the 2-vCPU AMD EPYC, two 2-thread engines side by side:
-// docs/performance.md, "Threads on this machine").
-constexpr int kYields = 1 << 8;
+// keeps pausing off its core; measured: 0.6 ms a hand-over), then sleeps on it: waking a
+// sleeping thread costs tens of microseconds on this VM. How long it spins adapts to how its
+// waits end (SpinBudget): up to SpinBudget::kMax loads (about 100 microseconds: longer than
+// the imbalance between two threads' parts of a stage; measured on an empty job: 1.7 us a
+// hand-over with 20000 spins, 1.3 us with 2^18) while they end in the spin, halved each time
+// one does not, down to SpinBudget::kMin. A run alone on its cores keeps spinning its waits
+// out as before; one that shares its cores with another run (more runnable threads than
+// cores) soon sleeps instead of burning the core that the thread it waits for needs
+// (docs/performance.md, "Two runs side by side"). Yielding the core between the spin and the
+// sleep helped there too but cost a run alone 5-8 % (measured on the paper's loading).
 
-// Spins (budget.spins loads), yields, then sleeps until `a` differs from `old`; returns its
+// Spins (budget.spins loads), then sleeps until `a` differs from `old`; returns its
 // new value and adapts the budget.
 template <class T>
 T waitWhileEquals(const std::atomic<T>& a, T old, SpinBudget& budget) {
@@ -34,10 +32,6 @@ T waitWhileEquals(const std::atomic<T>& a, T old, SpinBudget& budget) {
         return v;
     }
     budget.endedBeyond();
-    for (int y = 0; v == old && y < kYields; ++y) {
-        std::this_thread::yield();
-        v = a.load(std::memory_order_acquire);
-    }
     while (v == old) {
         a.wait(old, std::memory_order_acquire);
         v = a.load(std::memory_order_acquire);
@@ -88,7 +82,7 @@ void WorkerPool::work(int t) {
     std::uint32_t seen = 0;
     SpinBudget budget;
     for (;;) {
-        // Spin a little (the next step comes within microseconds), yield, then sleep.
+        // Spin a little (the next step comes within microseconds), then sleep.
         const std::uint32_t g = waitWhileEquals(generation_, seen, budget);
         seen = g;
         if (stop_.load(std::memory_order_acquire)) return;

@@ -5,7 +5,7 @@
 // whose every result is its own (the force pass's chunks below 65536 disks) goes as items
 // (ItemQueue): each thread its own range first, then what the others have left.
 //
-// std::thread rather than OpenMP: the pool spins briefly, yields, and then sleeps on an atomic
+// std::thread rather than OpenMP: the pool spins briefly and then sleeps on an atomic
 // (C++20 wait/notify), needs no runtime library, and ThreadSanitizer understands it.
 #pragma once
 
@@ -29,7 +29,7 @@ constexpr int kDisksPerThread = 2048;
 // renderer's while filming), at most one thread per kDisksPerThread disks, at least 1.
 int defaultThreads(std::int64_t disks, int reserved = 0);
 
-// How many loads a waiting thread of a WorkerPool spins before it yields: kMax while its
+// How many loads a waiting thread of a WorkerPool spins before it sleeps: kMax while its
 // waits end in the spin, halved (down to kMin) each time one does not (parallel.cpp).
 struct SpinBudget {
     static constexpr int kMax = 1 << 18, kMin = 1 << 10;
