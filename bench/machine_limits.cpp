@@ -62,28 +62,15 @@ typedef double Vec __attribute__((vector_size(kLanes * sizeof(double))));
     return s;
 }
 
-// Doubles divided a nanosecond on one core, the best of reps.
-double dividesPerNs(int reps) {
-    const long rounds = 2'000'000;
+// Operations a nanosecond of loop(rounds, seed), which does ops_per_round a round, the best of
+// reps (its result is kept, so that the loop is not optimised away).
+double bestRate(int reps, long rounds, double ops_per_round, double (*loop)(long, double)) {
     double best = 0, sink = 0;
     for (int r = 0; r < reps; ++r) {
         const auto t0 = Clock::now();
-        sink += divideLoop(rounds, r);
+        sink += loop(rounds, 1 + r);
         const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-        best = std::max(best, 16.0 * kLanes * rounds / s * 1e-9);
-    }
-    if (sink == 0) std::printf("# (sink %g)\n", sink);
-    return best;
-}
-
-double peakGflops(int reps) {
-    const long rounds = 20'000'000;
-    double best = 0, sink = 0;
-    for (int r = 0; r < reps; ++r) {
-        const auto t0 = Clock::now();
-        sink += flopsLoop(rounds, 1 + r);
-        const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-        best = std::max(best, 32.0 * kLanes * rounds / s * 1e-9);
+        best = std::max(best, ops_per_round * rounds / s * 1e-9);
     }
     if (sink == 0) std::printf("# (sink %g)\n", sink);
     return best;
@@ -138,8 +125,8 @@ int main(int argc, char** argv) {
         return 2;
     }
     std::printf("# best of %d; %d doubles a vector; %u cores\n", reps, kLanes, std::thread::hardware_concurrency());
-    std::printf("peak_gflops_1core %.1f Gflop/s\n", peakGflops(reps));
-    std::printf("divides_1core %.2f per ns\n", dividesPerNs(reps));
+    std::printf("peak_gflops_1core %.1f Gflop/s\n", bestRate(reps, 20'000'000, 32.0 * kLanes, flopsLoop));
+    std::printf("divides_1core %.2f per ns\n", bestRate(reps, 2'000'000, 16.0 * kLanes, divideLoop));
     struct Size {
         const char* name;
         std::size_t bytes;
