@@ -3,8 +3,8 @@
 # particle-step per stage on the LAMMPS workload and on a biaxial loading state (1 and 2
 # threads, double and float; grainscope_bench_step, medians of REPS), then bench/vs_lammps.sh
 # (grainscope against LAMMPS on the identical work, medians of REPS, ratios), and the limit
-# estimate: grainscope_bench_limits's arithmetic peak and triad bandwidths of this machine
-# against the step's flops and bytes per particle-step on the LAMMPS workload (a model counted
+# estimate: grainscope_bench_limits's arithmetic peak, divider rate and triad bandwidths of this
+# machine against the step's flops, divisions and bytes per particle-step on the LAMMPS workload (a model counted
 # from the code: docs/performance.md, "How far from the machine's limit").
 #
 #   bench/performance.sh > docs/performance-table.md
