@@ -3,7 +3,7 @@
 // (CMakeLists.txt) builds it without AVX-512 gathers, which are slower than scalar loads on
 // the AMD cores measured (docs/performance.md). The results are the same bit for bit: a
 // gather and eight loads read the same values. On AVX-512 the double passes read the disks
-// from their records instead (kernels.h, contactBlocks), and gathers matter only for float.
+// from their records instead (kernel_records.h, contactBlocks), and gathers matter only for float.
 #include "kernels.h"
 
 namespace gs::kernel {

@@ -33,7 +33,7 @@ void Simulation::forEachRange(std::int64_t n, F&& fn) {
 }
 
 // One disk's share of the step's largest speed and displacement since the rebuild
-// (kernels.h, where the per-disk pass of velocity Verlet uses it too).
+// (kernel_types.h; the per-disk pass of velocity Verlet uses it too).
 using kernel::trackLargestMove;
 
 } // namespace gs

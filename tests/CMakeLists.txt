@@ -31,6 +31,7 @@ add_executable(grainscope_tests
   test_snapshot_state.cpp
   test_lammps_data.cpp
   test_kernels.cpp
+  test_threads.cpp
   test_schemes.cpp
   test_console.cpp
   test_extremes.cpp
