@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
 #include <immintrin.h>
 #define GS_RECORD_KERNEL 1 // the pair pass's double kernel on AVX-512 registers, eight pairs a block
 #else
@@ -105,10 +105,18 @@ inline void packRecords(const Particles& p, Index a0, Index a1, Real* __restrict
 }
 
 #if GS_RECORD_KERNEL
-// contactRange's loop for double on AVX-512, over whole blocks of eight pairs from k0: the
-// two disks of each pair from the records (packRecords), every other operation as the loop
-// of contactRange has it, in its order (the same bits: no contraction, the same divisions
-// and square root, selects as masks). Returns where it stopped (the rest is contactRange's).
+// contactRange's loop for double on AVX-512, over the pairs [k0, k1) in blocks of eight, the
+// last (fewer than eight) as one masked block: the two disks of each pair from the records
+// (packRecords), every other operation as the loop of contactRange has it, in its order (the
+// same bits: no contraction, the same divisions and square root, selects as masks). Returns
+// k1. (A tail through contactRange's scalar loop cost 16 % of the contact law at two threads
+// on the paper's loading: the items taken in turn end every few hundred pairs.)
+// GCC 12's intrinsics start from _mm512_undefined_pd(), which it calls used uninitialised
+// once they are inlined into the block lambda below: a false alarm, silenced here only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#endif
 template <bool Friction, bool Periodic>
 inline Index contactBlocks(const Real* __restrict rec, PairList& c, const ContactParams& cp, Real mu, Real dt,
                            Real max_overlap, const Geometry& g, Index k0, Index k1, PairForces& out,
@@ -134,11 +142,16 @@ inline Index contactBlocks(const Real* __restrict rec, PairList& c, const Contac
     const __m512d lx = _mm512_set1_pd(g.lx), ly = _mm512_set1_pd(g.ly);
     const __m512d ilx = _mm512_set1_pd(g.inv_lx), ily = _mm512_set1_pd(g.inv_ly);
     const __m256i C = _mm256_set1_epi32(0), S = _mm256_set1_epi32(1), O = _mm256_set1_epi32(2);
-    Index q = k0;
-    for (; q + 8 <= k1; q += 8) {
+    // Pairs q .. q + 7 whose disks are ia[0..7] and ja[0..7], the lanes of `m` only stored
+    // and counted (a tail block's other lanes repeat its first pair).
+    auto block = [&]<bool Tail>(Index q, const Index* ia, const Index* ja, __mmask8 m) __attribute__((always_inline)) {
+        auto store = [m](Real* to, __m512d v) {
+            if constexpr (Tail) _mm512_mask_storeu_pd(to, m, v);
+            else _mm512_storeu_pd(to, v);
+        };
         __m512d A[6], B[6]; // x, y, vx, vy, omega, r of the pairs' i and j
-        loadRecords8(rec, I + q, A);
-        loadRecords8(rec, J + q, B);
+        loadRecords8(rec, ia, A);
+        loadRecords8(rec, ja, B);
         __m512d dx = _mm512_sub_pd(A[0], B[0]), dy = _mm512_sub_pd(A[1], B[1]);
         if constexpr (Periodic) {
             constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
@@ -158,14 +171,15 @@ inline Index contactBlocks(const Real* __restrict rec, PairList& c, const Contac
         fn = _mm512_mask_mov_pd(fn, _mm512_cmp_pd_mask(fn, zero, _CMP_LT_OQ), zero);
         fn = _mm512_maskz_mov_pd(touch, fn);
         const __m512d excess = _mm512_sub_pd(delta, _mm512_mul_pd(mov, _mm512_min_pd(ra, rb)));
-        over += std::popcount(static_cast<unsigned>(touch & _mm512_cmp_pd_mask(excess, zero, _CMP_GT_OQ)));
+        over += std::popcount(static_cast<unsigned>(m & touch & _mm512_cmp_pd_mask(excess, zero, _CMP_GT_OQ)));
         __m256i after = _mm256_mask_mov_epi32(O, touch, C);
         __m512d ft = zero;
         if constexpr (Friction) {
             const __m512d vt = _mm512_add_pd(_mm512_mul_pd(dvx, neg(ny)), _mm512_mul_pd(dvy, nx));
             const __m512d rate = _mm512_add_pd(_mm512_sub_pd(_mm512_mul_pd(neg(ra), A[4]), _mm512_mul_pd(rb, B[4])),
                                                _mm512_mul_pd(_mm512_div_pd(rs, d), vt));
-            __m512d sp = _mm512_add_pd(_mm512_loadu_pd(spring + q), _mm512_mul_pd(rate, dtv));
+            const __m512d sp0 = Tail ? _mm512_maskz_loadu_pd(m, spring + q) : _mm512_loadu_pd(spring + q);
+            __m512d sp = _mm512_add_pd(sp0, _mm512_mul_pd(rate, dtv));
             __m512d f = _mm512_sub_pd(_mm512_mul_pd(mkt, sp), _mm512_mul_pd(gt, rate));
             const __m512d limit = _mm512_mul_pd(muv, fn);
             const __mmask8 slide = _mm512_cmp_pd_mask(_mm512_abs_pd(f), limit, _CMP_GT_OQ);
@@ -175,34 +189,49 @@ inline Index contactBlocks(const Real* __restrict rec, PairList& c, const Contac
             const __m512d du =
                 _mm512_mul_pd(half_kt, _mm512_sub_pd(_mm512_mul_pd(spcap, spcap), _mm512_mul_pd(sp, sp)));
             const __mmask8 ts = touch & slide;
-            _mm512_storeu_pd(breset + q, _mm512_maskz_mov_pd(ts, du));
+            store(breset + q, _mm512_maskz_mov_pd(ts, du));
             sp = _mm512_mask_mov_pd(sp, slide, spcap);
             ft = _mm512_maskz_mov_pd(touch, f);
-            _mm512_storeu_pd(spring + q, _mm512_maskz_mov_pd(touch, sp));
+            store(spring + q, _mm512_maskz_mov_pd(touch, sp));
             after = _mm256_mask_mov_epi32(after, ts, S);
-            sliding += std::popcount(static_cast<unsigned>(ts));
+            sliding += std::popcount(static_cast<unsigned>(m & ts));
             const __m512d la = _mm512_div_pd(_mm512_mul_pd(d, ra), rs);
-            _mm512_storeu_pd(bti + q, _mm512_mul_pd(la, ft));
-            _mm512_storeu_pd(btj + q, _mm512_mul_pd(_mm512_sub_pd(d, la), ft));
+            store(bti + q, _mm512_mul_pd(la, ft));
+            store(btj + q, _mm512_mul_pd(_mm512_sub_pd(d, la), ft));
             const __m512d fxq = _mm512_sub_pd(_mm512_mul_pd(fn, nx), _mm512_mul_pd(ft, ny));
             const __m512d fyq = _mm512_add_pd(_mm512_mul_pd(fn, ny), _mm512_mul_pd(ft, nx));
-            _mm512_storeu_pd(bfx + q, fxq);
-            _mm512_storeu_pd(bfy + q, fyq);
-            _mm512_storeu_pd(bfxj + q, neg(fxq));
-            _mm512_storeu_pd(bfyj + q, neg(fyq));
+            store(bfx + q, fxq);
+            store(bfy + q, fyq);
+            store(bfxj + q, neg(fxq));
+            store(bfyj + q, neg(fyq));
         } else {
             const __m512d fxq = _mm512_mul_pd(fn, nx), fyq = _mm512_mul_pd(fn, ny);
-            _mm512_storeu_pd(bfx + q, fxq);
-            _mm512_storeu_pd(bfy + q, fyq);
-            _mm512_storeu_pd(bfxj + q, neg(fxq));
-            _mm512_storeu_pd(bfyj + q, neg(fyq));
+            store(bfx + q, fxq);
+            store(bfy + q, fyq);
+            store(bfxj + q, neg(fxq));
+            store(bfyj + q, neg(fyq));
         }
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(code + q), after);
-        _mm512_storeu_pd(fn_out + q, fn);
-        if constexpr (Friction) _mm512_storeu_pd(ft_out + q, ft);
+        if constexpr (Tail) _mm256_mask_storeu_epi32(code + q, m, after);
+        else _mm256_storeu_si256(reinterpret_cast<__m256i*>(code + q), after);
+        store(fn_out + q, fn);
+        if constexpr (Friction) store(ft_out + q, ft);
+    };
+    Index q = k0;
+    for (; q + 8 <= k1; q += 8) block.template operator()<false>(q, I + q, J + q, 0xff);
+    if (q < k1) { // the last pairs, fewer than eight, as one masked block
+        Index ia[8], ja[8];
+        for (int l = 0; l < 8; ++l) {
+            ia[l] = I[q + (q + l < k1 ? l : 0)];
+            ja[l] = J[q + (q + l < k1 ? l : 0)];
+        }
+        block.template operator()<true>(q, ia, ja, static_cast<__mmask8>((1u << (k1 - q)) - 1));
+        q = k1;
     }
     return q;
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #endif
 
 } // namespace gs::kernel

@@ -42,8 +42,8 @@ namespace gs::kernel {
 // sliding pairs. T is the arithmetic (double or float); the centre differences are taken in
 // double first, so that float keeps the digits of overlaps of 1e-3 r. `rec` (packRecords of
 // every disk, or null): with AVX-512, double pairs go eight at a time through contactBlocks,
-// the same operations in the same order on vector registers (the same bits); the rest of the
-// range, and every range without records, through the loop below.
+// the same operations in the same order on vector registers (the same bits), the range's
+// tail as one masked block; every range without records through the loop below.
 template <class T, bool Friction, bool Periodic>
 inline std::int64_t contactRange(const Particles& p, PairList& c, const ContactParams& cp, Real mu, Real dt,
                                  Real max_overlap, const Geometry& g, [[maybe_unused]] const Real* rec, Index k0,
