@@ -1,6 +1,7 @@
 # The `grainscope` command and the pieces the tests share with it.
 add_library(grainscope_app STATIC
   scene_file.cpp
+  scene_reader.cpp
   scene_writer.cpp
   h5.cpp
   h5_journal.cpp

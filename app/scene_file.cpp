@@ -1,5 +1,7 @@
 #include "scene_file.h"
 
+#include "scene_reader.h"
+
 #include "lammps_data.h"
 #include "observables.h"
 #include "setup.h"
@@ -25,7 +27,7 @@ namespace gs {
 namespace {
 
 // Known keys per section; anything else is an error.
-const std::map<std::string, std::set<std::string>> kSchema = {
+const SceneSchema kSchema = {
     {"scene", {"type", "name", "seed"}},
     {"packing", {"n", "r_min", "r_max", "density", "v_init", "box", "file", "format", "x_lo", "y_lo", "lx", "ly"}},
     {"particles", {"x", "y", "r", "vx", "vy", "omega", "density"}},
@@ -57,184 +59,11 @@ const std::vector<std::string> kPeriodicDerivedKeys = {"n", "r_min", "r_max", "d
 const std::vector<std::string> kViews = {"ke", "ke-hot", "velocity", "sliding", "boxes", "forces", "status",
                                          "rotation", "displacement"};
 
-std::string show(const toml::node& n) {
-    std::ostringstream s;
-    if (n.is_string())
-        s << '"' << *n.value<std::string>() << '"';
-    else if (n.is_array())
-        s << "[array of " << n.as_array()->size() << "]";
-    else if (n.is_table())
-        s << "{table}";
-    else
-        n.visit([&](auto&& v) { s << v; });
-    return s.str();
-}
-
-// Reads one scene table, remembering where each key came from.
-class Reader {
-public:
-    Reader(const toml::table& root, std::string origin, std::set<std::string> overridden)
-        : root_(root), origin_(std::move(origin)), overridden_(std::move(overridden)) {}
-
-    std::string where(const std::string& sec, const std::string& key) const {
-        if (overridden_.count(sec + "." + key)) return fmt::format("--set {}.{}", sec, key);
-        return fmt::format("{}: [{}] {}", origin_, sec, key);
-    }
-
-    [[noreturn]] void error(const std::string& sec, const std::string& key, const std::string& why) const {
-        throw SceneError(fmt::format("{}: {}", where(sec, key), why));
-    }
-
-    const toml::node* node(const std::string& sec, const std::string& key) const {
-        const toml::node* s = root_.get(sec);
-        if (!s || !s->is_table()) return nullptr;
-        return s->as_table()->get(key);
-    }
-
-    bool has(const std::string& sec, const std::string& key) const { return node(sec, key) != nullptr; }
-
-    // A real number (integers accepted). check returns "" or what is allowed.
-    void real(const std::string& sec, const std::string& key, Real& out,
-              const std::function<std::string(Real)>& check, bool required = false) const {
-        const toml::node* n = node(sec, key);
-        if (!n) {
-            if (required) error(sec, key, "missing (required)");
-            return;
-        }
-        Real v;
-        if (n->is_floating_point())
-            v = *n->value<double>();
-        else if (n->is_integer())
-            v = static_cast<Real>(*n->value<std::int64_t>());
-        else
-            error(sec, key, fmt::format("= {} has the wrong type: expected a number", show(*n)));
-        if (!std::isfinite(v)) error(sec, key, fmt::format("= {} is not a finite number", v));
-        const std::string why = check(v);
-        if (!why.empty()) error(sec, key, fmt::format("= {} is out of range: must be {}", v, why));
-        out = v;
-    }
-
-    void integer(const std::string& sec, const std::string& key, std::int64_t& out,
-                 const std::function<std::string(std::int64_t)>& check, bool required = false) const {
-        const toml::node* n = node(sec, key);
-        if (!n) {
-            if (required) error(sec, key, "missing (required)");
-            return;
-        }
-        if (!n->is_integer())
-            error(sec, key, fmt::format("= {} has the wrong type: expected an integer", show(*n)));
-        const std::int64_t v = *n->value<std::int64_t>();
-        const std::string why = check(v);
-        if (!why.empty()) error(sec, key, fmt::format("= {} is out of range: must be {}", v, why));
-        out = v;
-    }
-
-    std::string word(const std::string& sec, const std::string& key, const std::string& fallback,
-                     const std::vector<std::string>& allowed, bool required = false) const {
-        const toml::node* n = node(sec, key);
-        if (!n) {
-            if (required) error(sec, key, "missing (required)");
-            return fallback;
-        }
-        if (!n->is_string()) error(sec, key, fmt::format("= {} has the wrong type: expected a string", show(*n)));
-        const std::string v = *n->value<std::string>();
-        if (allowed.empty()) return v;
-        for (const auto& a : allowed)
-            if (v == a) return v;
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
-        error(sec, key, fmt::format("= \"{}\" is not allowed: expected one of {}", v, list));
-    }
-
-    void array(const std::string& sec, const std::string& key, std::vector<Real>& out, bool required,
-               const std::function<std::string(Real)>& check) const {
-        const toml::node* n = node(sec, key);
-        if (!n) {
-            if (required) error(sec, key, "missing (required)");
-            return;
-        }
-        if (!n->is_array()) error(sec, key, fmt::format("= {} has the wrong type: expected an array of numbers", show(*n)));
-        out.clear();
-        std::size_t idx = 0;
-        for (const toml::node& e : *n->as_array()) {
-            Real v;
-            if (e.is_floating_point())
-                v = *e.value<double>();
-            else if (e.is_integer())
-                v = static_cast<Real>(*e.value<std::int64_t>());
-            else
-                error(sec, key, fmt::format("element {} = {} has the wrong type: expected a number", idx, show(e)));
-            const std::string why = check(v);
-            if (!why.empty() || !std::isfinite(v))
-                error(sec, key, fmt::format("element {} = {} is out of range: must be {}", idx, v,
-                                            why.empty() ? "finite" : why));
-            out.push_back(v);
-            ++idx;
-        }
-    }
-
-    bool boolean(const std::string& sec, const std::string& key, bool fallback) const {
-        const toml::node* n = node(sec, key);
-        if (!n) return fallback;
-        if (!n->is_boolean()) error(sec, key, fmt::format("= {} has the wrong type: expected true or false", show(*n)));
-        return *n->value<bool>();
-    }
-
-    // An array of strings, each one of `allowed` (any when empty).
-    void words(const std::string& sec, const std::string& key, std::vector<std::string>& out,
-               const std::vector<std::string>& allowed) const {
-        const toml::node* n = node(sec, key);
-        if (!n) return;
-        if (!n->is_array()) error(sec, key, fmt::format("= {} has the wrong type: expected an array of strings", show(*n)));
-        out.clear();
-        std::size_t idx = 0;
-        for (const toml::node& e : *n->as_array()) {
-            if (!e.is_string())
-                error(sec, key, fmt::format("element {} = {} has the wrong type: expected a string", idx, show(e)));
-            const std::string v = *e.value<std::string>();
-            if (!allowed.empty() && std::find(allowed.begin(), allowed.end(), v) == allowed.end()) {
-                std::string list;
-                for (const auto& a : allowed) list += (list.empty() ? "\"" : ", \"") + a + "\"";
-                error(sec, key, fmt::format("element {} = \"{}\" is not allowed: expected one of {}", idx, v, list));
-            }
-            out.push_back(v);
-            ++idx;
-        }
-    }
-
-    void checkUnknown() const {
-        for (const auto& [sec, node] : root_) {
-            const std::string s(sec.str());
-            auto it = kSchema.find(s);
-            if (it == kSchema.end()) {
-                std::string list;
-                for (const auto& [k, _] : kSchema) list += (list.empty() ? "" : ", ") + k;
-                throw SceneError(fmt::format("{}: unknown section [{}]: known sections are {}", origin_, s, list));
-            }
-            if (!node.is_table())
-                throw SceneError(fmt::format("{}: [{}] must be a table", origin_, s));
-            for (const auto& [key, _] : *node.as_table()) {
-                const std::string k(key.str());
-                if (!it->second.count(k)) {
-                    std::string list;
-                    for (const auto& a : it->second) list += (list.empty() ? "" : ", ") + a;
-                    error(s, k, fmt::format("unknown key: [{}] accepts {}", s, list));
-                }
-            }
-        }
-    }
-
-private:
-    const toml::table& root_;
-    std::string origin_;
-    std::set<std::string> overridden_;
-};
-
 auto positive = [](Real v) { return v > 0 ? std::string() : std::string("> 0"); };
 auto nonNegative = [](Real v) { return v >= 0 ? std::string() : std::string(">= 0"); };
 auto anyReal = [](Real) { return std::string(); };
 
-void readOutputAndEvents(const Reader& r, SceneParams& p) {
+void readOutputAndEvents(const SceneReader& r, SceneParams& p) {
     auto& o = p.output;
     r.words("output", "series", o.series, {});
     try {
@@ -266,7 +95,7 @@ void readOutputAndEvents(const Reader& r, SceneParams& p) {
 }
 
 // A periodic scene: the packing file and what was derived from it, the box's deformation.
-void readPeriodic(const Reader& r, const toml::table& root, const std::string& origin, SceneParams& p) {
+void readPeriodic(const SceneReader& r, const toml::table& root, const std::string& origin, SceneParams& p) {
     for (const char* s : {"walls", "prepare", "load"})
         if (root.get(s))
             throw SceneError(fmt::format("{}: [{}] belongs to biaxial scenes, this scene has type = \"periodic\" "
@@ -317,7 +146,7 @@ void readPeriodic(const Reader& r, const toml::table& root, const std::string& o
 }
 
 // [run] of free and periodic scenes: duration, or steps (duration = steps * dt).
-void readRun(const Reader& r, SceneParams& p) {
+void readRun(const SceneReader& r, SceneParams& p) {
     const bool has_steps = r.has("run", "steps");
     if (has_steps && r.has("run", "duration"))
         r.error("run", "steps", "and [run] duration are both given: give one (steps means duration = steps * dt)");
@@ -338,7 +167,7 @@ void readRun(const Reader& r, SceneParams& p) {
                                                  p.periodic.erate_y, -1 / p.periodic.erate_y, p.duration));
 }
 
-void readRender(const Reader& r, SceneParams& p) {
+void readRender(const SceneReader& r, SceneParams& p) {
     auto& q = p.render;
     r.words("render", "views", q.views, kViews);
     r.real("render", "interval", q.interval, nonNegative);
@@ -351,7 +180,7 @@ void readRender(const Reader& r, SceneParams& p) {
         if (std::sscanf(v.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 || h < 16 ||
             w > 8192 || h > 8192 || w % 2 || h % 2)
             r.error("render", "size", fmt::format("= {} is not allowed: expected \"WIDTHxHEIGHT\" with even sizes in "
-                                                  "16 .. 8192, e.g. \"1280x720\"", show(*size)));
+                                                  "16 .. 8192, e.g. \"1280x720\"", showToml(*size)));
         q.width = w;
         q.height = h;
     }
@@ -385,8 +214,8 @@ void readRender(const Reader& r, SceneParams& p) {
 }
 
 SceneParams read(const toml::table& root, const std::string& origin, const std::set<std::string>& overridden) {
-    Reader r(root, origin, overridden);
-    r.checkUnknown();
+    SceneReader r(root, origin, overridden);
+    r.checkUnknown(kSchema);
     SceneParams p;
     const std::string type = r.word("scene", "type", "", {"biaxial", "free", "periodic"}, /*required=*/true);
     p.type = type == "free" ? SceneType::Free : type == "periodic" ? SceneType::Periodic : SceneType::Biaxial;
