@@ -27,6 +27,8 @@
 namespace gs {
 namespace {
 
+using test::expectSameState;
+
 using json = nlohmann::json;
 namespace fs = std::filesystem;
 
@@ -36,41 +38,6 @@ CommandResult ok(Session& s, const std::string& line) {
     CommandResult r = s.execute(line);
     EXPECT_TRUE(r.ok) << line << ": " << r.error;
     return r;
-}
-
-// Every array of the state, bit for bit.
-void expectSameState(const State& a, const State& b) {
-    const Particles &p = a.particles, &q = b.particles;
-    auto same = [](const auto& u, const auto& v, const char* what) {
-        ASSERT_EQ(u.size(), v.size()) << what;
-        for (std::size_t k = 0; k < u.size(); ++k) ASSERT_TRUE(u[k] == v[k]) << what << "[" << k << "]";
-    };
-    same(p.x, q.x, "x");
-    same(p.y, q.y, "y");
-    same(p.vx, q.vx, "vx");
-    same(p.vy, q.vy, "vy");
-    same(p.theta, q.theta, "theta");
-    same(p.omega, q.omega, "omega");
-    same(p.fx, q.fx, "fx");
-    same(p.fy, q.fy, "fy");
-    same(p.torque, q.torque, "torque");
-    same(p.id, q.id, "id");
-    same(a.pairs.i, b.pairs.i, "pair_i");
-    same(a.pairs.j, b.pairs.j, "pair_j");
-    same(a.pairs.spring, b.pairs.spring, "pair_spring");
-    same(a.pairs.status, b.pairs.status, "pair_status");
-    same(a.pairs.fn, b.pairs.fn, "pair_fn");
-    same(a.pairs.ft, b.pairs.ft, "pair_ft");
-    same(a.pairs.x_ref, b.pairs.x_ref, "x_ref");
-    EXPECT_EQ(a.walls.x_right, b.walls.x_right);
-    EXPECT_EQ(a.walls.y_top, b.walls.y_top);
-    EXPECT_EQ(a.walls.v_right, b.walls.v_right);
-    EXPECT_EQ(a.walls.v_top, b.walls.v_top);
-    EXPECT_EQ(a.walls.f_applied_y, b.walls.f_applied_y);
-    EXPECT_EQ(a.time, b.time);
-    EXPECT_EQ(a.step, b.step);
-    EXPECT_EQ(a.work, b.work);
-    EXPECT_EQ(a.transitions, b.transitions);
 }
 
 TEST(Console, MarkRewindStepsAgainBitIdentically) {

@@ -16,6 +16,8 @@
 namespace gs {
 namespace {
 
+using test::expectSameState;
+
 // A short frictional run of a dense gas: the state after `steps` steps.
 Simulation denseRun(int threads, int n = 3000, int steps = 200) {
     SceneParams p = test::gasScene(n, std::sqrt(n * kPi * 1e-4 / 0.5), 0.01, 0.5, 21);
@@ -24,23 +26,6 @@ Simulation denseRun(int threads, int n = 3000, int steps = 200) {
     Simulation sim(p, makeInitialState(p));
     for (int k = 0; k < steps; ++k) sim.step();
     return sim;
-}
-
-void expectSameState(const State& a, const State& b) {
-    const auto& p = a.particles;
-    const auto& q = b.particles;
-    ASSERT_EQ(p.size(), q.size());
-    for (Index k = 0; k < p.size(); ++k) {
-        ASSERT_EQ(p.id[k], q.id[k]);
-        ASSERT_EQ(p.x[k], q.x[k]) << k;
-        ASSERT_EQ(p.y[k], q.y[k]) << k;
-        ASSERT_EQ(p.vx[k], q.vx[k]) << k;
-        ASSERT_EQ(p.omega[k], q.omega[k]) << k;
-        ASSERT_EQ(p.fx[k], q.fx[k]) << k;
-    }
-    ASSERT_EQ(a.pairs.size(), b.pairs.size());
-    for (Index k = 0; k < a.pairs.size(); ++k) ASSERT_EQ(a.pairs.spring[k], b.pairs.spring[k]) << k;
-    EXPECT_EQ(a.transitions, b.transitions);
 }
 
 TEST(Threads, EveryThreadCountGivesTheSerialResultBitForBit) {
