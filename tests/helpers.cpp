@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -89,7 +90,9 @@ void expectSameState(const State& a, const State& b) {
     const Particles &p = a.particles, &q = b.particles;
     auto same = [](const auto& u, const auto& v, const char* what) {
         ASSERT_EQ(u.size(), v.size()) << what;
-        for (std::size_t k = 0; k < u.size(); ++k) ASSERT_TRUE(u[k] == v[k]) << what << "[" << k << "]";
+        // The bits (memcmp): +0 and -0, or two NaNs, differ as results of the engine.
+        for (std::size_t k = 0; k < u.size(); ++k)
+            ASSERT_EQ(std::memcmp(&u[k], &v[k], sizeof u[k]), 0) << what << "[" << k << "]";
     };
     same(p.x, q.x, "x");
     same(p.y, q.y, "y");

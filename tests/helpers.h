@@ -138,7 +138,7 @@ std::string scratchDir(const std::string& name);
 // beside it) only; copy it to change it. Fails the calling test when the run fails.
 std::string sharedRun(const std::string& args);
 
-// Two states the same bit for bit: the disks (positions, velocities, angles, forces, ids, in
+// Two states the same bit for bit (memcmp of each value): the disks (positions, velocities, angles, forces, ids, in
 // slot order), the pair list and its history, the walls, the clock, the work and the status
 // transitions. Fails the calling test, naming each array that differs and its first slot.
 void expectSameState(const State& a, const State& b);

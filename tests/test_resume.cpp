@@ -6,33 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 
 namespace gs {
 namespace {
 
-template <class T>
-bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
-}
-
-void expectIdentical(const State& a, const State& b) {
-    EXPECT_TRUE(sameBits(a.particles.x, b.particles.x));
-    EXPECT_TRUE(sameBits(a.particles.y, b.particles.y));
-    EXPECT_TRUE(sameBits(a.particles.vx, b.particles.vx));
-    EXPECT_TRUE(sameBits(a.particles.vy, b.particles.vy));
-    EXPECT_TRUE(sameBits(a.particles.omega, b.particles.omega));
-    EXPECT_TRUE(sameBits(a.particles.theta, b.particles.theta));
-    EXPECT_TRUE(sameBits(a.pairs.spring, b.pairs.spring));
-    EXPECT_EQ(a.pairs.status, b.pairs.status);
-    EXPECT_EQ(a.walls.x_right, b.walls.x_right);
-    EXPECT_EQ(a.walls.y_top, b.walls.y_top);
-    EXPECT_EQ(a.walls.v_top, b.walls.v_top);
-    EXPECT_EQ(a.time, b.time);
-    EXPECT_EQ(a.step, b.step);
-    EXPECT_EQ(a.transitions, b.transitions);
-    EXPECT_EQ(a.work, b.work);
-}
+using test::expectSameState;
 
 TEST(Determinism, SameSceneAndSeedGiveIdenticalBits) {
     const SceneParams p = test::tinyBiaxial();
@@ -41,7 +19,7 @@ TEST(Determinism, SameSceneAndSeedGiveIdenticalBits) {
         a.step();
         b.step();
     }
-    expectIdentical(a.state(), b.state());
+    expectSameState(a.state(), b.state());
     SceneParams q = p;
     q.seed = 6;
     Simulation c(q, makeInitialState(q));
@@ -67,7 +45,7 @@ TEST(Resume, HalfThenCheckpointThenHalfIsBitIdentical) {
     h5::Handle f = h5::openFile(path, false);
     Simulation second(p, readCheckpoint(f), /*forces_valid=*/true);
     for (int k = 0; k < n / 2; ++k) second.step();
-    expectIdentical(straight.state(), second.state());
+    expectSameState(straight.state(), second.state());
     EXPECT_GT(straight.state().pairs.rebuilds, 2);
 }
 
