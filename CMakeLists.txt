@@ -127,9 +127,11 @@ add_custom_target(gs_git_commit
                   BYPRODUCTS ${GS_GIT_COMMIT_CPP}
                   COMMENT "grainscope: the commit of the source tree")
 
+include(cmake/parts.cmake)
 add_subdirectory(engine)
 add_subdirectory(app)
 add_subdirectory(render)
+add_subdirectory(tools)
 
 if(GRAINSCOPE_BUILD_TESTS)
   enable_testing()

@@ -1,31 +1,79 @@
-# The `grainscope` command and the pieces the tests share with it.
-add_library(grainscope_app STATIC
-  scene_file.cpp
-  scene_reader.cpp
-  scene_writer.cpp
-  h5.cpp
-  h5_journal.cpp
-  checkpoint.cpp
-  file_lock.cpp
-  recorder.cpp
-  progress.cpp
-  commands.cpp
-  run_info.cpp
-  events_command.cpp
-  run_file.cpp
-  modes.cpp
-  plot.cpp
-  export_csv.cpp
-  frames.cpp
-  render_observer.cpp
-  render_commands.cpp
-  snapshot_state.cpp
-  lammps_data.cpp
-  analysis_commands.cpp
-  param_changes.cpp
-  tradeoff.cpp
-  tradeoff_cases.cpp
-  tradeoff_report.cpp
+# The `grainscope` command in parts, each a library with its own include prefix; the walls
+# between them (who may include whom) are enforced by cmake/parts.cmake and drawn in
+# docs/architecture.md. From the bottom up: scene -> runfile -> film -> commands -> studies,
+# console -> workbench -> main.cpp.
+
+# Scene files: reading (checked TOML), writing, LAMMPS data import, mid-run parameter changes.
+add_library(grainscope_scene STATIC
+  scene/scene_file.cpp
+  scene/scene_reader.cpp
+  scene/scene_writer.cpp
+  scene/lammps_data.cpp
+  scene/param_changes.cpp
+)
+gs_part_headers(grainscope_scene scene ${CMAKE_CURRENT_SOURCE_DIR}/scene)
+target_link_libraries(grainscope_scene PUBLIC grainscope_engine tomlplusplus::tomlplusplus fmt::fmt)
+gs_part_walls(grainscope_scene grainscope_engine)
+
+# The run file: the HDF5 wrapper and its journal, the lock, the checkpoint, the snapshots, the
+# recorder, the safe readers; the version and commit recorded in every file.
+add_library(grainscope_runfile STATIC
+  runfile/h5.cpp
+  runfile/h5_journal.cpp
+  runfile/file_lock.cpp
+  runfile/checkpoint.cpp
+  runfile/recorder.cpp
+  runfile/run_file.cpp
+  runfile/snapshot_state.cpp
+)
+gs_part_headers(grainscope_runfile runfile ${CMAKE_CURRENT_SOURCE_DIR}/runfile)
+target_link_libraries(grainscope_runfile PUBLIC grainscope_scene grainscope_engine hdf5::hdf5 fmt::fmt)
+target_compile_definitions(grainscope_runfile PRIVATE GRAINSCOPE_VERSION="${PROJECT_VERSION}")
+target_sources(grainscope_runfile PRIVATE ${GS_GIT_COMMIT_CPP})
+add_dependencies(grainscope_runfile gs_git_commit)
+gs_part_walls(grainscope_runfile grainscope_scene grainscope_engine)
+
+# Filming: frames from a live state or a recorded snapshot, the render observer.
+add_library(grainscope_film STATIC
+  film/frames.cpp
+  film/render_observer.cpp
+)
+gs_part_headers(grainscope_film film ${CMAKE_CURRENT_SOURCE_DIR}/film)
+target_link_libraries(grainscope_film PUBLIC grainscope_runfile grainscope_scene grainscope_engine grainscope_render
+                      fmt::fmt)
+gs_part_walls(grainscope_film grainscope_runfile grainscope_scene grainscope_engine grainscope_render)
+
+# The subcommands on a run file: run, resume, info, events, render, movie, plot, export, modes.
+add_library(grainscope_commands STATIC
+  commands/commands.cpp
+  commands/run_info.cpp
+  commands/progress.cpp
+  commands/events_command.cpp
+  commands/modes.cpp
+  commands/plot.cpp
+  commands/export_csv.cpp
+  commands/render_commands.cpp
+  commands/analysis_commands.cpp
+)
+gs_part_headers(grainscope_commands commands ${CMAKE_CURRENT_SOURCE_DIR}/commands)
+target_link_libraries(grainscope_commands PUBLIC grainscope_film grainscope_runfile grainscope_scene grainscope_engine
+                      grainscope_render fmt::fmt nlohmann_json::nlohmann_json)
+gs_part_walls(grainscope_commands grainscope_film grainscope_runfile grainscope_scene grainscope_engine
+              grainscope_render)
+
+# Studies: the trade study (many runs as child processes, their report).
+add_library(grainscope_studies STATIC
+  studies/tradeoff.cpp
+  studies/tradeoff_cases.cpp
+  studies/tradeoff_report.cpp
+)
+gs_part_headers(grainscope_studies studies ${CMAKE_CURRENT_SOURCE_DIR}/studies)
+target_link_libraries(grainscope_studies PUBLIC grainscope_commands grainscope_runfile grainscope_scene
+                      grainscope_engine fmt::fmt nlohmann_json::nlohmann_json)
+gs_part_walls(grainscope_studies grainscope_commands grainscope_runfile grainscope_scene grainscope_engine)
+
+# The console (`grainscope step`): a Session over a live simulation, its expressions, the prompt.
+add_library(grainscope_console STATIC
   console/expression.cpp
   console/session.cpp
   console/session_look.cpp
@@ -33,12 +81,12 @@ add_library(grainscope_app STATIC
   console/session_travel.cpp
   console/step_command.cpp
 )
-target_include_directories(grainscope_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/console)
-target_link_libraries(grainscope_app PUBLIC grainscope_engine grainscope_render tomlplusplus::tomlplusplus fmt::fmt
-                      hdf5::hdf5 nlohmann_json::nlohmann_json PkgConfig::LIBEDIT)
-target_compile_definitions(grainscope_app PRIVATE GRAINSCOPE_VERSION="${PROJECT_VERSION}")
-target_sources(grainscope_app PRIVATE ${GS_GIT_COMMIT_CPP})
-add_dependencies(grainscope_app gs_git_commit)
+gs_part_headers(grainscope_console console ${CMAKE_CURRENT_SOURCE_DIR}/console)
+target_link_libraries(grainscope_console PUBLIC grainscope_commands grainscope_film grainscope_runfile
+                      grainscope_scene grainscope_engine grainscope_render fmt::fmt nlohmann_json::nlohmann_json
+                      PRIVATE PkgConfig::LIBEDIT)
+gs_part_walls(grainscope_console grainscope_commands grainscope_film grainscope_runfile grainscope_scene
+              grainscope_engine grainscope_render)
 
 # The browser workbench (app/workbench/, docs/workbench.md): ImGui panels over the console's
 # Session, a cpp-httplib server (Debian's, a compiled library), JPEG frames (libjpeg-turbo).
@@ -60,24 +108,29 @@ add_library(grainscope_workbench STATIC
   workbench/jpeg.cpp
   ${GS_PAGE_CPP}
 )
-target_include_directories(grainscope_workbench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/workbench)
-target_link_libraries(grainscope_workbench PUBLIC grainscope_app PRIVATE PkgConfig::WB_HTTPLIB PkgConfig::WB_IMGUI
+gs_part_headers(grainscope_workbench workbench ${CMAKE_CURRENT_SOURCE_DIR}/workbench)
+target_link_libraries(grainscope_workbench PUBLIC grainscope_console grainscope_commands grainscope_render
+                      nlohmann_json::nlohmann_json PRIVATE PkgConfig::WB_HTTPLIB PkgConfig::WB_IMGUI
                       JPEG::JPEG)
+gs_part_walls(grainscope_workbench grainscope_console grainscope_commands grainscope_film grainscope_runfile
+              grainscope_scene grainscope_engine grainscope_render)
 
+# main.cpp alone picks the front end: the command line, the console or the workbench.
 add_executable(grainscope main.cpp)
-target_link_libraries(grainscope PRIVATE grainscope_app grainscope_workbench CLI11::CLI11)
+target_link_libraries(grainscope PRIVATE grainscope_commands grainscope_studies grainscope_console grainscope_workbench
+                      CLI11::CLI11)
 
 # Micro-benchmark: cost of each analysis per evaluation relative to one engine step (bench/results/*-observables-cost.txt).
 add_executable(grainscope_bench_observables ${CMAKE_SOURCE_DIR}/bench/observables_cost.cpp)
-target_link_libraries(grainscope_bench_observables PRIVATE grainscope_app)
+target_link_libraries(grainscope_bench_observables PRIVATE grainscope_commands)
 # Micro-benchmark: time per stage of the step on a recorded state (bench/step_stages.cpp).
 add_executable(grainscope_bench_step ${CMAKE_SOURCE_DIR}/bench/step_stages.cpp)
-target_link_libraries(grainscope_bench_step PRIVATE grainscope_app)
+target_link_libraries(grainscope_bench_step PRIVATE grainscope_runfile)
 # The machine's arithmetic peak and triad bandwidths, for the limit estimate of bench/performance.sh.
 find_package(Threads REQUIRED)
 add_executable(grainscope_bench_limits ${CMAKE_SOURCE_DIR}/bench/machine_limits.cpp)
 target_link_libraries(grainscope_bench_limits PRIVATE Threads::Threads)
 # The largest stable time step of each scheme (bench/stability_limits.sh, docs/stability.md).
 add_executable(grainscope_bench_stability ${CMAKE_SOURCE_DIR}/bench/stability_limits.cpp)
-target_link_libraries(grainscope_bench_stability PRIVATE grainscope_app)
+target_link_libraries(grainscope_bench_stability PRIVATE grainscope_runfile)
 target_compile_definitions(grainscope_bench_stability PRIVATE GRAINSCOPE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

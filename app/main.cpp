@@ -1,14 +1,14 @@
 // grainscope: soft-sphere DEM of 2D granular assemblies (Welker & McNamara's biaxial test).
-#include "analysis_commands.h"
-#include "commands.h"
+#include "commands/analysis_commands.h"
+#include "commands/commands.h"
 #include "console/step_command.h"
-#include "events_command.h"
-#include "export_csv.h"
-#include "h5_journal.h"
-#include "plot.h"
-#include "render_commands.h"
+#include "commands/events_command.h"
+#include "commands/export_csv.h"
+#include "runfile/h5_journal.h"
+#include "commands/plot.h"
+#include "commands/render_commands.h"
 #include "workbench/workbench.h"
-#include "tradeoff.h"
+#include "studies/tradeoff.h"
 
 #include <CLI/CLI.hpp>
 

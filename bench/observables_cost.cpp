@@ -9,13 +9,13 @@
 // contacts close, slide and open. Not a prepared quasi-static packing, but one with the paper's
 // contact numbers and sliding fractions, which is what the costs depend on.
 // Medians of repeated timings; results: bench/results/*-observables-cost.txt.
-#include "analysis.h"
-#include "modes.h"
-#include "observables.h"
-#include "precursors.h"
-#include "setup.h"
-#include "simulation.h"
-#include "stiffness.h"
+#include "engine/analysis.h"
+#include "commands/modes.h"
+#include "engine/observables.h"
+#include "engine/precursors.h"
+#include "engine/setup.h"
+#include "engine/simulation.h"
+#include "engine/stiffness.h"
 
 #include <algorithm>
 #include <chrono>

@@ -4,10 +4,10 @@
 //   build/render/grainscope_bench_render [repeats=15]
 //   build/render/grainscope_bench_render --dump DIR   one PNG per view of the bench frame, then exit
 // LP_NUM_THREADS is left as the environment has it (unset: llvmpipe uses every core).
-#include "gl_context.h"
-#include "movie.h"
-#include "png.h"
-#include "renderer.h"
+#include "render/gl_context.h"
+#include "render/movie.h"
+#include "render/png.h"
+#include "render/renderer.h"
 
 #include <algorithm>
 #include <chrono>

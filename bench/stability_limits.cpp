@@ -13,10 +13,10 @@
 // joins the table; bench/stability_limits.sh passes every scheme the reader accepts.
 // The scene reader itself refuses steps_per_contact beyond the isolated limit; this program
 // sets it on the parameters directly to go beyond.
-#include "scene_file.h"
-#include "setup.h"
-#include "simulation.h"
-#include "stability.h"
+#include "scene/scene_file.h"
+#include "engine/setup.h"
+#include "engine/simulation.h"
+#include "engine/stability.h"
 
 #include <cmath>
 #include <cstdio>

@@ -11,11 +11,11 @@
 // Prints, per repetition of K steps, ns per particle-step of the whole step and of each
 // stage; then the minimum and the median over the R repetitions. Every repetition starts
 // from the same checkpoint.
-#include "checkpoint.h"
-#include "h5.h"
-#include "run_file.h"
-#include "scene_file.h"
-#include "simulation.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "engine/simulation.h"
 
 #include <algorithm>
 #include <chrono>

@@ -19,7 +19,7 @@ add_library(grainscope_engine STATIC
   precursors.cpp
   runner.cpp
 )
-target_include_directories(grainscope_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+gs_part_headers(grainscope_engine engine ${CMAKE_CURRENT_SOURCE_DIR})
 # The kernels vectorise (sqrt without errno, selects that may evaluate both sides, 512-bit
 # vectors where the CPU has them) and round exactly as scalar code would (no contraction
 # into FMA, set for every target): results are the same for every instruction set.

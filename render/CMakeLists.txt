@@ -1,5 +1,5 @@
 # The rendering core: OSMesa context, GL renderer and views, ImGui HUD, PNG and MP4 writers,
-# the render thread. Never links grainscope_app or grainscope_engine: it draws gs::render::Frame,
+# the render thread. Never links another part of grainscope (engine or app/): it draws gs::render::Frame,
 # plain data an observer copies out of the engine.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
@@ -34,7 +34,7 @@ add_library(grainscope_render STATIC
   pipeline.cpp
   $<TARGET_OBJECTS:gs_imgui_opengl3>
 )
-target_include_directories(grainscope_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+gs_part_headers(grainscope_render render ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(grainscope_render PRIVATE ${IMGUI_INCLUDEDIR}/backends)
 target_compile_definitions(grainscope_render PRIVATE GL_GLEXT_PROTOTYPES)
 # Link order matters: libOSMesa provides every gl* entry point; libGL (glvnd) must never come
@@ -46,7 +46,7 @@ target_link_libraries(grainscope_render
 # Layering: the render library knows no engine and no app.
 get_target_property(_render_links grainscope_render LINK_LIBRARIES)
 foreach(_lib IN LISTS _render_links)
-  if(_lib MATCHES "grainscope_(app|engine)" OR _lib MATCHES "OpenGL::GL|^GL$")
+  if(_lib MATCHES "^grainscope_" OR _lib MATCHES "OpenGL::GL|^GL$")
     message(FATAL_ERROR "render/ must not link ${_lib}")
   endif()
 endforeach()

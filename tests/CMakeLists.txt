@@ -9,20 +9,12 @@ add_executable(grainscope_tests
   test_bad_files.cpp
   test_cli.cpp
   test_tradeoff.cpp
-  test_contact_law.cpp
   test_render.cpp
-  test_collisions.cpp
-  test_neighbor.cpp
-  test_free.cpp
-  test_walls.cpp
   test_scene_file.cpp
   test_h5.cpp
   test_resume.cpp
   test_biaxial.cpp
   test_fuzz_corpus.cpp
-  test_analysis.cpp
-  test_stiffness.cpp
-  test_precursors.cpp
   test_modes.cpp
   test_plot.cpp
   test_events_info.cpp
@@ -41,10 +33,28 @@ add_executable(grainscope_tests
 )
 pkg_check_modules(TEST_STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(TEST_IMGUI REQUIRED IMPORTED_TARGET imgui)
-target_link_libraries(grainscope_tests PRIVATE grainscope_app grainscope_render grainscope_workbench GTest::gtest_main
+target_link_libraries(grainscope_tests PRIVATE grainscope_commands grainscope_studies grainscope_console
+                      grainscope_workbench grainscope_render GTest::gtest_main
                       PkgConfig::TEST_STB PkgConfig::TEST_IMGUI)
 target_include_directories(grainscope_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 add_dependencies(grainscope_tests grainscope gs_fault_inject)
+
+# The engine's own tests: they build and run with the engine (Eigen and the standard library)
+# and GoogleTest only, without HDF5, OSMesa or FFmpeg (docs/architecture.md, "Tests per part").
+add_executable(grainscope_engine_tests
+  test_contact_law.cpp
+  test_collisions.cpp
+  test_neighbor.cpp
+  test_free.cpp
+  test_walls.cpp
+  test_analysis.cpp
+  test_stiffness.cpp
+  test_precursors.cpp
+  helpers.cpp
+)
+target_link_libraries(grainscope_engine_tests PRIVATE grainscope_engine GTest::gtest_main)
+target_include_directories(grainscope_engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+gs_part_walls(grainscope_engine_tests grainscope_engine)
 
 # The LD_PRELOAD library of the crash-consistency tests (kills a process at a chosen write).
 add_library(gs_fault_inject MODULE fault/fault_inject.c)
@@ -61,7 +71,9 @@ extern const char* const kFaultLib = \"$<TARGET_FILE:gs_fault_inject>\";
 }
 ")
 target_sources(grainscope_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
+target_sources(grainscope_engine_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_paths.cpp)
 gtest_discover_tests(grainscope_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(grainscope_engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The workbench through HTTP and in headless Chromium (Python; Debian's python3, with
 # python3-selenium for the browser). The browser test exits 77, a skip, only where Chromium,

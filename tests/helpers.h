@@ -1,9 +1,9 @@
 // Shared helpers of the test suite.
 #pragma once
 
-#include "params.h"
-#include "setup.h"
-#include "simulation.h"
+#include "engine/params.h"
+#include "engine/setup.h"
+#include "engine/simulation.h"
 
 #include <algorithm>
 #include <cmath>

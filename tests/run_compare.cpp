@@ -1,7 +1,7 @@
 #include "run_compare.h"
 
-#include "checkpoint.h"
-#include "h5.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
 
 #include <fmt/format.h>
 

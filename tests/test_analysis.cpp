@@ -1,5 +1,5 @@
 // Box counting and the t-test (paper Eq. 11), wall power and hot grains (engine/analysis.h).
-#include "analysis.h"
+#include "engine/analysis.h"
 #include "helpers.h"
 
 #include <gtest/gtest.h>

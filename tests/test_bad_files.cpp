@@ -3,8 +3,8 @@
 // Every reader (info, resume) must exit 2 with a message that names the problem, or read the
 // file correctly (a flip in bytes the reader does not use); never crash, never abort inside
 // HDF5, never print HDF5's own error stack.
-#include "checkpoint.h"
-#include "h5.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
 #include "helpers.h"
 #include "run_compare.h"
 

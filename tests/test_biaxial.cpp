@@ -1,11 +1,11 @@
 // biaxial_tiny end to end through the command: preparation, loading, failure, and
 // the invariants of the recorded run.
-#include "h5.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "recorder.h"
-#include "scene_file.h"
+#include "runfile/recorder.h"
+#include "scene/scene_file.h"
 
-#include "version.h"
+#include "runfile/version.h"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 // The command line: exit codes, messages, interrupts, resume through the file.
-#include "checkpoint.h"
-#include "h5.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "version.h"
+#include "runfile/version.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>

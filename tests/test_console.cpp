@@ -3,15 +3,15 @@
 #include "helpers.h"
 #include "run_compare.h"
 
-#include "checkpoint.h"
-#include "h5.h"
-#include "observables.h"
-#include "precursors.h"
-#include "recorder.h"
-#include "run_file.h"
-#include "runner.h"
-#include "scene_file.h"
-#include "session.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
+#include "engine/observables.h"
+#include "engine/precursors.h"
+#include "runfile/recorder.h"
+#include "runfile/run_file.h"
+#include "engine/runner.h"
+#include "scene/scene_file.h"
+#include "console/session.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>

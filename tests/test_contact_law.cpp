@@ -1,5 +1,5 @@
 // The contact law of one pair with prescribed kinematics: objectivity and Coulomb.
-#include "contact_law.h"
+#include "engine/contact_law.h"
 
 #include <gtest/gtest.h>
 

@@ -8,8 +8,8 @@
 // writes to the run file and kills it at a chosen one, or at a chosen write after a named
 // moment (gs_fault_point) of the recorder. GS_FAULT_MOMENTS sets the number of moments of the
 // sweep (default 40; the closing note's sweep used more).
-#include "checkpoint.h"
-#include "h5.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
 #include "helpers.h"
 #include "run_compare.h"
 

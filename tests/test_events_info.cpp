@@ -3,14 +3,14 @@
 // of M_s). Most checks run on a small synthetic run file whose events and trends are
 // planted, so the expected answers are known exactly; one runs on a recorded run, where the
 // rebuilt table must equal the online one bit for bit.
-#include "commands.h"
-#include "events_command.h"
-#include "file_lock.h"
-#include "h5.h"
+#include "commands/commands.h"
+#include "commands/events_command.h"
+#include "runfile/file_lock.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "recorder.h"
-#include "run_file.h"
-#include "scene_file.h"
+#include "runfile/recorder.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
 

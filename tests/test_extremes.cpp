@@ -1,10 +1,10 @@
 // Stability at the extremes (docs/stability.md): the time step from every stability limit,
 // the energy check exact for the Coulomb cap, and every knob at its extremes either correct
 // within a stated tolerance or stopped with a named error.
-#include "contact_law.h"
+#include "engine/contact_law.h"
 #include "helpers.h"
-#include "scene_file.h"
-#include "stability.h"
+#include "scene/scene_file.h"
+#include "engine/stability.h"
 
 #include <gtest/gtest.h>
 

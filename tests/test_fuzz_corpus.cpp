@@ -5,7 +5,7 @@
 #include "fuzz/scene_fuzz_input.h"
 #include "helpers.h"
 
-#include "neighbor.h"
+#include "engine/neighbor.h"
 
 #include <gtest/gtest.h>
 

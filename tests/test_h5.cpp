@@ -1,10 +1,10 @@
 // HDF5 round trips: series, snapshots, checkpoint.
-#include "checkpoint.h"
-#include "h5.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "observables.h"
-#include "recorder.h"
-#include "scene_file.h"
+#include "engine/observables.h"
+#include "runfile/recorder.h"
+#include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
 

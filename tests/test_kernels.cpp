@@ -3,12 +3,12 @@
 // paths (the threads: test_threads.cpp).
 #include "helpers.h"
 
-#include "contact_law.h"
-#include "kernels.h"
-#include "neighbor.h"
-#include "observables.h"
-#include "parallel.h"
-#include "scene_file.h"
+#include "engine/contact_law.h"
+#include "engine/kernels.h"
+#include "engine/neighbor.h"
+#include "engine/observables.h"
+#include "engine/parallel.h"
+#include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
 

@@ -1,14 +1,14 @@
 // LAMMPS data files (app/lammps_data) and the periodic scenes that read them: values, id
 // order, the density rule, the errors with their line numbers, the scene's validation and
 // round trip, and the box in checkpoints and snapshots.
-#include "checkpoint.h"
-#include "commands.h"
-#include "h5.h"
+#include "runfile/checkpoint.h"
+#include "commands/commands.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "lammps_data.h"
-#include "recorder.h"
-#include "run_file.h"
-#include "scene_file.h"
+#include "scene/lammps_data.h"
+#include "runfile/recorder.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Lowest eigenmodes of the stiffness matrix (app/modes.h) against a dense eigensolver.
 #include "helpers.h"
-#include "modes.h"
-#include "stiffness.h"
+#include "commands/modes.h"
+#include "engine/stiffness.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // The Verlet list against brute force, and contact history across rebuilds and reorderings.
 #include "helpers.h"
-#include "neighbor.h"
-#include "parallel.h"
+#include "engine/neighbor.h"
+#include "engine/parallel.h"
 
 #include <gtest/gtest.h>
 

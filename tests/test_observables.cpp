@@ -3,13 +3,13 @@
 // work against the mechanical energy without and with dissipation, the dashpot dissipation
 // integrated independently), and a run with the precursor trigger stopped by --until inside
 // and around its events and resumed is bit-identical to the straight run.
-#include "h5.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "observables.h"
-#include "recorder.h"
+#include "engine/observables.h"
+#include "runfile/recorder.h"
 #include "run_compare.h"
-#include "runner.h"
-#include "scene_file.h"
+#include "engine/runner.h"
+#include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
 

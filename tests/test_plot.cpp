@@ -1,10 +1,10 @@
 // Figures (`plot`) and CSV export of a run file: every figure renders at the requested size
 // in each format, --data holds the plotted columns, the errors name what is wrong.
-#include "export_csv.h"
-#include "h5.h"
+#include "commands/export_csv.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "plot.h"
-#include "run_file.h"
+#include "commands/plot.h"
+#include "runfile/run_file.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Precursor detection (engine/precursors.h) on synthetic M_s series with planted drops.
-#include "precursors.h"
-#include "setup.h"
+#include "engine/precursors.h"
+#include "engine/setup.h"
 
 #include <gtest/gtest.h>
 

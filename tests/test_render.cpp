@@ -1,13 +1,13 @@
 // render/: colour maps, views, the GL renderer (pixels of known disks, zoom, HUD region),
 // PNG round trip, MP4 frames, the render thread (back-pressure, segments, errors).
-#include "colormap.h"
+#include "render/colormap.h"
 #include "helpers.h"
-#include "gl_context.h"
-#include "movie.h"
-#include "pipeline.h"
-#include "png.h"
-#include "renderer.h"
-#include "views.h"
+#include "render/gl_context.h"
+#include "render/movie.h"
+#include "render/pipeline.h"
+#include "render/png.h"
+#include "render/renderer.h"
+#include "render/views.h"
 
 #include <gtest/gtest.h>
 

@@ -3,15 +3,15 @@
 // (every view, --size, --zoom, --no-hud), `grainscope movie` (one frame per snapshot in range,
 // --fps), the precursor films (pre-trigger ring, one movie per precursor per view), and the
 // errors (exit 2 with a message that says what is wrong).
-#include "h5.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "legend.h"
-#include "movie.h"
-#include "png.h"
-#include "precursors.h"
-#include "run_file.h"
-#include "scene_file.h"
-#include "views.h"
+#include "render/legend.h"
+#include "render/movie.h"
+#include "render/png.h"
+#include "engine/precursors.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "render/views.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>

@@ -1,8 +1,8 @@
 // Determinism and bit-identical resume.
-#include "checkpoint.h"
-#include "h5.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
 #include "helpers.h"
-#include "runner.h"
+#include "engine/runner.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Scene files: every bad input is rejected with a message that names the key.
 #include "helpers.h"
-#include "scene_file.h"
+#include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
 

@@ -3,9 +3,9 @@
 // conservation of an elastic gas, and a bit-identical resume for each.
 #include "helpers.h"
 #include "run_compare.h"
-#include "run_file.h"
-#include "scene_file.h"
-#include "tradeoff.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "studies/tradeoff.h"
 
 #include <gtest/gtest.h>
 

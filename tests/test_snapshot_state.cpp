@@ -4,11 +4,11 @@
 // engine's pair order (by storage slot) with the ids of the disks, which is not sorted by
 // (id_i, id_j), and rebuildPairs re-attaches the history only from a list sorted by (i, j).
 #include "helpers.h"
-#include "recorder.h"
-#include "scene_file.h"
-#include "setup.h"
-#include "snapshot_state.h"
-#include "stiffness.h"
+#include "runfile/recorder.h"
+#include "scene/scene_file.h"
+#include "engine/setup.h"
+#include "runfile/snapshot_state.h"
+#include "engine/stiffness.h"
 
 #include <gtest/gtest.h>
 

@@ -2,9 +2,9 @@
 // central finite difference of the elastic contact forces along u, with the tangential
 // springs advanced as the engine advances them (D += rate dt, the rate from the motion u).
 #include "helpers.h"
-#include "stiffness.h"
+#include "engine/stiffness.h"
 
-#include "contact_law.h"
+#include "engine/contact_law.h"
 
 #include <gtest/gtest.h>
 

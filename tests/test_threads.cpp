@@ -3,10 +3,10 @@
 // and the waiting threads' spin.
 #include "helpers.h"
 
-#include "parallel.h"
-#include "setup.h"
-#include "scene_file.h"
-#include "simulation.h"
+#include "engine/parallel.h"
+#include "engine/setup.h"
+#include "scene/scene_file.h"
+#include "engine/simulation.h"
 
 #include <gtest/gtest.h>
 

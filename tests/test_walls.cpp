@@ -1,6 +1,6 @@
 // Walls: a disk pressed by the force-controlled walls settles where kn delta = f0.
 #include "helpers.h"
-#include "observables.h"
+#include "engine/observables.h"
 
 #include <gtest/gtest.h>
 

@@ -1,9 +1,9 @@
 // The workbench's C++ parts: the ImGui input layer of the renderer (render/ui.h), the kept
 // scene of panel-only redraws, the token, the JPEG frames. The server, the page and the
 // browser are tested by tests/test_workbench_http.py and tests/test_workbench_browser.py.
-#include "jpeg.h"
-#include "renderer.h"
-#include "token.h"
+#include "workbench/jpeg.h"
+#include "render/renderer.h"
+#include "workbench/token.h"
 
 #include <gtest/gtest.h>
 #include <imgui.h>

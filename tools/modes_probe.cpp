@@ -18,18 +18,14 @@
 // by A u (A = --amp, default 1e-4 of the mean radius), and prints H(t), the projection of the
 // displacement on u and the lowest eigenvalue at the end.
 //
-// Build (no CMake target; links the libraries of a build dir, e.g. build-h8):
-//   c++ -O2 -std=c++20 -DFMT_SHARED -Iapp -Iengine -Irender -isystem /usr/include/eigen3 \
-//     -isystem /usr/include/hdf5/serial tools/modes_probe.cpp -o build-h8/modes_probe \
-//     build-h8/app/libgrainscope_app.a build-h8/engine/libgrainscope_engine.a \
-//     -ltomlplusplus -lfmt -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5
-#include "recorder.h"
-#include "run_file.h"
-#include "scene_file.h"
-#include "snapshot_state.h"
-#include "stiffness.h"
-#include "contact_law.h"
-#include "h5.h"
+// Built with the project (target grainscope_modes_probe, tools/CMakeLists.txt): build/tools/modes_probe.
+#include "runfile/recorder.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "runfile/snapshot_state.h"
+#include "engine/stiffness.h"
+#include "engine/contact_law.h"
+#include "runfile/h5.h"
 
 #include <Eigen/Dense>
 
@@ -421,7 +417,7 @@ int main(int argc, char** argv) {
     const double frms = residualForce(sim, fmax, fmean);
     std::printf("%s step %lld: t = %.6g, phase %lld, mu = %g, kn = %g, kt = %g, N = %d, contacts %d (sliding %d), "
                 "ekin %.3g, f_y/f0 = %.4g\n",
-                file.c_str(), step, d.t, d.phase, sim.drive().mu, scene.contact.kn, scene.contact.kt, (int)n, nc, ns,
+                file.c_str(), step, d.t, static_cast<long long>(d.phase), sim.drive().mu, scene.contact.kn, scene.contact.kt, (int)n, nc, ns,
                 sim.kineticEnergy(), d.f_y / scene.walls.f0);
     std::printf("  residual elastic force per disk: rms %.3g, max %.3g (mean contact Fn %.3g)\n", frms, fmax, fmean);
 

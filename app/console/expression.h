@@ -4,7 +4,7 @@
 // with a NaN side is 0 (false).
 #pragma once
 
-#include "observables.h"
+#include "engine/observables.h"
 
 #include <memory>
 #include <stdexcept>

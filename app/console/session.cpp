@@ -1,13 +1,13 @@
 #include "session.h"
 #include "session_internal.h"
 
-#include "checkpoint.h"
-#include "h5.h"
-#include "param_changes.h"
-#include "run_file.h"
-#include "runner.h"
-#include "scene_file.h"
-#include "setup.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
+#include "scene/param_changes.h"
+#include "runfile/run_file.h"
+#include "engine/runner.h"
+#include "scene/scene_file.h"
+#include "engine/setup.h"
 
 #include <fmt/format.h>
 

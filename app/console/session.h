@@ -12,13 +12,13 @@
 #pragma once
 
 #include "expression.h"
-#include "frame.h"
-#include "frames.h"
-#include "params.h"
-#include "precursors.h"
-#include "recorder.h"
-#include "simulation.h"
-#include "views.h"
+#include "render/frame.h"
+#include "film/frames.h"
+#include "engine/params.h"
+#include "engine/precursors.h"
+#include "runfile/recorder.h"
+#include "engine/simulation.h"
+#include "render/views.h"
 
 #include <nlohmann/json.hpp>
 

@@ -5,9 +5,9 @@
 
 #include "session.h"
 
-#include "movie.h"
-#include "renderer.h"
-#include "views.h"
+#include "render/movie.h"
+#include "render/renderer.h"
+#include "render/views.h"
 
 #include <fmt/format.h>
 

@@ -1,9 +1,9 @@
 // The looking commands: show, get, events, contacts near, grain.
 #include "session_internal.h"
 
-#include "h5.h"
-#include "observables.h"
-#include "recorder.h"
+#include "runfile/h5.h"
+#include "engine/observables.h"
+#include "runfile/recorder.h"
 
 #include <algorithm>
 #include <cmath>

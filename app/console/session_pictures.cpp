@@ -1,9 +1,9 @@
 // The pictures: view, zoom, snap, record.
 #include "session_internal.h"
 
-#include "frames.h"
-#include "png.h"
-#include "recorder.h"
+#include "film/frames.h"
+#include "render/png.h"
+#include "runfile/recorder.h"
 
 #include <algorithm>
 

@@ -1,11 +1,11 @@
 // Time travel and changes: mark, rewind, save, next / prev / goto, set.
 #include "session_internal.h"
 
-#include "checkpoint.h"
-#include "h5.h"
-#include "param_changes.h"
-#include "scene_file.h"
-#include "snapshot_state.h"
+#include "runfile/checkpoint.h"
+#include "runfile/h5.h"
+#include "scene/param_changes.h"
+#include "scene/scene_file.h"
+#include "runfile/snapshot_state.h"
 
 #include <toml++/toml.h>
 

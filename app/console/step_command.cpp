@@ -1,6 +1,6 @@
 #include "step_command.h"
 
-#include "commands.h"
+#include "commands/commands.h"
 #include "session.h"
 
 #include <editline/readline.h>

@@ -10,8 +10,8 @@
 // Everything here is guarded by `m`; the condition variables wake each side.
 #pragma once
 
-#include "frame.h"
-#include "ui.h"
+#include "render/frame.h"
+#include "render/ui.h"
 
 #include <nlohmann/json.hpp>
 

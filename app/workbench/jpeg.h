@@ -1,7 +1,7 @@
 // Frames for the browser: RGBA images as JPEG (libjpeg-turbo through Debian's libjpeg-dev).
 #pragma once
 
-#include "image.h"
+#include "render/image.h"
 
 #include <string>
 

@@ -1,7 +1,7 @@
 #include "panels.h"
 
-#include "observables.h"
-#include "views.h"
+#include "engine/observables.h"
+#include "render/views.h"
 
 #include <fmt/format.h>
 #include <imgui.h>

@@ -6,7 +6,7 @@
 #pragma once
 
 #include "hub.h"
-#include "renderer.h"
+#include "render/renderer.h"
 
 #include <string>
 

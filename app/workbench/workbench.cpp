@@ -1,13 +1,13 @@
 // `grainscope workbench`: opening, the session thread, the render thread, shutdown.
 #include "workbench.h"
 
-#include "commands.h"
+#include "commands/commands.h"
 #include "hub.h"
 #include "jpeg.h"
 #include "panels.h"
-#include "renderer.h"
+#include "render/renderer.h"
 #include "server.h"
-#include "session.h"
+#include "console/session.h"
 #include "token.h"
 
 #include <fmt/format.h>

@@ -17,16 +17,16 @@ find_path(GRAINSCOPE_TOMLPP_INCLUDE toml++/toml.h REQUIRED)
 #   TOML_UNREACHABLE for code points such as U+0380 where the parser expects whitespace;
 #   gcc's code returns false, the right answer.
 # toml_fuzz_config.h turns toml++'s internal assertions off, as in Debian's library.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/app/scene_file.cpp ${CMAKE_SOURCE_DIR}/app/scene_reader.cpp
-  ${CMAKE_SOURCE_DIR}/app/scene_writer.cpp
+set_source_files_properties(${CMAKE_SOURCE_DIR}/app/scene/scene_file.cpp ${CMAKE_SOURCE_DIR}/app/scene/scene_reader.cpp
+  ${CMAKE_SOURCE_DIR}/app/scene/scene_writer.cpp
   PROPERTIES COMPILE_OPTIONS
   "-fno-sanitize=float-cast-overflow,unreachable;-include;${CMAKE_CURRENT_SOURCE_DIR}/toml_fuzz_config.h")
 
 foreach(_target fuzz_scene fuzz_setup)
   # The scene reader loads LAMMPS data files for packing_format = "lammps".
-  add_executable(${_target} ${_target}.cpp ${CMAKE_SOURCE_DIR}/app/scene_file.cpp
-                 ${CMAKE_SOURCE_DIR}/app/scene_reader.cpp ${CMAKE_SOURCE_DIR}/app/scene_writer.cpp ${CMAKE_SOURCE_DIR}/app/lammps_data.cpp)
-  target_include_directories(${_target} PRIVATE ${CMAKE_SOURCE_DIR}/app ${CMAKE_CURRENT_SOURCE_DIR}
+  add_executable(${_target} ${_target}.cpp ${CMAKE_SOURCE_DIR}/app/scene/scene_file.cpp
+                 ${CMAKE_SOURCE_DIR}/app/scene/scene_reader.cpp ${CMAKE_SOURCE_DIR}/app/scene/scene_writer.cpp ${CMAKE_SOURCE_DIR}/app/scene/lammps_data.cpp)
+  target_include_directories(${_target} PRIVATE ${CMAKE_BINARY_DIR}/include/scene ${CMAKE_CURRENT_SOURCE_DIR}
                              ${GRAINSCOPE_TOMLPP_INCLUDE})
   target_compile_definitions(${_target} PRIVATE TOML_HEADER_ONLY=1)
   target_link_libraries(${_target} PRIVATE grainscope_engine fmt::fmt)

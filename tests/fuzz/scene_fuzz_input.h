@@ -4,10 +4,10 @@
 // so a corpus file stays a valid scene) and then one override "section.key=value" a line.
 #pragma once
 
-#include "params.h"
-#include "scene_file.h"
-#include "setup.h"
-#include "simulation.h"
+#include "engine/params.h"
+#include "scene/scene_file.h"
+#include "engine/setup.h"
+#include "engine/simulation.h"
 
 #include <cstring>
 #include <string>

@@ -1,0 +1,358 @@
+#include "commands.h"
+
+#include "runfile/checkpoint.h"
+#include "runfile/file_lock.h"
+#include "runfile/h5.h"
+#include "runfile/h5_journal.h"
+#include "scene/param_changes.h"
+#include "film/frames.h"
+#include "progress.h"
+#include "film/render_observer.h"
+#include "runfile/recorder.h"
+#include "runfile/run_file.h"
+#include "engine/runner.h"
+#include "scene/scene_file.h"
+#include "engine/setup.h"
+#include "engine/simulation.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <cstdio>
+#include <filesystem>
+
+namespace gs {
+
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+std::atomic<long> g_first_signal_s{0}; // CLOCK_MONOTONIC seconds of the first signal
+
+long monotonicSeconds() {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts); // async-signal-safe
+    return static_cast<long>(ts.tv_sec);
+}
+
+// The first SIGINT/SIGTERM asks for a clean stop (checkpoint, close). A signal repeated
+// within 2 s is the same request delivered twice (timeout(1), a terminal's process group,
+// a batch system forwarding it) and is ignored; a later one ends the process at once.
+extern "C" void onSignal(int sig) {
+    if (g_interrupt.load()) {
+        if (monotonicSeconds() - g_first_signal_s.load() < 2) return;
+        std::signal(sig, SIG_DFL);
+        std::raise(sig);
+    }
+    g_first_signal_s.store(monotonicSeconds());
+    g_interrupt.store(true);
+}
+
+void installSignalHandlers() {
+    g_interrupt.store(false);
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+}
+
+void printError(const std::string& msg) { std::fprintf(stderr, "grainscope: %s\n", msg.c_str()); }
+
+// "file: message", unless the message names the file first already.
+std::string aboutFile(const std::string& file, const std::string& msg) {
+    return msg.rfind(file, 0) == 0 ? msg : file + ": " + msg;
+}
+
+// Runs sim to its end (or until/interrupt), recording into rec.
+void printProfile(const Simulation& sim, double wall) {
+    const StepProfile& p = sim.profile();
+    const double total = p.predict + p.neighbors + p.forces + p.integrate + p.checks;
+    auto pct = [&](double v) { return total > 0 ? 100.0 * v / total : 0.0; };
+    std::fprintf(stderr,
+                 "profile: %lld steps in %.2f s (%.0f steps/s, %.3g particle-steps/s, %.1f ns per particle-step, "
+                 "%d thread%s)\n"
+                 "  predict %5.1f %%  neighbours %5.1f %% (%lld rebuilds)  forces %5.1f %% (pairs %.1f %%, per disk %.1f %%)  "
+                 "integrate %5.1f %%  checks %5.1f %%  outside the step %.1f %%\n",
+                 static_cast<long long>(p.steps), wall, p.steps / wall, p.steps * sim.state().particles.size() / wall,
+                 1e9 * wall / (static_cast<double>(p.steps) * sim.state().particles.size()), sim.threads(),
+                 sim.threads() == 1 ? "" : "s", pct(p.predict), pct(p.neighbors),
+                 static_cast<long long>(sim.state().pairs.rebuilds), pct(p.forces), pct(p.pairs), pct(p.forces - p.pairs),
+                 pct(p.integrate), pct(p.checks), wall > 0 ? 100.0 * (wall - total) / wall : 0.0);
+}
+
+// The films of a resumed run go beside the earlier ones, never over them: BASE-resumeN, with
+// N the first from 1 for which nothing named BASE-resumeN-* exists yet in BASE's directory.
+std::string resumedFilmBase(const std::string& base) {
+    namespace fs = std::filesystem;
+    const fs::path b(base);
+    const fs::path dir = b.has_parent_path() ? b.parent_path() : fs::path(".");
+    const std::string stem = b.filename().string();
+    for (int n = 1;; ++n) {
+        const std::string prefix = fmt::format("{}-resume{}-", stem, n);
+        bool taken = false;
+        std::error_code ec;
+        for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+            if (it->path().filename().string().rfind(prefix, 0) == 0) {
+                taken = true;
+                break;
+            }
+        if (!taken) return fmt::format("{}-resume{}", base, n);
+    }
+}
+
+int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh, bool profile) {
+    installSignalHandlers();
+    control.interrupt = &g_interrupt;
+    Progress progress(stderr, isatty(fileno(stderr)) != 0);
+    std::vector<Observer*> observers{&rec};
+    if (!quiet) observers.push_back(&progress);
+    // The renderer films beside the engine ([render]); a failure to start it is bad input.
+    std::unique_ptr<RenderObserver> film;
+    if (!sim.params().render.views.empty()) {
+        std::string base = rec.path();
+        if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
+        if (!fresh) base = resumedFilmBase(base); // the earlier segments' films stay as they are
+        try {
+            film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt());
+            if (!fresh) film->setContext(contextFromFile(rec.file(), sim.params(), sim.state().time));
+        } catch (const std::exception& e) {
+            printError(fmt::format("render: {} (turn filming off with --set render.views=[])", e.what()));
+            return kExitUsage;
+        }
+        observers.push_back(film.get());
+    }
+    if (!quiet) {
+        std::fprintf(stderr, "grainscope: %s, N = %d, dt = %.4g (t_c/%.3g), writing %s\n", sim.params().name.c_str(),
+                     sim.state().particles.size(), sim.dt(), lightestPairContactTime(sim.params()) / sim.dt(),
+                     rec.path().c_str());
+        for (const auto& w : sceneWarnings(sim.params())) std::fprintf(stderr, "grainscope: %s\n", w.c_str());
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+    StopReason why;
+    try {
+        rec.beginSegment(sim);
+        if (fresh) {
+            sampleNow(sim, {&rec});
+            rec.writeCheckpoint(sim);
+        }
+        why = run(sim, observers, control);
+        if (why == StopReason::Done) rec.drain(/*close_event=*/true);
+        progress.finish();
+        if (film) film->finish(quiet);
+        if (profile) printProfile(sim, wall());
+        rec.writeSnapshot(sim);
+        rec.writeCheckpoint(sim);
+        if (why != StopReason::Done) rec.drain(/*close_event=*/false);
+        rec.finishSegment(sim, why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted");
+    } catch (const NumericalError& e) {
+        progress.finish();
+        if (film) film->finish(quiet); // the film up to the failure
+        printError(e.what());
+        try {
+            rec.drain(/*close_event=*/false);
+            rec.finishSegment(sim, "numerical failure");
+            printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
+        } catch (const h5::H5Error& w) {
+            h5::stopCommits();
+            printError(fmt::format("{}: cannot write the run file: {}; it keeps everything up to its last checkpoint",
+                                   rec.path(), w.what()));
+        }
+        return kExitNumerical;
+    } catch (const h5::H5Error& e) {
+        // A full disk or another write error: write nothing more. The file stays as of its
+        // last whole commit (h5_journal.h), and resume cuts it back to its checkpoint.
+        h5::stopCommits();
+        progress.finish();
+        if (film) film->finish(quiet);
+        if (!e.ioError()) { // HDF5 found the file inconsistent: damaged under our feet
+            printError(fmt::format("{} is damaged: {}; nothing more was written to it", rec.path(), e.what()));
+            return kExitUsage;
+        }
+        printError(fmt::format("{}: cannot write the run file at t = {:.6g}: {}", rec.path(), sim.state().time,
+                               e.what()));
+        printError(rec.hasCheckpoint()
+                       ? fmt::format("{} keeps everything up to its last checkpoint (t = {:.6g}); once the cause is "
+                                     "mended (for a full disk, free some space), continue with `grainscope resume {}`",
+                                     rec.path(), rec.lastCheckpointTime(), rec.path())
+                       : fmt::format("{} holds no checkpoint yet; start the run again once the cause is mended",
+                                     rec.path()));
+        return kExitNumerical;
+    }
+    if (why == StopReason::Interrupted) {
+        printError(fmt::format("interrupted at t = {:.6g} (step {}): checkpoint written to {}; continue with "
+                               "`grainscope resume {}`",
+                               sim.state().time, sim.state().step, rec.path(), rec.path()));
+        return kExitInterrupted;
+    }
+    return kExitOk;
+}
+
+} // namespace
+
+int runCommand(const RunOptions& o) {
+    SceneParams scene;
+    State initial;
+    try {
+        std::vector<Override> overrides;
+        for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
+        scene = loadScene(o.scene, overrides);
+        initial = makeInitialState(scene);
+    } catch (const SceneError& e) {
+        printError(e.what());
+        return kExitUsage;
+    } catch (const SetupError& e) {
+        printError(fmt::format("{}: {}", o.scene, e.what()));
+        return kExitUsage;
+    }
+    std::string out = o.output;
+    namespace fs = std::filesystem;
+    if (out.empty()) {
+        out = "runs/" + scene.name + ".h5";
+        std::error_code ec;
+        fs::create_directories("runs", ec);
+    }
+    const fs::path parent = fs::path(out).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent)) {
+        printError(fmt::format("-o {}: the directory {} does not exist", out, parent.string()));
+        return kExitUsage;
+    }
+    if (fs::exists(out) && !o.force) {
+        printError(fmt::format("-o {}: the file exists; pass --force to overwrite it, or choose another name", out));
+        return kExitUsage;
+    }
+    h5::silenceErrors();
+    h5::setDurableCommits(o.durable);
+    std::unique_ptr<Recorder> rec;
+    try {
+        rec = Recorder::create(out, scene);
+    } catch (const LockError& e) {
+        printError(fmt::format("-o {}", e.what()));
+        return kExitUsage;
+    } catch (const h5::H5Error& e) {
+        printError(fmt::format("-o {}: cannot write the run file ({})", out, e.what()));
+        return kExitUsage;
+    }
+    rec->checkpoint_every = o.checkpoint_every;
+    int code;
+    {
+        // While filming, the render thread keeps render.threads cores busy (docs/performance.md).
+        Simulation sim(scene, std::move(initial), /*forces_valid=*/false,
+                       scene.render.views.empty() ? 0 : scene.render.threads);
+        RunControl control;
+        control.until = o.until;
+        code = execute(sim, *rec, control, o.quiet, /*fresh=*/true, o.profile);
+    }
+    rec.reset();
+    if (code == kExitOk && !o.quiet) std::fputs(runSummary(out, false).c_str(), stdout);
+    return code;
+}
+
+int resumeCommand(const ResumeOptions& o) {
+    h5::silenceErrors();
+    h5::setDurableCommits(o.durable);
+    std::unique_ptr<Recorder> rec;
+    SceneParams scene, changed;
+    State st;
+    CheckpointInfo info;
+    try {
+        checkRunFilePath(o.file);
+        rec = Recorder::open(o.file);
+        scene = parseStoredScene(readSceneText(rec->file(), o.file), o.file + ":/scene");
+        // --set: what may change mid-run, from the checkpoint on (the recorder and /scene
+        // take the new values; the simulation derives them from the old, see setParams).
+        changed = scene;
+        if (!o.sets.empty()) {
+            std::vector<Override> overrides;
+            for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
+            changed = changedScene(scene, overrides, "--set");
+        }
+        st = readCheckpoint(rec->file(), &info);
+        checkCheckpointFitsScene(st, scene, o.file);
+        checkAppendable(rec->file(), o.file);
+        // Only once the file is known to be whole: HDF5 itself can crash on some damaged links.
+        rec->setScene(changed);
+        rec->restoreTrigger(h5::openGroup(rec->file(), newestCheckpoint(rec->file())));
+    } catch (const LockError& e) {
+        printError(fmt::format("cannot resume: {}", e.what()));
+        return kExitUsage;
+    } catch (const h5::H5Error& e) {
+        printError(fmt::format("cannot resume: {}", aboutFile(o.file, e.what())));
+        return kExitUsage;
+    } catch (const SceneError& e) {
+        printError(fmt::format("cannot resume: {}", e.what()));
+        return kExitUsage;
+    }
+    if (o.until <= st.time) {
+        printError(fmt::format("--until {}: the checkpoint is already at t = {}; give a later time", o.until, st.time));
+        return kExitUsage;
+    }
+    // A run killed after its last checkpoint but before it closed the file (final snapshot,
+    // last_stop) is finished by resume; one that closed cleanly has nothing left.
+    bool done = st.protocol.done;
+    if (done && !o.sets.empty()) { // a larger stop_strain, max_time or duration lets it go on
+        Simulation probe(scene, st, /*forces_valid=*/true);
+        probe.setParams(changed);
+        done = probe.done();
+    }
+    if (done && h5::hasAttr(rec->file(), "last_stop")) {
+        printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume (--set "
+                               "load.stop_strain, load.max_time or run.duration further to go on)",
+                               o.file, st.time));
+        return kExitUsage;
+    }
+    rec->checkpoint_every = o.checkpoint_every;
+    try {
+        rec->rollBack(info, st.step, st.time);
+        if (!o.sets.empty()) rec->updateScene(changed);
+    } catch (const h5::H5Error& e) {
+        h5::stopCommits();
+        printError(fmt::format("{}: cannot cut the file back to its checkpoint at t = {:.6g}: {}", o.file, st.time,
+                               e.what()));
+        return e.ioError() ? kExitNumerical : kExitUsage;
+    }
+    int code;
+    {
+        Simulation sim(scene, std::move(st), /*forces_valid=*/true,
+                       scene.render.views.empty() ? 0 : scene.render.threads);
+        if (!o.sets.empty()) {
+            const Real dt0 = sim.dt();
+            sim.setParams(changed);
+            if (!o.quiet)
+                std::fprintf(stderr, "grainscope: --set %s from t = %.6g on%s\n", fmt::format("{}", fmt::join(o.sets, ", ")).c_str(),
+                             sim.state().time,
+                             sim.dt() != dt0 ? fmt::format(" (dt {:.6g} -> {:.6g})", dt0, sim.dt()).c_str() : "");
+        }
+        RunControl control;
+        control.until = o.until;
+        code = execute(sim, *rec, control, o.quiet, /*fresh=*/false, o.profile);
+    }
+    rec.reset();
+    if (code == kExitOk && !o.quiet) std::fputs(runSummary(o.file, false).c_str(), stdout);
+    return code;
+}
+
+int infoCommand(const InfoOptions& o) {
+    h5::silenceErrors();
+    try {
+        std::fputs(runSummary(o.file, o.json).c_str(), stdout);
+        if (o.verify) {
+            h5::Handle f = openRunFile(o.file);
+            verifyFile(f, o.file, /*with_snapshots=*/true);
+            if (!o.json) std::printf("  verified: every dataset and attribute reads back and every checksum matches\n");
+        }
+    } catch (const h5::H5Error& e) {
+        printError(aboutFile(o.file, e.what()));
+        return kExitUsage;
+    } catch (const SceneError& e) {
+        printError(e.what());
+        return kExitUsage;
+    } catch (const std::exception& e) { // e.g. std::bad_alloc on a size field gone wild
+        printError(fmt::format("{}: the file is damaged ({})", o.file, e.what()));
+        return kExitUsage;
+    }
+    return kExitOk;
+}
+
+} // namespace gs

@@ -1,0 +1,313 @@
+// `grainscope events`: the precursor table rebuilt offline (events_command.h).
+#include "events_command.h"
+
+#include "commands.h"
+#include "runfile/file_lock.h"
+#include "runfile/recorder.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace gs {
+
+namespace {
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string jsonNum(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
+
+std::string jsonString(const std::string& s) {
+    std::string o = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') o += '\\', o += c;
+        else if (c == '\n') o += "\\n";
+        else if (static_cast<unsigned char>(c) < 0x20) o += fmt::format("\\u{:04x}", c);
+        else o += c;
+    }
+    return o + "\"";
+}
+
+// A number for the text list: "n/a" where there is none (no stiffness or t-test recorded).
+std::string cell(double v, const char* spec) {
+    return std::isfinite(v) ? fmt::format(fmt::runtime(spec), v) : "n/a";
+}
+
+bool sameValue(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
+
+void printError(const std::string& msg) { std::fprintf(stderr, "grainscope: %s\n", msg.c_str()); }
+
+std::string aboutFile(const std::string& file, const std::string& msg) {
+    return msg.find(file) != std::string::npos ? msg : file + ": " + msg;
+}
+
+// What the rebuild reads from the file.
+struct Rebuild {
+    PrecursorParams params;
+    std::vector<PrecursorRow> rows;
+    std::optional<std::vector<Precursor>> online;
+    bool failure = false;
+    std::string last_stop; // "" while running or after a kill
+    std::vector<std::string> notes;
+};
+
+std::vector<double> column(hid_t f, const std::string& name, bool required, const std::string& why) {
+    const std::string full = "series/" + name;
+    if (!h5::exists(f, full)) {
+        if (required) throw h5::H5Error(fmt::format("/{} is not recorded: {}", full, why));
+        return {};
+    }
+    try {
+        return h5::readDoubles(f, full);
+    } catch (const h5::H5Error& e) {
+        throw h5::H5Error(fmt::format("/{} cannot be read: {}", full, e.what()));
+    }
+}
+
+Rebuild readRebuild(const std::string& path, const std::vector<Override>& overrides) {
+    Rebuild r;
+    h5::Handle f = openRunFile(path);
+    const SceneParams scene = parseStoredScene(readSceneText(f, path), path + ":/scene", overrides);
+    if (scene.type != SceneType::Biaxial)
+        throw h5::H5Error("a free scene has no loading: precursors are events of the loading of biaxial scenes");
+    r.params.threshold = scene.events.threshold;
+    r.params.recovery = scene.events.recovery;
+    r.params.window = scene.events.window;
+    PrecursorDetector check(r.params); // throws std::invalid_argument for parameters out of range
+
+    const char* why = "the rebuild needs the loading rows' t, phase and M_s";
+    auto t = column(f, "t", true, why), phase = column(f, "phase", true, why), ms = column(f, "sliding", true, why);
+    auto fo = column(f, "f_over_f0", false, ""), ekin = column(f, "ekin", false, "");
+    auto stiff = column(f, "stiffness", false, ""), tt = column(f, "ttest", false, "");
+    auto dense = column(f, "dense", false, "");
+    if (fo.empty()) r.notes.push_back("/series/f_over_f0 is not recorded: f/f0 of the events is n/a");
+    if (ekin.empty()) r.notes.push_back("/series/ekin is not recorded: ekin_peak is n/a (the online detector had it)");
+    // A running grainscope may have flushed one column a row ahead of another.
+    std::size_t n = std::min({t.size(), phase.size(), ms.size()});
+    for (const auto* v : {&fo, &ekin, &stiff, &tt, &dense})
+        if (!v->empty()) n = std::min(n, v->size());
+    auto at = [&](const std::vector<double>& v, std::size_t k) { return v.empty() ? kNaN : v[k]; };
+
+    double t_fail = kNaN;
+    if (h5::exists(f, "events/failure")) {
+        h5::Handle g = h5::openGroup(f, "events/failure");
+        if (h5::hasAttr(g, "t")) t_fail = h5::getAttrDouble(g, "t");
+        r.failure = true;
+    }
+    // The rows the online detector was fed: regular rows of the loading before failure.
+    for (std::size_t k = 0; k < n; ++k) {
+        if (phase[k] != 2 || (!dense.empty() && dense[k] != 0)) continue;
+        if (std::isfinite(t_fail) && !(t[k] < t_fail)) continue;
+        r.rows.push_back({t[k], at(fo, k), ms[k], at(ekin, k), at(stiff, k), at(tt, k)});
+    }
+    r.online = readPrecursorTable(f);
+    r.last_stop = h5::hasAttr(f, "last_stop") ? h5::getAttrString(f, "last_stop") : "";
+    return r;
+}
+
+// Replaces /events/precursors by `events` (the caller holds the lock).
+void writeTable(const std::string& path, const std::vector<Precursor>& events, const PrecursorParams& p) {
+    h5::Handle f = h5::openFile(path, /*writable=*/true);
+    h5::Handle ev = h5::openOrCreateGroup(f, "events");
+    if (h5::exists(ev, "precursors")) h5::remove(ev, "precursors");
+    h5::Handle g = h5::openOrCreateGroup(ev, "precursors");
+    {
+        h5::Series table(g, precursorColumns());
+        for (const Precursor& e : events) table.append(precursorRow(e));
+    }
+    // Which parameters made this table (/scene keeps those of the run).
+    h5::setAttr(g, "rebuilt_offline", std::int64_t(1));
+    h5::setAttr(g, "threshold", p.threshold);
+    h5::setAttr(g, "recovery", p.recovery);
+    h5::setAttr(g, "window", p.window);
+    h5::flush(f);
+}
+
+} // namespace
+
+std::optional<std::vector<Precursor>> readPrecursorTable(hid_t file) {
+    if (!h5::exists(file, "events/precursors")) return std::nullopt;
+    h5::Handle g = h5::openGroup(file, "events/precursors");
+    const auto& names = precursorColumns();
+    std::vector<std::vector<double>> cols(names.size());
+    std::size_t rows = std::numeric_limits<std::size_t>::max();
+    bool any = false;
+    for (std::size_t c = 0; c < names.size(); ++c) {
+        if (!h5::exists(g, names[c])) continue;
+        try {
+            cols[c] = h5::readDoubles(g, names[c]);
+        } catch (const h5::H5Error& e) {
+            throw h5::H5Error(fmt::format("/events/precursors/{} cannot be read: {}", names[c], e.what()));
+        }
+        rows = std::min(rows, cols[c].size()); // a writer may have flushed one column a row ahead
+        any = true;
+    }
+    std::vector<Precursor> out;
+    if (!any) return out;
+    for (std::size_t k = 0; k < rows; ++k) {
+        std::vector<double> v(names.size(), kNaN);
+        for (std::size_t c = 0; c < names.size(); ++c)
+            if (!cols[c].empty()) v[c] = cols[c][k];
+        if (cols.back().empty()) v.back() = 1; // no `complete` column: every event closed
+        out.push_back(precursorFromRow(v));
+    }
+    return out;
+}
+
+std::string precursorListText(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent) {
+    std::string o = fmt::format("{}{:>3}  {:>10} {:>10} {:>10}  {:>8}  {:>15}  {:>6}  {:>10}  {:>10}  {:>9}\n", indent, "K",
+                                "t_start", "t_min", "t_end", "f/f0", "M_s before→min", "drop", "ekin_peak",
+                                "stiff_min", "ttest_max");
+    for (std::size_t k = 0; k < events.size(); ++k) {
+        const Precursor& p = events[k];
+        const std::string ms = cell(p.sliding_before, "{:g}") + " → " + cell(p.sliding_min, "{:g}");
+        o += fmt::format("{}{:>3}  {:>10} {:>10} {:>10}  {:>8}  {:>15}  {:>5}%  {:>10}  {:>10}  {:>9}{}\n", indent, k,
+                         cell(p.t_start, "{:.6g}"), cell(p.t_min, "{:.6g}"), cell(p.t_end, "{:.6g}"),
+                         cell(p.f_over_f0, "{:.5f}"), ms, cell(100 * p.drop_fraction, "{:.1f}"),
+                         cell(p.ekin_peak, "{:.3g}"), cell(p.stiffness_min, "{:.3g}"), cell(p.ttest_max, "{:.3g}"),
+                         p.complete ? "" : failure_reached ? "  (into failure)" : "  (open)");
+    }
+    return o;
+}
+
+std::string precursorListJson(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent) {
+    if (events.empty()) return "[]";
+    std::string o = "[";
+    for (std::size_t k = 0; k < events.size(); ++k) {
+        const Precursor& p = events[k];
+        o += fmt::format(
+            "{}\n{}  {{\"k\": {}, \"t_start\": {}, \"t_min\": {}, \"t_end\": {}, \"f_over_f0\": {}, "
+            "\"sliding_before\": {}, \"sliding_min\": {}, \"sliding_max_before\": {}, \"drop_fraction\": {}, "
+            "\"ekin_peak\": {}, \"t_ekin_peak\": {}, \"stiffness_min\": {}, \"ttest_max\": {}, \"complete\": {}, "
+            "\"into_failure\": {}}}",
+            k ? "," : "", indent, k, jsonNum(p.t_start), jsonNum(p.t_min), jsonNum(p.t_end), jsonNum(p.f_over_f0),
+            jsonNum(p.sliding_before), jsonNum(p.sliding_min), jsonNum(p.sliding_max_before), jsonNum(p.drop_fraction),
+            jsonNum(p.ekin_peak), jsonNum(p.t_ekin_peak), jsonNum(p.stiffness_min), jsonNum(p.ttest_max),
+            p.complete ? "true" : "false", !p.complete && failure_reached ? "true" : "false");
+    }
+    return o + "\n" + indent + "]";
+}
+
+int eventsCommand(const EventsOptions& o) {
+    h5::silenceErrors();
+    const std::string& path = o.file;
+    try {
+        std::vector<Override> overrides;
+        for (const std::string& s : o.sets) {
+            Override ov = parseOverride(s);
+            if (ov.section != "events" || (ov.key != "threshold" && ov.key != "recovery" && ov.key != "window"))
+                throw SceneError(fmt::format("--set {}: events rebuilds the table with other [events] parameters only "
+                                             "(events.threshold, events.recovery, events.window)",
+                                             s));
+            overrides.push_back(std::move(ov));
+        }
+        // A writer holds the lock from before it reads to after it has written: no run or
+        // resume can append rows or events in between.
+        FileLock lock;
+        if (o.write) {
+            checkRunFilePath(path);
+            lock = FileLock::acquire(path, /*create=*/false);
+        }
+        Rebuild r = readRebuild(path, overrides);
+        if (o.write && r.last_stop != "done")
+            throw h5::H5Error(fmt::format(
+                "the run has not reached its end (last stop: {}): resume would continue the online table; finish it "
+                "with grainscope resume {}, or look without writing (--dry-run)",
+                r.last_stop.empty() ? "none: running, or killed" : r.last_stop, path));
+        const std::vector<Precursor> events = detectPrecursors(r.rows, r.params);
+
+        // The comparison, row by row and bit for bit (NaN equals NaN).
+        std::vector<std::string> diffs;
+        bool identical = false;
+        if (r.online) {
+            const auto& on = *r.online;
+            const auto& names = precursorColumns();
+            for (std::size_t k = 0; k < std::min(on.size(), events.size()); ++k) {
+                const auto a = precursorRow(on[k]), b = precursorRow(events[k]);
+                for (std::size_t c = 0; c < names.size(); ++c)
+                    if (!sameValue(a[c], b[c]))
+                        diffs.push_back(fmt::format("event {}: {} online {:.17g}, rebuilt {:.17g}", k, names[c], a[c], b[c]));
+            }
+            for (std::size_t k = events.size(); k < on.size(); ++k)
+                diffs.push_back(fmt::format("event {} (t_start = {:.6g}) is only in the online table", k, on[k].t_start));
+            for (std::size_t k = on.size(); k < events.size(); ++k)
+                diffs.push_back(fmt::format("event {} (t_start = {:.6g}) is only in the rebuilt table{}", k,
+                                            events[k].t_start,
+                                            !events[k].complete && r.last_stop != "done"
+                                                ? " (still open at the last row: the run has not reached its end)"
+                                                : ""));
+            identical = diffs.empty();
+        }
+        bool written = false;
+        if (o.write) {
+            writeTable(path, events, r.params);
+            written = true;
+        }
+
+        std::ostringstream out;
+        const std::string online_n = r.online ? std::to_string(r.online->size()) : "null";
+        if (o.json) {
+            out << "{\n  \"file\": " << jsonString(path) << ",\n  \"threshold\": " << jsonNum(r.params.threshold)
+                << ",\n  \"recovery\": " << jsonNum(r.params.recovery) << ",\n  \"window\": " << jsonNum(r.params.window)
+                << ",\n  \"rows\": " << r.rows.size() << ",\n  \"events\": " << events.size()
+                << ",\n  \"precursors\": " << precursorListJson(events, r.failure, "  ")
+                << ",\n  \"online_events\": " << online_n << ",\n  \"identical\": " << (identical ? "true" : "false")
+                << ",\n  \"differences\": [";
+            for (std::size_t k = 0; k < diffs.size(); ++k) out << (k ? ", " : "") << jsonString(diffs[k]);
+            out << "],\n  \"notes\": [";
+            for (std::size_t k = 0; k < r.notes.size(); ++k) out << (k ? ", " : "") << jsonString(r.notes[k]);
+            out << "],\n  \"written\": " << (written ? "true" : "false") << "\n}\n";
+        } else {
+            out << fmt::format("{}: {} precursor{} from {} regular loading rows{} (threshold = {:g}, recovery = {:g}, "
+                               "window = {:g})\n",
+                               path, events.size(), events.size() == 1 ? "" : "s", r.rows.size(),
+                               r.failure ? " before failure" : "", r.params.threshold, r.params.recovery,
+                               r.params.window);
+            for (const std::string& n : r.notes) out << "  note: " << n << "\n";
+            if (!events.empty()) out << precursorListText(events, r.failure, "  ");
+            if (!r.online)
+                out << "  the file has no online table (/events/precursors): nothing to compare with\n";
+            else if (identical)
+                out << fmt::format("  identical to the online table ({} events)\n", events.size());
+            else {
+                out << fmt::format("  differs from the online table ({} events online, {} rebuilt):\n", r.online->size(),
+                                   events.size());
+                const std::size_t shown = std::min<std::size_t>(diffs.size(), 20);
+                for (std::size_t k = 0; k < shown; ++k) out << "    " << diffs[k] << "\n";
+                if (diffs.size() > shown) out << fmt::format("    ... and {} more differences\n", diffs.size() - shown);
+            }
+            out << (written ? fmt::format("  written to {}:/events/precursors\n", path)
+                            : fmt::format("  dry run: {} is unchanged\n", path));
+        }
+        std::fputs(out.str().c_str(), stdout);
+        std::fflush(stdout);
+    } catch (const LockError& e) {
+        printError(aboutFile(path, fmt::format("{}; events writes the file only when no run or resume is writing it "
+                                               "(--dry-run reads it anyway)",
+                                               e.what())));
+        return kExitUsage;
+    } catch (const h5::H5Error& e) {
+        printError(aboutFile(path, e.what()));
+        return kExitUsage;
+    } catch (const SceneError& e) {
+        printError(aboutFile(path, e.what()));
+        return kExitUsage;
+    } catch (const std::invalid_argument& e) { // parameters out of the detector's range
+        printError(aboutFile(path, e.what()));
+        return kExitUsage;
+    } catch (const std::exception& e) {
+        printError(fmt::format("{}: the file is damaged ({})", path, e.what()));
+        return kExitUsage;
+    }
+    return kExitOk;
+}
+
+} // namespace gs

@@ -1,0 +1,55 @@
+// `grainscope events`: the precursor table (/events/precursors) rebuilt offline from a run
+// file's series, compared with the table the run recorded online, and written back. Also the
+// pieces `info` shares with it: reading the table and printing it.
+#pragma once
+
+#include "runfile/h5.h"
+#include "engine/precursors.h"
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gs {
+
+struct EventsOptions {
+    std::string file;
+    std::vector<std::string> sets; // section.key=value, applied on top of the file's /scene
+    bool write = true;             // replace /events/precursors with the rebuilt table (--dry-run: false)
+    bool json = false;
+};
+
+// Rebuilds the table from the regular loading rows before failure (phase == 2, dense == 0 or
+// no dense column, t < /events/failure's t) with the scene's [events] threshold, recovery and
+// window (overrides on top), prints it and whether it equals the online table row by row
+// (exactly, bit for bit), and with `write` replaces /events/precursors by it (under the
+// file's lock). Exit codes: 0 done, 2 bad file, bad override, or a file that a running
+// grainscope is writing (the message names the file).
+int eventsCommand(const EventsOptions& o);
+
+// --help text of `grainscope events`, for main.cpp (CLI11):
+//   app.add_subcommand("events", kEventsHelp)
+//   positional  FILE.h5            "the run file"
+//   --set k=v   (repeatable)       "override a [events] parameter for the rebuild, e.g. --set events.threshold=0.05"
+//   --dry-run                      "print the rebuilt events and the comparison; leave the file as it is"
+//   --json                         "print JSON instead of text"
+inline constexpr const char* kEventsHelp =
+    "Rebuild the precursor table of a run file offline from its series (regular loading rows before "
+    "failure) with the scene's [events] parameters (threshold, recovery, window; --set events.KEY=VALUE "
+    "overrides them), print the events and whether they equal the table recorded during the run, and "
+    "replace /events/precursors with the rebuilt table (not with --dry-run). Refused (exit 2) while a "
+    "grainscope run or resume is writing the file.";
+
+// /events/precursors as records: std::nullopt when the file has no such table. Columns a
+// table lacks read as NaN (`complete` as 1); throws h5::H5Error when one cannot be read.
+std::optional<std::vector<Precursor>> readPrecursorTable(hid_t file);
+
+// The list as `info` and `events` print it: a header and one line per event, each starting
+// with `indent`. failure_reached: an event left open is "(into failure)", else "(open)".
+std::string precursorListText(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent);
+// The list as a JSON array of objects (keys k, t_start, t_min, t_end, f_over_f0,
+// sliding_before, sliding_min, sliding_max_before, drop_fraction, ekin_peak, t_ekin_peak,
+// stiffness_min, ttest_max, complete, into_failure); `indent` precedes every line but the first.
+std::string precursorListJson(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent);
+
+} // namespace gs

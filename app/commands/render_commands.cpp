@@ -1,0 +1,250 @@
+// `grainscope render` and `grainscope movie`: pictures of a recorded run from its snapshots.
+#include "render_commands.h"
+
+#include "commands.h"
+#include "film/frames.h"
+#include "render/movie.h"
+#include "render/png.h"
+#include "render/renderer.h"
+#include "runfile/run_file.h"
+#include "scene/scene_file.h"
+#include "render/views.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace gs {
+
+namespace {
+
+struct SnapInfo {
+    std::string name;
+    std::int64_t step = 0;
+    double t = 0, f_over_f0 = 0;
+    int phase = 0;
+    bool dense = false;
+};
+
+std::vector<SnapInfo> listSnapshots(hid_t f, const SceneParams& scene) {
+    std::vector<SnapInfo> out;
+    if (!h5::exists(f, "snapshots")) return out;
+    h5::Handle g = h5::openGroup(f, "snapshots");
+    for (const std::string& name : h5::children(g)) {
+        if (name.size() != 10 || name.find_first_not_of("0123456789") != std::string::npos) continue;
+        h5::Handle s = h5::openGroup(g, name);
+        SnapInfo i;
+        i.name = name;
+        i.step = h5::getAttrInt(s, "step");
+        i.t = h5::getAttrDouble(s, "t");
+        i.f_over_f0 = scene.type == SceneType::Biaxial ? h5::getAttrDouble(s, "f_y") / scene.walls.f0 : 0;
+        i.phase = static_cast<int>(h5::getAttrInt(s, "phase"));
+        i.dense = h5::hasAttr(s, "dense") && h5::getAttrInt(s, "dense") != 0;
+        out.push_back(i);
+    }
+    std::sort(out.begin(), out.end(), [](const SnapInfo& a, const SnapInfo& b) { return a.step < b.step; });
+    return out;
+}
+
+std::string describe(const std::vector<SnapInfo>& s) {
+    if (s.empty()) return "it has no snapshots";
+    std::string list;
+    const std::size_t show = std::min<std::size_t>(s.size(), 12);
+    for (std::size_t k = 0; k < show; ++k) {
+        const SnapInfo& i = s[k * (s.size() - 1) / std::max<std::size_t>(1, show - 1)];
+        list += fmt::format("\n  step {} (t = {:.6g}{}{})", i.step, i.t,
+                            i.phase == 2 ? fmt::format(", f/f0 = {:.5g}", i.f_over_f0) : std::string(),
+                            i.dense ? ", dense" : "");
+    }
+    return fmt::format("it has {} snapshots, from step {} (t = {:.6g}) to step {} (t = {:.6g}){}{}", s.size(),
+                       s.front().step, s.front().t, s.back().step, s.back().t, s.size() > show ? ", among them:" : ":",
+                       list);
+}
+
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+render::RenderSettings settingsFrom(const PictureOptions& o) {
+    render::RenderSettings r;
+    if (!o.size.empty()) {
+        int w = 0, h = 0;
+        char x = 0, rest = 0;
+        if (std::sscanf(o.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 || h < 16 ||
+            w > 8192 || h > 8192 || w % 2 || h % 2)
+            throw UsageError(fmt::format("--size {}: expected WIDTHxHEIGHT with even sizes in 16 .. 8192, e.g. 1280x720",
+                                         o.size));
+        r.width = w;
+        r.height = h;
+    }
+    if (!o.zoom.empty()) {
+        double z[4];
+        char c1 = 0, c2 = 0, c3 = 0, rest = 0;
+        if (std::sscanf(o.zoom.c_str(), "%lf%c%lf%c%lf%c%lf%c", &z[0], &c1, &z[1], &c2, &z[2], &c3, &z[3], &rest) != 7 ||
+            c1 != ',' || c2 != ',' || c3 != ',' || !(z[2] > z[0]) || !(z[3] > z[1]))
+            throw UsageError(fmt::format("--zoom {}: expected x0,y0,x1,y1 (the packing's coordinates, y up) with "
+                                         "x1 > x0 and y1 > y0",
+                                         o.zoom));
+        r.has_zoom = true;
+        r.zx0 = z[0];
+        r.zy0 = z[1];
+        r.zx1 = z[2];
+        r.zy1 = z[3];
+    }
+    r.hud = !o.no_hud;
+    return r;
+}
+
+void checkOutput(const std::string& out, const char* ext) {
+    namespace fs = std::filesystem;
+    if (out.empty()) throw UsageError(fmt::format("-o is required: the {} file to write", ext));
+    if (fs::path(out).extension() != ext)
+        throw UsageError(fmt::format("-o {}: the file must end in {}", out, ext));
+    const fs::path parent = fs::path(out).parent_path();
+    if (!parent.empty() && !fs::is_directory(parent))
+        throw UsageError(fmt::format("-o {}: the directory {} does not exist", out, parent.string()));
+}
+
+template <class F>
+int guarded(const std::string& file, F&& body) {
+    h5::silenceErrors();
+    try {
+        return body();
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "grainscope: %s\n", e.what());
+        return kExitUsage;
+    } catch (const h5::H5Error& e) {
+        const std::string m = e.what();
+        std::fprintf(stderr, "grainscope: %s\n", m.rfind(file, 0) == 0 ? m.c_str() : (file + ": " + m).c_str());
+        return kExitUsage;
+    } catch (const SceneError& e) {
+        std::fprintf(stderr, "grainscope: %s\n", e.what());
+        return kExitUsage;
+    } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "grainscope: %s\n", e.what());
+        return kExitUsage;
+    } catch (const std::runtime_error& e) { // PNG, movie or GL failures name their path
+        std::fprintf(stderr, "grainscope: %s\n", e.what());
+        return kExitUsage;
+    }
+}
+
+} // namespace
+
+int renderCommand(const RenderOptions& o) {
+    return guarded(o.file, [&] {
+        // "mode": the lowest eigenvector of K stored by `grainscope modes`, drawn as arrows.
+        const bool mode = o.view == "mode";
+        const render::View view = mode ? render::View::Velocity : render::parseView(o.view);
+        checkOutput(o.output, ".png");
+        const bool by_step = o.has_step || o.step >= 0;
+        const int given = by_step + std::isfinite(o.time) + std::isfinite(o.load);
+        if (given != 1) throw UsageError("give exactly one of --step, --time and --load");
+        if (by_step && o.step < 0) throw UsageError(fmt::format("--step {}: a step is >= 0", o.step));
+        render::RenderSettings rs = settingsFrom(o);
+        h5::Handle f = openRunFile(o.file);
+        const SceneParams scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
+        const auto snaps = listSnapshots(f, scene);
+        if (snaps.empty())
+            throw UsageError(fmt::format("{} has no snapshots to draw (set output.snapshot_interval when running)", o.file));
+        const SnapInfo* best = nullptr;
+        double lo, hi, want;
+        auto key = [&](const SnapInfo& s) {
+            return by_step ? static_cast<double>(s.step) : std::isfinite(o.time) ? s.t : s.f_over_f0;
+        };
+        const char* what = by_step ? "--step" : std::isfinite(o.time) ? "--time" : "--load";
+        want = by_step ? static_cast<double>(o.step) : std::isfinite(o.time) ? o.time : o.load;
+        std::vector<const SnapInfo*> pool;
+        for (const SnapInfo& s : snaps)
+            if (std::isfinite(o.load) ? s.phase == 2 : true) pool.push_back(&s);
+        if (pool.empty())
+            throw UsageError(fmt::format("--load {}: {} has no snapshot of the loading phase; {}", o.load, o.file,
+                                         describe(snaps)));
+        lo = hi = key(*pool.front());
+        for (const SnapInfo* s : pool) {
+            lo = std::min(lo, key(*s));
+            hi = std::max(hi, key(*s));
+        }
+        const double slack = pool.size() > 1 ? (hi - lo) / static_cast<double>(pool.size() - 1) : 0;
+        if (want < lo - slack || want > hi + slack)
+            throw UsageError(fmt::format("{} {} is outside the run's snapshots: {}", what, want, describe(snaps)));
+        for (const SnapInfo* s : pool)
+            if (!best || std::abs(key(*s) - want) < std::abs(key(*best) - want)) best = s;
+        const SnapshotData d = readSnapshotData(h5::openGroup(f, "snapshots/" + best->name));
+        FrameContext ctx = contextFromFile(f, scene, d.t);
+        render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
+        if (mode) {
+            h5::Handle g = h5::openGroup(f, "snapshots/" + best->name);
+            if (!h5::exists(g, "mode_vector"))
+                throw UsageError(fmt::format("{}: snapshot step {} holds no mode: run `grainscope modes {} --step {}` first",
+                                             o.file, best->step, o.file, best->step));
+            const auto u = h5::readDoubles(g, "mode_vector");
+            const auto lambda = h5::readDoubles(g, "mode_eigenvalues");
+            if (u.size() != 3 * d.r.size())
+                throw UsageError(fmt::format("{}: snapshot step {} has a mode_vector of the wrong size", o.file, best->step));
+            for (std::size_t k = 0; k < d.r.size(); ++k) {
+                frame.vx[k] = static_cast<float>(u[3 * k]);
+                frame.vy[k] = static_cast<float>(u[3 * k + 1]);
+            }
+            frame.vector_label = fmt::format("mode of K, {:.4g}", lambda.empty() ? 0.0 : lambda.front());
+        }
+        render::Renderer r(rs);
+        render::writePng(o.output, r.draw(frame, view));
+        std::fprintf(stderr, "grainscope: %s: view %s of snapshot step %lld (t = %.6g%s) -> %s\n", o.file.c_str(),
+                     o.view.c_str(), static_cast<long long>(best->step), best->t,
+                     best->phase == 2 ? fmt::format(", f/f0 = {:.5g}", best->f_over_f0).c_str() : "",
+                     o.output.c_str());
+        return static_cast<int>(kExitOk);
+    });
+}
+
+int movieCommand(const MovieOptions& o) {
+    return guarded(o.file, [&] {
+        const render::View view = render::parseView(o.view);
+        checkOutput(o.output, ".mp4");
+        render::RenderSettings rs = settingsFrom(o);
+        if (o.fps < 1 || o.fps > 240) throw UsageError(fmt::format("--fps {}: must be in 1 .. 240", o.fps));
+        if (o.from > o.to) throw UsageError(fmt::format("--from {} is after --to {}", o.from, o.to));
+        h5::Handle f = openRunFile(o.file);
+        const SceneParams scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
+        const auto snaps = listSnapshots(f, scene);
+        std::vector<const SnapInfo*> pick;
+        for (const SnapInfo& s : snaps)
+            if (s.t >= o.from && s.t <= o.to) pick.push_back(&s);
+        if (pick.empty())
+            throw UsageError(fmt::format("{}: no snapshot in t = [{}, {}]; {}", o.file, o.from, o.to, describe(snaps)));
+        FrameContext ctx = contextFromFile(f, scene, std::numeric_limits<double>::infinity());
+        const auto full_history = ctx.history;
+        render::Renderer r(rs);
+        render::MovieSettings ms;
+        ms.fps = o.fps;
+        ms.crf = o.crf;
+        ms.preset = o.preset;
+        ms.threads = 1;
+        render::MovieWriter movie(o.output, rs.width, rs.height, ms);
+        for (std::size_t k = 0; k < pick.size(); ++k) {
+            const SnapshotData d = readSnapshotData(h5::openGroup(f, "snapshots/" + pick[k]->name));
+            // The HUD's history up to this snapshot.
+            const auto end = std::upper_bound(ctx.history_t.begin(), ctx.history_t.end(), d.t) - ctx.history_t.begin();
+            ctx.history.assign(full_history.begin(), full_history.begin() + end);
+            movie.add(r.draw(buildFrame(d, scene, render::needsOf(view), ctx), view));
+            if (!o.quiet && isatty(fileno(stderr)))
+                std::fprintf(stderr, "\rgrainscope: frame %zu / %zu", k + 1, pick.size());
+        }
+        movie.finish();
+        if (!o.quiet)
+            std::fprintf(stderr, "%sgrainscope: %s: %zu frames (t = %.6g .. %.6g, view %s) -> %s\n",
+                         isatty(fileno(stderr)) ? "\n" : "", o.file.c_str(), pick.size(), pick.front()->t,
+                         pick.back()->t, o.view.c_str(), o.output.c_str());
+        return static_cast<int>(kExitOk);
+    });
+}
+
+} // namespace gs

@@ -1,0 +1,206 @@
+#include "frames.h"
+
+#include "engine/analysis.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gs {
+
+void FrameContext::setReference(const SnapshotData& d) {
+    const std::size_t n = d.r.size();
+    x0 = d.x;
+    theta0 = d.theta;
+    if (x0.size() != 2 * n || theta0.size() != n) return;
+    x_left0 = d.walls[0];
+    y_bottom0 = d.walls[2];
+    lx0 = d.walls[1] - d.walls[0];
+    ly0 = d.walls[3] - d.walls[2];
+    t_load_start = d.t;
+    loading_started = true;
+    has_reference = true;
+}
+
+FrameContext contextFromFile(hid_t file, const SceneParams& scene, double t) {
+    FrameContext ctx;
+    ctx.title = scene.name;
+    if (h5::exists(file, "events/loading_start")) {
+        h5::Handle ev = h5::openGroup(file, "events/loading_start");
+        const std::int64_t step = h5::getAttrInt(ev, "step");
+        const std::string snap = "snapshots/" + snapshotName(step);
+        if (h5::exists(file, snap)) {
+            ctx.setReference(readSnapshotData(h5::openGroup(file, snap)));
+        } else { // recorded before the loading-start snapshot existed: times only
+            ctx.t_load_start = h5::getAttrDouble(ev, "t");
+            ctx.loading_started = true;
+            ctx.lx0 = h5::getAttrDouble(ev, "lx");
+            ctx.ly0 = h5::getAttrDouble(ev, "ly");
+        }
+    }
+    auto col = [&](const char* name) {
+        const std::string full = std::string("series/") + name;
+        return h5::exists(file, full) ? h5::readDoubles(file, full) : std::vector<double>{};
+    };
+    const auto ts = col("t"), ph = col("phase"), fo = col("f_over_f0"), ms = col("sliding"), ek = col("ekin"),
+               dense = col("dense");
+    const std::size_t rows = std::min({ts.size(), ph.size(), fo.size(), ms.size(), ek.size()});
+    for (std::size_t k = 0; k < rows && ts[k] <= t; ++k) {
+        if (ph[k] != 2 || (k < dense.size() && dense[k] != 0)) continue;
+        ctx.history.push_back({static_cast<float>(fo[k]), static_cast<float>(ms[k]), static_cast<float>(ek[k])});
+        ctx.history_t.push_back(ts[k]);
+    }
+    return ctx;
+}
+
+render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const render::FrameNeeds& needs,
+                         FrameContext& ctx) {
+    render::Frame f;
+    const std::size_t n = d.r.size(), m = d.contact_fn.size();
+    const bool biaxial = scene.type == SceneType::Biaxial;
+    const double density = biaxial ? scene.packing.density : scene.particles.density;
+    f.t = d.t;
+    f.step = d.step;
+    f.phase = static_cast<int>(d.phase);
+    f.title = ctx.title;
+    f.t_load = ctx.loading_started && d.phase == static_cast<int>(Phase::Loading) ? d.t - ctx.t_load_start : 0;
+    f.has_walls = biaxial;
+    if (biaxial) {
+        f.x_left = d.walls[0];
+        f.x_right = d.walls[1];
+        f.y_bottom = d.walls[2];
+        f.y_top = d.walls[3];
+        f.f_over_f0 = d.f_y / scene.walls.f0;
+        if (ctx.has_reference && ctx.lx0 > 0 && ctx.ly0 > 0)
+            f.strain = (f.x_right - f.x_left - ctx.lx0) / ctx.lx0 - (f.y_top - f.y_bottom - ctx.ly0) / ctx.ly0;
+    } else if (d.periodic) { // the periodic box frames the picture
+        f.x_left = d.box[0];
+        f.x_right = d.box[0] + d.box[2];
+        f.y_bottom = d.box[1];
+        f.y_top = d.box[1] + d.box[3];
+    } else {
+        double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+        for (std::size_t k = 0; k < n; ++k) {
+            x0 = std::min(x0, d.x[2 * k] - d.r[k]);
+            x1 = std::max(x1, d.x[2 * k] + d.r[k]);
+            y0 = std::min(y0, d.x[2 * k + 1] - d.r[k]);
+            y1 = std::max(y1, d.x[2 * k + 1] + d.r[k]);
+        }
+        if (n > 0) {
+            f.x_left = x0;
+            f.x_right = x1;
+            f.y_bottom = y0;
+            f.y_top = y1;
+        }
+    }
+    f.x.resize(n);
+    f.y.resize(n);
+    f.r.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        f.x[k] = static_cast<float>(d.x[2 * k]);
+        f.y[k] = static_cast<float>(d.x[2 * k + 1]);
+        f.r[k] = static_cast<float>(d.r[k]);
+    }
+    // Kinetic energy per disk: m = rho pi r^2, I = m r^2 / 2 (engine/params.h).
+    std::vector<double> ke(n);
+    double total = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double mass = density * kPi * d.r[k] * d.r[k];
+        const double inertia = 0.5 * mass * d.r[k] * d.r[k];
+        const double vx = d.v[2 * k], vy = d.v[2 * k + 1];
+        ke[k] = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * d.omega[k] * d.omega[k];
+        total += ke[k];
+    }
+    f.ekin = total;
+    if (n > 0 && total > 0) {
+        const double mean = total / static_cast<double>(n);
+        double hot = 0, hot_e = 0;
+        for (double e : ke)
+            if (e > mean) {
+                ++hot;
+                hot_e += e;
+            }
+        f.ke_hot_fraction = hot / static_cast<double>(n);
+        f.ke_hot_share = hot_e / total;
+    }
+    if (needs.kinetic) f.ke.assign(ke.begin(), ke.end());
+    if (needs.velocity) {
+        f.vx.resize(n);
+        f.vy.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            f.vx[k] = static_cast<float>(d.v[2 * k]);
+            f.vy[k] = static_cast<float>(d.v[2 * k + 1]);
+        }
+    }
+    const bool have_ref = ctx.has_reference && ctx.x0.size() == 2 * n;
+    if (needs.rotation) {
+        f.rotation.assign(n, 0.0f);
+        if (have_ref)
+            for (std::size_t k = 0; k < n; ++k) f.rotation[k] = static_cast<float>(d.theta[k] - ctx.theta0[k]);
+    }
+    if (needs.displacement) {
+        f.dx.assign(n, 0.0f);
+        f.dy.assign(n, 0.0f);
+        if (have_ref && ctx.lx0 > 0 && ctx.ly0 > 0) {
+            // The affine part: the box stretched from its size at the start of loading, the
+            // left and bottom walls fixed.
+            const double sx = (f.x_right - f.x_left) / ctx.lx0, sy = (f.y_top - f.y_bottom) / ctx.ly0;
+            for (std::size_t k = 0; k < n; ++k) {
+                const double ax = f.x_left + (ctx.x0[2 * k] - ctx.x_left0) * sx;
+                const double ay = f.y_bottom + (ctx.x0[2 * k + 1] - ctx.y_bottom0) * sy;
+                f.dx[k] = static_cast<float>(d.x[2 * k] - ax);
+                f.dy[k] = static_cast<float>(d.x[2 * k + 1] - ay);
+            }
+        }
+    }
+    std::int64_t sliding = 0;
+    for (std::size_t c = 0; c < m; ++c) sliding += d.contact_status[c] == 1;
+    f.contacts_count = static_cast<std::int64_t>(m);
+    f.sliding_count = sliding;
+    if (needs.contacts || needs.changed) {
+        f.contacts.resize(m);
+        std::unordered_map<std::uint64_t, std::int64_t> now;
+        if (needs.changed) now.reserve(m);
+        for (std::size_t c = 0; c < m; ++c) {
+            render::FrameContact& fc = f.contacts[c];
+            fc.i = static_cast<std::int32_t>(d.contact_ij[2 * c]);
+            fc.j = static_cast<std::int32_t>(d.contact_ij[2 * c + 1]);
+            fc.px = static_cast<float>(d.contact_point[2 * c]);
+            fc.py = static_cast<float>(d.contact_point[2 * c + 1]);
+            fc.fn = static_cast<float>(d.contact_fn[c]);
+            fc.status = static_cast<std::uint8_t>(d.contact_status[c]);
+            if (needs.changed) {
+                const std::uint64_t key = (static_cast<std::uint64_t>(d.contact_ij[2 * c]) << 32) |
+                                          static_cast<std::uint32_t>(d.contact_ij[2 * c + 1]);
+                const auto it = ctx.previous_status.find(key);
+                fc.changed = it == ctx.previous_status.end() || it->second != d.contact_status[c];
+                now.emplace(key, d.contact_status[c]);
+            }
+        }
+        if (needs.changed) ctx.previous_status = std::move(now);
+    }
+    if (needs.boxes) {
+        // The t-test's boxes (engine/analysis.h): side 4 mean diameters over the box.
+        std::vector<double> px, py;
+        for (std::size_t c = 0; c < m; ++c)
+            if (d.contact_status[c] == 1) {
+                px.push_back(d.contact_point[2 * c]);
+                py.push_back(d.contact_point[2 * c + 1]);
+            }
+        double mean_d = 0;
+        for (double r : d.r) mean_d += 2 * r;
+        if (n > 0) mean_d /= static_cast<double>(n);
+        const BoxCount b = countInBoxes(px, py, f.x_left, f.y_bottom, f.x_right - f.x_left, f.y_top - f.y_bottom,
+                                        4 * mean_d);
+        f.boxes.nx = b.nx;
+        f.boxes.ny = b.ny;
+        f.boxes.x0 = b.x0;
+        f.boxes.y0 = b.y0;
+        f.boxes.wx = b.wx;
+        f.boxes.wy = b.wy;
+        f.boxes.counts = b.counts;
+    }
+    f.history = ctx.history;
+    return f;
+}
+
+} // namespace gs

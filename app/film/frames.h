@@ -1,0 +1,39 @@
+// Light frames for the renderer (render/frame.h), built from a snapshot of the state: live
+// from the running simulation (collectSnapshot) or from a run file's /snapshots. Only what
+// the views need is copied (render::FrameNeeds).
+#pragma once
+
+#include "render/frame.h"
+#include "engine/params.h"
+#include "runfile/recorder.h"
+
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+namespace gs {
+
+// What a sequence of frames carries from one to the next, and the references of the
+// loading: positions and orientations at its start (rotation and displacement views).
+struct FrameContext {
+    bool has_reference = false;
+    std::vector<double> x0, theta0; // by disk id, at the start of loading
+    double x_left0 = 0, y_bottom0 = 0, lx0 = 0, ly0 = 0;
+    double t_load_start = 0;
+    bool loading_started = false;
+    std::unordered_map<std::uint64_t, std::int64_t> previous_status; // pair key -> status
+    std::vector<render::HudPoint> history;                           // loading rows so far
+    std::vector<double> history_t;                                   // their times (from a file)
+    std::string title;
+
+    void setReference(const SnapshotData& d);
+};
+
+// The context of a run file up to time t: the loading's reference snapshot (/events/loading_start's
+// step) and the HUD history from the regular loading rows of /series with t_row <= t.
+FrameContext contextFromFile(hid_t file, const SceneParams& scene, double t);
+
+render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const render::FrameNeeds& needs,
+                         FrameContext& ctx);
+
+} // namespace gs

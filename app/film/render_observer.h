@@ -1,0 +1,66 @@
+// Films a running simulation: an observer like the recorder. Every render.interval of
+// simulated time (or render.every steps) it copies a light frame (only what the chosen views
+// need) into the render pipeline's bounded queue; the render thread draws and writes the
+// PNG frames and MP4 movies. When the queue is full the engine waits: no frame is dropped.
+// With render.on = "precursor" it keeps the last render.pretrigger_frames frames in a ring
+// and films one movie per precursor (its own detector, fed the same rows as the recorder's).
+#pragma once
+
+#include "frames.h"
+#include "render/pipeline.h"
+#include "engine/precursors.h"
+#include "engine/runner.h"
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gs {
+
+class RenderObserver : public Observer {
+public:
+    // base: the run file without .h5; outputs go to base-<view>.mp4 and base-<view>/.
+    // The scene's [render] section says what to film. Throws std::runtime_error when an
+    // output cannot be created.
+    RenderObserver(const SceneParams& scene, const std::string& base, double dt);
+    ~RenderObserver() override;
+
+    // A resumed run: the reference of the loading (its first snapshot) and the history so far.
+    void setContext(FrameContext ctx) { ctx_ = std::move(ctx); }
+
+    Needs needs() const override { return kQState | kQContacts | kQEkin; }
+    void onSample(const Simulation& sim, const Sample& s) override;
+    void onPhase(const Simulation& sim, Phase phase) override;
+    std::int64_t stepEvery(const Simulation&) const override { return every_; }
+    void onEvery(const Simulation& sim) override;
+
+    // Drains the queue and closes the movies; prints what was written (unless quiet).
+    void finish(bool quiet);
+    long long framesSubmitted() const { return submitted_; }
+    const std::vector<std::string>& written() const { return written_; }
+
+private:
+    void submit(render::Frame&& f);
+    void fail(const std::exception& e);
+
+    SceneParams scene_;
+    std::string base_;
+    std::int64_t every_ = 0;
+    std::vector<render::View> views_;
+    render::FrameNeeds needs_;
+    std::unique_ptr<render::RenderPipeline> pipeline_;
+    FrameContext ctx_;
+    bool precursor_mode_ = false;
+    std::unique_ptr<PrecursorDetector> detector_;
+    std::deque<render::Frame> ring_;
+    bool filming_event_ = false;
+    double event_end_ = 0; // film until this time after an event ended
+    int events_ = 0;
+    long long submitted_ = 0;
+    bool failed_ = false;
+    bool finished_ = false;
+    std::vector<std::string> written_;
+};
+
+} // namespace gs

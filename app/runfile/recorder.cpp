@@ -1,0 +1,656 @@
+#include "recorder.h"
+
+#include "checkpoint.h"
+#include "fault.h"
+#include "engine/observables.h"
+#include "scene/scene_file.h"
+#include "version.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <limits>
+#include <cmath>
+#include <ctime>
+#include <filesystem>
+
+#ifndef GRAINSCOPE_VERSION
+#define GRAINSCOPE_VERSION "unknown"
+#endif
+
+namespace gs {
+
+namespace {
+std::string utcNow() {
+    std::time_t t = std::time(nullptr);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+    return buf;
+}
+} // namespace
+
+std::string snapshotName(std::int64_t step) { return fmt::format("{:010d}", step); }
+
+std::uint64_t fnv1a(const std::string& text) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : text) {
+        h ^= c;
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+Recorder::Recorder(std::string path, FileLock lock, h5::Handle file)
+    : path_(std::move(path)), lock_(std::move(lock)), file_(std::move(file)),
+      last_checkpoint_(std::chrono::steady_clock::now()), segment_start_(last_checkpoint_) {}
+
+namespace {
+// The columns of /events/precursors and the fields they hold, in one table (`complete`, a
+// bool, is the last column: 1 or 0).
+struct PrecursorColumn {
+    const char* name;
+    double Precursor::*field;
+};
+const PrecursorColumn kPrecursorColumns[] = {
+    {"t_start", &Precursor::t_start},
+    {"t_min", &Precursor::t_min},
+    {"t_end", &Precursor::t_end},
+    {"f_over_f0", &Precursor::f_over_f0},
+    {"sliding_before", &Precursor::sliding_before},
+    {"sliding_min", &Precursor::sliding_min},
+    {"sliding_max_before", &Precursor::sliding_max_before},
+    {"drop_fraction", &Precursor::drop_fraction},
+    {"ekin_peak", &Precursor::ekin_peak},
+    {"t_ekin_peak", &Precursor::t_ekin_peak},
+    {"stiffness_min", &Precursor::stiffness_min},
+    {"ttest_max", &Precursor::ttest_max},
+};
+} // namespace
+
+const std::vector<std::string>& precursorColumns() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> v;
+        for (const auto& c : kPrecursorColumns) v.emplace_back(c.name);
+        v.emplace_back("complete");
+        return v;
+    }();
+    return names;
+}
+
+std::vector<double> precursorRow(const Precursor& p) {
+    std::vector<double> v;
+    for (const auto& c : kPrecursorColumns) v.push_back(p.*(c.field));
+    v.push_back(p.complete ? 1.0 : 0.0);
+    return v;
+}
+
+Precursor precursorFromRow(const std::vector<double>& v) {
+    Precursor p;
+    std::size_t k = 0;
+    for (const auto& c : kPrecursorColumns) p.*(c.field) = v.at(k++);
+    p.complete = v.at(k) != 0;
+    return p;
+}
+
+void Recorder::setScene(const SceneParams& scene) {
+    scene_ = scene;
+    const auto& o = scene.output;
+    if (!o.series.empty()) {
+        // t, step and dense are always there: they say when a row is and whether it is an extra one.
+        for (const char* must : {"t", "step", "dense"})
+            if (std::find(o.series.begin(), o.series.end(), must) == o.series.end()) columns_.push_back(must);
+        columns_.insert(columns_.end(), o.series.begin(), o.series.end());
+    } else if (h5::exists(file_, "series/t")) {
+        // A file recorded before this version's columns existed keeps the columns it has.
+        for (const std::string& n : sampleNames())
+            if (h5::exists(file_, "series/" + n)) columns_.push_back(n);
+    } else {
+        columns_ = sampleNames();
+    }
+    column_index_ = columnIndex(columns_);
+    needs_ = needsOfColumns(columns_) | kQState;
+    has_transitions_ = (needs_ & kQTransitions) != 0;
+    trigger_ = scene.events.precursors && scene.type == SceneType::Biaxial;
+    if (trigger_) {
+        needs_ |= kQContacts | kQEkin; // M_s and E_kin; k and t only when recorded
+        PrecursorParams pp;
+        pp.threshold = scene.events.threshold;
+        pp.recovery = scene.events.recovery;
+        pp.window = scene.events.window;
+        detector_ = std::make_unique<PrecursorDetector>(pp);
+    }
+}
+
+void Recorder::openSeries(std::size_t cut_to) {
+    series_group_ = h5::openOrCreateGroup(file_, "series");
+    series_ = std::make_unique<h5::Series>(series_group_, columns_, cut_to);
+    h5::openOrCreateGroup(file_, "snapshots");
+    h5::openOrCreateGroup(file_, "events");
+}
+
+void Recorder::openPrecursors(std::size_t cut_to) {
+    if (!trigger_) return;
+    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
+    precursor_group_ = h5::openOrCreateGroup(ev, "precursors");
+    precursors_ = std::make_unique<h5::Series>(precursor_group_, precursorColumns(), cut_to);
+}
+
+void Recorder::appendPrecursor(const Precursor& p) {
+    precursors_->append(precursorRow(p));
+}
+
+std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneParams& scene) {
+    const bool existed = std::filesystem::exists(path);
+    FileLock lock = FileLock::acquire(path, /*create=*/true);
+    try {
+        h5::Handle f = h5::createFile(path);
+        h5::setAttr(f, "grainscope_version", std::string(GRAINSCOPE_VERSION));
+        h5::setAttr(f, "git_commit", std::string(gitCommit()));
+        h5::setAttr(f, "created_utc", utcNow());
+        h5::setAttr(f, "wall_seconds", 0.0);
+        h5::setAttr(f, "steps_run", std::int64_t(0));
+        const std::string text = sceneToToml(scene);
+        h5::writeString(f, "scene", text);
+        h5::setAttr(f, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
+        auto r = std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
+        r->setScene(scene);
+        r->openSeries(h5::Series::kKeepRows);
+        r->openPrecursors(h5::Series::kKeepRows);
+        r->flush();
+        return r;
+    } catch (...) {
+        if (!existed) std::filesystem::remove(path);
+        throw;
+    }
+}
+
+std::unique_ptr<Recorder> Recorder::open(const std::string& path) {
+    FileLock lock = FileLock::acquire(path, /*create=*/false);
+    h5::Handle f = h5::openFile(path, /*writable=*/true);
+    return std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
+}
+
+void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t) {
+    openSeries(static_cast<std::size_t>(info.series_rows));
+    openPrecursors(static_cast<std::size_t>(precursor_rows_at_checkpoint_));
+    // Snapshots and events of later steps were written after the checkpoint.
+    cutSnapshotsAndEvents(step, held_snaps_.empty() ? step + 1 : held_snaps_.front().step);
+    h5::setAttr(file_, "steps_run", info.steps_run);
+    h5::setAttr(file_, "wall_seconds", info.wall_seconds);
+    last_checkpoint_time_ = t;
+    flush(); // the cut reaches the file before anything new is written
+}
+
+void Recorder::cutSnapshotsAndEvents(std::int64_t step, std::int64_t held_from) {
+    h5::Handle snaps = h5::openGroup(file_, "snapshots");
+    // Dense snapshots still held by the trigger at the checkpoint were written after it (a
+    // stop by --until drains them): they are written again when their turn comes.
+    for (const std::string& name : h5::children(snaps)) {
+        const bool ours = name.size() == 10 && name.find_first_not_of("0123456789") == std::string::npos;
+        if (!ours) continue;
+        const std::int64_t at = std::stoll(name);
+        if (at > step) {
+            h5::remove(snaps, name);
+        } else if (at >= held_from) {
+            h5::Handle g = h5::openGroup(snaps, name);
+            const bool dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
+            g.reset();
+            if (dense) h5::remove(snaps, name);
+        }
+    }
+    h5::Handle events = h5::openGroup(file_, "events");
+    for (const std::string& name : h5::children(events))
+        if (name != "precursors" && h5::getAttrInt(h5::openGroup(events, name), "step") > step) h5::remove(events, name);
+}
+
+void Recorder::writeSceneText(const SceneParams& scene) {
+    const std::string text = sceneToToml(scene);
+    h5::writeString(file_, "scene", text);
+    h5::setAttr(file_, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
+}
+
+void Recorder::updateScene(const SceneParams& scene) {
+    scene_ = scene;
+    writeSceneText(scene);
+    flush();
+}
+
+RecorderMark Recorder::mark(const Simulation& sim) const {
+    RecorderMark m;
+    m.step = sim.state().step;
+    m.t = sim.state().time;
+    m.series_rows = static_cast<std::int64_t>(series_->rows());
+    m.precursor_rows = precursors_ ? static_cast<std::int64_t>(precursors_->rows()) : 0;
+    m.scene = scene_;
+    if (detector_) m.detector = detector_->save();
+    m.held_rows = held_rows_;
+    m.held_snaps = held_snaps_;
+    m.keep_from = keep_from_;
+    m.keep_until = keep_until_;
+    m.last_written_t = last_written_t_;
+    m.written_totals = written_totals_;
+    m.direct_snapshot_step = direct_snapshot_step_;
+    return m;
+}
+
+void Recorder::rewind(const RecorderMark& m) {
+    openSeries(static_cast<std::size_t>(m.series_rows));
+    openPrecursors(static_cast<std::size_t>(m.precursor_rows));
+    cutSnapshotsAndEvents(m.step, m.held_snaps.empty() ? m.step + 1 : m.held_snaps.front().step);
+    if (detector_) detector_->restore(m.detector);
+    held_rows_ = m.held_rows;
+    held_snaps_ = m.held_snaps;
+    keep_from_ = m.keep_from;
+    keep_until_ = m.keep_until;
+    last_written_t_ = m.last_written_t;
+    written_totals_ = m.written_totals;
+    direct_snapshot_step_ = m.direct_snapshot_step;
+    scene_ = m.scene;
+    writeSceneText(m.scene);
+    flush();
+}
+
+void Recorder::beginSegment(const Simulation& sim) {
+    snap_every_ = snapshotEvery(sim);
+    const Real ds = scene_.output.dense_snapshot_interval;
+    // A whole number of dense rows (a held snapshot is taken at a row).
+    const std::int64_t rows = denseEvery(sim);
+    dense_snap_every_ = trigger_ && ds > 0 ? rows * std::max<std::int64_t>(1, std::llround(ds / (rows * sim.dt()))) : 0;
+    segment_start_ = last_checkpoint_ = std::chrono::steady_clock::now();
+    segment_step0_ = sim.state().step;
+    steps_base_ = h5::getAttrInt(file_, "steps_run");
+    wall_base_ = h5::getAttrDouble(file_, "wall_seconds");
+    h5::removeAttr(file_, "last_stop"); // absent while running (and after a kill)
+    // The time step of this segment and what set it (stability.h); files before these
+    // attributes have none, and `info` derives both from /scene.
+    h5::setAttr(file_, "dt", sim.dt());
+    h5::setAttr(file_, "dt_set_by", sim.timeStepChoice().set_by);
+    // Who ran each segment, from which step: a resume by another build shows in `info`.
+    const std::string log = h5::hasAttr(file_, "segments") ? h5::getAttrString(file_, "segments") : std::string();
+    h5::setAttr(file_, "segments", log + fmt::format("{} {} {}\n", utcNow(), gitCommit(), sim.state().step));
+    flush();
+}
+
+double Recorder::segmentSeconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - segment_start_).count();
+}
+
+void Recorder::flush() { h5::flush(file_); }
+
+void Recorder::writeRow(const Sample& in) {
+    if (in.t <= last_written_t_) return; // never twice, never out of order
+    Sample s = in;
+    if (has_transitions_) {
+        // Since the previous row of the file: rows held and dropped in between are counted.
+        Real* fields[kTransitionCount] = {&s.cs, &s.sc, &s.so, &s.co, &s.os, &s.oc};
+        for (int k = 0; k < kTransitionCount; ++k)
+            *fields[k] = static_cast<Real>(s.transitions_total[k] - written_totals_[k]);
+    }
+    written_totals_ = s.transitions_total;
+    last_written_t_ = s.t;
+    series_->append(sampleValues(s, column_index_));
+}
+
+bool Recorder::release(double before) {
+    bool regular = false;
+    h5::Handle snaps;
+    while (!held_snaps_.empty() && held_snaps_.front().t < before) {
+        SnapshotData& d = held_snaps_.front();
+        if (kept(d.t)) {
+            if (!snaps.valid()) snaps = h5::openOrCreateGroup(file_, "snapshots");
+            d.dense = true;
+            writeSnapshotData(snaps, d);
+        }
+        held_snaps_.pop_front();
+    }
+    while (!held_rows_.empty() && held_rows_.front().t < before) {
+        const Sample& r = held_rows_.front();
+        if (r.regular || kept(r.t)) writeRow(r);
+        regular = regular || r.regular;
+        held_rows_.pop_front();
+    }
+    return regular;
+}
+
+bool Recorder::wantsDense(const Simulation& sim) const {
+    if (!trigger_) return false;
+    const State& st = sim.state();
+    if (st.protocol.phase != Phase::Loading) return false;
+    // After failure no event starts; dense rows matter only inside a window still open.
+    return !st.protocol.failed || st.time <= keep_until_;
+}
+
+void Recorder::onSample(const Simulation& sim, const Sample& s) {
+    if (!trigger_) {
+        writeRow(s);
+        flush();
+        return;
+    }
+    const State& st = sim.state();
+    held_rows_.push_back(s);
+    if (dense_snap_every_ > 0 && st.protocol.phase == Phase::Loading && st.step % dense_snap_every_ == 0 &&
+        !(snap_every_ > 0 && st.step % snap_every_ == 0) && st.step != direct_snapshot_step_)
+        held_snaps_.push_back(collectSnapshot(sim));
+    if (s.regular && st.protocol.phase == Phase::Loading && !st.protocol.failed) {
+        PrecursorRow row;
+        row.t = s.t;
+        row.f_over_f0 = s.f_over_f0;
+        row.sliding = s.sliding;
+        row.ekin = s.ekin;
+        row.stiffness = s.stiffness;
+        row.ttest = s.ttest;
+        const PrecursorEvent e = detector_->feed(row);
+        if (e.kind == PrecursorEvent::Kind::Started) {
+            // Keep everything still held (output.pretrigger before now), and all that follows.
+            keep_from_ = std::min(held_rows_.front().t, held_snaps_.empty() ? held_rows_.front().t : held_snaps_.front().t);
+            keep_until_ = std::numeric_limits<double>::infinity();
+        } else if (e.kind == PrecursorEvent::Kind::Ended) {
+            keep_until_ = e.record.t_end + scene_.output.dense_window;
+            appendPrecursor(e.record);
+        }
+    } else if (s.regular && st.protocol.failed && detector_->active()) {
+        // Failure: the detector is fed no more rows, so an event still open ends here
+        // (complete = 0), as `grainscope events` closes it at the last row before failure.
+        if (auto open = detector_->finish()) {
+            keep_until_ = open->t_end + scene_.output.dense_window;
+            appendPrecursor(*open);
+        }
+    }
+    // One commit per regular row that reached the file (as without the trigger); kept dense
+    // rows go with the next one.
+    if (release(s.t - scene_.output.pretrigger)) flush();
+}
+
+void Recorder::drain(bool close_event) {
+    if (!trigger_) return;
+    if (!close_event) {
+        release(std::numeric_limits<double>::infinity());
+        flush();
+        return;
+    }
+    if (auto open = detector_->finish()) {
+        keep_until_ = std::max(keep_until_, open->t_end + scene_.output.dense_window);
+        appendPrecursor(*open);
+    }
+    release(std::numeric_limits<double>::infinity());
+    flush();
+}
+
+void Recorder::saveTrigger(hid_t slot) const {
+    if (!trigger_) return;
+    h5::remove(slot, "trigger");
+    h5::Handle g = h5::openOrCreateGroup(slot, "trigger");
+    h5::writeDoubles(g, "detector", detector_->save());
+    h5::setAttr(g, "keep_from", keep_from_);
+    h5::setAttr(g, "keep_until", keep_until_);
+    h5::setAttr(g, "last_written_t", last_written_t_);
+    h5::setAttr(g, "precursor_rows", static_cast<std::int64_t>(precursors_->rows()));
+    std::vector<std::int64_t> totals(written_totals_.begin(), written_totals_.end());
+    h5::writeInts(g, "written_totals", totals);
+    // Held rows: every column of the sample, plus what is not a column.
+    const std::size_t width = sampleNames().size();
+    std::vector<double> rows;
+    std::vector<std::int64_t> extra;
+    for (const Sample& r : held_rows_) {
+        const auto v = sampleValues(r);
+        rows.insert(rows.end(), v.begin(), v.end());
+        extra.push_back(r.measured);
+        extra.push_back(r.regular ? 1 : 0);
+        extra.insert(extra.end(), r.transitions_total.begin(), r.transitions_total.end());
+    }
+    h5::writeDoubles(g, "held_rows", rows, width);
+    h5::writeInts(g, "held_rows_extra", extra, 2 + kTransitionCount);
+    h5::Handle snaps = h5::openOrCreateGroup(g, "held_snapshots");
+    for (const SnapshotData& d : held_snaps_) writeSnapshotData(snaps, d);
+}
+
+void Recorder::restoreTrigger(hid_t slot) {
+    if (!trigger_) return;
+    if (!h5::exists(slot, "trigger"))
+        throw h5::H5Error("its checkpoint has no trigger state (recorded by a grainscope without precursor detection); "
+                          "resume it with the grainscope that recorded it, or rerun with events.precursors = false");
+    h5::Handle g = h5::openGroup(slot, "trigger");
+    try {
+        detector_->restore(h5::readDoubles(g, "detector"));
+    } catch (const std::invalid_argument& e) {
+        throw h5::H5Error(fmt::format("its checkpoint's precursor detector cannot be restored: {}", e.what()));
+    }
+    keep_from_ = h5::getAttrDouble(g, "keep_from");
+    keep_until_ = h5::getAttrDouble(g, "keep_until");
+    last_written_t_ = h5::getAttrDouble(g, "last_written_t");
+    precursor_rows_at_checkpoint_ = h5::getAttrInt(g, "precursor_rows");
+    const auto totals = h5::readInts(g, "written_totals");
+    if (totals.size() != written_totals_.size()) throw h5::H5Error("its checkpoint's trigger state is damaged");
+    std::copy(totals.begin(), totals.end(), written_totals_.begin());
+    const auto rows = h5::readDoubles(g, "held_rows");
+    const auto extra = h5::readInts(g, "held_rows_extra");
+    const std::size_t n = extra.size() / (2 + kTransitionCount);
+    // A row holds every column of its grainscope version; later versions append columns
+    // (an older checkpoint's rows are shorter: the new columns are NaN).
+    const std::size_t width = n > 0 ? rows.size() / n : sampleNames().size();
+    if (extra.size() != n * (2 + kTransitionCount) || rows.size() != n * width || width > sampleNames().size() ||
+        width + 1 < sampleNames().size())
+        throw h5::H5Error("its checkpoint's held rows are damaged");
+    held_rows_.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+        Sample s;
+        std::vector<double> v(rows.begin() + k * width, rows.begin() + (k + 1) * width);
+        v.resize(sampleNames().size(), std::numeric_limits<double>::quiet_NaN());
+        setSampleValues(s, v);
+        const std::int64_t* e = &extra[k * (2 + kTransitionCount)];
+        s.measured = static_cast<Needs>(e[0]);
+        s.regular = e[1] != 0;
+        for (int q = 0; q < kTransitionCount; ++q) s.transitions_total[q] = e[2 + q];
+        held_rows_.push_back(s);
+    }
+    held_snaps_.clear();
+    h5::Handle snaps = h5::openGroup(g, "held_snapshots");
+    for (const std::string& name : h5::children(snaps)) held_snaps_.push_back(readSnapshotData(h5::openGroup(snaps, name)));
+}
+
+void Recorder::onTick(const Simulation& sim) {
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_checkpoint_).count() >= checkpoint_every) writeCheckpoint(sim);
+}
+
+void Recorder::onSnapshot(const Simulation& sim) {
+    writeSnapshot(sim);
+    flush();
+    faultPoint("snapshot-end");
+}
+
+namespace {
+// The datasets of a snapshot group and the SnapshotData arrays they hold (cols: 0 = 1-D).
+template <class T>
+struct SnapshotArray {
+    const char* name;
+    std::vector<T> SnapshotData::*field;
+    std::size_t cols;
+};
+const SnapshotArray<double> kSnapshotDoubles[] = {
+    {"x", &SnapshotData::x, 2},
+    {"v", &SnapshotData::v, 2},
+    {"theta", &SnapshotData::theta, 0},
+    {"omega", &SnapshotData::omega, 0},
+    {"r", &SnapshotData::r, 0},
+    {"walls", &SnapshotData::walls, 0},
+    {"contact_fn", &SnapshotData::contact_fn, 0},
+    {"contact_ft", &SnapshotData::contact_ft, 0},
+    {"contact_point", &SnapshotData::contact_point, 2},
+    {"contact_normal", &SnapshotData::contact_normal, 2},
+};
+const SnapshotArray<std::int64_t> kSnapshotInts[] = {
+    {"contact_ij", &SnapshotData::contact_ij, 2},
+    {"contact_status", &SnapshotData::contact_status, 0},
+};
+} // namespace
+
+SnapshotData collectSnapshot(const Simulation& sim) {
+    const State& st = sim.state();
+    const Particles& p = st.particles;
+    SnapshotData d;
+    d.t = st.time;
+    d.step = st.step;
+    d.f_y = st.walls.f_applied_y;
+    d.f_x = st.walls.f_applied_x;
+    d.phase = static_cast<int>(st.protocol.phase);
+    // Disks in id order, so that row k is disk k in every snapshot.
+    const Index n = p.size();
+    std::vector<Index> slot(n);
+    for (Index k = 0; k < n; ++k) slot[p.id[k]] = k;
+    d.x.resize(2 * n);
+    d.v.resize(2 * n);
+    d.theta.resize(n);
+    d.omega.resize(n);
+    d.r.resize(n);
+    for (Index id = 0; id < n; ++id) {
+        const Index k = slot[id];
+        d.x[2 * id] = p.x[k];
+        d.x[2 * id + 1] = p.y[k];
+        d.v[2 * id] = p.vx[k];
+        d.v[2 * id + 1] = p.vy[k];
+        d.theta[id] = p.theta[k];
+        d.omega[id] = p.omega[k];
+        d.r[id] = p.r[k];
+    }
+    const auto& w = st.walls;
+    d.walls = {w.x_left, w.x_right, w.y_bottom, w.y_top};
+    d.periodic = st.box.periodic;
+    d.box[0] = st.box.x_lo;
+    d.box[1] = st.box.y_lo;
+    d.box[2] = st.box.lx;
+    d.box[3] = st.box.ly;
+
+    // Touching pairs: ij (ids, i < j), status 0 = C / 1 = S, forces, contact point and
+    // the normal from i to j. The force on j is fn n + ft t with t = (-n_y, n_x).
+    const PairList& c = st.pairs;
+    for (Index k = 0; k < c.size(); ++k) {
+        if (c.status[k] == ContactStatus::Open) continue;
+        Index a = c.i[k], b = c.j[k];
+        if (p.id[a] > p.id[b]) std::swap(a, b);
+        const Real dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
+        const Real dist = std::hypot(dx, dy);
+        const Real nx = dx / dist, ny = dy / dist;
+        // The engine stores ft as the force on slot i along perp((x_i - x_j)/d). Reversing
+        // both the normal and the disk flips the sign twice, so with n from the smaller id
+        // to the larger, ft is the force on the larger-id disk along perp(n) in either order.
+        const Real along = p.r[a] - Real(0.5) * (p.r[a] + p.r[b] - dist);
+        d.contact_ij.push_back(p.id[a]);
+        d.contact_ij.push_back(p.id[b]);
+        d.contact_status.push_back(c.status[k] == ContactStatus::Sliding ? 1 : 0);
+        d.contact_fn.push_back(c.fn[k]);
+        d.contact_ft.push_back(c.ft[k]);
+        d.contact_point.push_back(p.x[a] + along * nx);
+        d.contact_point.push_back(p.y[a] + along * ny);
+        d.contact_normal.push_back(nx);
+        d.contact_normal.push_back(ny);
+    }
+    return d;
+}
+
+void writeSnapshotData(hid_t snaps, const SnapshotData& d) {
+    const std::string name = snapshotName(d.step);
+    h5::remove(snaps, name);
+    h5::Handle g = h5::openOrCreateGroup(snaps, name);
+    h5::setAttr(g, "t", d.t);
+    h5::setAttr(g, "step", d.step);
+    h5::setAttr(g, "f_y", d.f_y);
+    h5::setAttr(g, "f_x", d.f_x);
+    h5::setAttr(g, "phase", d.phase);
+    h5::setAttr(g, "dense", std::int64_t(d.dense));
+    for (const auto& a : kSnapshotDoubles) h5::writeDoubles(g, a.name, d.*(a.field), a.cols);
+    for (const auto& a : kSnapshotInts) h5::writeInts(g, a.name, d.*(a.field), a.cols);
+    if (d.periodic) h5::writeDoubles(g, "box", std::vector<double>(d.box, d.box + 4));
+}
+
+SnapshotData readSnapshotData(hid_t g) {
+    SnapshotData d;
+    d.t = h5::getAttrDouble(g, "t");
+    d.step = h5::getAttrInt(g, "step");
+    d.f_y = h5::getAttrDouble(g, "f_y");
+    d.f_x = h5::getAttrDouble(g, "f_x");
+    d.phase = h5::getAttrInt(g, "phase");
+    d.dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
+    for (const auto& a : kSnapshotDoubles) d.*(a.field) = h5::readDoubles(g, a.name);
+    for (const auto& a : kSnapshotInts) d.*(a.field) = h5::readInts(g, a.name);
+    if (h5::exists(g, "box")) { // periodic scenes only
+        const std::vector<double> box = h5::readDoubles(g, "box");
+        if (box.size() != 4)
+            throw h5::H5Error(fmt::format("snapshot {}: box has {} values, expected 4 (x_lo, y_lo, lx, ly)",
+                                          snapshotName(d.step), box.size()));
+        d.periodic = true;
+        std::copy(box.begin(), box.end(), d.box);
+    }
+    const std::size_t n = d.r.size(), m = d.contact_fn.size();
+    if (d.x.size() != 2 * n || d.v.size() != 2 * n || d.theta.size() != n || d.omega.size() != n ||
+        d.walls.size() != 4 || d.contact_ij.size() != 2 * m || d.contact_status.size() != m ||
+        d.contact_ft.size() != m || d.contact_point.size() != 2 * m || d.contact_normal.size() != 2 * m)
+        throw h5::H5Error(fmt::format("snapshot {} has arrays of inconsistent lengths (N = {}, M = {})",
+                                      snapshotName(d.step), n, m));
+    return d;
+}
+
+void Recorder::writeSnapshot(const Simulation& sim) {
+    faultPoint("snapshot-begin");
+    h5::Handle snaps = h5::openOrCreateGroup(file_, "snapshots");
+    writeSnapshotData(snaps, collectSnapshot(sim));
+}
+
+void Recorder::writeCheckpoint(const Simulation& sim) {
+    sim.checkState(); // throws NumericalError: a checkpoint only ever holds a good state
+    CheckpointInfo info;
+    info.series_rows = static_cast<std::int64_t>(series_->rows());
+    info.steps_run = steps_base_ + (sim.state().step - segment_step0_);
+    info.wall_seconds = wall_base_ + segmentSeconds();
+    gs::writeCheckpoint(file_, sim.state(), info, [this](hid_t slot) { saveTrigger(slot); }); // flushes
+    last_checkpoint_ = std::chrono::steady_clock::now();
+    last_checkpoint_time_ = sim.state().time;
+}
+
+void Recorder::onPhase(const Simulation& sim, Phase phase) {
+    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
+    const State& st = sim.state();
+    std::string name;
+    if (phase == Phase::ParticleDamping) name = "particle_damping_start";
+    else if (phase == Phase::Loading) name = "loading_start";
+    else return;
+    h5::Handle g = h5::openOrCreateGroup(ev, name);
+    h5::setAttr(g, "t", st.time);
+    h5::setAttr(g, "step", st.step);
+    h5::setAttr(g, "ekin", sim.kineticEnergy());
+    h5::setAttr(g, "ekin_walls", sim.wallKineticEnergy());
+    h5::setAttr(g, "mean_overlap_ratio", meanOverlapRatio(sim));
+    h5::setAttr(g, "lx", st.walls.lx());
+    h5::setAttr(g, "ly", st.walls.ly());
+    h5::setAttr(g, "wall_seconds", wall_base_ + segmentSeconds()); // of the run's segments, to this event
+    const Sample s = measure(sim, kQContacts);
+    h5::setAttr(g, "contacts", s.contacts);
+    // The packing at the end of the preparation: the reference of the rotation and
+    // displacement views, and the first picture of the loading.
+    if (phase == Phase::Loading) {
+        writeSnapshot(sim);
+        direct_snapshot_step_ = st.step; // not held again for the trigger
+    }
+    flush();
+}
+
+void Recorder::onFailure(const Simulation& sim) {
+    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
+    h5::Handle g = h5::openOrCreateGroup(ev, "failure");
+    const ProtocolState& pr = sim.state().protocol;
+    h5::setAttr(g, "t", pr.t_failure);
+    h5::setAttr(g, "t_load", pr.t_failure - pr.t_load_start);
+    h5::setAttr(g, "f_over_f0", pr.f_over_f0_failure);
+    h5::setAttr(g, "step", pr.step_failure);
+    h5::setAttr(g, "wall_seconds", wall_base_ + segmentSeconds()); // from the run's start (its segments) to failure
+    flush();
+}
+
+void Recorder::finishSegment(const Simulation& sim, const std::string& stop) {
+    h5::setAttr(file_, "wall_seconds", wall_base_ + segmentSeconds());
+    h5::setAttr(file_, "steps_run", steps_base_ + (sim.state().step - segment_step0_));
+    h5::setAttr(file_, "last_stop", stop);
+    flush();
+}
+
+} // namespace gs

@@ -1,0 +1,163 @@
+#include "run_file.h"
+
+#include "engine/observables.h"
+#include "recorder.h"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+namespace gs {
+
+namespace {
+constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+} // namespace
+
+void checkRunFilePath(const std::string& path) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const auto st = fs::status(path, ec);
+    if (!fs::exists(st)) throw h5::H5Error(fmt::format("{} does not exist", path));
+    if (fs::is_directory(st)) throw h5::H5Error(fmt::format("{} is a directory, not a run file", path));
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw h5::H5Error(fmt::format("{} cannot be read ({})", path, std::strerror(errno)));
+    // The HDF5 signature comes at 0 or after a user block (grainscope's is 512 bytes).
+    char head[520] = {};
+    in.read(head, sizeof head);
+    const auto got = in.gcount();
+    if (got >= 16 && std::memcmp(head, "GRAINSCOPE RUN\n", 15) == 0 &&
+        (got < 520 || std::memcmp(head + 512, kSignature, 8) != 0))
+        throw h5::H5Error(fmt::format("{} is truncated or damaged: it begins as a grainscope run file, but its HDF5 "
+                                      "part (from byte 512) is {}",
+                                      path, got < 520 ? fmt::format("missing ({} bytes long)", got) : "not there"));
+    if (got == 0)
+        throw h5::H5Error(fmt::format("{} is empty (0 bytes), not an HDF5 file: a run killed as it started leaves "
+                                      "such a file, with no complete checkpoint; start it again with `grainscope run`",
+                                      path));
+    const bool hdf5 = (got >= 8 && std::memcmp(head, kSignature, 8) == 0) ||
+                      (got >= 520 && std::memcmp(head + 512, kSignature, 8) == 0);
+    if (!hdf5)
+        throw h5::H5Error(fmt::format("{} is not a grainscope run file: it is not an HDF5 file{}", path,
+                                      got < 520 ? fmt::format(" ({} bytes long)", got) : ""));
+}
+
+h5::Handle openRunFile(const std::string& path) {
+    checkRunFilePath(path);
+    h5::Handle f;
+    try {
+        f = h5::openFile(path, /*writable=*/false);
+    } catch (const h5::H5Error& e) {
+        const std::string what = e.what();
+        if (what.find("truncated file") != std::string::npos) // HDF5: "truncated file: eof = ..., stored_eof = ..."
+        {
+            const auto from = what.find("truncated file"), to = what.find(')', from);
+            throw h5::H5Error(fmt::format("{} is truncated: it is shorter than its HDF5 superblock says ({})", path,
+                                          what.substr(from, to == std::string::npos ? to : to - from)));
+        }
+        throw h5::H5Error(fmt::format("{} cannot be opened: its HDF5 structure is damaged ({})", path, what));
+    }
+    if (!h5::exists(f, "scene")) throw h5::H5Error("not a grainscope run file: /scene missing");
+    if (!h5::exists(f, "series")) throw h5::H5Error("not a grainscope run file: /series missing");
+    return f;
+}
+
+std::string readSceneText(hid_t file, const std::string& path) {
+    if (!h5::exists(file, "scene")) throw h5::H5Error("not a grainscope run file: /scene missing");
+    std::string text;
+    try {
+        text = h5::readString(file, "scene");
+    } catch (const h5::H5Error& e) {
+        throw h5::H5Error(fmt::format("/scene cannot be read: {}", e.what()));
+    }
+    if (h5::hasAttr(file, "scene_fnv1a") &&
+        static_cast<std::uint64_t>(h5::getAttrInt(file, "scene_fnv1a")) != fnv1a(text))
+        throw h5::H5Error(fmt::format("{} is damaged: /scene does not match its checksum (attribute scene_fnv1a)",
+                                      path));
+    return text;
+}
+
+namespace {
+
+struct Walk {
+    bool with_snapshots;
+    std::string bad, cause; // the first object that could not be read, and why
+};
+
+// Reads every attribute of an object, and a dataset's values (its checksums are verified
+// on the way); records the first failure.
+herr_t visitObject(hid_t obj, const char* name, const H5O_info_t* info, void* data) {
+    auto* w = static_cast<Walk*>(data);
+    const std::string path = std::string("/") + (std::strcmp(name, ".") == 0 ? "" : name);
+    auto failed = [&](const std::string& what) {
+        w->bad = path;
+        w->cause = what + ": " + h5::errorCause();
+        return herr_t(1); // stops the walk
+    };
+    h5::Handle o(H5Oopen(obj, name, H5P_DEFAULT));
+    if (!o.valid()) return failed("cannot open it");
+    for (hsize_t k = 0; k < info->num_attrs; ++k) {
+        h5::Handle a(H5Aopen_by_idx(o, ".", H5_INDEX_NAME, H5_ITER_INC, k, H5P_DEFAULT, H5P_DEFAULT));
+        if (!a.valid()) return failed(fmt::format("cannot open its attribute {}", k));
+        h5::Handle t(H5Aget_type(a)), sp(H5Aget_space(a));
+        if (!t.valid() || !sp.valid()) return failed("cannot read an attribute's type");
+        if (H5Tis_variable_str(t) > 0) continue; // grainscope's string attributes: read by their users
+        h5::Handle mt(H5Tget_native_type(t, H5T_DIR_ASCEND));
+        std::vector<unsigned char> buf(static_cast<std::size_t>(std::max<hssize_t>(H5Sget_simple_extent_npoints(sp), 1)) *
+                                       std::max<std::size_t>(H5Tget_size(mt), 1));
+        if (H5Aread(a, mt, buf.data()) < 0) return failed("cannot read an attribute");
+    }
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    if (!w->with_snapshots && path.rfind("/snapshots/", 0) == 0) return 0;
+    h5::Handle t(H5Dget_type(o)), sp(H5Dget_space(o));
+    if (!t.valid() || !sp.valid()) return failed("cannot read its type or shape");
+    if (H5Tget_class(t) == H5T_STRING) return 0; // /scene: read and checked by readSceneText
+    h5::Handle mt(H5Tget_native_type(t, H5T_DIR_ASCEND));
+    const hssize_t n = H5Sget_simple_extent_npoints(sp);
+    if (n < 0 || n > (hssize_t(1) << 31)) return failed("implausible size");
+    std::vector<unsigned char> buf(static_cast<std::size_t>(std::max<hssize_t>(n, 1)) * H5Tget_size(mt));
+    if (n > 0 && H5Dread(o, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) return failed("cannot read its values");
+    return 0;
+}
+
+} // namespace
+
+void verifyFile(hid_t file, const std::string& path, bool with_snapshots) {
+    Walk w{with_snapshots, {}, {}};
+    const herr_t r = H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, visitObject, &w);
+    if (!w.bad.empty()) throw h5::H5Error(fmt::format("{} is damaged: {} {}", path, w.bad, w.cause));
+    if (r < 0) throw h5::H5Error(fmt::format("{} is damaged: its groups cannot be walked ({})", path, h5::errorCause()));
+}
+
+void checkAppendable(hid_t file, const std::string& path) {
+    for (const char* group : {"series", "snapshots", "events", "checkpoint"})
+        if (!h5::exists(file, group)) throw h5::H5Error(fmt::format("not a grainscope run file: /{} missing", group));
+    for (const std::string& name : sampleNames()) {
+        // Columns added after a file's grainscope version: the run keeps the columns it has.
+        const bool later = name == "pressure";
+        if (later && !h5::exists(file, "series/" + name)) continue;
+        if (!h5::exists(file, "series/" + name))
+            throw h5::H5Error(fmt::format("not a grainscope run file: /series/{} missing", name));
+        try {
+            h5::readDoubles(file, "series/" + name); // float64, one-dimensional, readable
+        } catch (const h5::H5Error& e) {
+            throw h5::H5Error(fmt::format("{} is damaged: /series/{} cannot be read ({})", path, name, e.what()));
+        }
+    }
+    verifyFile(file, path, /*with_snapshots=*/false);
+}
+
+void checkCheckpointFitsScene(const State& s, const SceneParams& scene, const std::string& path) {
+    const std::size_t n = scene.type == SceneType::Free ? scene.particles.x.size()
+                                                        : static_cast<std::size_t>(scene.packing.n);
+    if (static_cast<std::size_t>(s.particles.size()) != n)
+        throw h5::H5Error(fmt::format("{}: the checkpoint holds {} disks, but /scene has {}", path, s.particles.size(), n));
+    if (s.walls.present != (scene.type == SceneType::Biaxial))
+        throw h5::H5Error(fmt::format("{}: the checkpoint's walls do not match the scene type", path));
+    if (s.box.periodic != (scene.type == SceneType::Periodic))
+        throw h5::H5Error(fmt::format("{}: the checkpoint's periodic box does not match the scene type", path));
+}
+
+} // namespace gs

@@ -1,0 +1,38 @@
+// Reading run files safely. Every reader (info, resume, and later render, movie, plot,
+// export) opens a run file through here, so that a file that is missing, truncated,
+// damaged or not a grainscope run file at all is named as such ("not a grainscope run
+// file: /scene missing") instead of surfacing as an HDF5 error deep inside a read.
+// Errors are h5::H5Error with a message meant for the user.
+#pragma once
+
+#include "h5.h"
+#include "engine/params.h"
+#include "engine/state.h"
+
+#include <string>
+
+namespace gs {
+
+// The path exists, is a regular readable file and starts like an HDF5 file.
+void checkRunFilePath(const std::string& path);
+
+// Opens a run file read-only (no lock: a running grainscope may be writing it) after
+// checkRunFilePath, and checks that /scene and /series are there.
+h5::Handle openRunFile(const std::string& path);
+
+// /scene as text, checked against its checksum (attribute scene_fnv1a) when it has one.
+std::string readSceneText(hid_t file, const std::string& path);
+
+// Reads every attribute and every dataset (snapshots' only when asked): HDF5 verifies the
+// checksums of the metadata and of each chunk on the way. Throws naming the first damaged
+// object and the cause.
+void verifyFile(hid_t file, const std::string& path, bool with_snapshots);
+
+// The layout resume relies on is there and undamaged (verifyFile without the snapshots,
+// whose groups it only lists): what it is about to cut back, append to and overwrite.
+void checkAppendable(hid_t file, const std::string& path);
+
+// The checkpoint belongs to this scene (number of disks, walls).
+void checkCheckpointFitsScene(const State& s, const SceneParams& scene, const std::string& path);
+
+} // namespace gs
