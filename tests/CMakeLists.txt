@@ -75,10 +75,14 @@ target_sources(grainscope_engine_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/test_
 gtest_discover_tests(grainscope_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 gtest_discover_tests(grainscope_engine_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+find_program(GS_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+# No include arrow against the layering of docs/architecture.md (relative paths included, which
+# the parts' include directories cannot stop).
+add_test(NAME Layering COMMAND ${GS_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/tools/structure --check ${CMAKE_SOURCE_DIR})
+
 # The workbench through HTTP and in headless Chromium (Python; Debian's python3, with
 # python3-selenium for the browser). The browser test exits 77, a skip, only where Chromium,
 # chromium-driver or Selenium is missing, and says so.
-find_program(GS_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME WorkbenchHttp
          COMMAND ${GS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_workbench_http.py
                  --grainscope $<TARGET_FILE:grainscope> --source ${CMAKE_SOURCE_DIR})
