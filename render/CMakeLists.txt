@@ -26,6 +26,7 @@ add_library(grainscope_render STATIC
   colormap.cpp
   gl_context.cpp
   views.cpp
+  mapping.cpp
   renderer.cpp
   scene_builder.cpp
   hud.cpp

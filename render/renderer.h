@@ -6,45 +6,13 @@
 #include "gl_context.h"
 #include "image.h"
 #include "legend.h"
+#include "mapping.h"
 #include "ui.h"
 #include "views.h"
 
 #include <memory>
 
 namespace gs::render {
-
-struct RenderSettings {
-    int width = 1280, height = 720; // pixels
-    bool hud = true;                // the HUD panel (hudRegion)
-    bool legend = true;             // the view's legend (legendRegion); independent of hud
-    // Zoom: exactly the world rectangle [zx0, zx1] x [zy0, zy1] fills the image. Where its
-    // aspect ratio differs from the image's, the scale is the smaller of the two fits and the
-    // rectangle is centred (more than the rectangle shows along the other axis).
-    bool has_zoom = false;
-    double zx0 = 0, zy0 = 0, zx1 = 1, zy1 = 1;
-};
-
-// World -> pixel mapping. Pixel coordinates are top-down: pixel (i, j) covers
-// [i, i + 1) x [j, j + 1), so a world point maps to the pixel floor(px), floor(py).
-struct Mapping {
-    double scale = 1;          // pixels per unit length
-    double wx0 = 0, wy1 = 0;   // world point (left, top) mapped to pixel (ox, oy)
-    double ox = 0, oy = 0;
-    double px(double x) const { return ox + scale * (x - wx0); }
-    double py(double y) const { return oy + scale * (wy1 - y); }
-};
-
-// Without zoom: the box (walls, or the frame's bounding region) plus a margin of 3 % of its
-// larger side on every side, aspect kept and centred (letterbox), y up. With zoom: see above.
-Mapping worldToPixel(const Frame& f, const RenderSettings& s);
-
-// The ke view's scale: log10(ke) from hi - 6 to hi, hi = log10(max ke) (6 decades under the
-// most energetic disk; ke <= 10^lo and ke <= 0 take the bottom colour).
-struct KeScale {
-    double lo = -6, hi = 0;
-};
-KeScale keScale(const Frame& f);
-Rgb8 keColor(double ke, const KeScale& s);
 
 class Renderer {
 public:

@@ -2,6 +2,8 @@
 // the dots and the legend, from a frame. A few µs per thousand disks.
 #include "scene_builder.h"
 
+#include "views/ke.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -5,7 +5,7 @@
 
 #include "frame.h"
 #include "legend.h"
-#include "renderer.h"
+#include "mapping.h"
 #include "views.h"
 
 #include <cstdint>

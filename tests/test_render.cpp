@@ -8,6 +8,7 @@
 #include "png.h"
 #include "renderer.h"
 #include "views.h"
+#include "views/ke.h"
 
 #include <gtest/gtest.h>
 

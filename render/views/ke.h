@@ -1,0 +1,17 @@
+// The ke view's colour scale, public so that tests compute expected pixels with it.
+#pragma once
+
+#include "colormap.h"
+#include "frame.h"
+
+namespace gs::render {
+
+// log10(ke) from hi - 6 to hi, hi = log10(max ke) (6 decades under the most energetic disk;
+// ke <= 10^lo and ke <= 0 take the bottom colour).
+struct KeScale {
+    double lo = -6, hi = 0;
+};
+KeScale keScale(const Frame& f);
+Rgb8 keColor(double ke, const KeScale& s);
+
+} // namespace gs::render
