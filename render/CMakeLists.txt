@@ -29,6 +29,16 @@ add_library(grainscope_render STATIC
   mapping.cpp
   renderer.cpp
   scene_builder.cpp
+  # the views, one file each (registered in views/list.h)
+  views/ke.cpp
+  views/ke_hot.cpp
+  views/velocity.cpp
+  views/sliding.cpp
+  views/boxes.cpp
+  views/forces.cpp
+  views/status.cpp
+  views/rotation.cpp
+  views/displacement.cpp
   hud.cpp
   png.cpp
   movie.cpp

@@ -1,15 +1,14 @@
 // The GL renderer. Sections:
-//   [scales]              the ke view's colour scale
 //   [shaders]             disks (GL_POINTS, or instanced quads when a disk is too large for a
 //                         point) and segments (instanced quads), both antialiased by coverage
-//   (the views' CPU side, colours, segments, dots and the legend: scene_builder.cpp)
+//   (the views' CPU side, colours, segments, dots and the legend: views/*.cpp through
+//   scene_builder.h; the world -> pixel mapping: mapping.cpp)
 //   [Renderer]            the GL objects and the draw
 // Colours are computed on the CPU (a few µs per thousand disks); the GPU only rasterises.
 #include "renderer.h"
 
 #include "hud.h"
 #include "scene_builder.h"
-#include "views/ke.h"
 
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -21,25 +20,6 @@
 #include <string>
 
 namespace gs::render {
-
-// ---------------------------------------------------------------- [scales]
-
-KeScale keScale(const Frame& f) {
-    float mx = 0;
-    for (float k : f.ke)
-        if (k > mx) mx = k;
-    KeScale s;
-    if (mx > 0) {
-        s.hi = std::log10(static_cast<double>(mx));
-        s.lo = s.hi - 6;
-    }
-    return s;
-}
-
-Rgb8 keColor(double ke, const KeScale& s) {
-    if (!(ke > 0)) return colormap(Colormap::Viridis, 0);
-    return colormap(Colormap::Viridis, (std::log10(ke) - s.lo) / (s.hi - s.lo));
-}
 
 namespace {
 

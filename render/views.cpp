@@ -1,23 +1,31 @@
+// The registry of views (views/list.h) and what reads it.
 #include "views.h"
 
+#include <cassert>
 #include <stdexcept>
 
 namespace gs::render {
 
-std::string_view viewName(View v) {
-    switch (v) {
-    case View::Ke: return "ke";
-    case View::KeHot: return "ke-hot";
-    case View::Velocity: return "velocity";
-    case View::Sliding: return "sliding";
-    case View::Boxes: return "boxes";
-    case View::Forces: return "forces";
-    case View::Status: return "status";
-    case View::Rotation: return "rotation";
-    case View::Displacement: return "displacement";
-    }
-    return "?";
+#define GS_VIEW(id) extern const ViewDescriptor kView##id;
+#include "views/list.h"
+#undef GS_VIEW
+
+namespace {
+constexpr const ViewDescriptor* kRegistry[] = {
+#define GS_VIEW(id) &kView##id,
+#include "views/list.h"
+#undef GS_VIEW
+};
+static_assert(std::size(kRegistry) == kAllViews.size());
+} // namespace
+
+const ViewDescriptor& describe(View v) {
+    const auto k = static_cast<std::size_t>(v);
+    assert(k < std::size(kRegistry) && kRegistry[k]->id == v);
+    return *kRegistry[k];
 }
+
+std::string_view viewName(View v) { return describe(v).name; }
 
 std::string viewNames() {
     std::string s;
@@ -34,21 +42,7 @@ View parseView(const std::string& name) {
     throw std::invalid_argument("unknown view '" + name + "': expected one of " + viewNames());
 }
 
-FrameNeeds needsOf(View v) {
-    FrameNeeds n; // disks always
-    switch (v) {
-    case View::Ke:
-    case View::KeHot: n.kinetic = true; break;
-    case View::Velocity: n.velocity = true; break;
-    case View::Sliding:
-    case View::Forces: n.contacts = true; break;
-    case View::Status: n.contacts = n.changed = true; break;
-    case View::Boxes: n.boxes = true; break;
-    case View::Rotation: n.rotation = true; break;
-    case View::Displacement: n.displacement = true; break;
-    }
-    return n;
-}
+FrameNeeds needsOf(View v) { return describe(v).needs; }
 
 FrameNeeds& operator|=(FrameNeeds& a, const FrameNeeds& b) {
     a.disks |= b.disks;

@@ -1,5 +1,6 @@
-// The views a frame can be drawn as, their names on the command line, and what each needs
-// copied out of the engine.
+// The views a frame can be drawn as: each is described in one place, its own file
+// views/<name>.cpp (a ViewDescriptor: name, help, what it needs copied out of the engine, how
+// it is drawn), and registered by one line in views/list.h. Everything here reads the registry.
 #pragma once
 
 #include "frame.h"
@@ -10,11 +11,32 @@
 
 namespace gs::render {
 
-enum class View { Ke, KeHot, Velocity, Sliding, Boxes, Forces, Status, Rotation, Displacement };
+// One value per line of views/list.h, in its order.
+enum class View {
+#define GS_VIEW(id) id,
+#include "views/list.h"
+#undef GS_VIEW
+};
 
-constexpr std::array<View, 9> kAllViews = {View::Ke,     View::KeHot,  View::Velocity,
-                                           View::Sliding, View::Boxes,  View::Forces,
-                                           View::Status,  View::Rotation, View::Displacement};
+constexpr auto kAllViews = std::to_array<View>({
+#define GS_VIEW(id) View::id,
+#include "views/list.h"
+#undef GS_VIEW
+});
+
+class SceneBuilder; // scene_builder.h
+
+struct ViewDescriptor {
+    View id;
+    std::string_view name; // on the command line, in scene files, in output file names
+    std::string_view help; // what it shows, one line
+    FrameNeeds needs;      // what it needs copied into a frame (x, y, r always)
+    // Its disks, segments, dots and legend into b.s (the walls are added after it).
+    void (*build)(SceneBuilder& b);
+};
+
+// The registry's entry of v.
+const ViewDescriptor& describe(View v);
 
 // "ke", "ke-hot", "velocity", "sliding", "boxes", "forces", "status", "rotation", "displacement".
 std::string_view viewName(View v);

@@ -1,0 +1,36 @@
+// displacement: |non-affine displacement| since loading began, Viridis, 0 .. the 99th percentile.
+#include "scene_builder.h"
+
+#include <cmath>
+
+namespace gs::render {
+
+namespace {
+void build(SceneBuilder& b) {
+    const Frame& f = b.f;
+    const std::size_t n = b.n;
+    Legend& lg = b.s.legend;
+    const bool have = f.dx.size() >= n && f.dy.size() >= n;
+    b.scratch.clear();
+    for (std::size_t i = 0; have && i < n; ++i) b.scratch.push_back(std::hypot(f.dx[i], f.dy[i]));
+    double D = percentile(b.scratch, 0.99);
+    if (!(D > 0)) D = 1e-12;
+    for (std::size_t i = 0; i < n; ++i) {
+        const Rgb8 c = have ? colormap(Colormap::Viridis, std::hypot(f.dx[i], f.dy[i]) / D) : kLightGrey;
+        b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], c));
+    }
+    lg.title = "|non-affine displacement|";
+    b.bar(Colormap::Viridis, 0, D, {0.0, 0.5 * D, D}, "%.2g");
+    lg.notes.push_back("scale 0 .. 99th percentile (" + num(D / (2 * b.mean_r), "%.2g") + " diameters)");
+}
+} // namespace
+
+extern constinit const ViewDescriptor kViewDisplacement = {
+    .id = View::Displacement,
+    .name = "displacement",
+    .help = "|non-affine displacement| since loading began (Viridis, 0 .. the 99th percentile)",
+    .needs = {.displacement = true},
+    .build = build,
+};
+
+} // namespace gs::render

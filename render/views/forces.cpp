@@ -1,0 +1,45 @@
+// forces: force chains, centre-to-centre segments between disks in contact, width ~ fn, on
+// faint disks.
+#include "scene_builder.h"
+
+#include <algorithm>
+#include <string>
+
+namespace gs::render {
+
+namespace {
+void build(SceneBuilder& b) {
+    const Frame& f = b.f;
+    const std::size_t n = b.n;
+    Legend& lg = b.s.legend;
+    b.plainDisks(kFaintGrey);
+    double sum = 0;
+    std::size_t m = 0;
+    for (const FrameContact& c : f.contacts)
+        if (c.fn > 0) sum += c.fn, ++m;
+    const double mean = m ? sum / m : 1;
+    const double w_mean = 0.4 * b.mean_r * b.m.scale; // pixels for a mean force
+    const double w_max = 2 * b.mean_r * b.m.scale;    // capped at one mean diameter
+    for (const FrameContact& c : f.contacts) {
+        if (!(c.fn > 0) || c.i < 0 || c.j < 0 || static_cast<std::size_t>(c.i) >= n ||
+            static_cast<std::size_t>(c.j) >= n)
+            continue;
+        const float w = static_cast<float>(std::min(w_max, w_mean * c.fn / mean));
+        b.s.lines.push_back(seg(f.x[c.i], f.y[c.i], f.x[c.j], f.y[c.j], w, kForce));
+    }
+    lg.title = "force chains";
+    lg.swatches.push_back({LegendSwatch::Shape::Line, kForce, static_cast<float>(std::max(1.0, w_mean)),
+                           "width ~ fn / mean fn (mean " + num(mean) + ")"});
+    lg.notes.push_back(std::to_string(m) + " contacts with fn > 0");
+}
+} // namespace
+
+extern constinit const ViewDescriptor kViewForces = {
+    .id = View::Forces,
+    .name = "forces",
+    .help = "force chains: segments between disks in contact, width ~ fn / mean fn, on faint disks",
+    .needs = {.contacts = true},
+    .build = build,
+};
+
+} // namespace gs::render

@@ -1,0 +1,54 @@
+// ke: disks coloured by log10(ke), Viridis, 6 decades under the frame's most energetic disk.
+#include "views/ke.h"
+
+#include "scene_builder.h"
+
+#include <cmath>
+#include <string>
+
+namespace gs::render {
+
+KeScale keScale(const Frame& f) {
+    float mx = 0;
+    for (float k : f.ke)
+        if (k > mx) mx = k;
+    KeScale s;
+    if (mx > 0) {
+        s.hi = std::log10(static_cast<double>(mx));
+        s.lo = s.hi - 6;
+    }
+    return s;
+}
+
+Rgb8 keColor(double ke, const KeScale& s) {
+    if (!(ke > 0)) return colormap(Colormap::Viridis, 0);
+    return colormap(Colormap::Viridis, (std::log10(ke) - s.lo) / (s.hi - s.lo));
+}
+
+namespace {
+void build(SceneBuilder& b) {
+    const Frame& f = b.f;
+    Legend& lg = b.s.legend;
+    const KeScale sc = keScale(f);
+    const bool have = f.ke.size() >= b.n;
+    for (std::size_t i = 0; i < b.n; ++i)
+        b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], have ? keColor(f.ke[i], sc) : kLightGrey));
+    lg.title = "kinetic energy per disk, log10 scale";
+    lg.has_bar = true;
+    lg.map = Colormap::Viridis;
+    for (int k = static_cast<int>(std::ceil(sc.lo - 1e-9)); k <= std::floor(sc.hi + 1e-9); ++k)
+        lg.ticks.push_back({(k - sc.lo) / (sc.hi - sc.lo), "1e" + std::to_string(k)});
+    lg.notes.push_back("6 decades below the max (" + num(std::pow(10.0, sc.hi)) + ")");
+    if (!have) lg.notes.push_back("(no ke in this frame)");
+}
+} // namespace
+
+extern constinit const ViewDescriptor kViewKe = {
+    .id = View::Ke,
+    .name = "ke",
+    .help = "disks coloured by log10 of their kinetic energy (Viridis, 6 decades under the max)",
+    .needs = {.kinetic = true},
+    .build = build,
+};
+
+} // namespace gs::render
