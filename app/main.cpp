@@ -9,6 +9,7 @@
 #include "render_commands.h"
 #include "workbench/workbench.h"
 #include "tradeoff.h"
+#include "views.h"
 
 #include <CLI/CLI.hpp>
 
@@ -61,8 +62,8 @@ int main(int argc, char** argv) {
     gs::RenderOptions ren;
     auto* rd = app.add_subcommand("render", "Draw one snapshot of a run file as a view into a PNG");
     rd->add_option("file", ren.file, "Run file (.h5)")->required();
-    rd->add_option("--view", ren.view, "View: ke, ke-hot, velocity, sliding, boxes, forces, status, rotation, "
-                                       "displacement, or mode (the lowest eigenvector of K stored by `modes`)")->capture_default_str();
+    rd->add_option("--view", ren.view, "View: " + gs::render::viewNames() +
+                                           ", or mode (the lowest eigenvector of K stored by `modes`)")->capture_default_str();
     std::string ren_step;
     rd->add_option("--step", ren_step, "The snapshot nearest to this step (decimal; leading zeros as in the "
                                        "snapshot names are fine)");

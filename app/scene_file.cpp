@@ -6,6 +6,7 @@
 #include "observables.h"
 #include "setup.h"
 #include "simulation.h"
+#include "views.h"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -55,9 +56,13 @@ const SceneSchema kSchema = {
 const std::set<std::string> kBiaxialPackingKeys = {"n", "r_min", "r_max", "density", "v_init", "box"};
 const std::vector<std::string> kPeriodicDerivedKeys = {"n", "r_min", "r_max", "density", "x_lo", "y_lo", "lx", "ly"};
 
-// Views the renderer knows (render/views.h); kept here so that a scene is checked before it runs.
-const std::vector<std::string> kViews = {"ke", "ke-hot", "velocity", "sliding", "boxes", "forces", "status",
-                                         "rotation", "displacement"};
+// The views the renderer knows (its registry, render/views/list.h), so that a scene is checked
+// before it runs.
+std::vector<std::string> viewNameList() {
+    std::vector<std::string> names;
+    for (render::View v : render::kAllViews) names.emplace_back(render::viewName(v));
+    return names;
+}
 
 auto positive = [](Real v) { return v > 0 ? std::string() : std::string("> 0"); };
 auto nonNegative = [](Real v) { return v >= 0 ? std::string() : std::string(">= 0"); };
@@ -169,7 +174,7 @@ void readRun(const SceneReader& r, SceneParams& p) {
 
 void readRender(const SceneReader& r, SceneParams& p) {
     auto& q = p.render;
-    r.words("render", "views", q.views, kViews);
+    r.words("render", "views", q.views, viewNameList());
     r.real("render", "interval", q.interval, nonNegative);
     r.integer("render", "every", q.every, [](std::int64_t v) { return v >= 0 ? "" : ">= 0 (0 = use interval)"; });
     const toml::node* size = r.node("render", "size");

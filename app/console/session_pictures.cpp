@@ -19,7 +19,8 @@ using namespace session_detail;
 
 namespace {
 void checkViewData(render::View v, const FrameContext& ctx) {
-    if ((v == render::View::Rotation || v == render::View::Displacement) && !ctx.has_reference)
+    const render::FrameNeeds n = render::needsOf(v); // rotation and displacement are since the start of loading
+    if ((n.rotation || n.displacement) && !ctx.has_reference)
         throw CommandError(fmt::format("view {}: it needs the start of the loading as its reference, and this run has "
                                        "not reached the loading yet (advance to it, e.g. until phase >= 2)",
                                        render::viewName(v)));

@@ -205,12 +205,11 @@ void Panels::plots(const Published& p, float x, float y, float w, float h) {
 
 void Panels::viewPanel(const Published& p, float x, float y, float w, float h) {
     if (beginPanel("View", x, y, w, h)) {
-        static const char* kViews[] = {"ke", "ke-hot", "velocity", "sliding", "boxes", "forces", "status", "rotation",
-                                       "displacement"};
         int k = 0;
-        for (const char* v : kViews) {
+        for (render::View view : render::kAllViews) {
+            const std::string v(render::viewName(view));
             if (k++ % 3) ImGui::SameLine(10 + 105.0f * ((k - 1) % 3));
-            if (ImGui::RadioButton(v, p.view == v) && p.view != v) post(std::string("view ") + v);
+            if (ImGui::RadioButton(v.c_str(), p.view == v) && p.view != v) post(std::string("view ") + v);
             mark((std::string("view_") + v).c_str());
         }
         if (ImGui::Button("zoom off")) post("zoom off");
