@@ -52,6 +52,21 @@ FrameContext contextFromFile(hid_t file, const SceneParams& scene, double t) {
     return ctx;
 }
 
+render::RenderSettings renderSettings(const RenderParams& q) {
+    render::RenderSettings r;
+    r.width = q.width;
+    r.height = q.height;
+    r.hud = q.hud;
+    if (q.zoom.size() == 4) {
+        r.has_zoom = true;
+        r.zx0 = q.zoom[0];
+        r.zy0 = q.zoom[1];
+        r.zx1 = q.zoom[2];
+        r.zy1 = q.zoom[3];
+    }
+    return r;
+}
+
 render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const render::FrameNeeds& needs,
                          FrameContext& ctx) {
     render::Frame f;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "frame.h"
+#include "mapping.h"
 #include "params.h"
 #include "recorder.h"
 
@@ -32,6 +33,10 @@ struct FrameContext {
 // The context of a run file up to time t: the loading's reference snapshot (/events/loading_start's
 // step) and the HUD history from the regular loading rows of /series with t_row <= t.
 FrameContext contextFromFile(hid_t file, const SceneParams& scene, double t);
+
+// The renderer's settings from a scene's [render] section: size, HUD and zoom (the one place
+// RenderParams becomes render::RenderSettings; the legend stays on).
+render::RenderSettings renderSettings(const RenderParams& q);
 
 render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const render::FrameNeeds& needs,
                          FrameContext& ctx);

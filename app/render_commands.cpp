@@ -72,8 +72,9 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// --size, --zoom and --no-hud as a [render] section would give them, then renderSettings.
 render::RenderSettings settingsFrom(const PictureOptions& o) {
-    render::RenderSettings r;
+    RenderParams r;
     if (!o.size.empty()) {
         int w = 0, h = 0;
         char x = 0, rest = 0;
@@ -92,14 +93,10 @@ render::RenderSettings settingsFrom(const PictureOptions& o) {
             throw UsageError(fmt::format("--zoom {}: expected x0,y0,x1,y1 (the packing's coordinates, y up) with "
                                          "x1 > x0 and y1 > y0",
                                          o.zoom));
-        r.has_zoom = true;
-        r.zx0 = z[0];
-        r.zy0 = z[1];
-        r.zx1 = z[2];
-        r.zy1 = z[3];
+        r.zoom = {z[0], z[1], z[2], z[3]};
     }
     r.hud = !o.no_hud;
-    return r;
+    return renderSettings(r);
 }
 
 void checkOutput(const std::string& out, const char* ext) {

@@ -10,23 +10,6 @@
 
 namespace gs {
 
-namespace {
-render::RenderSettings renderSettings(const RenderParams& q) {
-    render::RenderSettings r;
-    r.width = q.width;
-    r.height = q.height;
-    r.hud = q.hud;
-    if (q.zoom.size() == 4) {
-        r.has_zoom = true;
-        r.zx0 = q.zoom[0];
-        r.zy0 = q.zoom[1];
-        r.zx1 = q.zoom[2];
-        r.zy1 = q.zoom[3];
-    }
-    return r;
-}
-} // namespace
-
 RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base, double dt)
     : scene_(scene), base_(base) {
     const RenderParams& q = scene.render;

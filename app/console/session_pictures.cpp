@@ -82,23 +82,13 @@ render::Frame Session::currentFrame() const {
 }
 
 void Session::ensureRenderer() {
-    render::RenderSettings rs;
-    const RenderParams& q = scene_.render;
-    rs.width = q.width;
-    rs.height = q.height;
-    rs.hud = q.hud;
-    if (pic_->has_zoom) {
+    render::RenderSettings rs = renderSettings(scene_.render);
+    if (pic_->has_zoom) { // `zoom` overrides render.zoom
         rs.has_zoom = true;
         rs.zx0 = pic_->zoom[0];
         rs.zy0 = pic_->zoom[1];
         rs.zx1 = pic_->zoom[2];
         rs.zy1 = pic_->zoom[3];
-    } else if (q.zoom.size() == 4) {
-        rs.has_zoom = true;
-        rs.zx0 = q.zoom[0];
-        rs.zy0 = q.zoom[1];
-        rs.zx1 = q.zoom[2];
-        rs.zy1 = q.zoom[3];
     }
     if (pic_->movie) { // a movie keeps its size
         rs.width = pic_->made_with.width;
