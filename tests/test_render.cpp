@@ -7,6 +7,7 @@
 #include "pipeline.h"
 #include "png.h"
 #include "renderer.h"
+#include "scene_builder.h"
 #include "views.h"
 #include "views/ke.h"
 
@@ -18,6 +19,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <thread>
 
 #include <unistd.h>
@@ -151,6 +153,55 @@ TEST(RenderViews, NamesParseAndNeeds) {
     EXPECT_TRUE(needsOf(View::Status).changed);
     EXPECT_TRUE(needsOf(View::Boxes).boxes);
     EXPECT_TRUE(needsOf(View::Displacement).displacement);
+}
+
+bool sameNeeds(const FrameNeeds& a, const FrameNeeds& b) {
+    return a.disks == b.disks && a.kinetic == b.kinetic && a.velocity == b.velocity && a.contacts == b.contacts &&
+           a.changed == b.changed && a.boxes == b.boxes && a.rotation == b.rotation && a.displacement == b.displacement;
+}
+
+// The registry (views/list.h) is the source of truth: every entry is complete, sits at its enum
+// value, round-trips through its name, and an unknown name's error lists every registered name.
+TEST(RenderViews, RegistryIsCompleteAndConsistent) {
+    std::set<std::string> names;
+    std::string joined;
+    for (std::size_t k = 0; k < kAllViews.size(); ++k) {
+        const View v = kAllViews[k];
+        const ViewDescriptor& d = describe(v);
+        const std::string name(d.name);
+        EXPECT_EQ(static_cast<std::size_t>(v), k) << name;
+        EXPECT_EQ(d.id, v) << name;
+        EXPECT_FALSE(name.empty());
+        EXPECT_EQ(name.find_first_of(" ,'\"\t"), std::string::npos) << "'" << name << "'"; // a word in lists
+        EXPECT_FALSE(d.help.empty()) << name;
+        EXPECT_NE(d.build, nullptr) << name;
+        EXPECT_TRUE(d.needs.disks) << name;
+        EXPECT_EQ(viewName(v), d.name);
+        EXPECT_EQ(parseView(name), v) << name;
+        EXPECT_TRUE(sameNeeds(needsOf(v), d.needs)) << name;
+        EXPECT_TRUE(names.insert(name).second) << "two views named " << name;
+        joined += (joined.empty() ? "" : ", ") + name;
+    }
+    EXPECT_EQ(viewNames(), joined);
+    try {
+        parseView("kinetic");
+        FAIL() << "parseView accepted 'kinetic'";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_EQ(std::string(e.what()), "unknown view 'kinetic': expected one of " + joined);
+    }
+    // Every view draws something on a frame that holds what it needs (and only that).
+    Frame f;
+    f.has_walls = true;
+    f.x = {0.3f, 0.7f};
+    f.y = {0.5f, 0.5f};
+    f.r = {0.2f, 0.2f};
+    for (View v : kAllViews) {
+        Scene s;
+        std::vector<float> scratch;
+        buildScene(f, worldToPixel(f, RenderSettings{}), v, s, scratch);
+        EXPECT_GE(s.lines.size(), 4u) << viewName(v); // the walls, after the view
+        EXPECT_FALSE(s.legend.title.empty()) << viewName(v);
+    }
 }
 
 TEST(RenderContext, ReportsGLVersionAndRenderer) {

@@ -1,6 +1,7 @@
 // Scene files: every bad input is rejected with a message that names the key.
 #include "helpers.h"
 #include "scene_file.h"
+#include "views.h"
 
 #include <gtest/gtest.h>
 
@@ -56,6 +57,14 @@ TEST(SceneFile, OutOfRangeValuesAreNamedWithWhatIsAllowed) {
     expectMentions(errorOf(std::string(kBiaxial) + "[integrator]\nscheme = \"rk4\"\n"),
                    {"[integrator] scheme", "\"rk4\"", "\"verlet\""});
     expectMentions(errorOf(std::string(kBiaxial) + "[output]\nsample_interval = 0\n"), {"[output] sample_interval"});
+}
+
+TEST(SceneFile, UnknownViewListsTheRegisteredViews) {
+    std::string allowed;
+    for (render::View v : render::kAllViews) allowed += (allowed.empty() ? "\"" : ", \"") + std::string(render::viewName(v)) + "\"";
+    EXPECT_EQ(errorOf(std::string(kBiaxial) + "[render]\nviews = [\"ke\", \"kinetic\"]\n"),
+              "bad.toml: [render] views: element 1 = \"kinetic\" is not allowed: expected one of " + allowed);
+    EXPECT_EQ(errorOf(std::string(kBiaxial) + "[render]\nviews = [\"ke\", \"status\"]\ninterval = 0.5\n"), "");
 }
 
 TEST(SceneFile, FreeSceneArraysMustMatchAndNotOverlap) {
