@@ -4,6 +4,7 @@
 # console -> workbench -> main.cpp.
 
 # Scene files: reading (checked TOML), writing, LAMMPS data import, mid-run parameter changes.
+# It links render for the views' registry only (render/views.h: the names a scene may film).
 add_library(grainscope_scene STATIC
   scene/scene_file.cpp
   scene/scene_reader.cpp
@@ -12,8 +13,8 @@ add_library(grainscope_scene STATIC
   scene/param_changes.cpp
 )
 gs_part_headers(grainscope_scene scene ${CMAKE_CURRENT_SOURCE_DIR}/scene)
-target_link_libraries(grainscope_scene PUBLIC grainscope_engine tomlplusplus::tomlplusplus fmt::fmt)
-gs_part_walls(grainscope_scene grainscope_engine)
+target_link_libraries(grainscope_scene PUBLIC grainscope_engine grainscope_render tomlplusplus::tomlplusplus fmt::fmt)
+gs_part_walls(grainscope_scene grainscope_engine grainscope_render)
 
 # The run file: the HDF5 wrapper and its journal, the lock, the checkpoint, the snapshots, the
 # recorder, the safe readers; the version and commit recorded in every file.
@@ -31,7 +32,7 @@ target_link_libraries(grainscope_runfile PUBLIC grainscope_scene grainscope_engi
 target_compile_definitions(grainscope_runfile PRIVATE GRAINSCOPE_VERSION="${PROJECT_VERSION}")
 target_sources(grainscope_runfile PRIVATE ${GS_GIT_COMMIT_CPP})
 add_dependencies(grainscope_runfile gs_git_commit)
-gs_part_walls(grainscope_runfile grainscope_scene grainscope_engine)
+gs_part_walls(grainscope_runfile grainscope_scene grainscope_engine grainscope_render)
 
 # Filming: frames from a live state or a recorded snapshot, the render observer.
 add_library(grainscope_film STATIC
@@ -70,7 +71,8 @@ add_library(grainscope_studies STATIC
 gs_part_headers(grainscope_studies studies ${CMAKE_CURRENT_SOURCE_DIR}/studies)
 target_link_libraries(grainscope_studies PUBLIC grainscope_commands grainscope_runfile grainscope_scene
                       grainscope_engine fmt::fmt nlohmann_json::nlohmann_json)
-gs_part_walls(grainscope_studies grainscope_commands grainscope_runfile grainscope_scene grainscope_engine)
+gs_part_walls(grainscope_studies grainscope_commands grainscope_runfile grainscope_scene grainscope_engine
+              grainscope_render)
 
 # The console (`grainscope step`): a Session over a live simulation, its expressions, the prompt.
 add_library(grainscope_console STATIC

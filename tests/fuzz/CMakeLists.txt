@@ -29,6 +29,6 @@ foreach(_target fuzz_scene fuzz_setup)
   target_include_directories(${_target} PRIVATE ${CMAKE_BINARY_DIR}/include/scene ${CMAKE_CURRENT_SOURCE_DIR}
                              ${GRAINSCOPE_TOMLPP_INCLUDE})
   target_compile_definitions(${_target} PRIVATE TOML_HEADER_ONLY=1)
-  target_link_libraries(${_target} PRIVATE grainscope_engine fmt::fmt)
+  target_link_libraries(${_target} PRIVATE grainscope_engine grainscope_render fmt::fmt) # render: the views' registry
   target_link_options(${_target} PRIVATE -fsanitize=fuzzer)
 endforeach()
