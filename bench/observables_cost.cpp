@@ -1,5 +1,5 @@
 // Cost of each analysis of engine/analysis.h, engine/stiffness.h, engine/precursors.h and
-// app/modes.h per evaluation, relative to one engine step, on a packed frictional state.
+// app/commands/modes.h per evaluation, relative to one engine step, on a packed frictional state.
 //
 //   grainscope_bench_observables [N ...]   (default: 1024 16384)
 //

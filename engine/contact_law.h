@@ -1,5 +1,8 @@
-// The contact law of one disk pair (paper Sec. 2.1), free of any storage layout so
-// that the engine's force loop, the tests and later kernels share one definition.
+// The contact law of one disk pair (paper Sec. 2.1), free of any storage layout: the
+// reference definition. The step does not call computePairForce: its force kernels
+// (kernels.h, and the records' AVX-512 loop in kernel_records.h) are specialised copies of
+// it, and tests/test_kernels.cpp holds every kernel to this law pair by pair; a change of the
+// law is made here and in both kernels. wallNormalForce, leverArm and contactTime are shared.
 #pragma once
 
 #include "params.h"

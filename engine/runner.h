@@ -1,7 +1,7 @@
 // Runs a simulation to its stop condition and tells observers what happened.
-// Observers read; they never change the simulation (the recorder, the progress
-// line and later the renderer plug in here without the engine knowing about
-// files or pixels).
+// Observers read; they never change the simulation (the recorder, the precursor
+// watch, the progress line, the render observer and the console plug in here without
+// the engine knowing about files or pixels; docs/architecture.md).
 #pragma once
 
 #include "observables.h"

@@ -126,7 +126,7 @@ public:
     // continuous (the rate changes from now on; ProtocolState::load_offset), a stop
     // condition that no longer holds lets a finished run go on, and a new neighbor.skin or
     // neighbor.adaptive applies from the list's next rebuild (a thinner skin at once). The
-    // caller allows only what may change mid-run (app/param_changes.h): not N, radii, masses,
+    // caller allows only what may change mid-run (app/scene/param_changes.h): not N, radii, masses,
     // stiffnesses or the scene type. Implemented in simulation_params.cpp.
     void setParams(const SceneParams& params);
 

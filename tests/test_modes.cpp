@@ -1,4 +1,4 @@
-// Lowest eigenmodes of the stiffness matrix (app/modes.h) against a dense eigensolver.
+// Lowest eigenmodes of the stiffness matrix (app/commands/modes.h) against a dense eigensolver.
 #include "helpers.h"
 #include "commands/modes.h"
 #include "engine/stiffness.h"

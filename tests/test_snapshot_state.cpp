@@ -1,4 +1,4 @@
-// A Simulation rebuilt from a snapshot (app/snapshot_state.cpp) must carry the contact history
+// A Simulation rebuilt from a snapshot (app/runfile/snapshot_state.cpp) must carry the contact history
 // of the run: tangential springs, tangential forces, statuses, and so the same stiffness
 // matrix K. Regression test for the lost springs: the snapshot lists its contacts in the
 // engine's pair order (by storage slot) with the ids of the disks, which is not sorted by

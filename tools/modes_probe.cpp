@@ -3,7 +3,7 @@
 //
 //   modes_probe FILE.h5 STEP [--relax T] [--amp A] [--restore-as-is]
 //
-// The snapshot's contacts are sorted by (id_i, id_j) before app/snapshot_state.cpp rebuilds the
+// The snapshot's contacts are sorted by (id_i, id_j) before app/runfile/snapshot_state.cpp rebuilds the
 // Simulation (the fix of its lost springs, see docs/analyses.md); --restore-as-is skips that.
 //
 // Prints for the snapshot: phase, mu, ekin, the residual (out-of-balance) force, the lowest
@@ -309,7 +309,7 @@ void splitQuadratic(const Simulation& sim, const Eigen::VectorXd& u) {
                 tn, tt, tg, tf, ts, tw, tn + tt + tg + tf + ts + tw);
 }
 
-// The fix of app/snapshot_state.cpp applied from outside: the contacts sorted by (id_i, id_j),
+// The fix of app/runfile/snapshot_state.cpp applied from outside: the contacts sorted by (id_i, id_j),
 // the order rebuildPairs needs to re-attach springs, forces and statuses.
 void sortContacts(SnapshotData& d) {
     const std::size_t m = d.contact_fn.size();
@@ -404,7 +404,7 @@ int main(int argc, char** argv) {
     SnapshotData d = readSnapshotData(h5::openGroup(f, "snapshots/" + snapshotName(step)));
     bool as_is = false;
     for (int q = 3; q < argc; ++q) as_is |= !std::strcmp(argv[q], "--restore-as-is");
-    if (!as_is) sortContacts(d); // else: app/snapshot_state.cpp as it is (springs lost)
+    if (!as_is) sortContacts(d); // else: app/runfile/snapshot_state.cpp as it is (springs lost)
     Simulation sim = simulationFromSnapshot(d, scene, f);
     const auto& p = sim.state().particles;
     const Index n = p.size();

@@ -1,7 +1,7 @@
 // The console's command layer: one Session holds a simulation, its recording and the
 // console's own bookkeeping, and executes command lines, returning structured results. The
 // prompt, the script runner and --json (console/step_command.cpp) are thin layers over
-// execute(); a future workbench calls the same API.
+// execute(); the workbench (app/workbench/) calls the same API.
 //
 // The session records like `grainscope run`: into a scratch run file (a copy of FILE.h5
 // when started from one) with the same recorder, so the rows, snapshots, events and the

@@ -1,6 +1,6 @@
 // The scene reader's checked access to a TOML table: each value read with its type and range
 // checked, each error naming where the key came from (the file and its section, or --set)
-// and what is allowed (a SceneError). Internal to app/scene_file.cpp's reader.
+// and what is allowed (a SceneError). Internal to app/scene/scene_file.cpp's reader.
 #pragma once
 
 #include "scene_file.h"

@@ -1,4 +1,4 @@
-// Forced into the fuzz targets' copy of app/scene_file.cpp (tests/fuzz/CMakeLists.txt),
+// Forced into the fuzz targets' copy of app/scene/scene_file.cpp (tests/fuzz/CMakeLists.txt),
 // where toml++ is compiled header-only and instrumented.
 //
 // toml++'s internal assertions off, as in Debian's libtomlplusplus.so that grainscope links
