@@ -46,6 +46,8 @@ add_library(grainscope_render STATIC
   $<TARGET_OBJECTS:gs_imgui_opengl3>
 )
 gs_part_headers(grainscope_render render ${CMAKE_CURRENT_SOURCE_DIR})
+# The views (views/*.cpp) include the core's headers by bare name, as the core does.
+target_include_directories(grainscope_render PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(grainscope_render PRIVATE ${IMGUI_INCLUDEDIR}/backends)
 target_compile_definitions(grainscope_render PRIVATE GL_GLEXT_PROTOTYPES)
 # Link order matters: libOSMesa provides every gl* entry point; libGL (glvnd) must never come

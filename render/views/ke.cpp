@@ -1,5 +1,5 @@
 // ke: disks coloured by log10(ke), Viridis, 6 decades under the frame's most energetic disk.
-#include "views/ke.h"
+#include "ke.h"
 
 #include "scene_builder.h"
 

@@ -1,8 +1,8 @@
 // The ke view's colour scale, public so that tests compute expected pixels with it.
 #pragma once
 
-#include "colormap.h"
-#include "frame.h"
+#include "../colormap.h"
+#include "../frame.h"
 
 namespace gs::render {
 
