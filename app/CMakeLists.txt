@@ -24,6 +24,7 @@ add_library(grainscope_runfile STATIC
   runfile/checkpoint.cpp
   runfile/recorder.cpp
   runfile/run_file.cpp
+  runfile/snapshot.cpp
   runfile/snapshot_state.cpp
 )
 gs_part_headers(grainscope_runfile runfile ${CMAKE_CURRENT_SOURCE_DIR}/runfile)

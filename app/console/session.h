@@ -16,7 +16,7 @@
 #include "film/frames.h"
 #include "engine/params.h"
 #include "engine/precursors.h"
-#include "runfile/recorder.h"
+#include "runfile/snapshot.h"
 #include "engine/simulation.h"
 #include "render/views.h"
 
@@ -35,6 +35,8 @@ class MovieWriter;
 } // namespace gs::render
 
 namespace gs {
+
+class Recorder;
 
 // What a command did. `data` holds the documented fields of each command (docs/console.md);
 // --json prints {"command", "ok", "text", ...data} or {"command", "ok": false, "error"}.

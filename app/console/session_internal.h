@@ -5,6 +5,8 @@
 
 #include "session.h"
 
+#include "runfile/recorder.h"
+
 #include "render/movie.h"
 #include "render/renderer.h"
 #include "render/views.h"

@@ -29,8 +29,6 @@ std::string utcNow() {
 }
 } // namespace
 
-std::string snapshotName(std::int64_t step) { return fmt::format("{:010d}", step); }
-
 std::uint64_t fnv1a(const std::string& text) {
     std::uint64_t h = 1469598103934665603ull;
     for (unsigned char c : text) {
@@ -404,6 +402,8 @@ void Recorder::saveTrigger(hid_t slot) const {
     for (const SnapshotData& d : held_snaps_) writeSnapshotData(snaps, d);
 }
 
+void Recorder::restoreTriggerFromCheckpoint() { restoreTrigger(h5::openGroup(file_, newestCheckpoint(file_))); }
+
 void Recorder::restoreTrigger(hid_t slot) {
     if (!trigger_) return;
     if (!h5::exists(slot, "trigger"))
@@ -457,137 +457,6 @@ void Recorder::onSnapshot(const Simulation& sim) {
     writeSnapshot(sim);
     flush();
     faultPoint("snapshot-end");
-}
-
-namespace {
-// The datasets of a snapshot group and the SnapshotData arrays they hold (cols: 0 = 1-D).
-template <class T>
-struct SnapshotArray {
-    const char* name;
-    std::vector<T> SnapshotData::*field;
-    std::size_t cols;
-};
-const SnapshotArray<double> kSnapshotDoubles[] = {
-    {"x", &SnapshotData::x, 2},
-    {"v", &SnapshotData::v, 2},
-    {"theta", &SnapshotData::theta, 0},
-    {"omega", &SnapshotData::omega, 0},
-    {"r", &SnapshotData::r, 0},
-    {"walls", &SnapshotData::walls, 0},
-    {"contact_fn", &SnapshotData::contact_fn, 0},
-    {"contact_ft", &SnapshotData::contact_ft, 0},
-    {"contact_point", &SnapshotData::contact_point, 2},
-    {"contact_normal", &SnapshotData::contact_normal, 2},
-};
-const SnapshotArray<std::int64_t> kSnapshotInts[] = {
-    {"contact_ij", &SnapshotData::contact_ij, 2},
-    {"contact_status", &SnapshotData::contact_status, 0},
-};
-} // namespace
-
-SnapshotData collectSnapshot(const Simulation& sim) {
-    const State& st = sim.state();
-    const Particles& p = st.particles;
-    SnapshotData d;
-    d.t = st.time;
-    d.step = st.step;
-    d.f_y = st.walls.f_applied_y;
-    d.f_x = st.walls.f_applied_x;
-    d.phase = static_cast<int>(st.protocol.phase);
-    // Disks in id order, so that row k is disk k in every snapshot.
-    const Index n = p.size();
-    std::vector<Index> slot(n);
-    for (Index k = 0; k < n; ++k) slot[p.id[k]] = k;
-    d.x.resize(2 * n);
-    d.v.resize(2 * n);
-    d.theta.resize(n);
-    d.omega.resize(n);
-    d.r.resize(n);
-    for (Index id = 0; id < n; ++id) {
-        const Index k = slot[id];
-        d.x[2 * id] = p.x[k];
-        d.x[2 * id + 1] = p.y[k];
-        d.v[2 * id] = p.vx[k];
-        d.v[2 * id + 1] = p.vy[k];
-        d.theta[id] = p.theta[k];
-        d.omega[id] = p.omega[k];
-        d.r[id] = p.r[k];
-    }
-    const auto& w = st.walls;
-    d.walls = {w.x_left, w.x_right, w.y_bottom, w.y_top};
-    d.periodic = st.box.periodic;
-    d.box[0] = st.box.x_lo;
-    d.box[1] = st.box.y_lo;
-    d.box[2] = st.box.lx;
-    d.box[3] = st.box.ly;
-
-    // Touching pairs: ij (ids, i < j), status 0 = C / 1 = S, forces, contact point and
-    // the normal from i to j. The force on j is fn n + ft t with t = (-n_y, n_x).
-    const PairList& c = st.pairs;
-    for (Index k = 0; k < c.size(); ++k) {
-        if (c.status[k] == ContactStatus::Open) continue;
-        Index a = c.i[k], b = c.j[k];
-        if (p.id[a] > p.id[b]) std::swap(a, b);
-        const Real dx = p.x[b] - p.x[a], dy = p.y[b] - p.y[a];
-        const Real dist = std::hypot(dx, dy);
-        const Real nx = dx / dist, ny = dy / dist;
-        // The engine stores ft as the force on slot i along perp((x_i - x_j)/d). Reversing
-        // both the normal and the disk flips the sign twice, so with n from the smaller id
-        // to the larger, ft is the force on the larger-id disk along perp(n) in either order.
-        const Real along = p.r[a] - Real(0.5) * (p.r[a] + p.r[b] - dist);
-        d.contact_ij.push_back(p.id[a]);
-        d.contact_ij.push_back(p.id[b]);
-        d.contact_status.push_back(c.status[k] == ContactStatus::Sliding ? 1 : 0);
-        d.contact_fn.push_back(c.fn[k]);
-        d.contact_ft.push_back(c.ft[k]);
-        d.contact_point.push_back(p.x[a] + along * nx);
-        d.contact_point.push_back(p.y[a] + along * ny);
-        d.contact_normal.push_back(nx);
-        d.contact_normal.push_back(ny);
-    }
-    return d;
-}
-
-void writeSnapshotData(hid_t snaps, const SnapshotData& d) {
-    const std::string name = snapshotName(d.step);
-    h5::remove(snaps, name);
-    h5::Handle g = h5::openOrCreateGroup(snaps, name);
-    h5::setAttr(g, "t", d.t);
-    h5::setAttr(g, "step", d.step);
-    h5::setAttr(g, "f_y", d.f_y);
-    h5::setAttr(g, "f_x", d.f_x);
-    h5::setAttr(g, "phase", d.phase);
-    h5::setAttr(g, "dense", std::int64_t(d.dense));
-    for (const auto& a : kSnapshotDoubles) h5::writeDoubles(g, a.name, d.*(a.field), a.cols);
-    for (const auto& a : kSnapshotInts) h5::writeInts(g, a.name, d.*(a.field), a.cols);
-    if (d.periodic) h5::writeDoubles(g, "box", std::vector<double>(d.box, d.box + 4));
-}
-
-SnapshotData readSnapshotData(hid_t g) {
-    SnapshotData d;
-    d.t = h5::getAttrDouble(g, "t");
-    d.step = h5::getAttrInt(g, "step");
-    d.f_y = h5::getAttrDouble(g, "f_y");
-    d.f_x = h5::getAttrDouble(g, "f_x");
-    d.phase = h5::getAttrInt(g, "phase");
-    d.dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
-    for (const auto& a : kSnapshotDoubles) d.*(a.field) = h5::readDoubles(g, a.name);
-    for (const auto& a : kSnapshotInts) d.*(a.field) = h5::readInts(g, a.name);
-    if (h5::exists(g, "box")) { // periodic scenes only
-        const std::vector<double> box = h5::readDoubles(g, "box");
-        if (box.size() != 4)
-            throw h5::H5Error(fmt::format("snapshot {}: box has {} values, expected 4 (x_lo, y_lo, lx, ly)",
-                                          snapshotName(d.step), box.size()));
-        d.periodic = true;
-        std::copy(box.begin(), box.end(), d.box);
-    }
-    const std::size_t n = d.r.size(), m = d.contact_fn.size();
-    if (d.x.size() != 2 * n || d.v.size() != 2 * n || d.theta.size() != n || d.omega.size() != n ||
-        d.walls.size() != 4 || d.contact_ij.size() != 2 * m || d.contact_status.size() != m ||
-        d.contact_ft.size() != m || d.contact_point.size() != 2 * m || d.contact_normal.size() != 2 * m)
-        throw h5::H5Error(fmt::format("snapshot {} has arrays of inconsistent lengths (N = {}, M = {})",
-                                      snapshotName(d.step), n, m));
-    return d;
 }
 
 void Recorder::writeSnapshot(const Simulation& sim) {

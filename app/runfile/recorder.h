@@ -12,6 +12,7 @@
 #include "checkpoint.h"
 #include "file_lock.h"
 #include "h5.h"
+#include "snapshot.h"
 #include "engine/params.h"
 #include "engine/runner.h"
 
@@ -24,21 +25,6 @@
 #include <string>
 
 namespace gs {
-
-// What a snapshot holds, collected from the state (disks in id order).
-struct SnapshotData {
-    double t = 0, f_x = 0, f_y = 0;
-    std::int64_t step = 0, phase = 0;
-    bool dense = false;
-    std::vector<double> x, v, theta, omega, r, walls;
-    std::vector<std::int64_t> contact_ij, contact_status;
-    std::vector<double> contact_fn, contact_ft, contact_point, contact_normal;
-    bool periodic = false;  // periodic scenes: the box (dataset `box`, absent otherwise)
-    double box[4] = {0, 0, 1, 1}; // x_lo, y_lo, lx, ly
-};
-SnapshotData collectSnapshot(const Simulation& sim);
-void writeSnapshotData(hid_t snapshots_group, const SnapshotData& d);
-SnapshotData readSnapshotData(hid_t group); // the inverse (a group of /snapshots)
 
 // Where a recorder stands in its file, with its trigger's whole state: what `grainscope
 // step`'s `mark` keeps in memory and `rewind` returns to (Recorder::rewind cuts the file back).
@@ -71,6 +57,8 @@ public:
     void setScene(const SceneParams& scene);
     // Reads the trigger's state from a checkpoint slot (readCheckpoint's extra).
     void restoreTrigger(hid_t slot);
+    // The same from the file's newest complete checkpoint.
+    void restoreTriggerFromCheckpoint();
     // Parameters changed mid-run (param_changes.h): the output cadences and windows change
     // from now on, /scene is rewritten (with its checksum); the columns and the detector stay.
     void updateScene(const SceneParams& scene);
@@ -168,9 +156,6 @@ private:
 const std::vector<std::string>& precursorColumns();
 std::vector<double> precursorRow(const Precursor& p);
 Precursor precursorFromRow(const std::vector<double>& row); // the inverse
-
-// Snapshot group name: the step, zero-padded to 10 digits.
-std::string snapshotName(std::int64_t step);
 
 // 64-bit FNV-1a of a text: the checksum of /scene (attribute scene_fnv1a).
 std::uint64_t fnv1a(const std::string& text);

@@ -6,7 +6,7 @@
 #pragma once
 
 #include "engine/params.h"
-#include "recorder.h"
+#include "snapshot.h"
 #include "engine/simulation.h"
 
 namespace gs {

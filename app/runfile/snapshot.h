@@ -1,0 +1,33 @@
+// A snapshot of the state (/snapshots/<step>, docs/run-file.md): the data type, collected
+// from a live simulation, written into and read from a run file. The recorder writes them,
+// the readers (run_reader.h), film and the console read them.
+#pragma once
+
+#include "h5.h"
+#include "engine/simulation.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gs {
+
+// What a snapshot holds, collected from the state (disks in id order).
+struct SnapshotData {
+    double t = 0, f_x = 0, f_y = 0;
+    std::int64_t step = 0, phase = 0;
+    bool dense = false;
+    std::vector<double> x, v, theta, omega, r, walls;
+    std::vector<std::int64_t> contact_ij, contact_status;
+    std::vector<double> contact_fn, contact_ft, contact_point, contact_normal;
+    bool periodic = false;  // periodic scenes: the box (dataset `box`, absent otherwise)
+    double box[4] = {0, 0, 1, 1}; // x_lo, y_lo, lx, ly
+};
+SnapshotData collectSnapshot(const Simulation& sim);
+void writeSnapshotData(hid_t snapshots_group, const SnapshotData& d);
+SnapshotData readSnapshotData(hid_t group); // the inverse (a group of /snapshots)
+
+// Snapshot group name: the step, zero-padded to 10 digits.
+std::string snapshotName(std::int64_t step);
+
+} // namespace gs
