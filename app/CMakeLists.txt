@@ -24,6 +24,8 @@ add_library(grainscope_runfile STATIC
   runfile/checkpoint.cpp
   runfile/recorder.cpp
   runfile/run_file.cpp
+  runfile/run_reader.cpp
+  runfile/run_edits.cpp
   runfile/snapshot.cpp
   runfile/snapshot_state.cpp
 )

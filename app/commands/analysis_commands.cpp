@@ -3,7 +3,8 @@
 #include "commands.h"
 #include "runfile/file_lock.h"
 #include "modes.h"
-#include "runfile/run_file.h"
+#include "runfile/run_edits.h"
+#include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 #include "runfile/snapshot_state.h"
 #include "engine/stiffness.h"
@@ -33,22 +34,20 @@ int modesCommand(const ModesOptions& o) {
         Real rbar = 0;
         std::vector<Id> ids;
         {
-            h5::Handle f = openRunFile(o.file);
-            scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
-            const std::string snap = "snapshots/" + snapshotName(o.step);
-            if (!h5::exists(f, snap)) {
+            const RunFileReader f(o.file);
+            scene = parseStoredScene(f.sceneText(), o.file + ":/scene");
+            if (!f.hasSnapshot(o.step)) {
                 std::string list;
                 int count = 0;
-                if (h5::exists(f, "snapshots"))
-                    for (const std::string& name : h5::children(h5::openGroup(f, "snapshots"))) {
-                        if (count < 40) list += " " + std::to_string(std::stoll(name));
-                        ++count;
-                    }
+                for (const std::string& name : f.snapshotNames()) {
+                    if (count < 40) list += " " + std::to_string(std::stoll(name));
+                    ++count;
+                }
                 return err(fmt::format("{}: no snapshot at step {}; the snapshots are at steps{}{}", o.file, o.step,
                                        list.empty() ? " (none)" : list, count > 40 ? " ..." : ""));
             }
-            d = readSnapshotData(h5::openGroup(f, snap));
-            Simulation sim = simulationFromSnapshot(d, scene, f);
+            d = f.snapshot(o.step);
+            Simulation sim = simulationFromSnapshot(d, scene, f.file());
             const auto t0 = std::chrono::steady_clock::now();
             modes = stiffnessModes(sim, o.k);
             seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -86,16 +85,16 @@ int modesCommand(const ModesOptions& o) {
             for (std::size_t slot = 0; slot < n; ++slot)
                 for (int c = 0; c < 3; ++c) v[3 * ids[slot] + c] = modes.lowest_vector[3 * slot + c];
             FileLock lock = FileLock::acquire(o.file, /*create=*/false);
-            h5::Handle f = h5::openFile(o.file, /*writable=*/true);
-            h5::Handle g = h5::openGroup(f, "snapshots/" + snapshotName(o.step));
-            h5::writeDoubles(g, "mode_vector", v, 3);
-            h5::writeDoubles(g, "mode_eigenvalues", modes.eigenvalues);
-            h5::setAttr(g, "mode_rotation_scale", rbar);
+            ModeRecord m;
+            m.vector = std::move(v);
+            m.eigenvalues = modes.eigenvalues;
+            m.rotation_scale = rbar;
             if (modes.lowest_vector.size() == 3 * n + 2) {
-                h5::setAttr(g, "mode_wall_right", modes.lowest_vector[3 * n]);
-                h5::setAttr(g, "mode_wall_top", modes.lowest_vector[3 * n + 1]);
+                m.has_walls = true;
+                m.wall_right = modes.lowest_vector[3 * n];
+                m.wall_top = modes.lowest_vector[3 * n + 1];
             }
-            h5::flush(f);
+            writeSnapshotMode(o.file, o.step, m);
             if (!o.json)
                 std::printf("  lowest eigenvector stored as /snapshots/%s/mode_vector (N x 3: ux, uy, rbar omega; rbar = %.4g)\n",
                             snapshotName(o.step).c_str(), rbar);

@@ -10,6 +10,7 @@
 #include "film/render_observer.h"
 #include "runfile/recorder.h"
 #include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 #include "engine/runner.h"
 #include "scene/scene_file.h"
 #include "engine/setup.h"
@@ -115,7 +116,8 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         if (!fresh) base = resumedFilmBase(base); // the earlier segments' films stay as they are
         try {
             film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt());
-            if (!fresh) film->setContext(contextFromFile(rec.file(), sim.params(), sim.state().time));
+            if (!fresh)
+                film->setContext(contextFromFile(RunFileReader(rec.file(), rec.path()), sim.params(), sim.state().time));
         } catch (const std::exception& e) {
             printError(fmt::format("render: {} (turn filming off with --set render.views=[])", e.what()));
             return kExitUsage;
@@ -273,7 +275,7 @@ int resumeCommand(const ResumeOptions& o) {
         checkAppendable(rec->file(), o.file);
         // Only once the file is known to be whole: HDF5 itself can crash on some damaged links.
         rec->setScene(changed);
-        rec->restoreTrigger(h5::openGroup(rec->file(), newestCheckpoint(rec->file())));
+        rec->restoreTriggerFromCheckpoint();
     } catch (const LockError& e) {
         printError(fmt::format("cannot resume: {}", e.what()));
         return kExitUsage;
@@ -296,7 +298,7 @@ int resumeCommand(const ResumeOptions& o) {
         probe.setParams(changed);
         done = probe.done();
     }
-    if (done && h5::hasAttr(rec->file(), "last_stop")) {
+    if (done && RunFileReader(rec->file(), o.file).hasRootAttr(layout::kLastStop)) {
         printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume (--set "
                                "load.stop_strain, load.max_time or run.duration further to go on)",
                                o.file, st.time));
@@ -338,8 +340,8 @@ int infoCommand(const InfoOptions& o) {
     try {
         std::fputs(runSummary(o.file, o.json).c_str(), stdout);
         if (o.verify) {
-            h5::Handle f = openRunFile(o.file);
-            verifyFile(f, o.file, /*with_snapshots=*/true);
+            const RunFileReader f(o.file);
+            verifyFile(f.file(), o.file, /*with_snapshots=*/true);
             if (!o.json) std::printf("  verified: every dataset and attribute reads back and every checksum matches\n");
         }
     } catch (const h5::H5Error& e) {

@@ -3,8 +3,10 @@
 
 #include "commands.h"
 #include "runfile/file_lock.h"
-#include "runfile/recorder.h"
+#include "runfile/recorder.h" // precursorColumns
+#include "runfile/run_edits.h"
 #include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 
 #include <fmt/format.h>
@@ -59,23 +61,17 @@ struct Rebuild {
     std::vector<std::string> notes;
 };
 
-std::vector<double> column(hid_t f, const std::string& name, bool required, const std::string& why) {
-    const std::string full = "series/" + name;
-    if (!h5::exists(f, full)) {
-        if (required) throw h5::H5Error(fmt::format("/{} is not recorded: {}", full, why));
-        return {};
-    }
-    try {
-        return h5::readDoubles(f, full);
-    } catch (const h5::H5Error& e) {
-        throw h5::H5Error(fmt::format("/{} cannot be read: {}", full, e.what()));
-    }
+std::vector<double> column(const RunFileReader& f, const char* name, bool required, const std::string& why) {
+    auto c = f.column(name);
+    if (!c && required)
+        throw h5::H5Error(fmt::format("/{} is not recorded: {}", layout::join(layout::kSeries, name), why));
+    return c ? std::move(*c) : std::vector<double>{};
 }
 
 Rebuild readRebuild(const std::string& path, const std::vector<Override>& overrides) {
     Rebuild r;
-    h5::Handle f = openRunFile(path);
-    const SceneParams scene = parseStoredScene(readSceneText(f, path), path + ":/scene", overrides);
+    const RunFileReader f(path);
+    const SceneParams scene = parseStoredScene(f.sceneText(), path + ":/scene", overrides);
     if (scene.type != SceneType::Biaxial)
         throw h5::H5Error("a free scene has no loading: precursors are events of the loading of biaxial scenes");
     r.params.threshold = scene.events.threshold;
@@ -84,10 +80,11 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
     PrecursorDetector check(r.params); // throws std::invalid_argument for parameters out of range
 
     const char* why = "the rebuild needs the loading rows' t, phase and M_s";
-    auto t = column(f, "t", true, why), phase = column(f, "phase", true, why), ms = column(f, "sliding", true, why);
-    auto fo = column(f, "f_over_f0", false, ""), ekin = column(f, "ekin", false, "");
-    auto stiff = column(f, "stiffness", false, ""), tt = column(f, "ttest", false, "");
-    auto dense = column(f, "dense", false, "");
+    namespace c = layout::series;
+    auto t = column(f, c::kT, true, why), phase = column(f, c::kPhase, true, why), ms = column(f, c::kSliding, true, why);
+    auto fo = column(f, c::kFOverF0, false, ""), ekin = column(f, c::kEkin, false, "");
+    auto stiff = column(f, c::kStiffness, false, ""), tt = column(f, c::kTtest, false, "");
+    auto dense = column(f, c::kDense, false, "");
     if (fo.empty()) r.notes.push_back("/series/f_over_f0 is not recorded: f/f0 of the events is n/a");
     if (ekin.empty()) r.notes.push_back("/series/ekin is not recorded: ekin_peak is n/a (the online detector had it)");
     // A running grainscope may have flushed one column a row ahead of another.
@@ -97,9 +94,8 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
     auto at = [&](const std::vector<double>& v, std::size_t k) { return v.empty() ? kNaN : v[k]; };
 
     double t_fail = kNaN;
-    if (h5::exists(f, "events/failure")) {
-        h5::Handle g = h5::openGroup(f, "events/failure");
-        if (h5::hasAttr(g, "t")) t_fail = h5::getAttrDouble(g, "t");
+    if (const auto failure = f.event(layout::event::kFailure)) {
+        t_fail = failure->numberOr(layout::event::kT, t_fail);
         r.failure = true;
     }
     // The rows the online detector was fed: regular rows of the loading before failure.
@@ -108,59 +104,12 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
         if (std::isfinite(t_fail) && !(t[k] < t_fail)) continue;
         r.rows.push_back({t[k], at(fo, k), ms[k], at(ekin, k), at(stiff, k), at(tt, k)});
     }
-    r.online = readPrecursorTable(f);
-    r.last_stop = h5::hasAttr(f, "last_stop") ? h5::getAttrString(f, "last_stop") : "";
+    r.online = f.precursors();
+    r.last_stop = f.rootString(layout::kLastStop).value_or("");
     return r;
 }
 
-// Replaces /events/precursors by `events` (the caller holds the lock).
-void writeTable(const std::string& path, const std::vector<Precursor>& events, const PrecursorParams& p) {
-    h5::Handle f = h5::openFile(path, /*writable=*/true);
-    h5::Handle ev = h5::openOrCreateGroup(f, "events");
-    if (h5::exists(ev, "precursors")) h5::remove(ev, "precursors");
-    h5::Handle g = h5::openOrCreateGroup(ev, "precursors");
-    {
-        h5::Series table(g, precursorColumns());
-        for (const Precursor& e : events) table.append(precursorRow(e));
-    }
-    // Which parameters made this table (/scene keeps those of the run).
-    h5::setAttr(g, "rebuilt_offline", std::int64_t(1));
-    h5::setAttr(g, "threshold", p.threshold);
-    h5::setAttr(g, "recovery", p.recovery);
-    h5::setAttr(g, "window", p.window);
-    h5::flush(f);
-}
-
 } // namespace
-
-std::optional<std::vector<Precursor>> readPrecursorTable(hid_t file) {
-    if (!h5::exists(file, "events/precursors")) return std::nullopt;
-    h5::Handle g = h5::openGroup(file, "events/precursors");
-    const auto& names = precursorColumns();
-    std::vector<std::vector<double>> cols(names.size());
-    std::size_t rows = std::numeric_limits<std::size_t>::max();
-    bool any = false;
-    for (std::size_t c = 0; c < names.size(); ++c) {
-        if (!h5::exists(g, names[c])) continue;
-        try {
-            cols[c] = h5::readDoubles(g, names[c]);
-        } catch (const h5::H5Error& e) {
-            throw h5::H5Error(fmt::format("/events/precursors/{} cannot be read: {}", names[c], e.what()));
-        }
-        rows = std::min(rows, cols[c].size()); // a writer may have flushed one column a row ahead
-        any = true;
-    }
-    std::vector<Precursor> out;
-    if (!any) return out;
-    for (std::size_t k = 0; k < rows; ++k) {
-        std::vector<double> v(names.size(), kNaN);
-        for (std::size_t c = 0; c < names.size(); ++c)
-            if (!cols[c].empty()) v[c] = cols[c][k];
-        if (cols.back().empty()) v.back() = 1; // no `complete` column: every event closed
-        out.push_back(precursorFromRow(v));
-    }
-    return out;
-}
 
 std::string precursorListText(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent) {
     std::string o = fmt::format("{}{:>3}  {:>10} {:>10} {:>10}  {:>8}  {:>15}  {:>6}  {:>10}  {:>10}  {:>9}\n", indent, "K",
@@ -248,7 +197,7 @@ int eventsCommand(const EventsOptions& o) {
         }
         bool written = false;
         if (o.write) {
-            writeTable(path, events, r.params);
+            writePrecursorTable(path, events, r.params);
             written = true;
         }
 

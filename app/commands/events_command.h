@@ -1,9 +1,9 @@
 // `grainscope events`: the precursor table (/events/precursors) rebuilt offline from a run
 // file's series, compared with the table the run recorded online, and written back. Also the
-// pieces `info` shares with it: reading the table and printing it.
+// pieces `info` shares with it: printing the table (read by runfile/run_reader.h).
 #pragma once
 
-#include "runfile/h5.h"
+#include "runfile/run_reader.h" // readPrecursorTable, which `info` shares
 #include "engine/precursors.h"
 
 #include <optional>
@@ -39,10 +39,6 @@ inline constexpr const char* kEventsHelp =
     "overrides them), print the events and whether they equal the table recorded during the run, and "
     "replace /events/precursors with the rebuilt table (not with --dry-run). Refused (exit 2) while a "
     "grainscope run or resume is writing the file.";
-
-// /events/precursors as records: std::nullopt when the file has no such table. Columns a
-// table lacks read as NaN (`complete` as 1); throws h5::H5Error when one cannot be read.
-std::optional<std::vector<Precursor>> readPrecursorTable(hid_t file);
 
 // The list as `info` and `events` print it: a header and one line per event, each starting
 // with `indent`. failure_reached: an event left open is "(into failure)", else "(open)".

@@ -6,7 +6,7 @@
 
 #include "commands.h"
 #include "export_csv.h"
-#include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 
 #include <fmt/format.h>
 #include <fcntl.h>
@@ -585,13 +585,12 @@ Run readRun(const std::string& path) {
     Run run;
     run.path = path;
     try {
-        h5::Handle f = openRunFile(path);
-        run.series = readSeries(f, path);
-        run.precursors = readEventTable(f, "precursors", path);
-        if (h5::exists(f, "events/failure")) {
-            h5::Handle g = h5::openGroup(f, "events/failure");
-            if (h5::hasAttr(g, "f_over_f0")) run.failure_f = h5::getAttrDouble(g, "f_over_f0");
-            if (h5::hasAttr(g, "t")) run.failure_t = h5::getAttrDouble(g, "t");
+        const RunFileReader f(path);
+        run.series = f.seriesTable();
+        run.precursors = f.eventTable(layout::event::kPrecursors);
+        if (const auto failure = f.event(layout::event::kFailure)) {
+            run.failure_f = failure->numberOr(layout::event::kFOverF0, run.failure_f);
+            run.failure_t = failure->numberOr(layout::event::kT, run.failure_t);
         }
     } catch (const h5::H5Error& e) {
         const std::string what = e.what();

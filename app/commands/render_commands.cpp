@@ -6,7 +6,7 @@
 #include "render/movie.h"
 #include "render/png.h"
 #include "render/renderer.h"
-#include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 #include "render/views.h"
 
@@ -24,31 +24,20 @@ namespace gs {
 
 namespace {
 
-struct SnapInfo {
-    std::string name;
-    std::int64_t step = 0;
-    double t = 0, f_over_f0 = 0;
-    int phase = 0;
-    bool dense = false;
+// A snapshot of the list with its load (f_y / f0; 0 for scenes without walls).
+struct SnapInfo : SnapshotInfo {
+    double f_over_f0 = 0;
 };
 
-std::vector<SnapInfo> listSnapshots(hid_t f, const SceneParams& scene) {
+std::vector<SnapInfo> listSnapshots(const RunFileReader& f, const SceneParams& scene) {
+    const bool biaxial = scene.type == SceneType::Biaxial;
     std::vector<SnapInfo> out;
-    if (!h5::exists(f, "snapshots")) return out;
-    h5::Handle g = h5::openGroup(f, "snapshots");
-    for (const std::string& name : h5::children(g)) {
-        if (name.size() != 10 || name.find_first_not_of("0123456789") != std::string::npos) continue;
-        h5::Handle s = h5::openGroup(g, name);
+    for (const SnapshotInfo& s : f.snapshots(/*with_force=*/biaxial)) {
         SnapInfo i;
-        i.name = name;
-        i.step = h5::getAttrInt(s, "step");
-        i.t = h5::getAttrDouble(s, "t");
-        i.f_over_f0 = scene.type == SceneType::Biaxial ? h5::getAttrDouble(s, "f_y") / scene.walls.f0 : 0;
-        i.phase = static_cast<int>(h5::getAttrInt(s, "phase"));
-        i.dense = h5::hasAttr(s, "dense") && h5::getAttrInt(s, "dense") != 0;
+        static_cast<SnapshotInfo&>(i) = s;
+        i.f_over_f0 = biaxial ? s.f_y / scene.walls.f0 : 0;
         out.push_back(i);
     }
-    std::sort(out.begin(), out.end(), [](const SnapInfo& a, const SnapInfo& b) { return a.step < b.step; });
     return out;
 }
 
@@ -149,8 +138,8 @@ int renderCommand(const RenderOptions& o) {
         if (given != 1) throw UsageError("give exactly one of --step, --time and --load");
         if (by_step && o.step < 0) throw UsageError(fmt::format("--step {}: a step is >= 0", o.step));
         render::RenderSettings rs = settingsFrom(o);
-        h5::Handle f = openRunFile(o.file);
-        const SceneParams scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
+        const RunFileReader f(o.file);
+        const SceneParams scene = parseStoredScene(f.sceneText(), o.file + ":/scene");
         const auto snaps = listSnapshots(f, scene);
         if (snaps.empty())
             throw UsageError(fmt::format("{} has no snapshots to draw (set output.snapshot_interval when running)", o.file));
@@ -177,16 +166,16 @@ int renderCommand(const RenderOptions& o) {
             throw UsageError(fmt::format("{} {} is outside the run's snapshots: {}", what, want, describe(snaps)));
         for (const SnapInfo* s : pool)
             if (!best || std::abs(key(*s) - want) < std::abs(key(*best) - want)) best = s;
-        const SnapshotData d = readSnapshotData(h5::openGroup(f, "snapshots/" + best->name));
+        const SnapshotData d = f.snapshot(*best);
         FrameContext ctx = contextFromFile(f, scene, d.t);
         render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
         if (mode) {
-            h5::Handle g = h5::openGroup(f, "snapshots/" + best->name);
-            if (!h5::exists(g, "mode_vector"))
+            const auto stored = f.snapshotMode(*best);
+            if (!stored)
                 throw UsageError(fmt::format("{}: snapshot step {} holds no mode: run `grainscope modes {} --step {}` first",
                                              o.file, best->step, o.file, best->step));
-            const auto u = h5::readDoubles(g, "mode_vector");
-            const auto lambda = h5::readDoubles(g, "mode_eigenvalues");
+            const auto& u = stored->vector;
+            const auto& lambda = stored->eigenvalues;
             if (u.size() != 3 * d.r.size())
                 throw UsageError(fmt::format("{}: snapshot step {} has a mode_vector of the wrong size", o.file, best->step));
             for (std::size_t k = 0; k < d.r.size(); ++k) {
@@ -212,8 +201,8 @@ int movieCommand(const MovieOptions& o) {
         render::RenderSettings rs = settingsFrom(o);
         if (o.fps < 1 || o.fps > 240) throw UsageError(fmt::format("--fps {}: must be in 1 .. 240", o.fps));
         if (o.from > o.to) throw UsageError(fmt::format("--from {} is after --to {}", o.from, o.to));
-        h5::Handle f = openRunFile(o.file);
-        const SceneParams scene = parseStoredScene(readSceneText(f, o.file), o.file + ":/scene");
+        const RunFileReader f(o.file);
+        const SceneParams scene = parseStoredScene(f.sceneText(), o.file + ":/scene");
         const auto snaps = listSnapshots(f, scene);
         std::vector<const SnapInfo*> pick;
         for (const SnapInfo& s : snaps)
@@ -230,7 +219,7 @@ int movieCommand(const MovieOptions& o) {
         ms.threads = 1;
         render::MovieWriter movie(o.output, rs.width, rs.height, ms);
         for (std::size_t k = 0; k < pick.size(); ++k) {
-            const SnapshotData d = readSnapshotData(h5::openGroup(f, "snapshots/" + pick[k]->name));
+            const SnapshotData d = f.snapshot(*pick[k]);
             // The HUD's history up to this snapshot.
             const auto end = std::upper_bound(ctx.history_t.begin(), ctx.history_t.end(), d.t) - ctx.history_t.begin();
             ctx.history.assign(full_history.begin(), full_history.begin() + end);

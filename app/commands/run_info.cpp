@@ -2,8 +2,7 @@
 #include "runfile/checkpoint.h"
 #include "commands.h"
 #include "events_command.h"
-#include "runfile/h5.h"
-#include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 #include "engine/stability.h"
 
@@ -32,13 +31,6 @@ std::string jsonNumber(double v, bool is_int) {
     if (!std::isfinite(v)) return "null";
     if (is_int) return fmt::format("{}", static_cast<long long>(v));
     return fmt::format("{:.17g}", v);
-}
-
-double eventAttr(hid_t file, const std::string& event, const std::string& attr) {
-    const std::string path = "events/" + event;
-    if (!h5::exists(file, path)) return NAN;
-    h5::Handle g = h5::openGroup(file, path);
-    return h5::hasAttr(g, attr) ? h5::getAttrDouble(g, attr) : NAN;
 }
 
 // ---- The paper's Table 1: two regimes, before and after the maximum of M_s ----
@@ -222,8 +214,9 @@ std::string regimesText(const Regime& a, const Regime& b, bool to_failure) {
 } // namespace
 
 std::string runSummary(const std::string& path, bool json) {
-    h5::Handle f = openRunFile(path);
-    const SceneParams scene = parseStoredScene(readSceneText(f, path), path + ":/scene");
+    namespace ev = layout::event;
+    const RunFileReader f(path);
+    const SceneParams scene = parseStoredScene(f.sceneText(), path + ":/scene");
     std::vector<Field> fields;
     std::optional<std::vector<Precursor>> precursors;
     std::optional<std::pair<Regime, Regime>> regimes;
@@ -241,48 +234,39 @@ std::string runSummary(const std::string& path, bool json) {
     std::map<std::string, std::vector<double>> s;
     std::size_t rows = std::numeric_limits<std::size_t>::max();
     for (const char* name : {"t", "phase", "f_over_f0", "sliding", "strain", "contacts", "ekin"}) {
-        const std::string full = std::string("series/") + name;
-        if (!h5::exists(f, full)) throw h5::H5Error(fmt::format("not a grainscope run file: /{} missing", full));
-        try {
-            s[name] = h5::readDoubles(f, full);
-        } catch (const h5::H5Error& e) {
-            throw h5::H5Error(fmt::format("/{} cannot be read: {}", full, e.what()));
-        }
+        auto c = f.column(name);
+        if (!c)
+            throw h5::H5Error(
+                fmt::format("not a grainscope run file: /{} missing", layout::join(layout::kSeries, name)));
+        s[name] = std::move(*c);
         rows = std::min(rows, s[name].size());
     }
     // Columns a scene may leave out (output.series): absent ones stay out of the map.
     for (const char* name :
          {"dense", "volume", "fn_sliding_mean", "ttest", "cs", "sc", "so", "co", "os", "oc", "pressure"}) {
-        const std::string full = std::string("series/") + name;
-        if (!h5::exists(f, full)) continue;
-        try {
-            s[name] = h5::readDoubles(f, full);
-        } catch (const h5::H5Error& e) {
-            throw h5::H5Error(fmt::format("/{} cannot be read: {}", full, e.what()));
-        }
+        auto c = f.column(name);
+        if (!c) continue;
+        s[name] = std::move(*c);
         rows = std::min(rows, s[name].size());
     }
     for (auto& [name, v] : s) v.resize(rows);
     double t_checkpoint = NAN, box_lx = NAN, box_ly = NAN;
-    if (hasCompleteCheckpoint(f)) { // throws when a slot is damaged
-        h5::Handle g = h5::openGroup(f, newestCheckpoint(f));
-        t_checkpoint = h5::getAttrDouble(g, "time");
-        if (h5::hasAttr(g, "box_periodic") && h5::getAttrInt(g, "box_periodic") != 0) {
-            box_lx = h5::getAttrDouble(g, "box_lx");
-            box_ly = h5::getAttrDouble(g, "box_ly");
-        }
+    if (f.hasCheckpoint()) { // throws when a slot is damaged
+        const CheckpointSummary c = f.checkpointSummary();
+        t_checkpoint = c.time;
+        box_lx = c.box_lx;
+        box_ly = c.box_ly;
     }
     const auto& t = s["t"];
     const double t_end = t.empty() ? 0 : t.back();
-    const double wall = h5::hasAttr(f, "wall_seconds") ? h5::getAttrDouble(f, "wall_seconds") : NAN;
-    const double steps = h5::hasAttr(f, "steps_run") ? static_cast<double>(h5::getAttrInt(f, "steps_run")) : NAN;
-    auto rootText = [&f](const char* key, const char* absent) {
-        return h5::hasAttr(f, key) ? h5::getAttrString(f, key) : std::string(absent);
-    };
-    const std::string last_stop = rootText("last_stop", "running or killed");
+    const double wall = f.rootDouble(layout::kWallSeconds).value_or(NAN);
+    const auto steps_run = f.rootInt(layout::kStepsRun);
+    const double steps = steps_run ? static_cast<double>(*steps_run) : NAN;
+    auto rootText = [&f](const char* key, const char* absent) { return f.rootString(key).value_or(absent); };
+    const std::string last_stop = rootText(layout::kLastStop, "running or killed");
     // Who made the file (its first segment; resumes do not change these).
-    const std::string version = rootText("grainscope_version", "unknown"), commit = rootText("git_commit", "unknown"),
-                      created = rootText("created_utc", "unknown");
+    const std::string version = rootText(layout::kVersion, "unknown"), commit = rootText(layout::kGitCommit, "unknown"),
+                      created = rootText(layout::kCreatedUtc, "unknown");
     // The segments' log (recorder.cpp: "<utc> <commit> <first step>" a line); older files have none.
     struct Segment {
         std::string utc, commit;
@@ -290,7 +274,7 @@ std::string runSummary(const std::string& path, bool json) {
     };
     std::vector<Segment> segments;
     {
-        std::istringstream log(rootText("segments", ""));
+        std::istringstream log(rootText(layout::kSegments, ""));
         Segment sg;
         while (log >> sg.utc >> sg.commit >> sg.step) segments.push_back(sg);
     }
@@ -298,9 +282,10 @@ std::string runSummary(const std::string& path, bool json) {
     add("n", fmt::format("N = {}", n), n, true);
     // The time step: as recorded by the last segment, else (older files) derived from /scene.
     const TimeStepChoice choice = chooseTimeStep(scene);
-    const bool dt_recorded = h5::hasAttr(f, "dt");
-    const double dt = dt_recorded ? h5::getAttrDouble(f, "dt") : choice.dt;
-    const std::string dt_set_by = h5::hasAttr(f, "dt_set_by") ? h5::getAttrString(f, "dt_set_by") : choice.set_by;
+    const auto dt_file = f.rootDouble(layout::kDt);
+    const bool dt_recorded = dt_file.has_value();
+    const double dt = dt_file.value_or(choice.dt);
+    const std::string dt_set_by = f.rootString(layout::kDtSetBy).value_or(choice.set_by);
     add("dt", fmt::format("time step dt = {:.6g} (t_c/{:.4g}, t_c = {:.4g}), set by the {}{}", dt, choice.t_c / dt,
                           choice.t_c, dt_set_by == "integrator.dt" ? "scene's integrator.dt" : dt_set_by,
                           dt_recorded ? "" : " (derived from /scene: the file does not record it)"),
@@ -310,7 +295,7 @@ std::string runSummary(const std::string& path, bool json) {
         limits_text += fmt::format("\n    {}: h = {:.4g}, dt/h = {:.3g} ({})", l.name, l.h, dt / l.h, l.what);
     add("dt_limits", limits_text, choice.limits.empty() ? NAN : 0.0);
     if (biaxial) {
-        const bool prepared = h5::exists(f, "events/loading_start");
+        const bool prepared = f.hasEvent(layout::event::kLoadingStart);
         add("preparation_finished", prepared ? "" : "preparation not finished: no loading yet", prepared ? 1 : 0, true);
     }
     add("rows", fmt::format("series rows = {}", t.size()), static_cast<double>(t.size()), true);
@@ -330,13 +315,13 @@ std::string runSummary(const std::string& path, bool json) {
         add("pressure_end", fmt::format("pressure at the last row = {:.8g}", p_end), p_end);
     }
     if (biaxial) {
-        const double t1 = eventAttr(f, "particle_damping_start", "t");
-        const double t2 = eventAttr(f, "loading_start", "t");
+        const double t1 = f.eventNumber(ev::kParticleDampingStart, ev::kT);
+        const double t2 = f.eventNumber(ev::kLoadingStart, ev::kT);
         const double d0 = std::isfinite(t1) ? t1 : t_end;
         const double d1 = std::isfinite(t2) ? t2 - t1 : (std::isfinite(t1) ? t_end - t1 : 0);
         const double d2 = std::isfinite(t2) ? t_end - t2 : 0;
-        const double e1 = eventAttr(f, "particle_damping_start", "ekin");
-        const double e2 = eventAttr(f, "loading_start", "ekin");
+        const double e1 = f.eventNumber(ev::kParticleDampingStart, ev::kEkin);
+        const double e2 = f.eventNumber(ev::kLoadingStart, ev::kEkin);
         if (scene.prepare.method == PrepareMethod::Fire) {
             const double df = std::isfinite(t2) ? t2 : t_end;
             add("duration_fire", fmt::format("phase 4 (FIRE preparation): {:.6g}", df), df);
@@ -349,15 +334,15 @@ std::string runSummary(const std::string& path, bool json) {
             add("ekin_after_global_damping", fmt::format("ekin after global damping = {:.3g}", e1), e1);
             add("ekin_after_grain_damping", fmt::format("ekin after grain damping = {:.3g}", e2), e2);
         }
-        const double ov = eventAttr(f, "loading_start", "mean_overlap_ratio");
+        const double ov = f.eventNumber(ev::kLoadingStart, ev::kMeanOverlapRatio);
         add("mean_overlap_ratio_prepared", fmt::format("mean overlap / r at the end of preparation = {:.4g}", ov), ov);
-        const double m0 = eventAttr(f, "loading_start", "contacts");
+        const double m0 = f.eventNumber(ev::kLoadingStart, ev::kContacts);
         add("contacts_prepared", fmt::format("contacts at the end of preparation = {}", m0), m0, true);
-        const double lx = eventAttr(f, "loading_start", "lx"), ly = eventAttr(f, "loading_start", "ly");
+        const double lx = f.eventNumber(ev::kLoadingStart, ev::kLx), ly = f.eventNumber(ev::kLoadingStart, ev::kLy);
         add("lx0", fmt::format("box at the end of preparation = {:.6g} x {:.6g}", lx, ly), lx);
         add("ly0", "", ly);
-        const double ff = eventAttr(f, "failure", "f_over_f0");
-        const double tf = eventAttr(f, "failure", "t_load");
+        const double ff = f.eventNumber(ev::kFailure, ev::kFOverF0);
+        const double tf = f.eventNumber(ev::kFailure, ev::kTLoad);
         if (std::isfinite(ff))
             add("failure_f_over_f0", fmt::format("failure at f/f0 = {:.5f}, loading time {:.6g}", ff, tf), ff);
         else
@@ -365,8 +350,8 @@ std::string runSummary(const std::string& path, bool json) {
         add("failure_t_load", "", tf);
         // Wall time of the run's segments to the end of the preparation and to failure (files
         // of 2026-12-22 on; a run taken in segments counts each segment's time, not the pauses).
-        const double w_prep = eventAttr(f, "loading_start", "wall_seconds");
-        const double w_fail = eventAttr(f, "failure", "wall_seconds");
+        const double w_prep = f.eventNumber(ev::kLoadingStart, ev::kWallSeconds);
+        const double w_fail = f.eventNumber(ev::kFailure, ev::kWallSeconds);
         add("prepared_wall_seconds", fmt::format("wall time of the preparation = {:.1f} s", w_prep), w_prep);
         add("failure_wall_seconds",
             fmt::format("wall time from the start to failure = {:.1f} s ({:.1f} min)", w_fail, w_fail / 60), w_fail);
@@ -377,7 +362,7 @@ std::string runSummary(const std::string& path, bool json) {
         const auto& ms = s["sliding"];
         const auto& fo = s["f_over_f0"];
         const auto dense_it = s.find("dense");
-        const double t_fail = eventAttr(f, "failure", "t");
+        const double t_fail = f.eventNumber(ev::kFailure, ev::kT);
         std::vector<std::size_t> loading, regular;
         for (std::size_t k = 0; k < t.size(); ++k) {
             if (ph[k] != 2 || (std::isfinite(t_fail) && !(t[k] < t_fail))) continue;
@@ -418,7 +403,7 @@ std::string runSummary(const std::string& path, bool json) {
         add("volume_min_f_over_f0", "", v_f);
         add("volume_min_t", "", v_t);
         // The precursors (/events/precursors) and the first complete one.
-        precursors = readPrecursorTable(f);
+        precursors = f.precursors();
         double p_f = NAN, p_t = NAN;
         long p_k = -1;
         if (precursors)

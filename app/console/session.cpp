@@ -219,7 +219,7 @@ std::unique_ptr<Session> Session::open(const std::string& target, const std::vec
             checkCheckpointFitsScene(st, scene, target);
             checkAppendable(s->rec_->file(), target);
             s->rec_->setScene(scene);
-            s->rec_->restoreTrigger(h5::openGroup(s->rec_->file(), newestCheckpoint(s->rec_->file())));
+            s->rec_->restoreTriggerFromCheckpoint();
             s->rec_->rollBack(info, st.step, st.time);
             s->scene_ = scene;
             s->sim_ = std::make_unique<Simulation>(scene, std::move(st), /*forces_valid=*/true);
@@ -306,16 +306,13 @@ void Session::onRegularRow(const Sample& s, Phase phase, bool failed) {
 
 // Every row of the recording: those written to /series and those its trigger still holds.
 std::vector<Sample> Session::recordedRows() const {
-    hid_t f = rec_->file();
+    const RunFileReader f(rec_->file(), rec_path_);
     const auto& names = sampleNames();
     std::vector<std::vector<double>> cols(names.size());
     std::size_t rows = 0;
     for (std::size_t k = 0; k < names.size(); ++k) {
-        const std::string p = "series/" + names[k];
-        if (h5::exists(f, p)) {
-            cols[k] = h5::readDoubles(f, p);
-            rows = std::max(rows, cols[k].size());
-        }
+        cols[k] = f.columnOrEmpty(names[k]);
+        rows = std::max(rows, cols[k].size());
     }
     std::vector<Sample> all;
     for (std::size_t r = 0; r < rows; ++r) {
@@ -338,12 +335,12 @@ void Session::rebuildLog(double t) {
     log_ = SessionLog{};
     if (scene_.events.precursors && scene_.type == SceneType::Biaxial)
         log_.detector.emplace(PrecursorParams{scene_.events.threshold, scene_.events.recovery, scene_.events.window});
-    log_.ctx = contextFromFile(rec_->file(), scene_, t);
+    const RunFileReader f(rec_->file(), rec_path_);
+    log_.ctx = contextFromFile(f, scene_, t);
     log_.ctx.history.clear();
     log_.ctx.history_t.clear();
-    hid_t f = rec_->file();
     double t_failure = std::numeric_limits<double>::infinity();
-    if (h5::exists(f, "events/failure")) t_failure = h5::getAttrDouble(h5::openGroup(f, "events/failure"), "t");
+    if (const auto failure = f.event(layout::event::kFailure)) t_failure = failure->number(layout::event::kT);
     const std::vector<Sample> all = recordedRows();
     for (const Sample& s : all) {
         if (!s.regular || s.t > t + 1e-12) continue;

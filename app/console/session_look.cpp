@@ -250,16 +250,8 @@ CommandResult Session::series(const std::vector<std::string>& args) {
 
 std::vector<Session::SnapshotEntry> Session::listSnapshots() const {
     std::vector<SnapshotEntry> snaps;
-    hid_t f = rec_->file();
-    if (h5::exists(f, "snapshots")) {
-        h5::Handle g = h5::openGroup(f, "snapshots");
-        for (const std::string& name : h5::children(g)) {
-            if (name.size() != 10 || name.find_first_not_of("0123456789") != std::string::npos) continue;
-            h5::Handle s = h5::openGroup(g, name);
-            snaps.push_back({name, h5::getAttrInt(s, "step"), h5::getAttrDouble(s, "t")});
-        }
-    }
-    std::sort(snaps.begin(), snaps.end(), [](const SnapshotEntry& a, const SnapshotEntry& b) { return a.step < b.step; });
+    for (const SnapshotInfo& s : RunFileReader(rec_->file(), rec_path_).snapshots())
+        snaps.push_back({s.name, s.step, s.t});
     return snaps;
 }
 

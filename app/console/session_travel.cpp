@@ -93,7 +93,7 @@ CommandResult Session::save(const std::vector<std::string>& args) {
         CheckpointInfo info;
         const State st = readCheckpoint(copy->file(), &info);
         copy->setScene(scene_);
-        copy->restoreTrigger(h5::openGroup(copy->file(), newestCheckpoint(copy->file())));
+        copy->restoreTriggerFromCheckpoint();
         copy->rollBack(info, st.step, st.time);
         copy->beginSegment(*sim_);
         copy->drain(/*close_event=*/false);
@@ -116,7 +116,7 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
     if (word == "goto" && ((!by_t && !by_step) || !parseNumber(a.substr(by_t ? 2 : 5), want)))
         throw CommandError("goto: expected `goto t=T` (run time) or `goto step=S`");
     const std::vector<Snap> snaps = listSnapshots();
-    hid_t f = rec_->file();
+    const RunFileReader f(rec_->file(), rec_path_);
     if (snaps.empty())
         throw CommandError(fmt::format("{}: the recording has no snapshots (set output.snapshot_interval, or advance to "
                                        "the loading, whose start is one)",
@@ -141,8 +141,8 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
             if (!pick || std::abs((by_t ? s.t : double(s.step)) - want) < std::abs((by_t ? pick->t : double(pick->step)) - want))
                 pick = &s;
     }
-    const SnapshotData d = readSnapshotData(h5::openGroup(f, "snapshots/" + pick->name));
-    *sim_ = simulationFromSnapshot(d, scene_, f);
+    const SnapshotData d = f.snapshotByName(pick->name);
+    *sim_ = simulationFromSnapshot(d, scene_, f.file());
     rebuildLog(d.t);
     at_snapshot_ = true;
     snapshot_step_ = d.step;

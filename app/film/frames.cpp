@@ -21,28 +21,24 @@ void FrameContext::setReference(const SnapshotData& d) {
     has_reference = true;
 }
 
-FrameContext contextFromFile(hid_t file, const SceneParams& scene, double t) {
+FrameContext contextFromFile(const RunFileReader& file, const SceneParams& scene, double t) {
     FrameContext ctx;
     ctx.title = scene.name;
-    if (h5::exists(file, "events/loading_start")) {
-        h5::Handle ev = h5::openGroup(file, "events/loading_start");
-        const std::int64_t step = h5::getAttrInt(ev, "step");
-        const std::string snap = "snapshots/" + snapshotName(step);
-        if (h5::exists(file, snap)) {
-            ctx.setReference(readSnapshotData(h5::openGroup(file, snap)));
+    if (const auto ev = file.event(layout::event::kLoadingStart)) {
+        const std::int64_t step = ev->integer(layout::event::kStep);
+        if (file.hasSnapshot(step)) {
+            ctx.setReference(file.snapshot(step));
         } else { // recorded before the loading-start snapshot existed: times only
-            ctx.t_load_start = h5::getAttrDouble(ev, "t");
+            ctx.t_load_start = ev->number(layout::event::kT);
             ctx.loading_started = true;
-            ctx.lx0 = h5::getAttrDouble(ev, "lx");
-            ctx.ly0 = h5::getAttrDouble(ev, "ly");
+            ctx.lx0 = ev->number(layout::event::kLx);
+            ctx.ly0 = ev->number(layout::event::kLy);
         }
     }
-    auto col = [&](const char* name) {
-        const std::string full = std::string("series/") + name;
-        return h5::exists(file, full) ? h5::readDoubles(file, full) : std::vector<double>{};
-    };
-    const auto ts = col("t"), ph = col("phase"), fo = col("f_over_f0"), ms = col("sliding"), ek = col("ekin"),
-               dense = col("dense");
+    auto col = [&](const char* name) { return file.columnOrEmpty(name); };
+    namespace c = layout::series;
+    const auto ts = col(c::kT), ph = col(c::kPhase), fo = col(c::kFOverF0), ms = col(c::kSliding), ek = col(c::kEkin),
+               dense = col(c::kDense);
     const std::size_t rows = std::min({ts.size(), ph.size(), fo.size(), ms.size(), ek.size()});
     for (std::size_t k = 0; k < rows && ts[k] <= t; ++k) {
         if (ph[k] != 2 || (k < dense.size() && dense[k] != 0)) continue;

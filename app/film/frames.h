@@ -5,7 +5,8 @@
 
 #include "render/frame.h"
 #include "engine/params.h"
-#include "runfile/recorder.h"
+#include "runfile/run_reader.h"
+#include "runfile/snapshot.h"
 
 #include <cstdint>
 #include <unordered_map>
@@ -31,7 +32,7 @@ struct FrameContext {
 
 // The context of a run file up to time t: the loading's reference snapshot (/events/loading_start's
 // step) and the HUD history from the regular loading rows of /series with t_row <= t.
-FrameContext contextFromFile(hid_t file, const SceneParams& scene, double t);
+FrameContext contextFromFile(const RunFileReader& file, const SceneParams& scene, double t);
 
 render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const render::FrameNeeds& needs,
                          FrameContext& ctx);

@@ -1,6 +1,7 @@
 #include "checkpoint.h"
 
 #include "fault.h"
+#include "layout.h"
 
 #include <fmt/format.h>
 
@@ -216,6 +217,17 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     h5::flush(file);
     faultPoint("checkpoint-end");
     return info.sequence;
+}
+
+CheckpointSummary readCheckpointSummary(hid_t file) {
+    h5::Handle g = h5::openGroup(file, newestCheckpoint(file));
+    CheckpointSummary c;
+    c.time = getAttrDouble(g, layout::checkpoint::kTime);
+    if (h5::hasAttr(g, layout::checkpoint::kBoxPeriodic) && getAttrInt(g, layout::checkpoint::kBoxPeriodic) != 0) {
+        c.box_lx = getAttrDouble(g, layout::checkpoint::kBoxLx);
+        c.box_ly = getAttrDouble(g, layout::checkpoint::kBoxLy);
+    }
+    return c;
 }
 
 State readCheckpoint(hid_t file, CheckpointInfo* info, const std::function<void(hid_t slot)>& extra) {

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 
 namespace gs {
@@ -34,6 +35,14 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info = {
 std::string newestCheckpoint(hid_t file);
 // Whether there is one (false before the first is whole); throws when a slot is damaged.
 bool hasCompleteCheckpoint(hid_t file);
+
+// What `info` shows of the newest complete checkpoint: its time and, for periodic scenes,
+// the box (NaN when the slot holds no periodic box). Throws like newestCheckpoint.
+struct CheckpointSummary {
+    double time = 0;
+    double box_lx = std::numeric_limits<double>::quiet_NaN(), box_ly = std::numeric_limits<double>::quiet_NaN();
+};
+CheckpointSummary readCheckpointSummary(hid_t file);
 
 // Reads the newest complete checkpoint (throws h5::H5Error when there is none or it is damaged).
 // `extra` reads what writeCheckpoint's extra wrote (given the slot group).

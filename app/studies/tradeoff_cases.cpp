@@ -3,8 +3,7 @@
 // to a temporary name and renamed, so that a file there is always complete).
 #include "runfile/checkpoint.h"
 #include "commands/commands.h"
-#include "runfile/h5.h"
-#include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 #include "engine/setup.h"
 #include "engine/simulation.h"
@@ -222,8 +221,7 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
                 // it near its start: 0.64 times it at the end at t_c/50).
                 std::vector<double> ek;
                 {
-                    h5::Handle f = openRunFile(ro.output);
-                    ek = h5::readDoubles(f, "series/ekin");
+                    ek = RunFileReader(ro.output).requiredColumn(layout::series::kEkin);
                 }
                 const double e0 = ek.empty() ? std::nan("") : ek.front(), e1 = ek.empty() ? std::nan("") : ek.back();
                 m = {{"pressure_end", num(j, "pressure_end")}, {"steps", num(j, "steps")}, {"ekin_start", e0},
@@ -251,8 +249,7 @@ int runCase(const Study& s, const Case& c, const std::string& dir) {
                 const json j = summaryOf(ro.output);
                 double area = 0;
                 {
-                    h5::Handle f = openRunFile(ro.output);
-                    const State st = readCheckpoint(f);
+                    const State st = RunFileReader(ro.output).checkpoint();
                     for (Real r : st.particles.r) area += kPi * r * r;
                 }
                 const double lx = num(j, "lx0"), ly = num(j, "ly0");

@@ -1,0 +1,42 @@
+#include "run_edits.h"
+
+#include "h5.h"
+#include "layout.h"
+#include "recorder.h"
+#include "snapshot.h"
+
+namespace gs {
+
+void writeSnapshotMode(const std::string& path, std::int64_t step, const ModeRecord& m) {
+    namespace a = layout::snapshot;
+    h5::Handle f = h5::openFile(path, /*writable=*/true);
+    h5::Handle g = h5::openGroup(f, layout::join(layout::kSnapshots, snapshotName(step)));
+    h5::writeDoubles(g, a::kModeVector, m.vector, 3);
+    h5::writeDoubles(g, a::kModeEigenvalues, m.eigenvalues);
+    h5::setAttr(g, a::kModeRotationScale, m.rotation_scale);
+    if (m.has_walls) {
+        h5::setAttr(g, a::kModeWallRight, m.wall_right);
+        h5::setAttr(g, a::kModeWallTop, m.wall_top);
+    }
+    h5::flush(f);
+}
+
+void writePrecursorTable(const std::string& path, const std::vector<Precursor>& events, const PrecursorParams& p) {
+    namespace e = layout::event;
+    h5::Handle f = h5::openFile(path, /*writable=*/true);
+    h5::Handle ev = h5::openOrCreateGroup(f, layout::kEvents);
+    if (h5::exists(ev, e::kPrecursors)) h5::remove(ev, e::kPrecursors);
+    h5::Handle g = h5::openOrCreateGroup(ev, e::kPrecursors);
+    {
+        h5::Series table(g, precursorColumns());
+        for (const Precursor& r : events) table.append(precursorRow(r));
+    }
+    // Which parameters made this table (/scene keeps those of the run).
+    h5::setAttr(g, e::kRebuiltOffline, std::int64_t(1));
+    h5::setAttr(g, e::kThreshold, p.threshold);
+    h5::setAttr(g, e::kRecovery, p.recovery);
+    h5::setAttr(g, e::kWindow, p.window);
+    h5::flush(f);
+}
+
+} // namespace gs
