@@ -250,7 +250,8 @@ CommandResult Session::series(const std::vector<std::string>& args) {
 
 std::vector<Session::SnapshotEntry> Session::listSnapshots() const {
     std::vector<SnapshotEntry> snaps;
-    for (const SnapshotInfo& s : RunFileReader(rec_->file(), rec_path_).snapshots())
+    const RunFileReader f(rec_->file(), rec_path_);
+    for (const SnapshotInfo& s : f.snapshots())
         snaps.push_back({s.name, s.step, s.t});
     return snaps;
 }
