@@ -17,6 +17,8 @@ add_library(grainscope_engine STATIC
   analysis.cpp
   stiffness.cpp
   precursors.cpp
+  precursor_watch.cpp
+  params_check.cpp
   runner.cpp
 )
 target_include_directories(grainscope_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

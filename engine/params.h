@@ -2,6 +2,7 @@
 // Units are the paper's (density rho = length L = pressure p = 1; time L*sqrt(rho/p)).
 #pragma once
 
+#include "precursors.h"
 #include "types.h"
 
 #include <string>
@@ -130,12 +131,10 @@ struct OutputParams {
 };
 
 // Precursors (paper Sec. 4): M_s plunges by at least `threshold` times the maximum of M_s
-// reached before, then recovers by `recovery` times the drop (engine/precursors.h).
-struct EventParams {
+// reached before, then recovers by `recovery` times the drop. The rule's parameters are the
+// detector's own (PrecursorParams, engine/precursors.h), not a copy of them.
+struct EventParams : PrecursorParams {
     bool precursors = true; // detect them online (loading phase of biaxial scenes)
-    Real threshold = 0.10;
-    Real recovery = 0.5;
-    Real window = 1.0;      // how far back [time] the peak before a drop is looked for
 };
 
 // What the renderer films (read by the app's render observer; the engine ignores it).

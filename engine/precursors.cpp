@@ -1,5 +1,7 @@
 #include "precursors.h"
 
+#include "params_check.h"
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -48,14 +50,7 @@ Precursor getRecord(const double* s) {
 
 PrecursorDetector::PrecursorDetector(const PrecursorParams& params)
     : params_(params), max_so_far_(-std::numeric_limits<double>::infinity()), last_t_(kNaN) {
-    auto bad = [](const char* name, double v, const char* range) {
-        std::ostringstream m;
-        m << "precursor " << name << " = " << v << " is out of range: it must be " << range;
-        throw std::invalid_argument(m.str());
-    };
-    if (!(params.threshold > 0 && params.threshold <= 1)) bad("threshold", params.threshold, "in (0, 1]");
-    if (!(params.recovery > 0 && params.recovery <= 1)) bad("recovery", params.recovery, "in (0, 1]");
-    if (!(params.window > 0)) bad("window", params.window, "> 0 (infinity: no limit)");
+    validate(params); // the ranges of params_check.cpp, the scene file's too
 }
 
 // The event's extremes with one more row.

@@ -31,8 +31,9 @@
 
 namespace gs {
 
+// Checked by validate(const PrecursorParams&) (params_check.h), the one place of their ranges.
 struct PrecursorParams {
-    double threshold = 0.10; // smallest drop P - M_s, as a fraction of M_max, in (0, 1]
+    double threshold = 0.10; // smallest drop P - M_s, as a fraction of M_max, in (0, 1)
     double recovery = 0.5;   // fraction of the drop P - M_min to regain that ends the event, in (0, 1]
     double window = 1.0;     // [time] how far back the onset is looked for (> 0; infinity: no limit)
 };
@@ -63,7 +64,7 @@ struct PrecursorEvent {
 
 class PrecursorDetector {
 public:
-    // Throws std::invalid_argument for parameters out of range.
+    // Throws ModelError (a std::invalid_argument, params_check.h) for parameters out of range.
     explicit PrecursorDetector(const PrecursorParams& params = {});
 
     // Rows in time order. Rows with a non-finite t or sliding are ignored. At most one event
