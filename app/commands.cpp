@@ -101,11 +101,16 @@ std::string resumedFilmBase(const std::string& base) {
     }
 }
 
-int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh, bool profile) {
+// watch: the run's precursor watch (null when it watches for none), which the recorder
+// follows already; it hears of every row first.
+int execute(Simulation& sim, Recorder& rec, PrecursorWatch* watch, RunControl control, bool quiet, bool fresh,
+            bool profile) {
     installSignalHandlers();
     control.interrupt = &g_interrupt;
     Progress progress(stderr, isatty(fileno(stderr)) != 0);
-    std::vector<Observer*> observers{&rec};
+    std::vector<Observer*> observers;
+    if (watch) observers.push_back(watch);
+    observers.push_back(&rec);
     if (!quiet) observers.push_back(&progress);
     // The renderer films beside the engine ([render]); a failure to start it is bad input.
     std::unique_ptr<RenderObserver> film;
@@ -114,7 +119,7 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
         if (!fresh) base = resumedFilmBase(base); // the earlier segments' films stay as they are
         try {
-            film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt());
+            film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt(), watch);
             if (!fresh) film->setContext(contextFromFile(rec.file(), sim.params(), sim.state().time));
         } catch (const std::exception& e) {
             printError(fmt::format("render: {} (turn filming off with --set render.views=[])", e.what()));
@@ -134,24 +139,29 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
     try {
         rec.beginSegment(sim);
         if (fresh) {
-            sampleNow(sim, {&rec});
+            std::vector<Observer*> first{&rec};
+            if (watch) first.insert(first.begin(), watch);
+            sampleNow(sim, first);
             rec.writeCheckpoint(sim);
         }
         why = run(sim, observers, control);
-        if (why == StopReason::Done) rec.drain(/*close_event=*/true);
+        if (why == StopReason::Done) {
+            if (watch) watch->close(); // an event still open ends with the run
+            rec.drain();
+        }
         progress.finish();
         if (film) film->finish(quiet);
         if (profile) printProfile(sim, wall());
         rec.writeSnapshot(sim);
         rec.writeCheckpoint(sim);
-        if (why != StopReason::Done) rec.drain(/*close_event=*/false);
+        if (why != StopReason::Done) rec.drain();
         rec.finishSegment(sim, why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted");
     } catch (const NumericalError& e) {
         progress.finish();
         if (film) film->finish(quiet); // the film up to the failure
         printError(e.what());
         try {
-            rec.drain(/*close_event=*/false);
+            rec.drain();
             rec.finishSegment(sim, "numerical failure");
             printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
         } catch (const h5::H5Error& w) {
@@ -224,9 +234,11 @@ int runCommand(const RunOptions& o) {
     }
     h5::silenceErrors();
     h5::setDurableCommits(o.durable);
+    const std::unique_ptr<PrecursorWatch> watch = makePrecursorWatch(scene); // outlives the recorder
     std::unique_ptr<Recorder> rec;
     try {
         rec = Recorder::create(out, scene);
+        if (watch) rec->setWatch(*watch);
     } catch (const LockError& e) {
         printError(fmt::format("-o {}", e.what()));
         return kExitUsage;
@@ -242,7 +254,7 @@ int runCommand(const RunOptions& o) {
                        scene.render.views.empty() ? 0 : scene.render.threads);
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, control, o.quiet, /*fresh=*/true, o.profile);
+        code = execute(sim, *rec, watch.get(), control, o.quiet, /*fresh=*/true, o.profile);
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(out, false).c_str(), stdout);
@@ -252,6 +264,7 @@ int runCommand(const RunOptions& o) {
 int resumeCommand(const ResumeOptions& o) {
     h5::silenceErrors();
     h5::setDurableCommits(o.durable);
+    std::unique_ptr<PrecursorWatch> watch; // outlives the recorder
     std::unique_ptr<Recorder> rec;
     SceneParams scene, changed;
     State st;
@@ -273,6 +286,8 @@ int resumeCommand(const ResumeOptions& o) {
         checkAppendable(rec->file(), o.file);
         // Only once the file is known to be whole: HDF5 itself can crash on some damaged links.
         rec->setScene(changed);
+        watch = makePrecursorWatch(changed); // the precursor rule is the same for the whole run
+        if (watch) rec->setWatch(*watch);
         rec->restoreTrigger(h5::openGroup(rec->file(), newestCheckpoint(rec->file())));
     } catch (const LockError& e) {
         printError(fmt::format("cannot resume: {}", e.what()));
@@ -326,7 +341,7 @@ int resumeCommand(const ResumeOptions& o) {
         }
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, control, o.quiet, /*fresh=*/false, o.profile);
+        code = execute(sim, *rec, watch.get(), control, o.quiet, /*fresh=*/false, o.profile);
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(o.file, false).c_str(), stdout);

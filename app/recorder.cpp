@@ -110,15 +110,34 @@ void Recorder::setScene(const SceneParams& scene) {
     column_index_ = columnIndex(columns_);
     needs_ = needsOfColumns(columns_) | kQState;
     has_transitions_ = (needs_ & kQTransitions) != 0;
-    trigger_ = scene.events.precursors && scene.type == SceneType::Biaxial;
-    if (trigger_) {
-        needs_ |= kQContacts | kQEkin; // M_s and E_kin; k and t only when recorded
-        PrecursorParams pp;
-        pp.threshold = scene.events.threshold;
-        pp.recovery = scene.events.recovery;
-        pp.window = scene.events.window;
-        detector_ = std::make_unique<PrecursorDetector>(pp);
-    }
+    trigger_ = watchesPrecursors(scene);
+    if (trigger_) needs_ |= kQContacts | kQEkin; // M_s and E_kin; k and t only when recorded
+}
+
+bool watchesPrecursors(const SceneParams& scene) {
+    return scene.events.precursors && scene.type == SceneType::Biaxial;
+}
+
+std::unique_ptr<PrecursorWatch> makePrecursorWatch(const SceneParams& scene) {
+    if (!watchesPrecursors(scene)) return nullptr;
+    return std::make_unique<PrecursorWatch>(scene.events);
+}
+
+Recorder::~Recorder() {
+    if (watch_) watch_->unsubscribe(*this);
+}
+
+void Recorder::setWatch(PrecursorWatch& w) {
+    if (watch_) watch_->unsubscribe(*this);
+    watch_ = &w;
+    w.subscribe(*this);
+}
+
+PrecursorWatch& Recorder::watch() const {
+    if (!watch_)
+        throw std::logic_error("the recorder of a scene that watches for precursors needs the run's PrecursorWatch "
+                               "(Recorder::setWatch)");
+    return *watch_;
 }
 
 void Recorder::openSeries(std::size_t cut_to) {
@@ -222,7 +241,7 @@ RecorderMark Recorder::mark(const Simulation& sim) const {
     m.series_rows = static_cast<std::int64_t>(series_->rows());
     m.precursor_rows = precursors_ ? static_cast<std::int64_t>(precursors_->rows()) : 0;
     m.scene = scene_;
-    if (detector_) m.detector = detector_->save();
+    if (trigger_) m.detector = watch().save();
     m.held_rows = held_rows_;
     m.held_snaps = held_snaps_;
     m.keep_from = keep_from_;
@@ -237,7 +256,7 @@ void Recorder::rewind(const RecorderMark& m) {
     openSeries(static_cast<std::size_t>(m.series_rows));
     openPrecursors(static_cast<std::size_t>(m.precursor_rows));
     cutSnapshotsAndEvents(m.step, m.held_snaps.empty() ? m.step + 1 : m.held_snaps.front().step);
-    if (detector_) detector_->restore(m.detector);
+    if (trigger_) watch().restore(m.detector);
     held_rows_ = m.held_rows;
     held_snaps_ = m.held_snaps;
     keep_from_ = m.keep_from;
@@ -326,52 +345,43 @@ void Recorder::onSample(const Simulation& sim, const Sample& s) {
         flush();
         return;
     }
+    // The watch heard of this row first (precursor_watch.h): an event it confirmed or ended
+    // on it is in keep_from_ and keep_until_ already.
+    if (s.regular && !(watch().lastRowTime() == s.t))
+        throw std::logic_error("the precursor watch must be told of a row before the recorder (put it first among "
+                               "the run's observers)");
     const State& st = sim.state();
     held_rows_.push_back(s);
     if (dense_snap_every_ > 0 && st.protocol.phase == Phase::Loading && st.step % dense_snap_every_ == 0 &&
         !(snap_every_ > 0 && st.step % snap_every_ == 0) && st.step != direct_snapshot_step_)
         held_snaps_.push_back(collectSnapshot(sim));
-    if (s.regular && st.protocol.phase == Phase::Loading && !st.protocol.failed) {
-        PrecursorRow row;
-        row.t = s.t;
-        row.f_over_f0 = s.f_over_f0;
-        row.sliding = s.sliding;
-        row.ekin = s.ekin;
-        row.stiffness = s.stiffness;
-        row.ttest = s.ttest;
-        const PrecursorEvent e = detector_->feed(row);
-        if (e.kind == PrecursorEvent::Kind::Started) {
-            // Keep everything still held (output.pretrigger before now), and all that follows.
-            keep_from_ = std::min(held_rows_.front().t, held_snaps_.empty() ? held_rows_.front().t : held_snaps_.front().t);
-            keep_until_ = std::numeric_limits<double>::infinity();
-        } else if (e.kind == PrecursorEvent::Kind::Ended) {
-            keep_until_ = e.record.t_end + scene_.output.dense_window;
-            appendPrecursor(e.record);
-        }
-    } else if (s.regular && st.protocol.failed && detector_->active()) {
-        // Failure: the detector is fed no more rows, so an event still open ends here
-        // (complete = 0), as `grainscope events` closes it at the last row before failure.
-        if (auto open = detector_->finish()) {
-            keep_until_ = open->t_end + scene_.output.dense_window;
-            appendPrecursor(*open);
-        }
-    }
     // One commit per regular row that reached the file (as without the trigger); kept dense
     // rows go with the next one.
     if (release(s.t - scene_.output.pretrigger)) flush();
 }
 
-void Recorder::drain(bool close_event) {
+void Recorder::onPrecursorStart(const Precursor& so_far) {
+    // Keep everything still held (output.pretrigger before now), and all that follows. The
+    // watch tells before this row reaches onSample: the row itself (at so_far.t_end) and a
+    // snapshot held at it count as held.
+    double from = so_far.t_end;
+    if (!held_rows_.empty()) from = std::min(from, held_rows_.front().t);
+    if (!held_snaps_.empty()) from = std::min(from, held_snaps_.front().t);
+    keep_from_ = from;
+    keep_until_ = std::numeric_limits<double>::infinity();
+}
+
+void Recorder::onPrecursorEnd(const Precursor& record, PrecursorClose how) {
+    // Recovered, or closed at failure (the detector is fed no more rows, as `grainscope
+    // events` closes it at the last row before failure): dense rows until dense_window after
+    // its end. Closed at the run's end: nothing comes after it anyway.
+    const double until = record.t_end + scene_.output.dense_window;
+    keep_until_ = how == PrecursorClose::End ? std::max(keep_until_, until) : until;
+    appendPrecursor(record);
+}
+
+void Recorder::drain() {
     if (!trigger_) return;
-    if (!close_event) {
-        release(std::numeric_limits<double>::infinity());
-        flush();
-        return;
-    }
-    if (auto open = detector_->finish()) {
-        keep_until_ = std::max(keep_until_, open->t_end + scene_.output.dense_window);
-        appendPrecursor(*open);
-    }
     release(std::numeric_limits<double>::infinity());
     flush();
 }
@@ -380,7 +390,7 @@ void Recorder::saveTrigger(hid_t slot) const {
     if (!trigger_) return;
     h5::remove(slot, "trigger");
     h5::Handle g = h5::openOrCreateGroup(slot, "trigger");
-    h5::writeDoubles(g, "detector", detector_->save());
+    h5::writeDoubles(g, "detector", watch().save());
     h5::setAttr(g, "keep_from", keep_from_);
     h5::setAttr(g, "keep_until", keep_until_);
     h5::setAttr(g, "last_written_t", last_written_t_);
@@ -411,7 +421,7 @@ void Recorder::restoreTrigger(hid_t slot) {
                           "resume it with the grainscope that recorded it, or rerun with events.precursors = false");
     h5::Handle g = h5::openGroup(slot, "trigger");
     try {
-        detector_->restore(h5::readDoubles(g, "detector"));
+        watch().restore(h5::readDoubles(g, "detector"));
     } catch (const std::invalid_argument& e) {
         throw h5::H5Error(fmt::format("its checkpoint's precursor detector cannot be restored: {}", e.what()));
     }

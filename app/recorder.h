@@ -15,6 +15,7 @@
 #include "params.h"
 #include "runner.h"
 
+#include "precursor_watch.h"
 #include "precursors.h"
 
 #include <chrono>
@@ -47,7 +48,7 @@ struct RecorderMark {
     double t = 0;
     std::int64_t series_rows = 0, precursor_rows = 0;
     SceneParams scene;
-    std::vector<double> detector; // PrecursorDetector::save (empty without the trigger)
+    std::vector<double> detector; // PrecursorWatch::save (empty without the trigger)
     std::deque<Sample> held_rows;
     std::deque<SnapshotData> held_snaps;
     double keep_from = 0, keep_until = 0, last_written_t = 0;
@@ -55,7 +56,13 @@ struct RecorderMark {
     std::int64_t direct_snapshot_step = -1;
 };
 
-class Recorder : public Observer {
+// Whether a run of this scene watches for precursors (events.precursors on a biaxial scene):
+// then it has one PrecursorWatch, and its recorder keeps the trigger (the held rows and
+// snapshots, /events/precursors). makePrecursorWatch gives that watch, or null.
+bool watchesPrecursors(const SceneParams& scene);
+std::unique_ptr<PrecursorWatch> makePrecursorWatch(const SceneParams& scene);
+
+class Recorder : public Observer, private PrecursorSubscriber {
 public:
     // A new run file; fails at once (before any simulation) when it cannot be written or
     // another process is writing it (LockError, h5::H5Error).
@@ -69,7 +76,13 @@ public:
     void rollBack(const CheckpointInfo& info, std::int64_t step, double t);
     // The scene of an opened file (create() sets it itself): which columns, the trigger.
     void setScene(const SceneParams& scene);
-    // Reads the trigger's state from a checkpoint slot (readCheckpoint's extra).
+    // The run's precursor watch, whose events the recorder writes and whose state its
+    // checkpoints and marks hold; needed (before restoreTrigger or the first row) when the
+    // scene watches for precursors. The recorder subscribes; the watch must outlive it, and
+    // must hear of each row before the recorder does (std::logic_error otherwise).
+    void setWatch(PrecursorWatch& watch);
+    // Reads the trigger's state from a checkpoint slot (readCheckpoint's extra), the watch's
+    // detector included.
     void restoreTrigger(hid_t slot);
     // Parameters changed mid-run (param_changes.h): the output cadences and windows change
     // from now on, /scene is rewritten (with its checksum); the columns and the detector stay.
@@ -92,6 +105,7 @@ public:
     void onFailure(const Simulation& sim) override;
     // Between steps, after all other notifications: the periodic checkpoint.
     void onTick(const Simulation& sim) override;
+    ~Recorder() override;
 
     // A run segment (run or resume) begins: its wall time and steps are counted from here.
     void beginSegment(const Simulation& sim);
@@ -99,11 +113,12 @@ public:
     void writeCheckpoint(const Simulation& sim);
     // Adds this segment's wall time and steps to the root attributes and flushes.
     void finishSegment(const Simulation& sim, const std::string& stop);
-    // Rows and snapshots still held for the trigger are written (those it keeps). With
-    // close_event (the run reached its stop condition) an event still open is closed.
-    // A stop by --until, an interrupt or a numerical failure drains after its checkpoint,
-    // which holds them too: resume cuts them off and continues exactly as a straight run.
-    void drain(bool close_event);
+    // Rows and snapshots still held for the trigger are written (those it keeps). A run that
+    // reached its stop condition closes its watch first (PrecursorWatch::close: an event
+    // still open ends). A stop by --until, an interrupt or a numerical failure drains after
+    // its checkpoint, which holds them too: resume cuts them off and continues exactly as a
+    // straight run.
+    void drain();
     void flush();
 
     bool hasCheckpoint() const { return last_checkpoint_time_ >= 0; }
@@ -129,6 +144,9 @@ private:
     bool kept(double t) const { return t >= keep_from_ && t <= keep_until_; }
     void appendPrecursor(const Precursor& p);
     void saveTrigger(hid_t slot) const;
+    PrecursorWatch& watch() const; // the watch (std::logic_error when the trigger has none)
+    void onPrecursorStart(const Precursor& so_far) override;
+    void onPrecursorEnd(const Precursor& record, PrecursorClose how) override;
 
     std::string path_;
     FileLock lock_; // released after file_ is closed (members are destroyed in reverse order)
@@ -152,7 +170,7 @@ private:
     // The trigger (precursors): rows and dense snapshots are held for output.pretrigger, then
     // written (regular rows, and dense ones inside [keep_from_, keep_until_]) or dropped.
     bool trigger_ = false;
-    std::unique_ptr<PrecursorDetector> detector_;
+    PrecursorWatch* watch_ = nullptr;
     std::deque<Sample> held_rows_;
     std::deque<SnapshotData> held_snaps_;
     double keep_from_ = std::numeric_limits<double>::infinity();

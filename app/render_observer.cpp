@@ -27,7 +27,7 @@ render::RenderSettings renderSettings(const RenderParams& q) {
 }
 } // namespace
 
-RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base, double dt)
+RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base, double dt, PrecursorWatch* watch)
     : scene_(scene), base_(base) {
     const RenderParams& q = scene.render;
     every_ = q.every > 0 ? q.every : std::max<std::int64_t>(1, std::llround(q.interval / dt));
@@ -56,18 +56,17 @@ RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base
         needs_ |= render::needsOf(v);
         ps.outputs.push_back(out);
     }
-    if (precursor_mode_) {
-        PrecursorParams pp;
-        pp.threshold = scene.events.threshold;
-        pp.recovery = scene.events.recovery;
-        pp.window = scene.events.window;
-        detector_ = std::make_unique<PrecursorDetector>(pp);
-        ps.outputs.clear(); // segments only
-    }
+    if (precursor_mode_) ps.outputs.clear(); // segments only
     pipeline_ = std::make_unique<render::RenderPipeline>(std::move(ps));
+    if (precursor_mode_ && watch) {
+        watch_ = watch;
+        watch_->subscribe(*this);
+    }
 }
 
-RenderObserver::~RenderObserver() = default;
+RenderObserver::~RenderObserver() {
+    if (watch_) watch_->unsubscribe(*this);
+}
 
 void RenderObserver::fail(const std::exception& e) {
     // The run matters more than its film: report, stop filming, go on.
@@ -94,37 +93,28 @@ void RenderObserver::onSample(const Simulation& sim, const Sample& s) {
     const State& st = sim.state();
     if (st.protocol.phase != Phase::Loading) return;
     ctx_.history.push_back({static_cast<float>(s.f_over_f0), static_cast<float>(s.sliding), static_cast<float>(s.ekin)});
-    if (!precursor_mode_ || failed_) return;
-    if (st.protocol.failed) { // no more rows for the detector: an open event ends here
-        if (detector_->active())
-            if (auto open = detector_->finish()) event_end_ = open->t_end + scene_.output.dense_window;
-        return;
-    }
-    PrecursorRow row;
-    row.t = s.t;
-    row.f_over_f0 = s.f_over_f0;
-    row.sliding = s.sliding;
-    row.ekin = s.ekin;
-    row.stiffness = std::numeric_limits<double>::quiet_NaN();
-    row.ttest = std::numeric_limits<double>::quiet_NaN();
-    const PrecursorEvent e = detector_->feed(row);
+}
+
+void RenderObserver::onPrecursorStart(const Precursor&) {
+    if (failed_) return;
     try {
-        if (e.kind == PrecursorEvent::Kind::Started) {
-            for (render::View v : views_) {
-                const std::string path = fmt::format("{}-precursor-{:02d}-{}.mp4", base_, events_, render::viewName(v));
-                pipeline_->openMovie(v, path);
-                written_.push_back(path);
-            }
-            ++events_;
-            filming_event_ = true;
-            event_end_ = std::numeric_limits<double>::infinity();
-            for (const render::Frame& f : ring_) submit(render::Frame(f)); // before the onset was known
-        } else if (e.kind == PrecursorEvent::Kind::Ended) {
-            event_end_ = e.record.t_end + scene_.output.dense_window;
+        for (render::View v : views_) {
+            const std::string path = fmt::format("{}-precursor-{:02d}-{}.mp4", base_, events_, render::viewName(v));
+            pipeline_->openMovie(v, path);
+            written_.push_back(path);
         }
+        ++events_;
+        filming_event_ = true;
+        event_end_ = std::numeric_limits<double>::infinity();
+        for (const render::Frame& f : ring_) submit(render::Frame(f)); // before the onset was known
     } catch (const std::exception& ex) {
         fail(ex);
     }
+}
+
+void RenderObserver::onPrecursorEnd(const Precursor& record, PrecursorClose) {
+    if (failed_) return;
+    event_end_ = record.t_end + scene_.output.dense_window; // recovered, or closed at failure or at the end
 }
 
 void RenderObserver::onEvery(const Simulation& sim) {

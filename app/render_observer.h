@@ -3,12 +3,12 @@
 // need) into the render pipeline's bounded queue; the render thread draws and writes the
 // PNG frames and MP4 movies. When the queue is full the engine waits: no frame is dropped.
 // With render.on = "precursor" it keeps the last render.pretrigger_frames frames in a ring
-// and films one movie per precursor (its own detector, fed the same rows as the recorder's).
+// and films one movie per precursor: those of the run's PrecursorWatch, the recorder's events.
 #pragma once
 
 #include "frames.h"
 #include "pipeline.h"
-#include "precursors.h"
+#include "precursor_watch.h"
 #include "runner.h"
 
 #include <deque>
@@ -18,12 +18,13 @@
 
 namespace gs {
 
-class RenderObserver : public Observer {
+class RenderObserver : public Observer, private PrecursorSubscriber {
 public:
     // base: the run file without .h5; outputs go to base-<view>.mp4 and base-<view>/.
-    // The scene's [render] section says what to film. Throws std::runtime_error when an
-    // output cannot be created.
-    RenderObserver(const SceneParams& scene, const std::string& base, double dt);
+    // The scene's [render] section says what to film; with render.on = "precursor" the
+    // events of `watch` (the run's; null: none), which must outlive the observer. Throws
+    // std::runtime_error when an output cannot be created.
+    RenderObserver(const SceneParams& scene, const std::string& base, double dt, PrecursorWatch* watch = nullptr);
     ~RenderObserver() override;
 
     // A resumed run: the reference of the loading (its first snapshot) and the history so far.
@@ -43,6 +44,8 @@ public:
 private:
     void submit(render::Frame&& f);
     void fail(const std::exception& e);
+    void onPrecursorStart(const Precursor& so_far) override;
+    void onPrecursorEnd(const Precursor& record, PrecursorClose how) override;
 
     SceneParams scene_;
     std::string base_;
@@ -52,7 +55,7 @@ private:
     std::unique_ptr<render::RenderPipeline> pipeline_;
     FrameContext ctx_;
     bool precursor_mode_ = false;
-    std::unique_ptr<PrecursorDetector> detector_;
+    PrecursorWatch* watch_ = nullptr; // subscribed to in precursor mode
     std::deque<render::Frame> ring_;
     bool filming_event_ = false;
     double event_end_ = 0; // film until this time after an event ended

@@ -41,7 +41,7 @@ std::size_t record(const SceneParams& scene, const std::string& path) {
     rec->beginSegment(sim);
     sampleNow(sim, {rec.get()});
     EXPECT_EQ(run(sim, {rec.get()}, RunControl{}), StopReason::Done);
-    rec->drain(true);
+    rec->drain();
     rec->writeSnapshot(sim);
     rec->writeCheckpoint(sim);
     rec->finishSegment(sim, "done");

@@ -94,7 +94,7 @@ json CommandResult::toJson() const {
 class Session::Watch : public Observer {
 public:
     enum class Rule { None, Steps, Time, Condition, Precursor, Failure };
-    Watch(Session& s, Rule rule) : s_(s), rule_(rule) {}
+    Watch(Session& s, Rule rule) : s_(s), rule_(rule), started0_(s.log_.started) {}
 
     long long steps_wanted = 0;
     std::optional<Expression> condition;
@@ -105,9 +105,9 @@ public:
     Needs needs() const override { return kQState | kQContacts | kQEkin; }
     void onSample(const Simulation& sim, const Sample& s) override {
         if (!s.regular) return;
-        const int before = s_.log_.started;
-        s_.onRegularRow(s, sim.state().protocol.phase, sim.state().protocol.failed);
-        if (rule_ == Rule::Precursor && s_.log_.started > before) stop("precursor");
+        // The run's watch heard of this row first: a precursor it confirmed here is counted.
+        s_.onRegularRow(s, sim.state().protocol.phase, s_.watch_.get());
+        if (rule_ == Rule::Precursor && s_.log_.started > started0_) stop("precursor");
     }
     void onPhase(const Simulation& sim, Phase phase) override {
         if (phase == Phase::Loading) s_.log_.ctx.setReference(collectSnapshot(sim));
@@ -146,6 +146,7 @@ private:
     }
     Session& s_;
     Rule rule_;
+    int started0_; // precursors confirmed before this advance
 };
 
 // ---------------------------------------------------------------------------
@@ -203,6 +204,8 @@ std::unique_ptr<Session> Session::open(const std::string& target, const std::vec
         if (!looksLikeHdf5(target)) {
             // A scene: a fresh run, recorded from its first row like `grainscope run`.
             s->scene_ = loadScene(target, overrides);
+            s->watch_ = makePrecursorWatch(s->scene_);
+            if (s->watch_) s->watch_->subscribe(*s);
             State initial = makeInitialState(s->scene_);
             s->sim_ = std::make_unique<Simulation>(s->scene_, std::move(initial));
             s->startRecording(s->scene_, /*fresh=*/true);
@@ -219,6 +222,11 @@ std::unique_ptr<Session> Session::open(const std::string& target, const std::vec
             checkCheckpointFitsScene(st, scene, target);
             checkAppendable(s->rec_->file(), target);
             s->rec_->setScene(scene);
+            s->watch_ = makePrecursorWatch(scene); // the precursor rule is fixed for the run
+            if (s->watch_) {
+                s->watch_->subscribe(*s);
+                s->rec_->setWatch(*s->watch_);
+            }
             s->rec_->restoreTrigger(h5::openGroup(s->rec_->file(), newestCheckpoint(s->rec_->file())));
             s->rec_->rollBack(info, st.step, st.time);
             s->scene_ = scene;
@@ -252,16 +260,25 @@ void Session::startRecording(const SceneParams& scene, bool fresh) {
     rec_path_ = branch_ == 0 ? fmt::format("{}/{}.h5", scratch_dir_, scene.name)
                              : fmt::format("{}/{}-branch{}.h5", scratch_dir_, scene.name, branch_);
     rec_ = Recorder::create(rec_path_, scene);
+    if (watch_) {
+        if (!fresh) { // a branch: a new recording, whose watch starts afresh (as its file's rows do)
+            watch_->reset();
+            if (log_.precursor_open) { // the earlier recording's open event ends at the snapshot
+                log_.precursors.push_back(log_.open);
+                log_.precursor_open = false;
+            }
+        }
+        rec_->setWatch(*watch_);
+    }
     rec_->beginSegment(*sim_);
     if (fresh) {
         log_ = SessionLog{};
-        if (scene.events.precursors && scene.type == SceneType::Biaxial)
-            log_.detector.emplace(PrecursorParams{scene.events.threshold, scene.events.recovery, scene.events.window});
         log_.ctx.title = scene.name;
         Watch w(*this, Watch::Rule::None);
-        sampleNow(*sim_, {rec_.get(), &w});
+        sampleNow(*sim_, observers({rec_.get(), &w}));
     } else {
-        sampleNow(*sim_, {rec_.get()}); // the bookkeeping has this row already (the snapshot's)
+        // The bookkeeping has this row already (the snapshot's); the new watch's first row starts nothing.
+        sampleNow(*sim_, observers({rec_.get()}));
     }
     rec_->writeCheckpoint(*sim_);
     rec_->finishSegment(*sim_, "until");
@@ -275,33 +292,29 @@ void Session::startBranch() {
     at_snapshot_ = false;
 }
 
-void Session::onRegularRow(const Sample& s, Phase phase, bool failed) {
+void Session::onRegularRow(const Sample& s, Phase phase, const PrecursorWatch* watch) {
     log_.extremes.include(sampleValues(s));
     log_.last = s;
     log_.has_last = true;
     if (phase == Phase::Loading) log_.ctx.history.push_back(
         {static_cast<float>(s.f_over_f0), static_cast<float>(s.sliding), static_cast<float>(s.ekin)});
-    if (!log_.detector || phase != Phase::Loading) return;
-    if (failed) { // the detector is fed no rows after failure: an open event ends (as the recorder's)
-        if (log_.detector->active())
-            if (auto open = log_.detector->finish()) {
-                log_.precursors.push_back(*open);
-                log_.precursor_open = false;
-            }
-        return;
-    }
-    PrecursorRow row{s.t, s.f_over_f0, s.sliding, s.ekin, s.stiffness, s.ttest};
-    const PrecursorEvent e = log_.detector->feed(row);
-    if (e.kind == PrecursorEvent::Kind::Started) {
-        ++log_.started;
-        log_.precursor_open = true;
-        log_.open = e.record;
-    } else if (e.kind == PrecursorEvent::Kind::Ended) {
-        log_.precursors.push_back(e.record);
-        log_.precursor_open = false;
-    } else if (log_.precursor_open) {
-        log_.open = log_.detector->current();
-    }
+    if (log_.precursor_open && watch && watch->active()) log_.open = watch->current(); // its extremes so far
+}
+
+void Session::onPrecursorStart(const Precursor& so_far) {
+    ++log_.started;
+    log_.precursor_open = true;
+    log_.open = so_far;
+}
+
+void Session::onPrecursorEnd(const Precursor& record, PrecursorClose) {
+    log_.precursors.push_back(record);
+    log_.precursor_open = false;
+}
+
+std::vector<Observer*> Session::observers(std::vector<Observer*> others) const {
+    if (watch_) others.insert(others.begin(), watch_.get());
+    return others;
 }
 
 // Every row of the recording: those written to /series and those its trigger still holds.
@@ -336,18 +349,22 @@ std::vector<Sample> Session::recordedRows() const {
 // those its trigger still holds).
 void Session::rebuildLog(double t) {
     log_ = SessionLog{};
-    if (scene_.events.precursors && scene_.type == SceneType::Biaxial)
-        log_.detector.emplace(PrecursorParams{scene_.events.threshold, scene_.events.recovery, scene_.events.window});
     log_.ctx = contextFromFile(rec_->file(), scene_, t);
     log_.ctx.history.clear();
     log_.ctx.history_t.clear();
     hid_t f = rec_->file();
     double t_failure = std::numeric_limits<double>::infinity();
     if (h5::exists(f, "events/failure")) t_failure = h5::getAttrDouble(h5::openGroup(f, "events/failure"), "t");
+    // The events from a replay of those rows (the run's watch keeps its own state: the
+    // checkpoint's, or a branch's fresh one).
+    std::unique_ptr<PrecursorWatch> replay = makePrecursorWatch(scene_);
+    if (replay) replay->subscribe(*this);
     const std::vector<Sample> all = recordedRows();
     for (const Sample& s : all) {
         if (!s.regular || s.t > t + 1e-12) continue;
-        onRegularRow(s, static_cast<Phase>(static_cast<int>(s.phase)), s.t >= t_failure);
+        const Phase phase = static_cast<Phase>(static_cast<int>(s.phase));
+        if (replay) replay->observe(s, phase, s.t >= t_failure);
+        onRegularRow(s, phase, replay.get());
     }
 }
 
@@ -510,7 +527,7 @@ CommandResult Session::advance(const std::string& word, const std::vector<std::s
             throw CommandError("until: expected `until EXPR` (e.g. until f_over_f0 >= 1.7), `until precursor` or "
                                "`until failure`");
         if (rest == "precursor") {
-            if (!log_.detector)
+            if (!watch_)
                 throw CommandError("until precursor: this run detects no precursors (events.precursors is off, or the "
                                    "scene is not biaxial)");
             if (sim_->state().protocol.failed)
@@ -567,14 +584,10 @@ CommandResult Session::advance(const std::string& word, const std::vector<std::s
     StopReason why;
     try {
         rec_->beginSegment(*sim_);
-        why = gs::run(*sim_, {rec_.get(), &watch}, control);
+        why = gs::run(*sim_, observers({rec_.get(), &watch}), control);
         if (why == StopReason::Done) {
-            rec_->drain(/*close_event=*/true);
-            if (log_.detector && log_.detector->active())
-                if (auto open = log_.detector->finish()) {
-                    log_.precursors.push_back(*open);
-                    log_.precursor_open = false;
-                }
+            if (watch_) watch_->close(); // an event still open ends with the run (recording and bookkeeping)
+            rec_->drain();
             rec_->writeSnapshot(*sim_);
             rec_->writeCheckpoint(*sim_);
         }

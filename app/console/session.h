@@ -15,6 +15,7 @@
 #include "frame.h"
 #include "frames.h"
 #include "params.h"
+#include "precursor_watch.h"
 #include "precursors.h"
 #include "recorder.h"
 #include "simulation.h"
@@ -59,20 +60,19 @@ struct SessionLog {
     Extremes extremes;                      // of the regular rows (and of the steps an `until` evaluated)
     Sample last;                            // the last regular row
     bool has_last = false;
-    std::optional<PrecursorDetector> detector; // fed the regular loading rows before failure, like the recorder's
-    std::vector<Precursor> precursors;      // ended (and closed at failure)
+    std::vector<Precursor> precursors;      // ended (and closed at failure), as the run's PrecursorWatch told
     bool precursor_open = false;
     Precursor open;                         // the open one, when precursor_open
     int started = 0;                        // precursors confirmed so far
     FrameContext ctx;                       // the loading's reference and the HUD history
 };
 
-class Session {
+class Session : private PrecursorSubscriber {
 public:
     // From a scene file (with --set style overrides) or a run file (its checkpoint; the
     // file itself is never changed). Throws SessionError with a message for the user.
     static std::unique_ptr<Session> open(const std::string& target, const std::vector<std::string>& sets = {});
-    ~Session();
+    ~Session() override;
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
 
@@ -137,12 +137,17 @@ private:
         double t;
     };
     std::vector<SnapshotEntry> listSnapshots() const; // of the recording, by step
-    void onRegularRow(const Sample& s, Phase phase, bool failed);
+    // A regular row for the bookkeeping; `watch` heard of it already (the run's, or a replay's).
+    void onRegularRow(const Sample& s, Phase phase, const PrecursorWatch* watch);
+    void onPrecursorStart(const Precursor& so_far) override;
+    void onPrecursorEnd(const Precursor& record, PrecursorClose how) override;
+    std::vector<Observer*> observers(std::vector<Observer*> others) const; // the watch first, then others
     void ensureRenderer();
     void addMovieFrame();
 
     SceneParams scene_;
     std::unique_ptr<Simulation> sim_;
+    std::unique_ptr<PrecursorWatch> watch_; // the run's (null: no precursor detection); outlives rec_
     std::unique_ptr<Recorder> rec_;
     std::string scratch_dir_, rec_path_;
     int branch_ = 0;            // which recording (a walk to a snapshot starts a new one)

@@ -92,7 +92,7 @@ CommandResult Session::events() {
         text += fmt::format("failure  t = {:.6f}, f/f0 = {:.5f}, step {}\n", st.protocol.t_failure,
                             st.protocol.f_over_f0_failure, st.protocol.step_failure);
     }
-    if (!log_.detector) text += "(precursor detection is off for this run)\n";
+    if (!watch_) text += "(precursor detection is off for this run)\n";
     else if (list.empty()) text += "no precursor so far\n";
     text.pop_back();
     r.text = text;

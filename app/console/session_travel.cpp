@@ -89,14 +89,17 @@ CommandResult Session::save(const std::vector<std::string>& args) {
     fs::remove(out + ".journal", ec);
     fs::copy_file(rec_path_, out, fs::copy_options::overwrite_existing);
     {
+        // The copy's own watch holds the checkpoint's detector state while its held rows are written.
+        const std::unique_ptr<PrecursorWatch> copy_watch = makePrecursorWatch(scene_);
         auto copy = Recorder::open(out);
         CheckpointInfo info;
         const State st = readCheckpoint(copy->file(), &info);
         copy->setScene(scene_);
+        if (copy_watch) copy->setWatch(*copy_watch);
         copy->restoreTrigger(h5::openGroup(copy->file(), newestCheckpoint(copy->file())));
         copy->rollBack(info, st.step, st.time);
         copy->beginSegment(*sim_);
-        copy->drain(/*close_event=*/false);
+        copy->drain();
         copy->finishSegment(*sim_, "until");
     }
     CommandResult r;
