@@ -3,6 +3,7 @@
 
 #include "commands.h"
 #include "file_lock.h"
+#include "params_check.h"
 #include "recorder.h"
 #include "run_file.h"
 #include "scene_file.h"
@@ -78,10 +79,8 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
     const SceneParams scene = parseStoredScene(readSceneText(f, path), path + ":/scene", overrides);
     if (scene.type != SceneType::Biaxial)
         throw h5::H5Error("a free scene has no loading: precursors are events of the loading of biaxial scenes");
-    r.params.threshold = scene.events.threshold;
-    r.params.recovery = scene.events.recovery;
-    r.params.window = scene.events.window;
-    PrecursorDetector check(r.params); // throws std::invalid_argument for parameters out of range
+    r.params = scene.events;
+    validate(r.params); // ModelError (a std::invalid_argument) for parameters out of range
 
     const char* why = "the rebuild needs the loading rows' t, phase and M_s";
     auto t = column(f, "t", true, why), phase = column(f, "phase", true, why), ms = column(f, "sliding", true, why);

@@ -4,6 +4,7 @@
 
 #include "lammps_data.h"
 #include "observables.h"
+#include "params_check.h"
 #include "setup.h"
 #include "simulation.h"
 
@@ -85,11 +86,10 @@ void readOutputAndEvents(const SceneReader& r, SceneParams& p) {
     if (o.dense_window <= 0) o.dense_window = 50 * si;
     auto& e = p.events;
     e.precursors = r.boolean("events", "precursors", p.type == SceneType::Biaxial);
-    r.real("events", "threshold", e.threshold,
-           [](Real v) { return v > 0 && v < 1 ? std::string() : std::string("in (0, 1): a fraction of the maximum of M_s"); });
-    r.real("events", "recovery", e.recovery,
-           [](Real v) { return v > 0 && v <= 1 ? std::string() : std::string("in (0, 1]: a fraction of the drop"); });
-    r.real("events", "window", e.window, positive);
+    // The precursor rule's ranges are the engine's (params_check.cpp), the detector's own.
+    for (auto [key, field] : {std::pair{"threshold", &PrecursorParams::threshold}, std::pair{"recovery", &PrecursorParams::recovery},
+                              std::pair{"window", &PrecursorParams::window}})
+        r.real("events", key, e.*field, [key](Real v) { return allowedValue("events", key, v); });
     if (e.precursors && p.type != SceneType::Biaxial)
         r.error("events", "precursors", "= true needs a biaxial scene (precursors are detected during loading)");
 }
