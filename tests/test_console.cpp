@@ -147,7 +147,7 @@ TEST(Console, UntilPrecursorStopsAtTheFirstPrecursorOfARecordedRun) {
     const auto first = h5::readDoubles(f, "events/precursors/t_start");
     ASSERT_FALSE(first.empty()) << "the tiny run has no precursor to stop at";
     const SceneParams scene = parseScene(readSceneText(f, file), file);
-    PrecursorDetector det({scene.events.threshold, scene.events.recovery, scene.events.window});
+    PrecursorDetector det(scene.events);
     double t_confirm = NAN;
     for (std::size_t k = 0; k < t.size() && std::isnan(t_confirm); ++k) {
         if (phase[k] != 2 || dense[k] != 0) continue;

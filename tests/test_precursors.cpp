@@ -1,4 +1,6 @@
 // Precursor detection (engine/precursors.h) on synthetic M_s series with planted drops.
+#include "params_check.h"
+#include "precursor_watch.h"
 #include "precursors.h"
 #include "setup.h"
 
@@ -252,6 +254,94 @@ TEST(Precursor, BadParametersAndStatesAreRejected) {
     s.pop_back();
     EXPECT_THROW(PrecursorDetector().restore(s), std::invalid_argument);
     EXPECT_THROW(PrecursorDetector().restore({}), std::invalid_argument);
+}
+
+
+// What a subscriber of a PrecursorWatch heard, in order.
+struct Heard : PrecursorSubscriber {
+    std::vector<Precursor> started, ended;
+    std::vector<PrecursorClose> how;
+    void onPrecursorStart(const Precursor& p) override { started.push_back(p); }
+    void onPrecursorEnd(const Precursor& p, PrecursorClose c) override {
+        ended.push_back(p);
+        how.push_back(c);
+    }
+};
+
+Sample sampleOf(const PrecursorRow& r, bool regular = true) {
+    Sample s;
+    s.t = r.t;
+    s.f_over_f0 = r.f_over_f0;
+    s.sliding = r.sliding;
+    s.ekin = r.ekin;
+    s.stiffness = r.stiffness;
+    s.ttest = r.ttest;
+    s.regular = regular;
+    return s;
+}
+
+// The watch fed the regular loading rows before failure reports the events detectPrecursors
+// finds in those rows: the same records, bit for bit, closed at failure as it closes them
+// at the end. Preparation rows, dense rows and the rows after the failure's are not fed.
+TEST(PrecursorWatch, ItsEventsAreDetectPrecursorsOverTheRowsItWasFed) {
+    const std::vector<Drop> planted = {{8.0, 0.125}, {20.0, 0.30}, {30.0, 0.15}, {30.4, 0.15}, {44.0, 0.20, 0}};
+    const auto rows = series(planted, 46, 11);
+    PrecursorWatch watch(PrecursorParams{});
+    Heard a, b;
+    watch.subscribe(a);
+    watch.subscribe(b);
+    std::vector<PrecursorRow> fed;
+    const double t_fail = 44.5; // inside the last (open) drop
+    Sample prep = sampleOf({0, 1, 5000, 1, 1, 1});
+    watch.observe(prep, Phase::ParticleDamping, false); // preparation: not fed
+    for (const PrecursorRow& r : rows) {
+        const bool failed = r.t >= t_fail;
+        Sample dense = sampleOf({r.t - kDt / 2, r.f_over_f0, 0, 0, 0, 0}, /*regular=*/false);
+        watch.observe(dense, Phase::Loading, failed); // dense rows: not fed
+        watch.observe(sampleOf(r), Phase::Loading, failed);
+        if (!failed) fed.push_back(r);
+    }
+    watch.close(); // nothing open any more
+    const auto want = detectPrecursors(fed);
+    ASSERT_EQ(want.size(), 5u);
+    ASSERT_EQ(a.ended.size(), want.size());
+    for (std::size_t k = 0; k < want.size(); ++k) expectSame(a.ended[k], want[k]);
+    EXPECT_EQ(a.how.back(), PrecursorClose::Failure);
+    EXPECT_FALSE(a.ended.back().complete);
+    EXPECT_EQ(a.started.size(), want.size());
+    for (std::size_t k = 0; k < want.size(); ++k) EXPECT_TRUE(same(a.started[k].t_start, want[k].t_start)) << k;
+    // Every subscriber hears the same.
+    ASSERT_EQ(b.ended.size(), a.ended.size());
+    for (std::size_t k = 0; k < a.ended.size(); ++k) expectSame(b.ended[k], a.ended[k]);
+
+    // Without failure, close() ends the open one (as detectPrecursors' finish()).
+    PrecursorWatch w2(PrecursorParams{});
+    Heard c;
+    w2.subscribe(c);
+    for (const PrecursorRow& r : rows) w2.observe(sampleOf(r), Phase::Loading, false);
+    ASSERT_TRUE(w2.active());
+    w2.close();
+    const auto all = detectPrecursors(rows);
+    ASSERT_EQ(c.ended.size(), all.size());
+    for (std::size_t k = 0; k < all.size(); ++k) expectSame(c.ended[k], all[k]);
+    EXPECT_EQ(c.how.back(), PrecursorClose::End);
+}
+
+// One range per parameter, in params_check.cpp: the detector, the watch and the scene file
+// refuse the same values, with an error that names the key.
+TEST(PrecursorWatch, ParametersAreCheckedInOnePlace) {
+    try {
+        PrecursorWatch w(PrecursorParams{1.0, 0.5, 1.0});
+        FAIL() << "threshold = 1 accepted";
+    } catch (const ModelError& e) {
+        EXPECT_EQ(e.section(), "events");
+        EXPECT_EQ(e.key(), "threshold");
+        EXPECT_NE(std::string(e.what()).find("in (0, 1)"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(PrecursorDetector({1.0, 0.5, 1.0}), ModelError);
+    EXPECT_THROW(PrecursorDetector({0.5, 0.5, kNaN}), ModelError);
+    EXPECT_EQ(allowedValue("events", "recovery", 1.0), "");
+    EXPECT_NE(allowedValue("events", "recovery", 0.0), "");
 }
 
 } // namespace

@@ -8,8 +8,13 @@
 #include "legend.h"
 #include "movie.h"
 #include "png.h"
+#include "precursor_watch.h"
 #include "precursors.h"
+#include "recorder.h"
+#include "render_observer.h"
 #include "run_file.h"
+#include "runner.h"
+#include "setup.h"
 #include "scene_file.h"
 #include "views.h"
 
@@ -384,11 +389,7 @@ TEST(RenderCliPrecursor, OneMoviePerPrecursorAndViewWithItsPretriggerFrames) {
     ASSERT_GE(r.precursor_t_start.size(), 5u) << "biaxial_tiny has about 12 precursors at the default [events]";
 
     // The observer's detector: rows of the loading before failure.
-    PrecursorParams pp;
-    pp.threshold = r.scene.events.threshold;
-    pp.recovery = r.scene.events.recovery;
-    pp.window = r.scene.events.window;
-    PrecursorDetector det(pp);
+    PrecursorDetector det(r.scene.events);
     struct Film {
         std::int64_t confirmed = 0; // step of the row that started it
         double until = std::numeric_limits<double>::infinity();
@@ -454,6 +455,50 @@ TEST(RenderCliPrecursor, OneMoviePerPrecursorAndViewWithItsPretriggerFrames) {
     EXPECT_FALSE(fs::exists(dir + "/pre-ke.mp4")) << "precursor mode films segments only";
     std::printf("%zu precursor films, %d (per view) starting while the previous one still ran\n", films.size(),
                 overlapping / 2);
+}
+
+
+// One watch per run: the recorder's /events/precursors and the film's precursor movies come
+// from the same events (those a third subscriber hears), in process, as `grainscope run` wires them.
+TEST(RenderCliPrecursor, TheRecorderAndTheFilmOnOneWatchSeeTheSameEvents) {
+    h5::silenceErrors();
+    const std::string dir = test::scratchDir("render_cli_watch");
+    std::vector<Override> sets;
+    for (const char* s : {"render.views=[\"ke\"]", "render.every=4000", "render.on=\"precursor\"",
+                          "render.size=\"64x48\"", "render.pretrigger_frames=1"})
+        sets.push_back(parseOverride(s));
+    const SceneParams scene = loadScene(tinyScene(), sets);
+    const std::unique_ptr<PrecursorWatch> watch = makePrecursorWatch(scene);
+    ASSERT_TRUE(watch);
+    struct Probe : PrecursorSubscriber {
+        std::vector<double> starts, ends;
+        void onPrecursorStart(const Precursor& p) override { starts.push_back(p.t_start); }
+        void onPrecursorEnd(const Precursor& p, PrecursorClose) override { ends.push_back(p.t_start); }
+    } probe;
+    watch->subscribe(probe);
+    const std::string path = dir + "/w.h5";
+    {
+        auto rec = Recorder::create(path, scene);
+        rec->setWatch(*watch);
+        Simulation sim(scene, makeInitialState(scene));
+        RenderObserver film(scene, dir + "/w", sim.dt(), watch.get());
+        rec->beginSegment(sim);
+        sampleNow(sim, {watch.get(), rec.get()});
+        ASSERT_EQ(run(sim, {watch.get(), rec.get(), &film}, RunControl{}), StopReason::Done);
+        watch->close();
+        rec->drain();
+        rec->writeSnapshot(sim);
+        rec->writeCheckpoint(sim);
+        rec->finishSegment(sim, "done");
+        film.finish(/*quiet=*/true);
+        std::size_t movies = 0;
+        for (const std::string& w : film.written()) movies += contains(w, "-precursor-") ? 1 : 0;
+        ASSERT_GE(probe.starts.size(), 5u) << "biaxial_tiny has about 12 precursors at the default [events]";
+        EXPECT_EQ(movies, probe.starts.size()); // one view: a movie per event
+    }
+    h5::Handle f = h5::openFile(path, false);
+    EXPECT_EQ(h5::readDoubles(f, "events/precursors/t_start"), probe.ends);
+    EXPECT_EQ(probe.starts, probe.ends);
 }
 
 } // namespace
