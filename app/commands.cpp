@@ -101,10 +101,11 @@ std::string resumedFilmBase(const std::string& base) {
     }
 }
 
-// watch: the run's precursor watch (null when it watches for none), which the recorder
-// follows already; it hears of every row first.
-int execute(Simulation& sim, Recorder& rec, PrecursorWatch* watch, RunControl control, bool quiet, bool fresh,
-            bool profile) {
+// scene: the scene sim runs (its model and the app's settings); watch: the run's precursor
+// watch (null when it watches for none), which the recorder follows already; it hears of
+// every row first.
+int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorWatch* watch, RunControl control,
+            bool quiet, bool fresh, bool profile) {
     installSignalHandlers();
     control.interrupt = &g_interrupt;
     Progress progress(stderr, isatty(fileno(stderr)) != 0);
@@ -114,13 +115,13 @@ int execute(Simulation& sim, Recorder& rec, PrecursorWatch* watch, RunControl co
     if (!quiet) observers.push_back(&progress);
     // The renderer films beside the engine ([render]); a failure to start it is bad input.
     std::unique_ptr<RenderObserver> film;
-    if (!sim.params().render.views.empty()) {
+    if (!scene.render.views.empty()) {
         std::string base = rec.path();
         if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
         if (!fresh) base = resumedFilmBase(base); // the earlier segments' films stay as they are
         try {
-            film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt(), watch);
-            if (!fresh) film->setContext(contextFromFile(rec.file(), sim.params(), sim.state().time));
+            film = std::make_unique<RenderObserver>(scene, base, sim.dt(), watch);
+            if (!fresh) film->setContext(contextFromFile(rec.file(), scene, sim.state().time));
         } catch (const std::exception& e) {
             printError(fmt::format("render: {} (turn filming off with --set render.views=[])", e.what()));
             return kExitUsage;
@@ -131,7 +132,7 @@ int execute(Simulation& sim, Recorder& rec, PrecursorWatch* watch, RunControl co
         std::fprintf(stderr, "grainscope: %s, N = %d, dt = %.4g (t_c/%.3g), writing %s\n", sim.params().name.c_str(),
                      sim.state().particles.size(), sim.dt(), lightestPairContactTime(sim.params()) / sim.dt(),
                      rec.path().c_str());
-        for (const auto& w : sceneWarnings(sim.params())) std::fprintf(stderr, "grainscope: %s\n", w.c_str());
+        for (const auto& w : sceneWarnings(scene)) std::fprintf(stderr, "grainscope: %s\n", w.c_str());
     }
     const auto t0 = std::chrono::steady_clock::now();
     auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -254,7 +255,7 @@ int runCommand(const RunOptions& o) {
                        scene.render.views.empty() ? 0 : scene.render.threads);
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, watch.get(), control, o.quiet, /*fresh=*/true, o.profile);
+        code = execute(sim, scene, *rec, watch.get(), control, o.quiet, /*fresh=*/true, o.profile);
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(out, false).c_str(), stdout);
@@ -341,7 +342,7 @@ int resumeCommand(const ResumeOptions& o) {
         }
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, watch.get(), control, o.quiet, /*fresh=*/false, o.profile);
+        code = execute(sim, changed, *rec, watch.get(), control, o.quiet, /*fresh=*/false, o.profile);
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(o.file, false).c_str(), stdout);

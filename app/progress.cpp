@@ -48,7 +48,7 @@ void Progress::onSample(const Simulation&, const Sample& s) { last_sliding_ = s.
 
 void Progress::print(const Simulation& sim) {
     const State& st = sim.state();
-    const SceneParams& p = sim.params();
+    const Model& p = sim.params();
     const double sps = rate_; // the current rate: the cost per step changes as the packing forms
     // Time left to the scene's time limit (the run may end earlier, at stop_strain).
     Real t_end;

@@ -12,7 +12,7 @@
 #include "checkpoint.h"
 #include "file_lock.h"
 #include "h5.h"
-#include "params.h"
+#include "scene_params.h"
 #include "runner.h"
 
 #include "precursor_watch.h"

@@ -6,7 +6,7 @@
 #pragma once
 
 #include "h5.h"
-#include "params.h"
+#include "scene_params.h"
 #include "state.h"
 
 #include <string>

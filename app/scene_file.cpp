@@ -60,9 +60,26 @@ const std::vector<std::string> kPeriodicDerivedKeys = {"n", "r_min", "r_max", "d
 const std::vector<std::string> kViews = {"ke", "ke-hot", "velocity", "sliding", "boxes", "forces", "status",
                                          "rotation", "displacement"};
 
-auto positive = [](Real v) { return v > 0 ? std::string() : std::string("> 0"); };
+// The app's own keys ([output] trigger windows, [render]); the model's keys take the engine's
+// rules (params_check.h), the one place of their ranges.
 auto nonNegative = [](Real v) { return v >= 0 ? std::string() : std::string(">= 0"); };
 auto anyReal = [](Real) { return std::string(); };
+
+std::function<std::string(Real)> rule(const char* sec, const char* key) {
+    return [sec, key](Real v) { return allowedValue(sec, key, v); };
+}
+std::function<std::string(std::int64_t)> intRule(const char* sec, const char* key) {
+    return [sec, key](std::int64_t v) { return allowedValue(sec, key, static_cast<double>(v)); };
+}
+// A rule between keys (params_check.h), its ModelError as the reader's error.
+template <class F>
+void checked(const SceneReader& r, F&& check) {
+    try {
+        check();
+    } catch (const ModelError& e) {
+        r.error(e.section(), e.key(), e.detail());
+    }
+}
 
 void readOutputAndEvents(const SceneReader& r, SceneParams& p) {
     auto& o = p.output;
@@ -74,10 +91,8 @@ void readOutputAndEvents(const SceneReader& r, SceneParams& p) {
     }
     const Real si = o.sample_interval;
     // 0 (or absent) = derived from sample_interval.
-    r.real("output", "dense_interval", o.dense_interval, [si](Real v) {
-        return v >= 0 && v <= si ? std::string() : fmt::format("in [0, output.sample_interval = {}] (0 = a tenth of it)", si);
-    });
-    if (o.dense_interval <= 0) o.dense_interval = si / 10;
+    r.real("output", "dense_interval", o.dense_interval, [si](Real v) { return allowedDenseInterval(v, si); });
+    o.dense_interval = denseInterval(o); // 0 = derived
     r.real("output", "dense_snapshot_interval", o.dense_snapshot_interval, nonNegative);
     if (o.dense_snapshot_interval <= 0) o.dense_snapshot_interval = 5 * si;
     r.real("output", "pretrigger", o.pretrigger, nonNegative);
@@ -107,14 +122,14 @@ void readPeriodic(const SceneReader& r, const toml::table& root, const std::stri
         if (r.has("packing", k))
             r.error("packing", k, "belongs to biaxial scenes (a random packing), this scene has type = \"periodic\"");
     auto& q = p.periodic;
-    q.packing_file = r.word("packing", "file", "", {}, /*required=*/true);
+    p.packing_file = r.word("packing", "file", "", {}, /*required=*/true);
     // No control characters, as in scene.name: the run file's TOML must hold the path.
-    if (q.packing_file.empty() || std::any_of(q.packing_file.begin(), q.packing_file.end(), [](char c) {
+    if (p.packing_file.empty() || std::any_of(p.packing_file.begin(), p.packing_file.end(), [](char c) {
             return static_cast<unsigned char>(c) < 0x20 || c == 0x7F;
         }))
         r.error("packing", "file", fmt::format("= \"{}\" is not allowed: expected the path of a packing file (without "
-                                               "control characters)", q.packing_file));
-    q.packing_format = r.word("packing", "format", "lammps", {"lammps"});
+                                               "control characters)", p.packing_file));
+    p.packing_format = r.word("packing", "format", "lammps", {"lammps"});
     // The derived keys: all or none.
     std::vector<std::string> given, missing;
     for (const auto& k : kPeriodicDerivedKeys) (r.has("packing", k) ? given : missing).push_back(k);
@@ -126,17 +141,16 @@ void readPeriodic(const SceneReader& r, const toml::table& root, const std::stri
     if (!given.empty()) {
         auto& k = p.packing;
         std::int64_t n = 0;
-        r.integer("packing", "n", n, [](std::int64_t v) { return v > 0 && v <= 50'000'000 ? "" : "in 1 .. 5e7"; });
+        r.integer("packing", "n", n, intRule("packing", "n"));
         k.n = static_cast<int>(n);
-        r.real("packing", "r_min", k.r_min, positive);
-        r.real("packing", "r_max", k.r_max, positive);
-        if (k.r_min > k.r_max)
-            r.error("packing", "r_min", fmt::format("= {} is out of range: must be <= r_max = {}", k.r_min, k.r_max));
-        r.real("packing", "density", k.density, positive);
+        r.real("packing", "r_min", k.r_min, rule("packing", "r_min"));
+        r.real("packing", "r_max", k.r_max, rule("packing", "r_max"));
+        checked(r, [&] { checkRadii(k); });
+        r.real("packing", "density", k.density, rule("packing", "density"));
         r.real("packing", "x_lo", q.x_lo, anyReal);
         r.real("packing", "y_lo", q.y_lo, anyReal);
-        r.real("packing", "lx", q.lx, positive);
-        r.real("packing", "ly", q.ly, positive);
+        r.real("packing", "lx", q.lx, rule("packing", "lx"));
+        r.real("packing", "ly", q.ly, rule("packing", "ly"));
     } else {
         p.packing.n = 0; // not known until the file is read
         p.packing.r_min = p.packing.r_max = 0;
@@ -151,7 +165,7 @@ void readRun(const SceneReader& r, SceneParams& p) {
     if (has_steps && r.has("run", "duration"))
         r.error("run", "steps", "and [run] duration are both given: give one (steps means duration = steps * dt)");
     if (!has_steps) {
-        r.real("run", "duration", p.duration, positive, /*required=*/true);
+        r.real("run", "duration", p.duration, rule("run", "duration"), /*required=*/true);
     } else {
         std::int64_t steps = 0;
         r.integer("run", "steps", steps, [](std::int64_t v) { return v >= 1 && v <= 1'000'000'000'000 ? "" : "in 1 .. 1e12"; });
@@ -245,39 +259,35 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
                     r.error("packing", std::string(key.str()),
                             "belongs to periodic scenes (a packing read from a file), this scene has type = \"biaxial\"");
         std::int64_t n = 0;
-        r.integer("packing", "n", n, [](std::int64_t v) { return v > 0 && v <= 50'000'000 ? "" : "in 1 .. 5e7"; },
-                  /*required=*/true);
+        r.integer("packing", "n", n, intRule("packing", "n"), /*required=*/true);
         p.packing.n = static_cast<int>(n);
-        r.real("packing", "r_min", p.packing.r_min, positive);
-        r.real("packing", "r_max", p.packing.r_max, positive);
+        r.real("packing", "r_min", p.packing.r_min, rule("packing", "r_min"));
+        r.real("packing", "r_max", p.packing.r_max, rule("packing", "r_max"));
         deriveRadii(p.packing);
-        if (p.packing.r_min > p.packing.r_max)
-            r.error("packing", "r_min", fmt::format("= {} is out of range: must be <= r_max = {}", p.packing.r_min, p.packing.r_max));
-        r.real("packing", "density", p.packing.density, positive);
-        r.real("packing", "v_init", p.packing.v_init, nonNegative);
-        r.real("packing", "box", p.packing.box, positive);
-        r.real("walls", "mass", p.walls.mass, positive);
-        r.real("walls", "f0", p.walls.f0, positive);
+        checked(r, [&] { checkRadii(p.packing); });
+        r.real("packing", "density", p.packing.density, rule("packing", "density"));
+        r.real("packing", "v_init", p.packing.v_init, rule("packing", "v_init"));
+        r.real("packing", "box", p.packing.box, rule("packing", "box"));
+        r.real("walls", "mass", p.walls.mass, rule("walls", "mass"));
+        r.real("walls", "f0", p.walls.f0, rule("walls", "f0"));
         p.prepare.method = r.word("prepare", "method", "dynamic", {"dynamic", "fire"}) == "fire" ? PrepareMethod::Fire
                                                                                               : PrepareMethod::Dynamic;
-        r.real("prepare", "fire_time", p.prepare.fire_time, positive);
-        r.real("prepare", "fire_ekin", p.prepare.fire_ekin, positive);
-        r.real("prepare", "fire_alpha", p.prepare.fire_alpha,
-               [](Real v) { return v > 0 && v < 1 ? std::string() : std::string("in (0, 1)"); });
-        r.real("prepare", "fire_f_alpha", p.prepare.fire_f_alpha,
-               [](Real v) { return v > 0 && v < 1 ? std::string() : std::string("in (0, 1)"); });
+        r.real("prepare", "fire_time", p.prepare.fire_time, rule("prepare", "fire_time"));
+        r.real("prepare", "fire_ekin", p.prepare.fire_ekin, rule("prepare", "fire_ekin"));
+        r.real("prepare", "fire_alpha", p.prepare.fire_alpha, rule("prepare", "fire_alpha"));
+        r.real("prepare", "fire_f_alpha", p.prepare.fire_f_alpha, rule("prepare", "fire_f_alpha"));
         std::int64_t n_min = p.prepare.fire_n_min;
-        r.integer("prepare", "fire_n_min", n_min, [](std::int64_t v) { return v >= 0 && v <= 1000000 ? "" : "in 0 .. 1e6"; });
+        r.integer("prepare", "fire_n_min", n_min, intRule("prepare", "fire_n_min"));
         p.prepare.fire_n_min = static_cast<int>(n_min);
-        r.real("prepare", "global_damping_time", p.prepare.global_damping_time, nonNegative);
-        r.real("prepare", "particle_damping_time", p.prepare.particle_damping_time, nonNegative);
-        r.real("prepare", "global_damping", p.prepare.global_damping, nonNegative);
-        r.real("prepare", "particle_damping", p.prepare.particle_damping, nonNegative);
-        r.real("load", "alpha", p.load.alpha, nonNegative);
-        r.real("load", "ramp_time", p.load.ramp_time, nonNegative);
-        r.real("load", "stop_strain", p.load.stop_strain, positive);
-        r.real("load", "failure_strain", p.load.failure_strain, positive);
-        r.real("load", "max_time", p.load.max_time, positive);
+        r.real("prepare", "global_damping_time", p.prepare.global_damping_time, rule("prepare", "global_damping_time"));
+        r.real("prepare", "particle_damping_time", p.prepare.particle_damping_time, rule("prepare", "particle_damping_time"));
+        r.real("prepare", "global_damping", p.prepare.global_damping, rule("prepare", "global_damping"));
+        r.real("prepare", "particle_damping", p.prepare.particle_damping, rule("prepare", "particle_damping"));
+        r.real("load", "alpha", p.load.alpha, rule("load", "alpha"));
+        r.real("load", "ramp_time", p.load.ramp_time, rule("load", "ramp_time"));
+        r.real("load", "stop_strain", p.load.stop_strain, rule("load", "stop_strain"));
+        r.real("load", "failure_strain", p.load.failure_strain, rule("load", "failure_strain"));
+        r.real("load", "max_time", p.load.max_time, rule("load", "max_time"));
     } else if (p.type == SceneType::Periodic) {
         readPeriodic(r, root, origin, p);
     } else {
@@ -289,11 +299,11 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
         auto& q = p.particles;
         r.array("particles", "x", q.x, true, anyReal);
         r.array("particles", "y", q.y, true, anyReal);
-        r.array("particles", "r", q.r, true, positive);
+        r.array("particles", "r", q.r, true, rule("particles", "r"));
         r.array("particles", "vx", q.vx, false, anyReal);
         r.array("particles", "vy", q.vy, false, anyReal);
         r.array("particles", "omega", q.omega, false, anyReal);
-        r.real("particles", "density", q.density, positive);
+        r.real("particles", "density", q.density, rule("particles", "density"));
         if (q.x.empty()) r.error("particles", "x", "is empty: a free scene needs at least one disk");
         const std::size_t n = q.x.size();
         const std::pair<const char*, const std::vector<Real>*> arrays[] = {
@@ -313,13 +323,13 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
                                                           "free scenes must start without overlap", a, b, d, q.r[a], q.r[b]));
             }
     }
-    r.real("contact", "kn", p.contact.kn, positive);
+    r.real("contact", "kn", p.contact.kn, rule("contact", "kn"));
     p.contact.kt = p.contact.kn;
-    r.real("contact", "kt", p.contact.kt, positive);
-    r.real("contact", "gamma_n", p.contact.gamma_n, nonNegative);
+    r.real("contact", "kt", p.contact.kt, rule("contact", "kt"));
+    r.real("contact", "gamma_n", p.contact.gamma_n, rule("contact", "gamma_n"));
     p.contact.gamma_t = p.contact.gamma_n;
-    r.real("contact", "gamma_t", p.contact.gamma_t, nonNegative);
-    r.real("contact", "mu", p.contact.mu, nonNegative);
+    r.real("contact", "gamma_t", p.contact.gamma_t, rule("contact", "gamma_t"));
+    r.real("contact", "mu", p.contact.mu, rule("contact", "mu"));
     {
         const std::string scheme = r.word("integrator", "scheme", "verlet", {"verlet", "euler", "gear"});
         p.integrator.scheme = scheme == "euler" ? Scheme::Euler : scheme == "gear" ? Scheme::Gear : Scheme::Verlet;
@@ -327,38 +337,29 @@ SceneParams read(const toml::table& root, const std::string& origin, const std::
         // frictional contacts chatter between sticking and sliding (98 % of the contacts of the
         // paper's disks slide at t_c/50, against 0.5 % with Verlet), at every step tried, so a
         // frictional Gear run is refused rather than run to a wrong answer.
-        if (p.integrator.scheme == Scheme::Gear && p.contact.mu > 0)
-            r.error("integrator", "scheme",
-                    fmt::format("= \"gear\" cannot be used with friction (contact.mu = {}): its corrector makes "
-                                "contacts chatter between sticking and sliding (98 % sliding for the paper's disks at "
-                                "t_c/50, docs/stability.md); use \"verlet\" or \"euler\", or contact.mu = 0",
-                                p.contact.mu));
+        checked(r, [&] { checkSchemeFriction(p.integrator, p.contact); });
     }
-    r.real("integrator", "steps_per_contact", p.integrator.steps_per_contact,
-           [](Real v) { return v >= 1 ? std::string() : std::string(">= 1"); });
-    r.real("integrator", "dt", p.integrator.dt, positive);
+    r.real("integrator", "steps_per_contact", p.integrator.steps_per_contact, rule("integrator", "steps_per_contact"));
+    r.real("integrator", "dt", p.integrator.dt, rule("integrator", "dt"));
     std::int64_t threads = p.integrator.threads;
-    r.integer("integrator", "threads", threads, [](std::int64_t v) {
-        return v >= 0 && v <= 256 ? "" : "in 0 .. 256 (0 = OMP_NUM_THREADS when it is set, else all cores)";
-    });
+    r.integer("integrator", "threads", threads, intRule("integrator", "threads"));
     p.integrator.threads = static_cast<int>(threads);
     p.integrator.precision = r.word("integrator", "precision", "double", {"double", "float"}) == "float"
                                  ? Precision::Float
                                  : Precision::Double;
     if (p.type != SceneType::Biaxial) readRun(r, p);
-    r.real("neighbor", "skin", p.neighbor.skin, positive);
+    r.real("neighbor", "skin", p.neighbor.skin, rule("neighbor", "skin"));
     p.neighbor.adaptive = r.boolean("neighbor", "adaptive", p.neighbor.adaptive);
-    r.real("checks", "max_overlap", p.checks.max_overlap, positive);
-    r.real("checks", "energy_tolerance", p.checks.energy_tolerance, positive);
+    r.real("checks", "max_overlap", p.checks.max_overlap, rule("checks", "max_overlap"));
+    r.real("checks", "energy_tolerance", p.checks.energy_tolerance, rule("checks", "energy_tolerance"));
     std::int64_t interval = p.checks.interval;
-    r.integer("checks", "interval", interval, [](std::int64_t v) {
-        return v >= 0 && v <= std::numeric_limits<int>::max() ? "" : "in 0 .. 2147483647 (0 = off)";
-    });
+    r.integer("checks", "interval", interval, intRule("checks", "interval"));
     p.checks.interval = static_cast<int>(interval);
-    r.real("output", "sample_interval", p.output.sample_interval, positive);
-    r.real("output", "snapshot_interval", p.output.snapshot_interval, nonNegative);
+    r.real("output", "sample_interval", p.output.sample_interval, rule("output", "sample_interval"));
+    r.real("output", "snapshot_interval", p.output.snapshot_interval, rule("output", "snapshot_interval"));
     readOutputAndEvents(r, p);
     readRender(r, p);
+    checked(r, [&] { validate(static_cast<const Model&>(p)); }); // each key was checked as read: a safety net
     // A time step at or beyond a stability limit of velocity Verlet (engine/stability.h)
     // would go unstable as soon as that mode is excited: refused. Closer to a limit than the
     // packing's own margin, the run starts and the checks stop it (docs/stability.md).
@@ -541,7 +542,14 @@ SceneParams loadScene(const std::string& path, const std::vector<Override>& over
     toml::table root = parseRoot(ss.str(), path, overrides, overridden);
     ParticleSpec disks = loadPackingFile(root, path, overridden);
     SceneParams p = read(root, path, overridden);
-    if (p.type == SceneType::Periodic) p.particles = std::move(disks);
+    if (p.type == SceneType::Periodic) {
+        p.particles = std::move(disks);
+        try {
+            validate(static_cast<const Model&>(p)); // the disks of the packing file, as Simulation will check them
+        } catch (const ModelError& e) {
+            throw SceneError(fmt::format("{}: [packing] file: {}", path, e.what()));
+        }
+    }
     return p;
 }
 

@@ -2,7 +2,7 @@
 // run file. Every bad value stops here, before anything runs.
 #pragma once
 
-#include "params.h"
+#include "scene_params.h"
 
 #include <stdexcept>
 #include <string>

@@ -45,7 +45,7 @@ std::string sceneToToml(const SceneParams& p) {
         // The file reference and what was derived from it, not the disks: a resumed run takes
         // them from its checkpoint, and `run` on this text reads the file again (and checks it).
         const auto& q = p.periodic;
-        toml::table t{{"file", q.packing_file}, {"format", q.packing_format}};
+        toml::table t{{"file", p.packing_file}, {"format", p.packing_format}};
         if (p.packing.n > 0) {
             const auto& k = p.packing;
             t.insert("n", static_cast<std::int64_t>(k.n));

@@ -74,7 +74,7 @@ double num(const json& j, const char* key) {
 
 HeadOn runHeadOn(Simulation& sim) {
     const auto& q0 = sim.state().particles;
-    const SceneParams& p = sim.params();
+    const Model& p = sim.params();
     const Real rs = q0.r[0] + q0.r[1], v0 = std::abs(q0.vx[0] - q0.vx[1]);
     const Real kn = p.contact.kn, gamma = p.contact.gamma_n;
     auto gapAndForce = [&](Real& delta, Real& f) {

@@ -135,7 +135,7 @@ Sample measure(const Simulation& sim, Needs needs, bool workers) {
     const State& st = sim.state();
     const auto& w = st.walls;
     const auto& pr = st.protocol;
-    const SceneParams& p = sim.params();
+    const Model& p = sim.params();
     const Real nan = std::numeric_limits<Real>::quiet_NaN();
     Sample s;
     for (const auto& c : kColumns) s.*(c.field) = nan;

@@ -1,8 +1,10 @@
-// Parameters: plain, validated once when a scene is loaded, read-only during a run.
+// The model: what the physics and the runner's cadence need, plain, read-only during a run,
+// checked by validate(const Model&) (params_check.h; Simulation's constructor calls it). The
+// app's settings (output files, events, render, the packing file's path) are not here: they
+// live beside the model in the app's SceneParams (app/scene_params.h).
 // Units are the paper's (density rho = length L = pressure p = 1; time L*sqrt(rho/p)).
 #pragma once
 
-#include "precursors.h"
 #include "types.h"
 
 #include <string>
@@ -104,10 +106,6 @@ enum class SceneType { Biaxial, Free, Periodic };
 struct PeriodicParams {
     Real x_lo = 0, y_lo = 0, lx = 1, ly = 1;
     Real erate_y = 0; // [1/time]; < 0 compresses
-    // Where the disks and the box came from (read by the app's scene loader; the engine
-    // ignores them): an absolute path and its format ("lammps").
-    std::string packing_file;
-    std::string packing_format = "lammps";
 };
 
 // Explicit disks for verification scenes (no walls).
@@ -124,39 +122,16 @@ struct OutputParams {
     // kept in a ring buffer covering `pretrigger` of time; when a precursor starts they are
     // written, then dense rows (and snapshots every dense_snapshot_interval) until
     // dense_window after the event's end. 0 = derived (see sceneToToml for the values).
-    Real dense_interval = 0;          // default sample_interval / 10
+    Real dense_interval = 0;          // default sample_interval / 10 (denseInterval)
     Real dense_snapshot_interval = 0; // default 5 sample_interval
     Real pretrigger = 0;              // default 50 sample intervals
     Real dense_window = 0;            // default 50 sample intervals
 };
 
-// Precursors (paper Sec. 4): M_s plunges by at least `threshold` times the maximum of M_s
-// reached before, then recovers by `recovery` times the drop. The rule's parameters are the
-// detector's own (PrecursorParams, engine/precursors.h), not a copy of them.
-struct EventParams : PrecursorParams {
-    bool precursors = true; // detect them online (loading phase of biaxial scenes)
-};
-
-// What the renderer films (read by the app's render observer; the engine ignores it).
-struct RenderParams {
-    std::vector<std::string> views;   // empty = rendering off
-    Real interval = 0;                // simulated time between frames (0: use every)
-    std::int64_t every = 0;           // steps between frames (0 and interval 0: off)
-    int width = 1280, height = 720;
-    int fps = 30;
-    int crf = 23;
-    std::string preset = "veryfast";
-    bool movie = true;                // one MP4 per view beside the run file
-    bool frames = false;              // numbered PNGs per view
-    bool hud = true;
-    std::vector<Real> zoom;           // empty or {x0, y0, x1, y1}
-    std::string on = "always";        // "always" | "precursor" | "loading"
-    int pretrigger_frames = 30;
-    int threads = 1;                  // llvmpipe and x264 threads of the render thread
-};
-
-// Everything a run needs, as resolved from a scene file and its overrides.
-struct SceneParams {
+// Everything the engine runs: the physics, the protocol and the runner's cadence. The
+// output block is the runner's sampling (sample, snapshot and dense intervals) with the
+// trigger's windows beside it; the engine reads the intervals only.
+struct Model {
     SceneType type = SceneType::Biaxial;
     std::string name = "biaxial";
     unsigned long long seed = 1;
@@ -171,9 +146,11 @@ struct SceneParams {
     NeighborParams neighbor;
     CheckParams checks;
     OutputParams output;
-    EventParams events;
-    RenderParams render;
     Real duration = 1.0; // free and periodic scenes: simulated time
 };
+
+// The dense rows' interval (output.dense_interval, 0 = derived: a tenth of sample_interval):
+// the one owner of that default.
+inline Real denseInterval(const OutputParams& o) { return o.dense_interval > 0 ? o.dense_interval : o.sample_interval / 10; }
 
 } // namespace gs

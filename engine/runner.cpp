@@ -18,9 +18,7 @@ std::int64_t snapshotEvery(const Simulation& sim) {
 }
 
 std::int64_t denseEvery(const Simulation& sim) {
-    const OutputParams& o = sim.params().output;
-    const Real dense = o.dense_interval > 0 ? o.dense_interval : o.sample_interval / 10;
-    return std::max<std::int64_t>(1, std::llround(dense / sim.dt()));
+    return std::max<std::int64_t>(1, std::llround(denseInterval(sim.params().output) / sim.dt()));
 }
 
 void sampleNow(Simulation& sim, const std::vector<Observer*>& observers, bool regular) {

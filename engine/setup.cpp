@@ -48,7 +48,7 @@ void deriveRadii(PackingParams& p) {
     if (p.r_min <= 0) p.r_min = 0.7 * p.r_max;
 }
 
-State makeInitialState(const SceneParams& sp) {
+State makeInitialState(const Model& sp) {
     State s;
     Particles& p = s.particles;
     if (sp.type != SceneType::Biaxial) {

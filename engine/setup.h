@@ -19,7 +19,7 @@ public:
 // r_max = 3.5e-3 sqrt(16384/n), r_min = 0.7 r_max (applied where the scene gives none).
 void deriveRadii(PackingParams& p);
 
-State makeInitialState(const SceneParams& p);
+State makeInitialState(const Model& p);
 
 // Deterministic uniform numbers in [0, 1) from a 64-bit Mersenne twister
 // (std::uniform_real_distribution is implementation-defined).

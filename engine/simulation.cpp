@@ -1,5 +1,7 @@
 #include "simulation.h"
 
+#include "params_check.h"
+
 #include "contact_law.h"
 #include "neighbor.h"
 #include "parallel.h"
@@ -16,12 +18,13 @@
 
 namespace gs {
 
-Real lightestPairContactTime(const SceneParams& p) { return chooseTimeStep(p).t_c; }
+Real lightestPairContactTime(const Model& p) { return chooseTimeStep(p).t_c; }
 
-Real timeStep(const SceneParams& p) { return chooseTimeStep(p).dt; }
+Real timeStep(const Model& p) { return chooseTimeStep(p).dt; }
 
-Simulation::Simulation(const SceneParams& params, State state, bool forces_valid, int reserved_threads)
+Simulation::Simulation(const Model& params, State state, bool forces_valid, int reserved_threads)
     : params_(params), state_(std::move(state)) {
+    validate(params_); // a model built in C++ is checked as a scene file is (ModelError)
     // Valid forces come with the list they were computed from: its reference positions (a
     // checkpoint carries them), from which the next rebuild is decided.
     const auto n = static_cast<std::size_t>(state_.particles.size());

@@ -63,11 +63,11 @@ public:
     // state must carry its list's reference positions (std::invalid_argument otherwise).
     // `reserved_threads`: cores that something else beside the engine keeps busy (the
     // renderer's thread while filming); the default thread count leaves them free.
-    Simulation(const SceneParams& params, State state, bool forces_valid = false, int reserved_threads = 0);
+    Simulation(const Model& params, State state, bool forces_valid = false, int reserved_threads = 0);
 
     void step();
 
-    const SceneParams& params() const { return params_; }
+    const Model& params() const { return params_; }
     const State& state() const { return state_; }
     // Between steps, on the thread that steps: a() on this thread and b() on one of the step's
     // workers at the same time (one after the other with one thread). For reads of the state
@@ -128,7 +128,7 @@ public:
     // neighbor.adaptive applies from the list's next rebuild (a thinner skin at once). The
     // caller allows only what may change mid-run (app/param_changes.h): not N, radii, masses,
     // stiffnesses or the scene type. Implemented in simulation_params.cpp.
-    void setParams(const SceneParams& params);
+    void setParams(const Model& params);
 
     // The O(N) checks (NaN, energy balance); throws NumericalError.
     void checkState() const;
@@ -173,7 +173,7 @@ private:
     // stability limit closest to dt; `otherwise` where dt sits well inside every limit).
     [[noreturn]] void fail(const std::string& what, const std::string& otherwise = {}) const;
 
-    SceneParams params_;
+    Model params_;
     State state_;
     Drive drive_;
     Real dt_ = 0;
@@ -234,7 +234,7 @@ private:
 
 // Time step of a scene: integrator.dt, or the smallest of the contact time t_c of the
 // lightest pair and K times each stability limit, over steps_per_contact (stability.h).
-Real timeStep(const SceneParams& p);
-Real lightestPairContactTime(const SceneParams& p);
+Real timeStep(const Model& p);
+Real lightestPairContactTime(const Model& p);
 
 } // namespace gs

@@ -2,11 +2,14 @@
 // own file, simulation.cpp).
 #include "simulation.h"
 
+#include "params_check.h"
+
 #include <algorithm>
 
 namespace gs {
 
-void Simulation::setParams(const SceneParams& params) {
+void Simulation::setParams(const Model& params) {
+    validate(params); // ModelError, before anything changes
     ProtocolState& pr = state_.protocol;
     // The applied load of now, under the old law; the new law is shifted to start from it.
     const bool loading = params_.type == SceneType::Biaxial && pr.phase == Phase::Loading;

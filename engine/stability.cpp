@@ -14,7 +14,7 @@ namespace {
 constexpr Real kInf = std::numeric_limits<Real>::infinity();
 
 // Free scenes list their disks; biaxial and periodic scenes give the packing's radii.
-Real smallestRadius(const SceneParams& p) {
+Real smallestRadius(const Model& p) {
     if (p.type == SceneType::Free) {
         Real r = kInf;
         for (Real v : p.particles.r) r = std::min(r, v);
@@ -23,7 +23,7 @@ Real smallestRadius(const SceneParams& p) {
     return p.packing.r_min;
 }
 
-Real sceneDensity(const SceneParams& p) {
+Real sceneDensity(const Model& p) {
     return p.type == SceneType::Free ? p.particles.density : p.packing.density;
 }
 
@@ -58,7 +58,7 @@ Real verletMonotoneStep(Real omega2, Real c) {
     return std::min(by_det, 4 / (std::sqrt(c * c + 8 * omega2) + c));
 }
 
-TimeStepChoice chooseTimeStep(const SceneParams& p) {
+TimeStepChoice chooseTimeStep(const Model& p) {
     TimeStepChoice out;
     const ContactParams& cp = p.contact;
     const Real r = smallestRadius(p);
@@ -142,7 +142,7 @@ int violatedLimit(const TimeStepChoice& c) {
     return worst;
 }
 
-std::string likelyCause(const TimeStepChoice& c, const SceneParams& p) {
+std::string likelyCause(const TimeStepChoice& c, const Model& p) {
     std::ostringstream m;
     m.precision(4);
     m << "the time step dt = " << c.dt;

@@ -66,13 +66,13 @@ constexpr Real kLimitScale = 12.5;
 // Share of the tangential mode's non-alternating step that the scene reader accepts.
 constexpr Real kChatterMargin = 0.75;
 
-TimeStepChoice chooseTimeStep(const SceneParams& p);
+TimeStepChoice chooseTimeStep(const Model& p);
 
 // The limit whose accepted step dt crosses farthest (dt >= h_accept), or -1: the scene
 // reader refuses such a time step with exit 2.
 int violatedLimit(const TimeStepChoice& c);
 
 // Advice for a numerical failure: the limit closest to instability and what to change.
-std::string likelyCause(const TimeStepChoice& c, const SceneParams& p);
+std::string likelyCause(const TimeStepChoice& c, const Model& p);
 
 } // namespace gs

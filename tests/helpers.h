@@ -1,7 +1,7 @@
 // Shared helpers of the test suite.
 #pragma once
 
-#include "params.h"
+#include "scene_params.h"
 #include "setup.h"
 #include "simulation.h"
 

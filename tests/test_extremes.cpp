@@ -541,7 +541,7 @@ TEST(Extremes, ALongElasticRunKeepsItsEnergyAndMomentum) {
                          rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)});
     SceneParams p = test::freeScene(disks);
     p.type = SceneType::Periodic;
-    p.periodic = PeriodicParams{0, 0, 0.2, 0.2, 0, "", "lammps"};
+    p.periodic = PeriodicParams{0, 0, 0.2, 0.2, 0};
     p.packing.r_min = 0.014; // the smallest radius possible: the lightest pair
     p.packing.density = 1;
     p.contact.gamma_n = p.contact.gamma_t = 0;

@@ -244,7 +244,7 @@ TEST(PeriodicScene, LoadsThePackingRelativeToTheSceneFile) {
     const SceneDir s = writeScene("periodic_load");
     const SceneParams p = loadScene(s.scene);
     EXPECT_EQ(p.type, SceneType::Periodic);
-    EXPECT_EQ(p.periodic.packing_file, std::filesystem::path(s.data).lexically_normal().string());
+    EXPECT_EQ(p.packing_file, std::filesystem::path(s.data).lexically_normal().string());
     EXPECT_EQ(p.periodic.x_lo, 0.5);
     EXPECT_EQ(p.periodic.y_lo, -1.0);
     EXPECT_EQ(p.periodic.lx, 2.0);
@@ -268,7 +268,7 @@ TEST(PeriodicScene, ResolvedTextRoundTripsWithoutTheDisks) {
     const SceneParams p = loadScene(s.scene);
     const std::string text = sceneToToml(p);
     EXPECT_NE(text.find("periodic"), std::string::npos);
-    EXPECT_NE(text.find(p.periodic.packing_file), std::string::npos);
+    EXPECT_NE(text.find(p.packing_file), std::string::npos);
     EXPECT_EQ(text.find("[particles]"), std::string::npos); // the file reference, not the disks
     const SceneParams q = parseScene(text, "resolved");
     EXPECT_EQ(sceneToToml(q), text);
@@ -280,7 +280,7 @@ TEST(PeriodicScene, ResolvedTextRoundTripsWithoutTheDisks) {
     EXPECT_EQ(q.periodic.lx, p.periodic.lx);
     EXPECT_EQ(q.periodic.y_lo, p.periodic.y_lo);
     EXPECT_EQ(q.periodic.erate_y, p.periodic.erate_y);
-    EXPECT_EQ(q.periodic.packing_file, p.periodic.packing_file);
+    EXPECT_EQ(q.packing_file, p.packing_file);
     EXPECT_EQ(q.duration, p.duration);
     EXPECT_EQ(q.integrator.threads, 2);
     EXPECT_EQ(q.integrator.precision, Precision::Float);
@@ -307,7 +307,7 @@ TEST(PeriodicScene, SetPackingFileIsRelativeToTheWorkingDirectory) {
     writeFile(other, dataText(atoms));
     const SceneParams p = loadScene(s.scene, {parseOverride("packing.file=" + other)});
     EXPECT_EQ(p.packing.n, 2);
-    EXPECT_EQ(p.periodic.packing_file, other);
+    EXPECT_EQ(p.packing_file, other);
     expectMentions(loadError(s.scene, {parseOverride("packing.file=nowhere/x.data")}),
                    {"--set packing.file", "nowhere/x.data", "cannot open"});
 }

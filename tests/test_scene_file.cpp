@@ -1,9 +1,12 @@
 // Scene files: every bad input is rejected with a message that names the key.
 #include "helpers.h"
+#include "params_check.h"
 #include "scene_file.h"
+#include "simulation.h"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -140,6 +143,66 @@ TEST(SceneFile, ResolvedTomlRoundTrips) {
         EXPECT_EQ(q.load.alpha, p.load.alpha);
     }
     EXPECT_GE(count, 5);
+}
+
+
+// A model built in C++ is checked as a scene file is: Simulation refuses a value out of range
+// with a ModelError that names the section, the key, the value and what is allowed, in the
+// words of the scene file's message (the same rule, params_check.cpp).
+TEST(ModelCheck, SimulationRefusesABadModelBuiltInCxxNamingTheKey) {
+    const SceneParams good = test::tinyBiaxial();
+    const State st = makeInitialState(good);
+    auto refusal = [&](auto change) -> ModelError {
+        SceneParams p = good;
+        change(p);
+        try {
+            Simulation sim(p, st);
+        } catch (const ModelError& e) {
+            return e;
+        }
+        ADD_FAILURE() << "accepted";
+        return ModelError("", "", "");
+    };
+    const ModelError kn = refusal([](SceneParams& p) { p.contact.kn = -1; });
+    EXPECT_EQ(kn.section(), "contact");
+    EXPECT_EQ(kn.key(), "kn");
+    EXPECT_STREQ(kn.what(), "[contact] kn = -1 is out of range: must be > 0");
+    // The scene file says the same of the same value.
+    EXPECT_EQ(errorOf(std::string(kBiaxial) + "[contact]\nkn = -1\n"), "bad.toml: [contact] kn: " + kn.detail());
+
+    const ModelError dt = refusal([](SceneParams& p) { p.integrator.dt = std::nan(""); });
+    EXPECT_EQ(dt.key(), "dt");
+    expectMentions(dt.what(), {"[integrator] dt", "nan", "not a finite number"});
+    const ModelError mu = refusal([](SceneParams& p) { p.integrator.scheme = Scheme::Gear; });
+    expectMentions(mu.what(), {"[integrator] scheme", "gear", "contact.mu = 0.25"});
+    const ModelError r = refusal([](SceneParams& p) { p.packing.r_min = 2 * p.packing.r_max; });
+    EXPECT_EQ(r.key(), "r_min");
+    expectMentions(refusal([](SceneParams& p) { p.output.dense_interval = 1; }).what(),
+                   {"[output] dense_interval", "output.sample_interval = 0.01"});
+    expectMentions(refusal([](SceneParams& p) { p.load.max_time = 0; }).what(), {"[load] max_time = 0", "> 0"});
+    // And setParams, a change between steps.
+    Simulation sim(good, st);
+    SceneParams bad = good;
+    bad.checks.max_overlap = -0.5;
+    EXPECT_THROW(sim.setParams(bad), ModelError);
+    EXPECT_EQ(sim.params().checks.max_overlap, good.checks.max_overlap);
+    // 0 is integrator.dt's "derived", and radii of 0 are derived too (PackingParams).
+    SceneParams derived = good;
+    derived.integrator.dt = 0;
+    derived.packing.r_min = derived.packing.r_max = 0;
+    EXPECT_NO_THROW(validate(derived));
+}
+
+// The derived default of output.dense_interval has one owner (denseInterval), which the scene
+// file and the runner both use.
+TEST(ModelCheck, TheDenseIntervalsDefaultHasOneOwner) {
+    OutputParams o;
+    o.sample_interval = 0.02;
+    EXPECT_EQ(denseInterval(o), 0.02 / 10);
+    EXPECT_EQ(parseScene(std::string(kBiaxial) + "[output]\nsample_interval = 0.02\n", "x").output.dense_interval,
+              denseInterval(o));
+    o.dense_interval = 0.005;
+    EXPECT_EQ(denseInterval(o), 0.005);
 }
 
 } // namespace

@@ -293,7 +293,7 @@ TEST(Stiffness, TangentialMotionOfAClosedContactSeesTheSpringAndTheGeometricTerm
     EXPECT_NEAR(ku[4], kt * 1.0 / d - fn / d, 1e-9);
     EXPECT_NEAR(ku[1], -ku[4], 1e-12);
     // Without friction (preparation), only the geometric term is left.
-    SceneParams p = sim.params();
+    Model p = sim.params();
     p.contact.mu = 0;
     Simulation frictionless(p, makeInitialState(p));
     EXPECT_NEAR(stiffnessProduct(frictionless, u)[4], -fn / d, 1e-9);

@@ -55,7 +55,7 @@ CommandResult Session::rewind(const std::vector<std::string>& args) {
     *sim_ = m.sim;
     log_ = m.log;
     rec_->rewind(m.rec);
-    scene_ = sim_->params();
+    scene_ = m.rec.scene; // the scene of the mark (set changes it with the simulation's)
     broken_ = false;
     at_snapshot_ = false;
     CommandResult r;

@@ -82,7 +82,7 @@ inline bool sameScene(const SceneParams& a, const SceneParams& b) {
            sameBits(a.output.sample_interval, b.output.sample_interval) &&
            sameBits(a.output.snapshot_interval, b.output.snapshot_interval) && sameBits(a.duration, b.duration) &&
            a.integrator.threads == b.integrator.threads && a.integrator.precision == b.integrator.precision &&
-           a.periodic.packing_file == b.periodic.packing_file && a.periodic.packing_format == b.periodic.packing_format &&
+           a.packing_file == b.packing_file && a.packing_format == b.packing_format &&
            sameBits(a.periodic.x_lo, b.periodic.x_lo) && sameBits(a.periodic.y_lo, b.periodic.y_lo) &&
            sameBits(a.periodic.lx, b.periodic.lx) && sameBits(a.periodic.ly, b.periodic.ly) &&
            sameBits(a.periodic.erate_y, b.periodic.erate_y);
