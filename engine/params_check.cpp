@@ -192,7 +192,6 @@ void validate(const Model& m) {
     check("contact", "gamma_n", c.gamma_n);
     check("contact", "gamma_t", c.gamma_t);
     check("contact", "mu", c.mu);
-    checkSchemeFriction(m.integrator, c);
     check("integrator", "steps_per_contact", m.integrator.steps_per_contact);
     finite("integrator", "dt", m.integrator.dt);
     if (m.integrator.dt != 0) check("integrator", "dt", m.integrator.dt);

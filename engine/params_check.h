@@ -44,8 +44,10 @@ std::string allowedDenseInterval(double v, double sample_interval);
 
 // Throws ModelError for `section.key = v` out of range ("= v is out of range: must be ...").
 void checkValue(std::string_view section, std::string_view key, double v);
-// The rules between keys: packing.r_min <= packing.r_max; integrator.scheme = gear only
-// without friction (contact.mu = 0).
+// The rules between keys: packing.r_min <= packing.r_max (part of validate); and the scene
+// file's policy that integrator.scheme = gear goes only without friction (contact.mu = 0),
+// measured on packings (docs/stability.md), which validate() leaves out: a model built in
+// C++ may run Gear with friction where no contact slides (the scheme tests do).
 void checkRadii(const PackingParams& p);
 void checkSchemeFriction(const IntegratorParams& i, const ContactParams& c);
 

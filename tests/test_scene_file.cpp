@@ -173,8 +173,16 @@ TEST(ModelCheck, SimulationRefusesABadModelBuiltInCxxNamingTheKey) {
     const ModelError dt = refusal([](SceneParams& p) { p.integrator.dt = std::nan(""); });
     EXPECT_EQ(dt.key(), "dt");
     expectMentions(dt.what(), {"[integrator] dt", "nan", "not a finite number"});
-    const ModelError mu = refusal([](SceneParams& p) { p.integrator.scheme = Scheme::Gear; });
-    expectMentions(mu.what(), {"[integrator] scheme", "gear", "contact.mu = 0.25"});
+    // Gear with friction is the scene file's policy (checkSchemeFriction), not a range.
+    SceneParams gear = good;
+    gear.integrator.scheme = Scheme::Gear;
+    EXPECT_NO_THROW(validate(gear));
+    try {
+        checkSchemeFriction(gear.integrator, gear.contact);
+        ADD_FAILURE() << "Gear with friction accepted";
+    } catch (const ModelError& e) {
+        expectMentions(e.what(), {"[integrator] scheme", "gear", "contact.mu = 0.25"});
+    }
     const ModelError r = refusal([](SceneParams& p) { p.packing.r_min = 2 * p.packing.r_max; });
     EXPECT_EQ(r.key(), "r_min");
     expectMentions(refusal([](SceneParams& p) { p.output.dense_interval = 1; }).what(),
