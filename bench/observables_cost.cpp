@@ -13,6 +13,7 @@
 #include "commands/modes.h"
 #include "engine/observables.h"
 #include "engine/precursors.h"
+#include "scene/scene_params.h"
 #include "engine/setup.h"
 #include "engine/simulation.h"
 #include "engine/stiffness.h"

@@ -17,6 +17,8 @@ add_library(grainscope_engine STATIC
   analysis.cpp
   stiffness.cpp
   precursors.cpp
+  precursor_watch.cpp
+  params_check.cpp
   runner.cpp
 )
 gs_part_headers(grainscope_engine engine ${CMAKE_CURRENT_SOURCE_DIR})

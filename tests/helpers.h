@@ -19,8 +19,8 @@ struct Disk {
 };
 
 // A free scene (no walls) with explicit disks.
-inline SceneParams freeScene(const std::vector<Disk>& disks, Real duration = 1.0) {
-    SceneParams p;
+inline Model freeScene(const std::vector<Disk>& disks, Real duration = 1.0) {
+    Model p;
     p.type = SceneType::Free;
     p.name = "test";
     for (const Disk& d : disks) {
@@ -37,8 +37,8 @@ inline SceneParams freeScene(const std::vector<Disk>& disks, Real duration = 1.0
 
 // A biaxial scene of 150 disks with short preparation stages and a fast load: through both
 // preparation stages into loading in some 20000 steps.
-inline SceneParams tinyBiaxial() {
-    SceneParams p;
+inline Model tinyBiaxial() {
+    Model p;
     p.type = SceneType::Biaxial;
     p.packing.n = 150;
     p.seed = 5;
@@ -51,7 +51,7 @@ inline SceneParams tinyBiaxial() {
 }
 
 // A random gas of n disks in a square of side `box`, without overlaps.
-inline SceneParams gasScene(int n, Real box, Real r, Real speed, unsigned long long seed) {
+inline Model gasScene(int n, Real box, Real r, Real speed, unsigned long long seed) {
     Random rng(seed);
     std::vector<Disk> disks;
     int tries = 0;
@@ -73,7 +73,7 @@ inline SceneParams gasScene(int n, Real box, Real r, Real speed, unsigned long l
 // relative error of the total energy over the run, for a scheme and a time step. checks = false
 // turns the run's own numerical checks off (the trajectory is the same either way).
 inline Real elasticGasEnergyError(Real steps_per_contact, Scheme scheme = Scheme::Verlet, bool checks = true) {
-    SceneParams p = gasScene(200, 0.3, 0.01, 1.0, 21);
+    Model p = gasScene(200, 0.3, 0.01, 1.0, 21);
     p.contact.gamma_n = p.contact.gamma_t = 0;
     p.contact.mu = 0;
     p.duration = 0.2;

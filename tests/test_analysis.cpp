@@ -122,8 +122,8 @@ TEST(TTest, SlidingContactsAreCountedAtTheMiddleOfTheOverlap) {
     EXPECT_DOUBLE_EQ(t.mean, 1.0 / 9);
 }
 
-SceneParams smallBiaxial() {
-    SceneParams p;
+Model smallBiaxial() {
+    Model p;
     p.type = SceneType::Biaxial;
     p.packing.n = 64;
     deriveRadii(p.packing);
@@ -131,7 +131,7 @@ SceneParams smallBiaxial() {
 }
 
 TEST(Analysis, WallPowerIsTheRateOfTheWork) {
-    SceneParams p = smallBiaxial();
+    Model p = smallBiaxial();
     Simulation sim(p, makeInitialState(p));
     EXPECT_EQ(wallPower(sim), 0); // walls at rest
     // The walls start to move in under f0: positive power, the work grows at its rate.

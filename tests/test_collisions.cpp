@@ -14,7 +14,7 @@ struct Measured {
 
 Measured headOn(Real gamma, Precision precision = Precision::Double, Real steps_per_contact = 2000) {
     const Real r = 0.01, v = 0.1;
-    SceneParams p = test::freeScene({{-r - 1e-4, 0, r, v, 0}, {r + 1e-4, 0, r, -v, 0}}, 0.01);
+    Model p = test::freeScene({{-r - 1e-4, 0, r, v, 0}, {r + 1e-4, 0, r, -v, 0}}, 0.01);
     p.contact.gamma_n = p.contact.gamma_t = gamma;
     p.contact.mu = 0.25;
     p.integrator.steps_per_contact = steps_per_contact;
@@ -65,7 +65,7 @@ TEST(HeadOnFloat, RestitutionInFloatAgreesWithDoubleToFloatPrecision) {
 
 TEST(Collision, ObliqueGrossSlidingGivesMuImpulseRatioAndSpin) {
     const Real r = 0.01, vn = 0.05, vt = 0.15, mu = 0.25; // vt > 3 mu (1 + e) vn <= 0.075
-    SceneParams p = test::freeScene({{-r - 1e-6, 0, r, vn, vt}, {r + 1e-6, 0, r, 0, 0}}, 0.004);
+    Model p = test::freeScene({{-r - 1e-6, 0, r, vn, vt}, {r + 1e-6, 0, r, 0, 0}}, 0.004);
     p.contact.mu = mu;
     p.integrator.steps_per_contact = 2000;
     Simulation sim(p, makeInitialState(p));

@@ -24,7 +24,7 @@ Totals totals(const Particles& p) {
 }
 
 TEST(Free, MomentumAndAngularMomentumAreConservedToRoundOff) {
-    SceneParams p = test::gasScene(300, 0.4, 0.01, 1.0, 11);
+    Model p = test::gasScene(300, 0.4, 0.01, 1.0, 11);
     p.duration = 0.3;
     Simulation sim(p, makeInitialState(p));
     const Totals t0 = totals(sim.state().particles);
@@ -57,7 +57,7 @@ TEST(Free, EnergyErrorIsBoundedAndShrinksWithDt) {
 }
 
 TEST(Free, TooLargeTimeStepIsDetectedAndNamed) {
-    SceneParams p = test::gasScene(100, 0.25, 0.01, 1.0, 4);
+    Model p = test::gasScene(100, 0.25, 0.01, 1.0, 4);
     p.integrator.steps_per_contact = 1.2; // beyond Verlet's stability limit t_c/1.6
     p.duration = 1.0;
     Simulation sim(p, makeInitialState(p));
@@ -82,7 +82,7 @@ std::string failureOf(Simulation& sim, int max_steps = 100000) {
 }
 
 TEST(Free, NonFiniteStateIsDetected) {
-    SceneParams p = test::gasScene(50, 0.25, 0.01, 0.5, 4);
+    Model p = test::gasScene(50, 0.25, 0.01, 0.5, 4);
     p.checks.interval = 10;
     Simulation sim(p, makeInitialState(p));
     sim.mutableState().particles.vx[7] = std::numeric_limits<Real>::quiet_NaN();
@@ -91,7 +91,7 @@ TEST(Free, NonFiniteStateIsDetected) {
 }
 
 TEST(Free, EnergyCreatedFromNothingIsDetected) {
-    SceneParams p = test::gasScene(50, 0.25, 0.01, 0.5, 4);
+    Model p = test::gasScene(50, 0.25, 0.01, 0.5, 4);
     p.checks.interval = 10;
     Simulation sim(p, makeInitialState(p));
     sim.mutableState().particles.omega[3] *= 100; // energy appears without any work done
@@ -102,7 +102,7 @@ TEST(Free, EnergyCreatedFromNothingIsDetected) {
 
 TEST(Free, DeepOverlapIsDetected) {
     // Head-on at a speed that drives the overlap past 20 % of the radius.
-    SceneParams p = test::freeScene({{-0.0101, 0, 0.01, 30, 0}, {0.0101, 0, 0.01, -30, 0}}, 0.01);
+    Model p = test::freeScene({{-0.0101, 0, 0.01, 30, 0}, {0.0101, 0, 0.01, -30, 0}}, 0.01);
     p.integrator.steps_per_contact = 200;
     Simulation sim(p, makeInitialState(p));
     const std::string m = failureOf(sim);
@@ -111,7 +111,7 @@ TEST(Free, DeepOverlapIsDetected) {
 }
 
 TEST(Free, CrossingTheSkinInOneStepIsDetected) {
-    SceneParams p = test::freeScene({{0, 0, 0.01, 0, 0}, {0.5, 0, 0.01, 0, 0}}, 0.01);
+    Model p = test::freeScene({{0, 0, 0.01, 0, 0}, {0.5, 0, 0.01, 0, 0}}, 0.01);
     Simulation sim(p, makeInitialState(p));
     sim.mutableState().particles.vx[0] = 10 * sim.skin() / sim.dt();
     const std::string m = failureOf(sim);

@@ -16,7 +16,7 @@ namespace {
 // outer disks, during the loading (friction on); some contacts sliding.
 Simulation packing(unsigned long long seed, int nx, int ny, double sliding) {
     Random rng(seed);
-    SceneParams p;
+    Model p;
     p.type = SceneType::Biaxial;
     p.packing.n = nx * ny;
     p.packing.r_min = 0.45;

@@ -36,7 +36,7 @@ TEST(Neighbor, ListEqualsBruteForceOnRandomConfigurations) {
 
 // Every touching pair must be in the list at every step, however the disks move.
 TEST(Neighbor, TouchingPairsAreAlwaysListedWhileAGasEvolves) {
-    SceneParams p = test::gasScene(300, 0.5, 0.01, 1.0, 5);
+    Model p = test::gasScene(300, 0.5, 0.01, 1.0, 5);
     p.duration = 0.2;
     Simulation sim(p, makeInitialState(p));
     const std::int64_t rebuilds0 = sim.state().pairs.rebuilds;
@@ -82,7 +82,7 @@ TEST(Neighbor, AdaptiveSkinIsChosenFromTheMotionSinceTheLastRebuild) {
     Real thinnest[2] = {};
     for (int fast = 0; fast < 2; ++fast)
         for (bool adaptive : {true, false}) {
-            SceneParams p = test::gasScene(300, 0.5, 0.01, fast ? 1.0 : 1e-3, 5);
+            Model p = test::gasScene(300, 0.5, 0.01, fast ? 1.0 : 1e-3, 5);
             p.neighbor.adaptive = adaptive;
             Simulation sim(p, makeInitialState(p));
             Real rmax = 0;
@@ -128,7 +128,7 @@ TEST(Neighbor, AdaptiveSkinIsChosenFromTheMotionSinceTheLastRebuild) {
 // The same through a biaxial preparation and loading (walls, friction, the slow creep where
 // the adaptive skin is thinnest): at every step every touching pair is in the list.
 TEST(Neighbor, TouchingPairsAreAlwaysListedThroughABiaxialRunWithTheAdaptiveSkin) {
-    SceneParams p = test::tinyBiaxial();
+    Model p = test::tinyBiaxial();
     ASSERT_TRUE(p.neighbor.adaptive);
     Simulation sim(p, makeInitialState(p));
     Real thinnest = sim.listSkin();
@@ -162,8 +162,8 @@ Real largestParting(const State& a, const State& b) {
 struct Parting {
     Real skins, yardstick, list_skin;
 };
-Parting partingOfTheSkins(const SceneParams& fixed_params, const State& from, int steps) {
-    SceneParams q = fixed_params;
+Parting partingOfTheSkins(const Model& fixed_params, const State& from, int steps) {
+    Model q = fixed_params;
     q.neighbor.adaptive = true;
     State nudged = from;
     nudged.particles.x[0] = std::nextafter(nudged.particles.x[0], Real(1e9));
@@ -186,7 +186,7 @@ Parting partingOfTheSkins(const SceneParams& fixed_params, const State& from, in
 // The skin changes only the round-off: from one loading state, the fixed and the adaptive
 // skin give the same disks to within round-off's growth over a few thousand steps.
 TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffFromOneLoadingState) {
-    SceneParams p = test::tinyBiaxial();
+    Model p = test::tinyBiaxial();
     p.neighbor.adaptive = false;
     Simulation prep(p, makeInitialState(p));
     while (prep.state().protocol.phase != Phase::Loading) prep.step();
@@ -202,7 +202,7 @@ TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffFromOneLoadingState) {
 // 2.21903, and 2.00806 and 2.00559 from another): from the initial gas, through the
 // global damping and into the grain damping.
 TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffThroughThePreparation) {
-    SceneParams p = test::tinyBiaxial();
+    Model p = test::tinyBiaxial();
     p.neighbor.adaptive = false;
     const Simulation start(p, makeInitialState(p)); // its list and forces at step 0
     Simulation probe = start;
@@ -222,7 +222,7 @@ TEST(Neighbor, AdaptiveAndFixedSkinsAgreeToRoundOffThroughThePreparation) {
 // thinner skin labels the list of now at once (it holds every pair within its old skin), a
 // thicker one or another rule applies from the next rebuild; the list stays whole throughout.
 TEST(Neighbor, ASkinChangedMidRunAppliesFromTheNextRebuildAndTheListStaysWhole) {
-    SceneParams p = test::tinyBiaxial();
+    Model p = test::tinyBiaxial();
     ASSERT_TRUE(p.neighbor.adaptive);
     Simulation sim(p, makeInitialState(p));
     while (sim.state().protocol.phase != Phase::Loading) sim.step();
@@ -242,7 +242,7 @@ TEST(Neighbor, ASkinChangedMidRunAppliesFromTheNextRebuildAndTheListStaysWhole) 
     ASSERT_LT(adaptive_skin, 0.1 * rmax) << "the loading's adaptive list should be thin";
 
     // Fixed, and thinner than neighbor.skin of before, yet thicker than the adaptive list of now.
-    SceneParams fixed = p;
+    Model fixed = p;
     fixed.neighbor.adaptive = false;
     fixed.neighbor.skin = 0.1;
     sim.setParams(fixed);
@@ -271,7 +271,7 @@ TEST(Neighbor, ASkinChangedMidRunAppliesFromTheNextRebuildAndTheListStaysWhole) 
 // A rebuild on a pool's threads (the search and the history split by slots and pairs) gives
 // the list of one thread, entry for entry, history included; so does the renumbering.
 TEST(Neighbor, ARebuildOnThreadsGivesTheListOfOneThread) {
-    SceneParams p = test::gasScene(400, 0.4, 0.01, 0.1, 9);
+    Model p = test::gasScene(400, 0.4, 0.01, 0.1, 9);
     for (std::size_t k = 0; k < p.particles.x.size(); ++k) { // converging: loaded springs
         p.particles.vx[k] -= 2.0 * (p.particles.x[k] - 0.2);
         p.particles.vy[k] -= 2.0 * (p.particles.y[k] - 0.2);
@@ -303,7 +303,7 @@ TEST(Neighbor, ARebuildOnThreadsGivesTheListOfOneThread) {
 
 TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
     // A converging gas forms a cluster full of loaded tangential springs.
-    SceneParams p = test::gasScene(400, 0.4, 0.01, 0.1, 9);
+    Model p = test::gasScene(400, 0.4, 0.01, 0.1, 9);
     for (std::size_t k = 0; k < p.particles.x.size(); ++k) {
         p.particles.vx[k] -= 2.0 * (p.particles.x[k] - 0.2);
         p.particles.vy[k] -= 2.0 * (p.particles.y[k] - 0.2);
@@ -350,7 +350,7 @@ TEST(Neighbor, ContactHistorySurvivesRebuildsAndReorderings) {
 // Valid forces come with their list's reference positions: a state that no Simulation made
 // (none) is refused with a message saying what is missing, instead of being read past its end.
 TEST(Neighbor, AStateSaidToHoldValidForcesMustCarryItsListsReferencePositions) {
-    const SceneParams p = test::tinyBiaxial();
+    const Model p = test::tinyBiaxial();
     const State bare = makeInitialState(p);
     ASSERT_TRUE(bare.pairs.x_ref.empty());
     try {

@@ -13,14 +13,14 @@ namespace {
 using test::expectSameState;
 
 TEST(Determinism, SameSceneAndSeedGiveIdenticalBits) {
-    const SceneParams p = test::tinyBiaxial();
+    const Model p = test::tinyBiaxial();
     Simulation a(p, makeInitialState(p)), b(p, makeInitialState(p));
     for (int k = 0; k < 20000; ++k) {
         a.step();
         b.step();
     }
     expectSameState(a.state(), b.state());
-    SceneParams q = p;
+    Model q = p;
     q.seed = 6;
     Simulation c(q, makeInitialState(q));
     for (int k = 0; k < 10; ++k) c.step();
@@ -29,7 +29,7 @@ TEST(Determinism, SameSceneAndSeedGiveIdenticalBits) {
 
 TEST(Resume, HalfThenCheckpointThenHalfIsBitIdentical) {
     h5::silenceErrors();
-    const SceneParams p = test::tinyBiaxial();
+    const Model p = test::tinyBiaxial();
     const int n = 30000; // crosses both preparation stages into loading
     Simulation straight(p, makeInitialState(p));
     for (int k = 0; k < n; ++k) straight.step();

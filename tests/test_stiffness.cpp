@@ -26,7 +26,7 @@ Simulation makePacking(unsigned long long seed, int nx, int ny, bool walls) {
             disks.push_back({ix + 0.5 * (iy % 2) + rng.uniform(-0.03, 0.03), iy * std::sqrt(0.75) + rng.uniform(-0.03, 0.03),
                              0.5 * rng.uniform(0.97, 1.08)});
     if (!walls) return Simulation(test::freeScene(disks), makeInitialState(test::freeScene(disks)));
-    SceneParams p;
+    Model p;
     p.type = SceneType::Biaxial;
     p.packing.n = static_cast<int>(disks.size());
     p.packing.r_min = 0.45;
@@ -293,7 +293,7 @@ TEST(Stiffness, TangentialMotionOfAClosedContactSeesTheSpringAndTheGeometricTerm
     EXPECT_NEAR(ku[4], kt * 1.0 / d - fn / d, 1e-9);
     EXPECT_NEAR(ku[1], -ku[4], 1e-12);
     // Without friction (preparation), only the geometric term is left.
-    SceneParams p = sim.params();
+    Model p = sim.params();
     p.contact.mu = 0;
     Simulation frictionless(p, makeInitialState(p));
     EXPECT_NEAR(stiffnessProduct(frictionless, u)[4], -fn / d, 1e-9);

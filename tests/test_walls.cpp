@@ -8,7 +8,7 @@ namespace gs {
 namespace {
 
 TEST(Walls, PressedDiskSettlesWhereSpringForceEqualsAppliedForce) {
-    SceneParams p;
+    Model p;
     p.type = SceneType::Biaxial;
     p.packing.n = 1;
     p.packing.r_min = p.packing.r_max = 0.4;
@@ -30,7 +30,7 @@ TEST(Walls, PressedDiskSettlesWhereSpringForceEqualsAppliedForce) {
 }
 
 TEST(Walls, LoadForceIsContinuouslyDifferentiable) {
-    SceneParams p;
+    Model p;
     p.type = SceneType::Biaxial;
     p.packing.n = 4;
     p.packing.r_min = p.packing.r_max = 0.1;

@@ -102,22 +102,27 @@ std::string resumedFilmBase(const std::string& base) {
     }
 }
 
-int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool fresh, bool profile) {
+// scene: the scene sim runs (its model and the app's settings); watch: the run's precursor
+// watch (null when it watches for none), which the recorder follows already; it hears of
+// every row first.
+int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorWatch* watch, RunControl control,
+            bool quiet, bool fresh, bool profile) {
     installSignalHandlers();
     control.interrupt = &g_interrupt;
     Progress progress(stderr, isatty(fileno(stderr)) != 0);
-    std::vector<Observer*> observers{&rec};
+    std::vector<Observer*> observers;
+    if (watch) observers.push_back(watch);
+    observers.push_back(&rec);
     if (!quiet) observers.push_back(&progress);
     // The renderer films beside the engine ([render]); a failure to start it is bad input.
     std::unique_ptr<RenderObserver> film;
-    if (!sim.params().render.views.empty()) {
+    if (!scene.render.views.empty()) {
         std::string base = rec.path();
         if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
         if (!fresh) base = resumedFilmBase(base); // the earlier segments' films stay as they are
         try {
-            film = std::make_unique<RenderObserver>(sim.params(), base, sim.dt());
-            if (!fresh)
-                film->setContext(contextFromFile(RunFileReader(rec.file(), rec.path()), sim.params(), sim.state().time));
+            film = std::make_unique<RenderObserver>(scene, base, sim.dt(), watch);
+            if (!fresh) film->setContext(contextFromFile(RunFileReader(rec.file(), rec.path()), scene, sim.state().time));
         } catch (const std::exception& e) {
             printError(fmt::format("render: {} (turn filming off with --set render.views=[])", e.what()));
             return kExitUsage;
@@ -128,7 +133,7 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
         std::fprintf(stderr, "grainscope: %s, N = %d, dt = %.4g (t_c/%.3g), writing %s\n", sim.params().name.c_str(),
                      sim.state().particles.size(), sim.dt(), lightestPairContactTime(sim.params()) / sim.dt(),
                      rec.path().c_str());
-        for (const auto& w : sceneWarnings(sim.params())) std::fprintf(stderr, "grainscope: %s\n", w.c_str());
+        for (const auto& w : sceneWarnings(scene)) std::fprintf(stderr, "grainscope: %s\n", w.c_str());
     }
     const auto t0 = std::chrono::steady_clock::now();
     auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -136,24 +141,29 @@ int execute(Simulation& sim, Recorder& rec, RunControl control, bool quiet, bool
     try {
         rec.beginSegment(sim);
         if (fresh) {
-            sampleNow(sim, {&rec});
+            std::vector<Observer*> first{&rec};
+            if (watch) first.insert(first.begin(), watch);
+            sampleNow(sim, first);
             rec.writeCheckpoint(sim);
         }
         why = run(sim, observers, control);
-        if (why == StopReason::Done) rec.drain(/*close_event=*/true);
+        if (why == StopReason::Done) {
+            if (watch) watch->close(); // an event still open ends with the run
+            rec.drain();
+        }
         progress.finish();
         if (film) film->finish(quiet);
         if (profile) printProfile(sim, wall());
         rec.writeSnapshot(sim);
         rec.writeCheckpoint(sim);
-        if (why != StopReason::Done) rec.drain(/*close_event=*/false);
+        if (why != StopReason::Done) rec.drain();
         rec.finishSegment(sim, why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted");
     } catch (const NumericalError& e) {
         progress.finish();
         if (film) film->finish(quiet); // the film up to the failure
         printError(e.what());
         try {
-            rec.drain(/*close_event=*/false);
+            rec.drain();
             rec.finishSegment(sim, "numerical failure");
             printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
         } catch (const h5::H5Error& w) {
@@ -226,9 +236,11 @@ int runCommand(const RunOptions& o) {
     }
     h5::silenceErrors();
     h5::setDurableCommits(o.durable);
+    const std::unique_ptr<PrecursorWatch> watch = makePrecursorWatch(scene); // outlives the recorder
     std::unique_ptr<Recorder> rec;
     try {
         rec = Recorder::create(out, scene);
+        if (watch) rec->setWatch(*watch);
     } catch (const LockError& e) {
         printError(fmt::format("-o {}", e.what()));
         return kExitUsage;
@@ -244,7 +256,7 @@ int runCommand(const RunOptions& o) {
                        scene.render.views.empty() ? 0 : scene.render.threads);
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, control, o.quiet, /*fresh=*/true, o.profile);
+        code = execute(sim, scene, *rec, watch.get(), control, o.quiet, /*fresh=*/true, o.profile);
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(out, false).c_str(), stdout);
@@ -254,6 +266,7 @@ int runCommand(const RunOptions& o) {
 int resumeCommand(const ResumeOptions& o) {
     h5::silenceErrors();
     h5::setDurableCommits(o.durable);
+    std::unique_ptr<PrecursorWatch> watch; // outlives the recorder
     std::unique_ptr<Recorder> rec;
     SceneParams scene, changed;
     State st;
@@ -275,6 +288,8 @@ int resumeCommand(const ResumeOptions& o) {
         checkAppendable(rec->file(), o.file);
         // Only once the file is known to be whole: HDF5 itself can crash on some damaged links.
         rec->setScene(changed);
+        watch = makePrecursorWatch(changed); // the precursor rule is the same for the whole run
+        if (watch) rec->setWatch(*watch);
         rec->restoreTriggerFromCheckpoint();
     } catch (const LockError& e) {
         printError(fmt::format("cannot resume: {}", e.what()));
@@ -328,7 +343,7 @@ int resumeCommand(const ResumeOptions& o) {
         }
         RunControl control;
         control.until = o.until;
-        code = execute(sim, *rec, control, o.quiet, /*fresh=*/false, o.profile);
+        code = execute(sim, changed, *rec, watch.get(), control, o.quiet, /*fresh=*/false, o.profile);
     }
     rec.reset();
     if (code == kExitOk && !o.quiet) std::fputs(runSummary(o.file, false).c_str(), stdout);

@@ -8,6 +8,7 @@
 #include "runfile/run_file.h"
 #include "runfile/run_reader.h"
 #include "scene/scene_file.h"
+#include "engine/params_check.h"
 
 #include <fmt/format.h>
 
@@ -74,10 +75,8 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
     const SceneParams scene = parseStoredScene(f.sceneText(), path + ":/scene", overrides);
     if (scene.type != SceneType::Biaxial)
         throw h5::H5Error("a free scene has no loading: precursors are events of the loading of biaxial scenes");
-    r.params.threshold = scene.events.threshold;
-    r.params.recovery = scene.events.recovery;
-    r.params.window = scene.events.window;
-    PrecursorDetector check(r.params); // throws std::invalid_argument for parameters out of range
+    r.params = scene.events;
+    validate(r.params); // ModelError (a std::invalid_argument) for parameters out of range
 
     const char* why = "the rebuild needs the loading rows' t, phase and M_s";
     namespace c = layout::series;

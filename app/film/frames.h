@@ -5,7 +5,7 @@
 
 #include "render/frame.h"
 #include "render/mapping.h"
-#include "engine/params.h"
+#include "scene/scene_params.h"
 #include "runfile/run_reader.h"
 #include "runfile/snapshot.h"
 

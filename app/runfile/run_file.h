@@ -8,6 +8,7 @@
 #include "h5.h"
 #include "engine/params.h"
 #include "engine/state.h"
+#include "scene/scene_params.h"
 
 #include <string>
 

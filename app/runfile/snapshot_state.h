@@ -5,7 +5,7 @@
 // recorded ones. The movable walls' velocities are not recorded and are taken as 0.
 #pragma once
 
-#include "engine/params.h"
+#include "scene/scene_params.h"
 #include "snapshot.h"
 #include "engine/simulation.h"
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "engine/params.h"
+#include "scene_params.h"
 
 #include <stdexcept>
 #include <string>
