@@ -107,9 +107,12 @@ void readOutputAndEvents(const SceneReader& r, SceneParams& p) {
     auto& e = p.events;
     e.precursors = r.boolean("events", "precursors", p.type == SceneType::Biaxial);
     // The precursor rule's ranges are the engine's (params_check.cpp), the detector's own.
-    for (auto [key, field] : {std::pair{"threshold", &PrecursorParams::threshold}, std::pair{"recovery", &PrecursorParams::recovery},
-                              std::pair{"window", &PrecursorParams::window}})
-        r.real("events", key, e.*field, [key](Real v) { return allowedValue("events", key, v); });
+    // (A plain variable, not a structured binding, is captured: clang 14 cannot capture those.)
+    for (const auto& entry : {std::pair{"threshold", &PrecursorParams::threshold}, std::pair{"recovery", &PrecursorParams::recovery},
+                              std::pair{"window", &PrecursorParams::window}}) {
+        const char* key = entry.first;
+        r.real("events", key, e.*entry.second, [key](Real v) { return allowedValue("events", key, v); });
+    }
     if (e.precursors && p.type != SceneType::Biaxial)
         r.error("events", "precursors", "= true needs a biaxial scene (precursors are detected during loading)");
 }
