@@ -106,6 +106,22 @@ inline constexpr const char* kThreshold = "threshold";
 inline constexpr const char* kRecovery = "recovery";
 inline constexpr const char* kWindow = "window";
 // The columns of /events/precursors: precursorColumns() (recorder.h), from one table.
+// Its column names, in column order (`complete`, a bool, last).
+namespace precursor {
+inline constexpr const char* kTStart = "t_start";
+inline constexpr const char* kTMin = "t_min";
+inline constexpr const char* kTEnd = "t_end";
+inline constexpr const char* kFOverF0 = "f_over_f0";
+inline constexpr const char* kSlidingBefore = "sliding_before";
+inline constexpr const char* kSlidingMin = "sliding_min";
+inline constexpr const char* kSlidingMaxBefore = "sliding_max_before";
+inline constexpr const char* kDropFraction = "drop_fraction";
+inline constexpr const char* kEkinPeak = "ekin_peak";
+inline constexpr const char* kTEkinPeak = "t_ekin_peak";
+inline constexpr const char* kStiffnessMin = "stiffness_min";
+inline constexpr const char* kTtestMax = "ttest_max";
+inline constexpr const char* kComplete = "complete";
+} // namespace precursor
 } // namespace event
 
 // ---- /checkpoint/{a,b} ---------------------------------------------------------------
@@ -142,13 +158,34 @@ inline constexpr const char* kListBuiltStep = "list_built_step";
 // Gear's derivatives: dataset and attribute `gear`, dataset `wall_gear`.
 inline constexpr const char* kGear = "gear";
 inline constexpr const char* kWallGear = "wall_gear";
-// Walls and box: `wall_<name>` and `box_<name>` attributes (names in checkpoint.cpp's tables).
+// Walls and box: `wall_<name>` and `box_<name>` attributes (the names: wall:: and box:: below).
 inline constexpr const char* kWallsPresent = "walls_present";
 inline constexpr const char* kWallPrefix = "wall_";
 inline constexpr const char* kBoxPeriodic = "box_periodic";
 inline constexpr const char* kBoxPrefix = "box_";
 inline constexpr const char* kBoxLx = "box_lx";
 inline constexpr const char* kBoxLy = "box_ly";
+// The scalars after those prefixes, in storage order.
+namespace wall {
+inline constexpr const char* kXLeft = "x_left";
+inline constexpr const char* kXRight = "x_right";
+inline constexpr const char* kYBottom = "y_bottom";
+inline constexpr const char* kYTop = "y_top";
+inline constexpr const char* kVRight = "v_right";
+inline constexpr const char* kVTop = "v_top";
+inline constexpr const char* kFLeft = "f_left";
+inline constexpr const char* kFRight = "f_right";
+inline constexpr const char* kFBottom = "f_bottom";
+inline constexpr const char* kFTop = "f_top";
+inline constexpr const char* kFAppliedX = "f_applied_x";
+inline constexpr const char* kFAppliedY = "f_applied_y";
+} // namespace wall
+namespace box {
+inline constexpr const char* kXLo = "x_lo";
+inline constexpr const char* kYLo = "y_lo";
+inline constexpr const char* kLx = "lx";
+inline constexpr const char* kLy = "ly";
+} // namespace box
 // Protocol.
 inline constexpr const char* kPhase = "phase";
 inline constexpr const char* kTLoadStart = "t_load_start";
@@ -170,6 +207,8 @@ inline constexpr const char* kEnergy0 = "energy0";
 inline constexpr const char* kResetEnergy = "reset_energy";
 inline constexpr const char* kTotalPrefix = "total_";
 inline constexpr const char* kSamplePrefix = "sample_";
+// The transitions after those prefixes (engine's kTransitionCount, in its order).
+inline constexpr const char* kTransitionNames[] = {"cs", "sc", "so", "co", "os", "oc"};
 // What ties it to the rest of the file.
 inline constexpr const char* kSeriesRows = "series_rows";
 inline constexpr const char* kStepsRun = "steps_run";

@@ -2,6 +2,7 @@
 
 #include "checkpoint.h"
 #include "fault.h"
+#include "layout.h"
 #include "engine/observables.h"
 #include "scene/scene_file.h"
 #include "version.h"
@@ -19,6 +20,8 @@
 #endif
 
 namespace gs {
+
+namespace ck = layout::checkpoint;
 
 namespace {
 std::string utcNow() {
@@ -50,18 +53,18 @@ struct PrecursorColumn {
     double Precursor::*field;
 };
 const PrecursorColumn kPrecursorColumns[] = {
-    {"t_start", &Precursor::t_start},
-    {"t_min", &Precursor::t_min},
-    {"t_end", &Precursor::t_end},
-    {"f_over_f0", &Precursor::f_over_f0},
-    {"sliding_before", &Precursor::sliding_before},
-    {"sliding_min", &Precursor::sliding_min},
-    {"sliding_max_before", &Precursor::sliding_max_before},
-    {"drop_fraction", &Precursor::drop_fraction},
-    {"ekin_peak", &Precursor::ekin_peak},
-    {"t_ekin_peak", &Precursor::t_ekin_peak},
-    {"stiffness_min", &Precursor::stiffness_min},
-    {"ttest_max", &Precursor::ttest_max},
+    {layout::event::precursor::kTStart, &Precursor::t_start},
+    {layout::event::precursor::kTMin, &Precursor::t_min},
+    {layout::event::precursor::kTEnd, &Precursor::t_end},
+    {layout::event::precursor::kFOverF0, &Precursor::f_over_f0},
+    {layout::event::precursor::kSlidingBefore, &Precursor::sliding_before},
+    {layout::event::precursor::kSlidingMin, &Precursor::sliding_min},
+    {layout::event::precursor::kSlidingMaxBefore, &Precursor::sliding_max_before},
+    {layout::event::precursor::kDropFraction, &Precursor::drop_fraction},
+    {layout::event::precursor::kEkinPeak, &Precursor::ekin_peak},
+    {layout::event::precursor::kTEkinPeak, &Precursor::t_ekin_peak},
+    {layout::event::precursor::kStiffnessMin, &Precursor::stiffness_min},
+    {layout::event::precursor::kTtestMax, &Precursor::ttest_max},
 };
 } // namespace
 
@@ -69,7 +72,7 @@ const std::vector<std::string>& precursorColumns() {
     static const std::vector<std::string> names = [] {
         std::vector<std::string> v;
         for (const auto& c : kPrecursorColumns) v.emplace_back(c.name);
-        v.emplace_back("complete");
+        v.emplace_back(layout::event::precursor::kComplete);
         return v;
     }();
     return names;
@@ -95,13 +98,13 @@ void Recorder::setScene(const SceneParams& scene) {
     const auto& o = scene.output;
     if (!o.series.empty()) {
         // t, step and dense are always there: they say when a row is and whether it is an extra one.
-        for (const char* must : {"t", "step", "dense"})
+        for (const char* must : {layout::series::kT, layout::series::kStep, layout::series::kDense})
             if (std::find(o.series.begin(), o.series.end(), must) == o.series.end()) columns_.push_back(must);
         columns_.insert(columns_.end(), o.series.begin(), o.series.end());
-    } else if (h5::exists(file_, "series/t")) {
+    } else if (h5::exists(file_, layout::join(layout::kSeries, layout::series::kT))) {
         // A file recorded before this version's columns existed keeps the columns it has.
         for (const std::string& n : sampleNames())
-            if (h5::exists(file_, "series/" + n)) columns_.push_back(n);
+            if (h5::exists(file_, layout::join(layout::kSeries, n))) columns_.push_back(n);
     } else {
         columns_ = sampleNames();
     }
@@ -139,16 +142,16 @@ PrecursorWatch& Recorder::watch() const {
 }
 
 void Recorder::openSeries(std::size_t cut_to) {
-    series_group_ = h5::openOrCreateGroup(file_, "series");
+    series_group_ = h5::openOrCreateGroup(file_, layout::kSeries);
     series_ = std::make_unique<h5::Series>(series_group_, columns_, cut_to);
-    h5::openOrCreateGroup(file_, "snapshots");
-    h5::openOrCreateGroup(file_, "events");
+    h5::openOrCreateGroup(file_, layout::kSnapshots);
+    h5::openOrCreateGroup(file_, layout::kEvents);
 }
 
 void Recorder::openPrecursors(std::size_t cut_to) {
     if (!trigger_) return;
-    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
-    precursor_group_ = h5::openOrCreateGroup(ev, "precursors");
+    h5::Handle ev = h5::openOrCreateGroup(file_, layout::kEvents);
+    precursor_group_ = h5::openOrCreateGroup(ev, layout::event::kPrecursors);
     precursors_ = std::make_unique<h5::Series>(precursor_group_, precursorColumns(), cut_to);
 }
 
@@ -161,14 +164,14 @@ std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneP
     FileLock lock = FileLock::acquire(path, /*create=*/true);
     try {
         h5::Handle f = h5::createFile(path);
-        h5::setAttr(f, "grainscope_version", std::string(GRAINSCOPE_VERSION));
-        h5::setAttr(f, "git_commit", std::string(gitCommit()));
-        h5::setAttr(f, "created_utc", utcNow());
-        h5::setAttr(f, "wall_seconds", 0.0);
-        h5::setAttr(f, "steps_run", std::int64_t(0));
+        h5::setAttr(f, layout::kVersion, std::string(GRAINSCOPE_VERSION));
+        h5::setAttr(f, layout::kGitCommit, std::string(gitCommit()));
+        h5::setAttr(f, layout::kCreatedUtc, utcNow());
+        h5::setAttr(f, layout::kWallSeconds, 0.0);
+        h5::setAttr(f, layout::kStepsRun, std::int64_t(0));
         const std::string text = sceneToToml(scene);
-        h5::writeString(f, "scene", text);
-        h5::setAttr(f, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
+        h5::writeString(f, layout::kScene, text);
+        h5::setAttr(f, layout::kSceneChecksum, static_cast<std::int64_t>(fnv1a(text)));
         auto r = std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
         r->setScene(scene);
         r->openSeries(h5::Series::kKeepRows);
@@ -192,38 +195,38 @@ void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t)
     openPrecursors(static_cast<std::size_t>(precursor_rows_at_checkpoint_));
     // Snapshots and events of later steps were written after the checkpoint.
     cutSnapshotsAndEvents(step, held_snaps_.empty() ? step + 1 : held_snaps_.front().step);
-    h5::setAttr(file_, "steps_run", info.steps_run);
-    h5::setAttr(file_, "wall_seconds", info.wall_seconds);
+    h5::setAttr(file_, layout::kStepsRun, info.steps_run);
+    h5::setAttr(file_, layout::kWallSeconds, info.wall_seconds);
     last_checkpoint_time_ = t;
     flush(); // the cut reaches the file before anything new is written
 }
 
 void Recorder::cutSnapshotsAndEvents(std::int64_t step, std::int64_t held_from) {
-    h5::Handle snaps = h5::openGroup(file_, "snapshots");
+    h5::Handle snaps = h5::openGroup(file_, layout::kSnapshots);
     // Dense snapshots still held by the trigger at the checkpoint were written after it (a
     // stop by --until drains them): they are written again when their turn comes.
     for (const std::string& name : h5::children(snaps)) {
-        const bool ours = name.size() == 10 && name.find_first_not_of("0123456789") == std::string::npos;
+        const bool ours = name.size() == layout::snapshot::kNameDigits && name.find_first_not_of("0123456789") == std::string::npos;
         if (!ours) continue;
         const std::int64_t at = std::stoll(name);
         if (at > step) {
             h5::remove(snaps, name);
         } else if (at >= held_from) {
             h5::Handle g = h5::openGroup(snaps, name);
-            const bool dense = h5::hasAttr(g, "dense") && h5::getAttrInt(g, "dense") != 0;
+            const bool dense = h5::hasAttr(g, layout::snapshot::kDense) && h5::getAttrInt(g, layout::snapshot::kDense) != 0;
             g.reset();
             if (dense) h5::remove(snaps, name);
         }
     }
-    h5::Handle events = h5::openGroup(file_, "events");
+    h5::Handle events = h5::openGroup(file_, layout::kEvents);
     for (const std::string& name : h5::children(events))
-        if (name != "precursors" && h5::getAttrInt(h5::openGroup(events, name), "step") > step) h5::remove(events, name);
+        if (name != layout::event::kPrecursors && h5::getAttrInt(h5::openGroup(events, name), layout::event::kStep) > step) h5::remove(events, name);
 }
 
 void Recorder::writeSceneText(const SceneParams& scene) {
     const std::string text = sceneToToml(scene);
-    h5::writeString(file_, "scene", text);
-    h5::setAttr(file_, "scene_fnv1a", static_cast<std::int64_t>(fnv1a(text)));
+    h5::writeString(file_, layout::kScene, text);
+    h5::setAttr(file_, layout::kSceneChecksum, static_cast<std::int64_t>(fnv1a(text)));
 }
 
 void Recorder::updateScene(const SceneParams& scene) {
@@ -275,16 +278,16 @@ void Recorder::beginSegment(const Simulation& sim) {
     dense_snap_every_ = trigger_ && ds > 0 ? rows * std::max<std::int64_t>(1, std::llround(ds / (rows * sim.dt()))) : 0;
     segment_start_ = last_checkpoint_ = std::chrono::steady_clock::now();
     segment_step0_ = sim.state().step;
-    steps_base_ = h5::getAttrInt(file_, "steps_run");
-    wall_base_ = h5::getAttrDouble(file_, "wall_seconds");
-    h5::removeAttr(file_, "last_stop"); // absent while running (and after a kill)
+    steps_base_ = h5::getAttrInt(file_, layout::kStepsRun);
+    wall_base_ = h5::getAttrDouble(file_, layout::kWallSeconds);
+    h5::removeAttr(file_, layout::kLastStop); // absent while running (and after a kill)
     // The time step of this segment and what set it (stability.h); files before these
     // attributes have none, and `info` derives both from /scene.
-    h5::setAttr(file_, "dt", sim.dt());
-    h5::setAttr(file_, "dt_set_by", sim.timeStepChoice().set_by);
+    h5::setAttr(file_, layout::kDt, sim.dt());
+    h5::setAttr(file_, layout::kDtSetBy, sim.timeStepChoice().set_by);
     // Who ran each segment, from which step: a resume by another build shows in `info`.
-    const std::string log = h5::hasAttr(file_, "segments") ? h5::getAttrString(file_, "segments") : std::string();
-    h5::setAttr(file_, "segments", log + fmt::format("{} {} {}\n", utcNow(), gitCommit(), sim.state().step));
+    const std::string log = h5::hasAttr(file_, layout::kSegments) ? h5::getAttrString(file_, layout::kSegments) : std::string();
+    h5::setAttr(file_, layout::kSegments, log + fmt::format("{} {} {}\n", utcNow(), gitCommit(), sim.state().step));
     flush();
 }
 
@@ -314,7 +317,7 @@ bool Recorder::release(double before) {
     while (!held_snaps_.empty() && held_snaps_.front().t < before) {
         SnapshotData& d = held_snaps_.front();
         if (kept(d.t)) {
-            if (!snaps.valid()) snaps = h5::openOrCreateGroup(file_, "snapshots");
+            if (!snaps.valid()) snaps = h5::openOrCreateGroup(file_, layout::kSnapshots);
             d.dense = true;
             writeSnapshotData(snaps, d);
         }
@@ -386,15 +389,15 @@ void Recorder::drain() {
 
 void Recorder::saveTrigger(hid_t slot) const {
     if (!trigger_) return;
-    h5::remove(slot, "trigger");
-    h5::Handle g = h5::openOrCreateGroup(slot, "trigger");
-    h5::writeDoubles(g, "detector", watch().save());
-    h5::setAttr(g, "keep_from", keep_from_);
-    h5::setAttr(g, "keep_until", keep_until_);
-    h5::setAttr(g, "last_written_t", last_written_t_);
-    h5::setAttr(g, "precursor_rows", static_cast<std::int64_t>(precursors_->rows()));
+    h5::remove(slot, ck::kTrigger);
+    h5::Handle g = h5::openOrCreateGroup(slot, ck::kTrigger);
+    h5::writeDoubles(g, ck::kDetector, watch().save());
+    h5::setAttr(g, ck::kKeepFrom, keep_from_);
+    h5::setAttr(g, ck::kKeepUntil, keep_until_);
+    h5::setAttr(g, ck::kLastWrittenT, last_written_t_);
+    h5::setAttr(g, ck::kPrecursorRows, static_cast<std::int64_t>(precursors_->rows()));
     std::vector<std::int64_t> totals(written_totals_.begin(), written_totals_.end());
-    h5::writeInts(g, "written_totals", totals);
+    h5::writeInts(g, ck::kWrittenTotals, totals);
     // Held rows: every column of the sample, plus what is not a column.
     const std::size_t width = sampleNames().size();
     std::vector<double> rows;
@@ -406,9 +409,9 @@ void Recorder::saveTrigger(hid_t slot) const {
         extra.push_back(r.regular ? 1 : 0);
         extra.insert(extra.end(), r.transitions_total.begin(), r.transitions_total.end());
     }
-    h5::writeDoubles(g, "held_rows", rows, width);
-    h5::writeInts(g, "held_rows_extra", extra, 2 + kTransitionCount);
-    h5::Handle snaps = h5::openOrCreateGroup(g, "held_snapshots");
+    h5::writeDoubles(g, ck::kHeldRows, rows, width);
+    h5::writeInts(g, ck::kHeldRowsExtra, extra, 2 + kTransitionCount);
+    h5::Handle snaps = h5::openOrCreateGroup(g, ck::kHeldSnapshots);
     for (const SnapshotData& d : held_snaps_) writeSnapshotData(snaps, d);
 }
 
@@ -416,24 +419,24 @@ void Recorder::restoreTriggerFromCheckpoint() { restoreTrigger(h5::openGroup(fil
 
 void Recorder::restoreTrigger(hid_t slot) {
     if (!trigger_) return;
-    if (!h5::exists(slot, "trigger"))
+    if (!h5::exists(slot, ck::kTrigger))
         throw h5::H5Error("its checkpoint has no trigger state (recorded by a grainscope without precursor detection); "
                           "resume it with the grainscope that recorded it, or rerun with events.precursors = false");
-    h5::Handle g = h5::openGroup(slot, "trigger");
+    h5::Handle g = h5::openGroup(slot, ck::kTrigger);
     try {
-        watch().restore(h5::readDoubles(g, "detector"));
+        watch().restore(h5::readDoubles(g, ck::kDetector));
     } catch (const std::invalid_argument& e) {
         throw h5::H5Error(fmt::format("its checkpoint's precursor detector cannot be restored: {}", e.what()));
     }
-    keep_from_ = h5::getAttrDouble(g, "keep_from");
-    keep_until_ = h5::getAttrDouble(g, "keep_until");
-    last_written_t_ = h5::getAttrDouble(g, "last_written_t");
-    precursor_rows_at_checkpoint_ = h5::getAttrInt(g, "precursor_rows");
-    const auto totals = h5::readInts(g, "written_totals");
+    keep_from_ = h5::getAttrDouble(g, ck::kKeepFrom);
+    keep_until_ = h5::getAttrDouble(g, ck::kKeepUntil);
+    last_written_t_ = h5::getAttrDouble(g, ck::kLastWrittenT);
+    precursor_rows_at_checkpoint_ = h5::getAttrInt(g, ck::kPrecursorRows);
+    const auto totals = h5::readInts(g, ck::kWrittenTotals);
     if (totals.size() != written_totals_.size()) throw h5::H5Error("its checkpoint's trigger state is damaged");
     std::copy(totals.begin(), totals.end(), written_totals_.begin());
-    const auto rows = h5::readDoubles(g, "held_rows");
-    const auto extra = h5::readInts(g, "held_rows_extra");
+    const auto rows = h5::readDoubles(g, ck::kHeldRows);
+    const auto extra = h5::readInts(g, ck::kHeldRowsExtra);
     const std::size_t n = extra.size() / (2 + kTransitionCount);
     // A row holds every column of its grainscope version; later versions append columns
     // (an older checkpoint's rows are shorter: the new columns are NaN).
@@ -454,7 +457,7 @@ void Recorder::restoreTrigger(hid_t slot) {
         held_rows_.push_back(s);
     }
     held_snaps_.clear();
-    h5::Handle snaps = h5::openGroup(g, "held_snapshots");
+    h5::Handle snaps = h5::openGroup(g, ck::kHeldSnapshots);
     for (const std::string& name : h5::children(snaps)) held_snaps_.push_back(readSnapshotData(h5::openGroup(snaps, name)));
 }
 
@@ -471,7 +474,7 @@ void Recorder::onSnapshot(const Simulation& sim) {
 
 void Recorder::writeSnapshot(const Simulation& sim) {
     faultPoint("snapshot-begin");
-    h5::Handle snaps = h5::openOrCreateGroup(file_, "snapshots");
+    h5::Handle snaps = h5::openOrCreateGroup(file_, layout::kSnapshots);
     writeSnapshotData(snaps, collectSnapshot(sim));
 }
 
@@ -487,23 +490,23 @@ void Recorder::writeCheckpoint(const Simulation& sim) {
 }
 
 void Recorder::onPhase(const Simulation& sim, Phase phase) {
-    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
+    h5::Handle ev = h5::openOrCreateGroup(file_, layout::kEvents);
     const State& st = sim.state();
     std::string name;
-    if (phase == Phase::ParticleDamping) name = "particle_damping_start";
-    else if (phase == Phase::Loading) name = "loading_start";
+    if (phase == Phase::ParticleDamping) name = layout::event::kParticleDampingStart;
+    else if (phase == Phase::Loading) name = layout::event::kLoadingStart;
     else return;
     h5::Handle g = h5::openOrCreateGroup(ev, name);
-    h5::setAttr(g, "t", st.time);
-    h5::setAttr(g, "step", st.step);
-    h5::setAttr(g, "ekin", sim.kineticEnergy());
-    h5::setAttr(g, "ekin_walls", sim.wallKineticEnergy());
-    h5::setAttr(g, "mean_overlap_ratio", meanOverlapRatio(sim));
-    h5::setAttr(g, "lx", st.walls.lx());
-    h5::setAttr(g, "ly", st.walls.ly());
-    h5::setAttr(g, "wall_seconds", wall_base_ + segmentSeconds()); // of the run's segments, to this event
+    h5::setAttr(g, layout::event::kT, st.time);
+    h5::setAttr(g, layout::event::kStep, st.step);
+    h5::setAttr(g, layout::event::kEkin, sim.kineticEnergy());
+    h5::setAttr(g, layout::event::kEkinWalls, sim.wallKineticEnergy());
+    h5::setAttr(g, layout::event::kMeanOverlapRatio, meanOverlapRatio(sim));
+    h5::setAttr(g, layout::event::kLx, st.walls.lx());
+    h5::setAttr(g, layout::event::kLy, st.walls.ly());
+    h5::setAttr(g, layout::event::kWallSeconds, wall_base_ + segmentSeconds()); // of the run's segments, to this event
     const Sample s = measure(sim, kQContacts);
-    h5::setAttr(g, "contacts", s.contacts);
+    h5::setAttr(g, layout::event::kContacts, s.contacts);
     // The packing at the end of the preparation: the reference of the rotation and
     // displacement views, and the first picture of the loading.
     if (phase == Phase::Loading) {
@@ -514,21 +517,21 @@ void Recorder::onPhase(const Simulation& sim, Phase phase) {
 }
 
 void Recorder::onFailure(const Simulation& sim) {
-    h5::Handle ev = h5::openOrCreateGroup(file_, "events");
-    h5::Handle g = h5::openOrCreateGroup(ev, "failure");
+    h5::Handle ev = h5::openOrCreateGroup(file_, layout::kEvents);
+    h5::Handle g = h5::openOrCreateGroup(ev, layout::event::kFailure);
     const ProtocolState& pr = sim.state().protocol;
-    h5::setAttr(g, "t", pr.t_failure);
-    h5::setAttr(g, "t_load", pr.t_failure - pr.t_load_start);
-    h5::setAttr(g, "f_over_f0", pr.f_over_f0_failure);
-    h5::setAttr(g, "step", pr.step_failure);
-    h5::setAttr(g, "wall_seconds", wall_base_ + segmentSeconds()); // from the run's start (its segments) to failure
+    h5::setAttr(g, layout::event::kT, pr.t_failure);
+    h5::setAttr(g, layout::event::kTLoad, pr.t_failure - pr.t_load_start);
+    h5::setAttr(g, layout::event::kFOverF0, pr.f_over_f0_failure);
+    h5::setAttr(g, layout::event::kStep, pr.step_failure);
+    h5::setAttr(g, layout::event::kWallSeconds, wall_base_ + segmentSeconds()); // from the run's start (its segments) to failure
     flush();
 }
 
 void Recorder::finishSegment(const Simulation& sim, const std::string& stop) {
-    h5::setAttr(file_, "wall_seconds", wall_base_ + segmentSeconds());
-    h5::setAttr(file_, "steps_run", steps_base_ + (sim.state().step - segment_step0_));
-    h5::setAttr(file_, "last_stop", stop);
+    h5::setAttr(file_, layout::kWallSeconds, wall_base_ + segmentSeconds());
+    h5::setAttr(file_, layout::kStepsRun, steps_base_ + (sim.state().step - segment_step0_));
+    h5::setAttr(file_, layout::kLastStop, stop);
     flush();
 }
 

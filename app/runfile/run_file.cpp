@@ -1,6 +1,7 @@
 #include "run_file.h"
 
 #include "engine/observables.h"
+#include "layout.h"
 #include "recorder.h"
 
 #include <fmt/format.h>
@@ -59,21 +60,21 @@ h5::Handle openRunFile(const std::string& path) {
         }
         throw h5::H5Error(fmt::format("{} cannot be opened: its HDF5 structure is damaged ({})", path, what));
     }
-    if (!h5::exists(f, "scene")) throw h5::H5Error("not a grainscope run file: /scene missing");
-    if (!h5::exists(f, "series")) throw h5::H5Error("not a grainscope run file: /series missing");
+    if (!h5::exists(f, layout::kScene)) throw h5::H5Error("not a grainscope run file: /scene missing");
+    if (!h5::exists(f, layout::kSeries)) throw h5::H5Error("not a grainscope run file: /series missing");
     return f;
 }
 
 std::string readSceneText(hid_t file, const std::string& path) {
-    if (!h5::exists(file, "scene")) throw h5::H5Error("not a grainscope run file: /scene missing");
+    if (!h5::exists(file, layout::kScene)) throw h5::H5Error("not a grainscope run file: /scene missing");
     std::string text;
     try {
-        text = h5::readString(file, "scene");
+        text = h5::readString(file, layout::kScene);
     } catch (const h5::H5Error& e) {
         throw h5::H5Error(fmt::format("/scene cannot be read: {}", e.what()));
     }
-    if (h5::hasAttr(file, "scene_fnv1a") &&
-        static_cast<std::uint64_t>(h5::getAttrInt(file, "scene_fnv1a")) != fnv1a(text))
+    if (h5::hasAttr(file, layout::kSceneChecksum) &&
+        static_cast<std::uint64_t>(h5::getAttrInt(file, layout::kSceneChecksum)) != fnv1a(text))
         throw h5::H5Error(fmt::format("{} is damaged: /scene does not match its checksum (attribute scene_fnv1a)",
                                       path));
     return text;
@@ -132,16 +133,16 @@ void verifyFile(hid_t file, const std::string& path, bool with_snapshots) {
 }
 
 void checkAppendable(hid_t file, const std::string& path) {
-    for (const char* group : {"series", "snapshots", "events", "checkpoint"})
+    for (const char* group : {layout::kSeries, layout::kSnapshots, layout::kEvents, layout::kCheckpoint})
         if (!h5::exists(file, group)) throw h5::H5Error(fmt::format("not a grainscope run file: /{} missing", group));
     for (const std::string& name : sampleNames()) {
         // Columns added after a file's grainscope version: the run keeps the columns it has.
-        const bool later = name == "pressure";
-        if (later && !h5::exists(file, "series/" + name)) continue;
-        if (!h5::exists(file, "series/" + name))
+        const bool later = name == layout::series::kPressure;
+        if (later && !h5::exists(file, layout::join(layout::kSeries, name))) continue;
+        if (!h5::exists(file, layout::join(layout::kSeries, name)))
             throw h5::H5Error(fmt::format("not a grainscope run file: /series/{} missing", name));
         try {
-            h5::readDoubles(file, "series/" + name); // float64, one-dimensional, readable
+            h5::readDoubles(file, layout::join(layout::kSeries, name)); // float64, one-dimensional, readable
         } catch (const h5::H5Error& e) {
             throw h5::H5Error(fmt::format("{} is damaged: /series/{} cannot be read ({})", path, name, e.what()));
         }

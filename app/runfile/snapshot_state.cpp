@@ -1,6 +1,7 @@
 #include "snapshot_state.h"
 
 #include "engine/contact_law.h"
+#include "layout.h"
 
 #include <algorithm>
 #include <cmath>
@@ -39,11 +40,12 @@ Simulation simulationFromSnapshot(const SnapshotData& d, const SceneParams& scen
         w.f_applied_x = d.f_x;
         w.f_applied_y = d.f_y;
         st.protocol.phase = static_cast<Phase>(d.phase);
-        if (h5::exists(file, "events/loading_start")) {
-            h5::Handle ev = h5::openGroup(file, "events/loading_start");
-            st.protocol.t_load_start = h5::getAttrDouble(ev, "t");
-            st.protocol.lx0 = h5::getAttrDouble(ev, "lx");
-            st.protocol.ly0 = h5::getAttrDouble(ev, "ly");
+        const std::string loading_start = layout::join(layout::kEvents, layout::event::kLoadingStart);
+        if (h5::exists(file, loading_start)) {
+            h5::Handle ev = h5::openGroup(file, loading_start);
+            st.protocol.t_load_start = h5::getAttrDouble(ev, layout::event::kT);
+            st.protocol.lx0 = h5::getAttrDouble(ev, layout::event::kLx);
+            st.protocol.ly0 = h5::getAttrDouble(ev, layout::event::kLy);
         }
     } else {
         st.protocol.phase = Phase::Free;
