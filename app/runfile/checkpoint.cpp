@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstring>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -144,7 +145,7 @@ std::int64_t writeCheckpoint(hid_t file, const State& s, CheckpointInfo info,
     info.sequence = std::max(a, b) + 1;
     faultPoint("checkpoint-begin");
     h5::Handle top = h5::openOrCreateGroup(file, layout::kCheckpoint);
-    h5::Handle g = h5::openOrCreateGroup(top, slot + 11);
+    h5::Handle g = h5::openOrCreateGroup(top, slot + std::strlen(layout::kCheckpoint) + 1); // "a" or "b"
     // Marked incomplete on disk before a byte of it changes; the other slot stays intact.
     setAttr(g, ck::kComplete, std::int64_t(0));
     h5::flush(file);
