@@ -1,7 +1,7 @@
 // The model: what the physics and the runner's cadence need, plain, read-only during a run,
 // checked by validate(const Model&) (params_check.h; Simulation's constructor calls it). The
 // app's settings (output files, events, render, the packing file's path) are not here: they
-// live beside the model in the app's SceneParams (app/scene_params.h).
+// live beside the model in the app's SceneParams (app/scene/scene_params.h).
 // Units are the paper's (density rho = length L = pressure p = 1; time L*sqrt(rho/p)).
 #pragma once
 
