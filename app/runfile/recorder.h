@@ -68,10 +68,8 @@ public:
     // scene watches for precursors. The recorder subscribes; the watch must outlive it, and
     // must hear of each row before the recorder does (std::logic_error otherwise).
     void setWatch(PrecursorWatch& watch);
-    // Reads the trigger's state from a checkpoint slot (readCheckpoint's extra), the watch's
+    // Reads the trigger's state from the file's newest complete checkpoint, the watch's
     // detector included.
-    void restoreTrigger(hid_t slot);
-    // The same from the file's newest complete checkpoint.
     void restoreTriggerFromCheckpoint();
     // Parameters changed mid-run (param_changes.h): the output cadences and windows change
     // from now on, /scene is rewritten (with its checksum); the columns and the detector stay.
@@ -133,6 +131,7 @@ private:
     bool kept(double t) const { return t >= keep_from_ && t <= keep_until_; }
     void appendPrecursor(const Precursor& p);
     void saveTrigger(hid_t slot) const;
+    void restoreTrigger(hid_t slot); // the inverse, from a checkpoint slot
     PrecursorWatch& watch() const; // the watch (std::logic_error when the trigger has none)
     void onPrecursorStart(const Precursor& so_far) override;
     void onPrecursorEnd(const Precursor& record, PrecursorClose how) override;
