@@ -98,6 +98,15 @@ const KeyRule kRules[] = {
     {"events", "recovery",
      [](double v) { return v > 0 && v <= 1 ? std::string() : std::string("in (0, 1]: a fraction of the drop"); }},
     {"events", "window", positive},
+    {"events", "cell",
+     [](double v) { return v > 0 && std::isfinite(v) ? std::string() : std::string("> 0 and finite (a time)"); }},
+    {"events", "significance", nonNegative},
+    {"events", "noise_cells",
+     [](double v) {
+         return v >= 10 && v <= 1e6 && v == std::floor(v) ? std::string() : std::string("a whole number of cells in 10 .. 1000000");
+     }},
+    {"events", "min_sliding",
+     [](double v) { return v >= 0 && v < 1 ? std::string() : std::string("in [0, 1): a fraction of the contacts"); }},
 };
 
 } // namespace
@@ -212,6 +221,11 @@ void validate(const PrecursorParams& p) {
     checkValue("events", "threshold", p.threshold);
     checkValue("events", "recovery", p.recovery);
     checkValue("events", "window", p.window);
+    finite("events", "cell", p.cell);
+    checkValue("events", "cell", p.cell);
+    checkValue("events", "significance", p.significance);
+    checkValue("events", "noise_cells", p.noise_cells);
+    checkValue("events", "min_sliding", p.min_sliding);
 }
 
 } // namespace gs

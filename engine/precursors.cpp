@@ -2,6 +2,7 @@
 
 #include "params_check.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -12,23 +13,29 @@ namespace gs {
 
 namespace {
 
-constexpr double kStateVersion = 1;
-constexpr std::size_t kHeader = 7;  // version, threshold, recovery, window, M_max, last t, active
-constexpr std::size_t kRecord = 13; // fields of Precursor
-constexpr std::size_t kRow = 6;     // fields of PrecursorRow
+// State vectors: version 2 (this one) and 1 (paper rule only, before the averaged rule).
+constexpr double kStateVersion = 2;
+constexpr std::size_t kHeader = 13;  // version, rule, 7 parameters, M_max, last t, active, last M_s
+constexpr std::size_t kRecord = 15;  // fields of Precursor
+constexpr std::size_t kRow = 7;      // fields of PrecursorRow
+constexpr std::size_t kHeader1 = 7, kRecord1 = 13, kRow1 = 6; // version 1
+constexpr std::size_t kMinDiffs = 10;
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+double ruleCode(PrecursorRule r) { return r == PrecursorRule::Paper ? 1 : 0; }
+
 void putRecord(std::vector<double>& s, const Precursor& r) {
     for (double v : {r.t_start, r.t_min, r.t_end, r.f_over_f0, r.sliding_before, r.sliding_min, r.sliding_max_before,
-                     r.drop_fraction, r.ekin_peak, r.t_ekin_peak, r.stiffness_min, r.ttest_max})
+                     r.drop_fraction, r.ekin_peak, r.t_ekin_peak, r.stiffness_min, r.ttest_max, r.noise, r.need})
         s.push_back(v);
     s.push_back(r.complete ? 1 : 0);
 }
 
-Precursor getRecord(const double* s) {
+// `wide`: version 2 (noise and need before complete).
+Precursor getRecord(const double* s, bool wide) {
     Precursor r;
     r.t_start = s[0];
     r.t_min = s[1];
@@ -42,14 +49,51 @@ Precursor getRecord(const double* s) {
     r.t_ekin_peak = s[9];
     r.stiffness_min = s[10];
     r.ttest_max = s[11];
-    r.complete = s[12] != 0;
+    r.noise = wide ? s[12] : kNaN;
+    r.need = wide ? s[13] : kNaN;
+    r.complete = s[wide ? 14 : 12] != 0;
     return r;
 }
 
 } // namespace
 
+PrecursorCells::PrecursorCells(double width) : width_(width) {
+    if (!(width > 0) || !std::isfinite(width))
+        throw std::invalid_argument("precursor cells: the width must be > 0 and finite");
+}
+
+PrecursorRow PrecursorCells::close(double f_over_f0, double ekin, double contacts) {
+    PrecursorRow r;
+    r.t = (static_cast<double>(cell_) + 0.5) * width_;
+    r.f_over_f0 = f_over_f0;
+    r.sliding = n_ > 0 ? sum_ / static_cast<double>(n_) : kNaN;
+    r.ekin = ekin;
+    r.stiffness = r.ttest = kNaN;
+    r.contacts = contacts;
+    n_ = 0;
+    sum_ = 0;
+    return r;
+}
+
+void PrecursorCells::add(double t, double sliding) {
+    if (n_ == 0) cell_ = cellOf(t);
+    sum_ += sliding;
+    ++n_;
+}
+
+std::vector<PrecursorRow> cellsOfRows(const std::vector<PrecursorRow>& rows, double width) {
+    PrecursorCells cells(width);
+    std::vector<PrecursorRow> out;
+    for (const PrecursorRow& r : rows) {
+        if (!std::isfinite(r.t) || !std::isfinite(r.sliding)) continue;
+        if (cells.closes(r.t)) out.push_back(cells.close(r.f_over_f0, r.ekin, r.contacts));
+        cells.add(r.t, r.sliding);
+    }
+    return out; // the last cell is still open: it is not a whole cell
+}
+
 PrecursorDetector::PrecursorDetector(const PrecursorParams& params)
-    : params_(params), max_so_far_(-std::numeric_limits<double>::infinity()), last_t_(kNaN) {
+    : params_(params), max_so_far_(-std::numeric_limits<double>::infinity()), last_t_(kNaN), last_sliding_(kNaN) {
     validate(params); // the ranges of params_check.cpp, the scene file's too
 }
 
@@ -71,11 +115,34 @@ void PrecursorDetector::include(const PrecursorRow& row) {
     r.t_end = row.t;
 }
 
+double PrecursorDetector::sigma() const {
+    if (diffs_.size() < kMinDiffs) return kNaN;
+    std::vector<double> d(diffs_.begin(), diffs_.end());
+    auto median = [](std::vector<double>& v) {
+        const std::size_t h = v.size() / 2;
+        std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
+        double m = v[h];
+        if (v.size() % 2 == 0) m = (m + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h))) / 2;
+        return m;
+    };
+    const double mid = median(d);
+    for (double& x : d) x = std::fabs(x - mid);
+    return 1.482602218505602 * median(d);
+}
+
 PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
     PrecursorEvent ev;
     if (!std::isfinite(row.t) || !std::isfinite(row.sliding)) return ev;
     last_t_ = row.t;
     if (row.sliding > max_so_far_) max_so_far_ = row.sliding;
+    const bool averaged = params_.rule == PrecursorRule::Averaged;
+    if (averaged) {
+        if (std::isfinite(last_sliding_)) {
+            diffs_.push_back(row.sliding - last_sliding_);
+            while (diffs_.size() > static_cast<std::size_t>(params_.noise_cells)) diffs_.pop_front();
+        }
+        last_sliding_ = row.sliding;
+    }
 
     if (active_) {
         include(row);
@@ -94,7 +161,15 @@ PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
     while (recent_.front().t < row.t - params_.window) recent_.pop_front(); // keeps the current row
     // The latest row from which M_s has fallen by the threshold (every row after it is lower),
     // then back up the rise that led to it: the onset is the top of the plunge.
-    const double need = params_.threshold * max_so_far_;
+    double need = params_.threshold * max_so_far_;
+    double noise = kNaN;
+    if (averaged) {
+        // Not before friction has taken hold, nor before the noise is known.
+        if (std::isfinite(row.contacts) && max_so_far_ < params_.min_sliding * row.contacts) return ev;
+        noise = sigma();
+        if (std::isnan(noise)) return ev;
+        need = std::max(need, params_.significance * noise);
+    }
     std::size_t peak = recent_.size();
     for (std::size_t k = recent_.size() - 1; k-- > 0;) {
         const double drop = recent_[k].sliding - row.sliding;
@@ -114,6 +189,8 @@ PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
     r.sliding_before = r.sliding_min = p;
     r.sliding_max_before = max_so_far_;
     r.ekin_peak = r.t_ekin_peak = r.stiffness_min = r.ttest_max = kNaN;
+    r.noise = noise;
+    r.need = need;
     r.complete = false;
     for (std::size_t k = peak; k < recent_.size(); ++k) include(recent_[k]);
     recent_.clear();
@@ -133,12 +210,16 @@ std::optional<Precursor> PrecursorDetector::finish() {
 }
 
 std::vector<double> PrecursorDetector::save() const {
-    std::vector<double> s{kStateVersion, params_.threshold, params_.recovery, params_.window,
-                          max_so_far_,   last_t_,           active_ ? 1.0 : 0.0};
+    std::vector<double> s{kStateVersion,       ruleCode(params_.rule), params_.threshold,    params_.recovery,
+                          params_.window,      params_.cell,           params_.significance, params_.noise_cells,
+                          params_.min_sliding, max_so_far_,            last_t_,              active_ ? 1.0 : 0.0,
+                          last_sliding_};
     putRecord(s, record_);
     s.push_back(static_cast<double>(recent_.size()));
     for (const PrecursorRow& r : recent_)
-        for (double v : {r.t, r.f_over_f0, r.sliding, r.ekin, r.stiffness, r.ttest}) s.push_back(v);
+        for (double v : {r.t, r.f_over_f0, r.sliding, r.ekin, r.stiffness, r.ttest, r.contacts}) s.push_back(v);
+    s.push_back(static_cast<double>(diffs_.size()));
+    s.insert(s.end(), diffs_.begin(), diffs_.end());
     return s;
 }
 
@@ -146,24 +227,49 @@ void PrecursorDetector::restore(const std::vector<double>& s) {
     auto bad = [](const std::string& why) {
         throw std::invalid_argument("precursor detector state: " + why);
     };
-    if (s.size() < kHeader + kRecord + 1) bad("too short (" + std::to_string(s.size()) + " values)");
-    if (s[0] != kStateVersion) bad("unknown version " + std::to_string(s[0]));
-    if (!sameBits(s[1], params_.threshold) || !sameBits(s[2], params_.recovery) || !sameBits(s[3], params_.window)) {
+    if (s.empty()) bad("empty");
+    const bool v1 = s[0] == 1;
+    if (!v1 && s[0] != kStateVersion) bad("unknown version " + std::to_string(s[0]));
+    const std::size_t header = v1 ? kHeader1 : kHeader, record = v1 ? kRecord1 : kRecord, width = v1 ? kRow1 : kRow;
+    if (s.size() < header + record + 1) bad("too short (" + std::to_string(s.size()) + " values)");
+    // The parameters it was saved with: version 1 is the paper rule with threshold, recovery, window.
+    const double rule = v1 ? ruleCode(PrecursorRule::Paper) : s[1];
+    const double* p = s.data() + (v1 ? 1 : 2);
+    bool same = sameBits(rule, ruleCode(params_.rule)) && sameBits(p[0], params_.threshold) &&
+                sameBits(p[1], params_.recovery) && sameBits(p[2], params_.window);
+    if (!v1)
+        same = same && sameBits(p[3], params_.cell) && sameBits(p[4], params_.significance) &&
+               sameBits(p[5], params_.noise_cells) && sameBits(p[6], params_.min_sliding);
+    if (!same) {
         std::ostringstream m;
-        m << "saved with threshold " << s[1] << ", recovery " << s[2] << ", window " << s[3]
-          << "; this detector has " << params_.threshold << ", " << params_.recovery << ", " << params_.window;
+        m << "saved with rule " << (rule == 1 ? "paper" : "averaged") << ", threshold " << p[0] << ", recovery " << p[1]
+          << ", window " << p[2];
+        if (!v1) m << ", cell " << p[3] << ", significance " << p[4] << ", noise_cells " << p[5] << ", min_sliding " << p[6];
+        m << "; this detector has rule " << (params_.rule == PrecursorRule::Paper ? "paper" : "averaged") << ", threshold "
+          << params_.threshold << ", recovery " << params_.recovery << ", window " << params_.window;
+        if (!v1) m << ", cell " << params_.cell << ", significance " << params_.significance << ", noise_cells "
+                   << params_.noise_cells << ", min_sliding " << params_.min_sliding;
+        if (v1) m << " (a file recorded before events.rule existed used the paper rule)";
         bad(m.str());
     }
-    const double rows = s[kHeader + kRecord];
-    if (!(rows >= 0) || rows != std::floor(rows) || s.size() != kHeader + kRecord + 1 + kRow * rows)
+    const std::size_t at_rows = header + record;
+    const double rows = s[at_rows];
+    const std::size_t after_rows = at_rows + 1 + static_cast<std::size_t>(rows >= 0 ? rows : 0) * width;
+    const bool rows_ok = rows >= 0 && rows == std::floor(rows) && s.size() >= after_rows;
+    const std::size_t diffs = v1 || !rows_ok || s.size() <= after_rows ? 0 : static_cast<std::size_t>(s[after_rows]);
+    const std::size_t expected = v1 ? after_rows : after_rows + 1 + diffs;
+    if (!rows_ok || s.size() != expected)
         bad("row count " + std::to_string(rows) + " does not match the size " + std::to_string(s.size()));
-    max_so_far_ = s[4];
-    last_t_ = s[5];
-    active_ = s[6] != 0;
-    record_ = getRecord(s.data() + kHeader);
+    const double* h = s.data() + (v1 ? 4 : 9);
+    max_so_far_ = h[0];
+    last_t_ = h[1];
+    active_ = h[2] != 0;
+    last_sliding_ = v1 ? kNaN : h[3];
+    record_ = getRecord(s.data() + header, !v1);
     recent_.clear();
-    for (const double* q = s.data() + kHeader + kRecord + 1; q != s.data() + s.size(); q += kRow)
-        recent_.push_back({q[0], q[1], q[2], q[3], q[4], q[5]});
+    for (const double* q = s.data() + at_rows + 1; q != s.data() + after_rows; q += width)
+        recent_.push_back({q[0], q[1], q[2], q[3], q[4], q[5], v1 ? kNaN : q[6]});
+    diffs_.assign(s.begin() + static_cast<std::ptrdiff_t>(expected - diffs), s.end());
 }
 
 std::vector<Precursor> detectPrecursors(const std::vector<PrecursorRow>& rows, const PrecursorParams& params) {

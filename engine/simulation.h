@@ -101,6 +101,10 @@ public:
     const StepProfile& profile() const { return profile_; }
     int threads() const { return threads_; }
     const Drive& drive() const { return drive_; }
+    // M_s after the last force pass: the disk pairs sliding at the end of the last step (the
+    // count the pass makes anyway; measure()'s `sliding` of the same state). The precursor
+    // watch averages it over every step (precursor_watch.h).
+    std::int64_t slidingPairs() const { return last_sliding_; }
 
     // Applied vertical force of the biaxial load at loading time tl.
     Real loadForce(Real tl) const;
@@ -184,6 +188,7 @@ private:
     Real max_step_disp2_ = 0; // largest squared displacement in the last drift
     Id fastest_ = -1;         // the disk that made it
     Real max_overlap_excess_ = 0;
+    std::int64_t last_sliding_ = 0;
     Index worst_pair_ = -1;
     Real max_ref_disp2_ = 0;  // largest squared displacement since the last rebuild
     Real fire_ekin_ = std::numeric_limits<Real>::infinity(); // kinetic energy at the last FIRE step

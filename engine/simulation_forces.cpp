@@ -90,6 +90,7 @@ void Simulation::computeForces(Real spring_dt, bool kick) {
         state_.transitions[t] += total.count[t];
         state_.transitions_sample[t] += total.count[t];
     }
+    last_sliding_ = total.sliding;
     max_overlap_excess_ = 0;
     if (total.over > 0) findWorstPair(); // sets max_overlap_excess_ > 0
     finishDeferred(finish, total.sliding > 0);

@@ -88,6 +88,7 @@ inline constexpr const char* kParticleDampingStart = "particle_damping_start";
 inline constexpr const char* kLoadingStart = "loading_start";
 inline constexpr const char* kFailure = "failure";
 inline constexpr const char* kPrecursors = "precursors"; // a table, not an event
+inline constexpr const char* kCells = "cells";           // a table: the averaged rule's cells
 // Attributes of the events.
 inline constexpr const char* kT = "t";
 inline constexpr const char* kStep = "step";
@@ -120,8 +121,48 @@ inline constexpr const char* kEkinPeak = "ekin_peak";
 inline constexpr const char* kTEkinPeak = "t_ekin_peak";
 inline constexpr const char* kStiffnessMin = "stiffness_min";
 inline constexpr const char* kTtestMax = "ttest_max";
+inline constexpr const char* kNoise = "noise";
+inline constexpr const char* kNeed = "need";
 inline constexpr const char* kComplete = "complete";
 } // namespace precursor
+// The catalogue's columns of /events/precursors, after `complete` (each event measured on the
+// file's rows and snapshots: docs/analyses.md, "The precursor catalogue"; NaN where the file
+// lacks what a quantity needs).
+namespace measure {
+// Where: at the snapshot nearest the E_kin peak, on the non-affine kinetic energy.
+inline constexpr const char* kTSnapshot = "t_snapshot";           // the snapshot's time
+inline constexpr const char* kXEpicentre = "x_epicentre";
+inline constexpr const char* kYEpicentre = "y_epicentre";
+inline constexpr const char* kRadius = "radius";                  // of the region it shook
+inline constexpr const char* kHotFraction = "hot_fraction";       // the paper's measure (raw E_kin)
+inline constexpr const char* kHotShare = "hot_share";
+inline constexpr const char* kHotFractionNa = "hot_fraction_na";  // the same on the non-affine E_kin
+inline constexpr const char* kHotShareNa = "hot_share_na";
+// How big.
+inline constexpr const char* kDrop = "drop";                      // M_s before - M_s min
+inline constexpr const char* kDropPerDisk = "drop_per_disk";      // drop / N
+inline constexpr const char* kEnergyReleased = "energy_released";
+inline constexpr const char* kStressDrop = "stress_drop";
+inline constexpr const char* kDuration = "duration";
+// What it changed: contacts between the snapshots just before and just after.
+inline constexpr const char* kContactsLost = "contacts_lost";
+inline constexpr const char* kContactsGained = "contacts_gained";
+inline constexpr const char* kLostPermanently = "lost_permanently";
+inline constexpr const char* kGainedPermanently = "gained_permanently";
+inline constexpr const char* kContactsChange = "contacts_change"; // M at t_min - M at t_start
+// Stability.
+inline constexpr const char* kTStiffnessMin = "t_stiffness_min";
+inline constexpr const char* kLeadTime = "lead_time";             // t_ekin_peak - t_stiffness_min
+} // namespace measure
+// The columns of /events/cells (PrecursorRow, the averaged rule's input): the cell's centre,
+// the mean M_s over its steps, f/f0, E_kin and M just after it.
+namespace cell {
+inline constexpr const char* kT = "t";
+inline constexpr const char* kSliding = "sliding";
+inline constexpr const char* kFOverF0 = "f_over_f0";
+inline constexpr const char* kEkin = "ekin";
+inline constexpr const char* kContacts = "contacts";
+} // namespace cell
 } // namespace event
 
 // ---- /checkpoint/{a,b} ---------------------------------------------------------------
@@ -226,6 +267,7 @@ inline constexpr const char* kKeepFrom = "keep_from";
 inline constexpr const char* kKeepUntil = "keep_until";
 inline constexpr const char* kLastWrittenT = "last_written_t";
 inline constexpr const char* kPrecursorRows = "precursor_rows";
+inline constexpr const char* kCellRows = "cell_rows";
 } // namespace checkpoint
 
 } // namespace gs::layout

@@ -65,6 +65,8 @@ const PrecursorColumn kPrecursorColumns[] = {
     {layout::event::precursor::kTEkinPeak, &Precursor::t_ekin_peak},
     {layout::event::precursor::kStiffnessMin, &Precursor::stiffness_min},
     {layout::event::precursor::kTtestMax, &Precursor::ttest_max},
+    {layout::event::precursor::kNoise, &Precursor::noise},
+    {layout::event::precursor::kNeed, &Precursor::need},
 };
 } // namespace
 
@@ -91,6 +93,25 @@ Precursor precursorFromRow(const std::vector<double>& v) {
     for (const auto& c : kPrecursorColumns) p.*(c.field) = v.at(k++);
     p.complete = v.at(k) != 0;
     return p;
+}
+
+const std::vector<std::string>& cellColumns() {
+    namespace c = layout::event::cell;
+    static const std::vector<std::string> names{c::kT, c::kSliding, c::kFOverF0, c::kEkin, c::kContacts};
+    return names;
+}
+
+std::vector<double> cellRow(const PrecursorRow& r) { return {r.t, r.sliding, r.f_over_f0, r.ekin, r.contacts}; }
+
+PrecursorRow cellFromRow(const std::vector<double>& v) {
+    PrecursorRow r;
+    r.t = v.at(0);
+    r.sliding = v.at(1);
+    r.f_over_f0 = v.at(2);
+    r.ekin = v.at(3);
+    r.contacts = v.at(4);
+    r.stiffness = r.ttest = std::numeric_limits<double>::quiet_NaN();
+    return r;
 }
 
 void Recorder::setScene(const SceneParams& scene) {
@@ -155,6 +176,17 @@ void Recorder::openPrecursors(std::size_t cut_to) {
     precursors_ = std::make_unique<h5::Series>(precursor_group_, precursorColumns(), cut_to);
 }
 
+void Recorder::openCells(std::size_t cut_to) {
+    if (!trigger_ || scene_.events.rule != PrecursorRule::Averaged) return;
+    h5::Handle ev = h5::openOrCreateGroup(file_, layout::kEvents);
+    cell_group_ = h5::openOrCreateGroup(ev, layout::event::kCells);
+    cells_ = std::make_unique<h5::Series>(cell_group_, cellColumns(), cut_to);
+}
+
+void Recorder::onPrecursorCell(const PrecursorRow& cell) {
+    if (cells_) cells_->append(cellRow(cell)); // committed with the next regular row
+}
+
 void Recorder::appendPrecursor(const Precursor& p) {
     precursors_->append(precursorRow(p));
 }
@@ -176,6 +208,7 @@ std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneP
         r->setScene(scene);
         r->openSeries(h5::Series::kKeepRows);
         r->openPrecursors(h5::Series::kKeepRows);
+        r->openCells(h5::Series::kKeepRows);
         r->flush();
         return r;
     } catch (...) {
@@ -193,6 +226,7 @@ std::unique_ptr<Recorder> Recorder::open(const std::string& path) {
 void Recorder::rollBack(const CheckpointInfo& info, std::int64_t step, double t) {
     openSeries(static_cast<std::size_t>(info.series_rows));
     openPrecursors(static_cast<std::size_t>(precursor_rows_at_checkpoint_));
+    openCells(static_cast<std::size_t>(cell_rows_at_checkpoint_));
     // Snapshots and events of later steps were written after the checkpoint.
     cutSnapshotsAndEvents(step, held_snaps_.empty() ? step + 1 : held_snaps_.front().step);
     h5::setAttr(file_, layout::kStepsRun, info.steps_run);
@@ -220,7 +254,7 @@ void Recorder::cutSnapshotsAndEvents(std::int64_t step, std::int64_t held_from) 
     }
     h5::Handle events = h5::openGroup(file_, layout::kEvents);
     for (const std::string& name : h5::children(events))
-        if (name != layout::event::kPrecursors && h5::getAttrInt(h5::openGroup(events, name), layout::event::kStep) > step) h5::remove(events, name);
+        if (name != layout::event::kPrecursors && name != layout::event::kCells && h5::getAttrInt(h5::openGroup(events, name), layout::event::kStep) > step) h5::remove(events, name);
 }
 
 void Recorder::writeSceneText(const SceneParams& scene) {
@@ -241,6 +275,7 @@ RecorderMark Recorder::mark(const Simulation& sim) const {
     m.t = sim.state().time;
     m.series_rows = static_cast<std::int64_t>(series_->rows());
     m.precursor_rows = precursors_ ? static_cast<std::int64_t>(precursors_->rows()) : 0;
+    m.cell_rows = cells_ ? static_cast<std::int64_t>(cells_->rows()) : 0;
     m.scene = scene_;
     if (trigger_) m.detector = watch().save();
     m.held_rows = held_rows_;
@@ -256,6 +291,7 @@ RecorderMark Recorder::mark(const Simulation& sim) const {
 void Recorder::rewind(const RecorderMark& m) {
     openSeries(static_cast<std::size_t>(m.series_rows));
     openPrecursors(static_cast<std::size_t>(m.precursor_rows));
+    openCells(static_cast<std::size_t>(m.cell_rows));
     cutSnapshotsAndEvents(m.step, m.held_snaps.empty() ? m.step + 1 : m.held_snaps.front().step);
     if (trigger_) watch().restore(m.detector);
     held_rows_ = m.held_rows;
@@ -396,6 +432,7 @@ void Recorder::saveTrigger(hid_t slot) const {
     h5::setAttr(g, ck::kKeepUntil, keep_until_);
     h5::setAttr(g, ck::kLastWrittenT, last_written_t_);
     h5::setAttr(g, ck::kPrecursorRows, static_cast<std::int64_t>(precursors_->rows()));
+    if (cells_) h5::setAttr(g, ck::kCellRows, static_cast<std::int64_t>(cells_->rows()));
     std::vector<std::int64_t> totals(written_totals_.begin(), written_totals_.end());
     h5::writeInts(g, ck::kWrittenTotals, totals);
     // Held rows: every column of the sample, plus what is not a column.
@@ -432,6 +469,7 @@ void Recorder::restoreTrigger(hid_t slot) {
     keep_until_ = h5::getAttrDouble(g, ck::kKeepUntil);
     last_written_t_ = h5::getAttrDouble(g, ck::kLastWrittenT);
     precursor_rows_at_checkpoint_ = h5::getAttrInt(g, ck::kPrecursorRows);
+    cell_rows_at_checkpoint_ = h5::hasAttr(g, ck::kCellRows) ? h5::getAttrInt(g, ck::kCellRows) : 0;
     const auto totals = h5::readInts(g, ck::kWrittenTotals);
     if (totals.size() != written_totals_.size()) throw h5::H5Error("its checkpoint's trigger state is damaged");
     std::copy(totals.begin(), totals.end(), written_totals_.begin());

@@ -33,7 +33,7 @@ namespace gs {
 struct RecorderMark {
     std::int64_t step = 0;
     double t = 0;
-    std::int64_t series_rows = 0, precursor_rows = 0;
+    std::int64_t series_rows = 0, precursor_rows = 0, cell_rows = 0;
     SceneParams scene;
     std::vector<double> detector; // PrecursorWatch::save (empty without the trigger)
     std::deque<Sample> held_rows;
@@ -119,6 +119,7 @@ private:
     Recorder(std::string path, FileLock lock, h5::Handle file);
     void openSeries(std::size_t cut_to);
     void openPrecursors(std::size_t cut_to);
+    void openCells(std::size_t cut_to); // /events/cells (the averaged rule)
     // Removes the snapshots of steps after `step`, the dense ones from `held_from` on (held
     // at that moment: written again when their turn comes), and the events after `step`.
     void cutSnapshotsAndEvents(std::int64_t step, std::int64_t held_from);
@@ -135,6 +136,7 @@ private:
     PrecursorWatch& watch() const; // the watch (std::logic_error when the trigger has none)
     void onPrecursorStart(const Precursor& so_far) override;
     void onPrecursorEnd(const Precursor& record, PrecursorClose how) override;
+    void onPrecursorCell(const PrecursorRow& cell) override;
 
     std::string path_;
     FileLock lock_; // released after file_ is closed (members are destroyed in reverse order)
@@ -165,15 +167,21 @@ private:
     double keep_until_ = -std::numeric_limits<double>::infinity();
     std::int64_t dense_snap_every_ = 0, snap_every_ = 0;
     std::int64_t direct_snapshot_step_ = -1; // a snapshot written outside the trigger at this step
-    std::int64_t precursor_rows_at_checkpoint_ = 0;
+    std::int64_t precursor_rows_at_checkpoint_ = 0, cell_rows_at_checkpoint_ = 0;
     h5::Handle precursor_group_;
     std::unique_ptr<h5::Series> precursors_;
+    h5::Handle cell_group_;
+    std::unique_ptr<h5::Series> cells_;
 };
 
 // Columns of /events/precursors, in order.
 const std::vector<std::string>& precursorColumns();
 std::vector<double> precursorRow(const Precursor& p);
 Precursor precursorFromRow(const std::vector<double>& row); // the inverse
+// Columns of /events/cells, in order, and a cell as a row of it (and back).
+const std::vector<std::string>& cellColumns();
+std::vector<double> cellRow(const PrecursorRow& cell);
+PrecursorRow cellFromRow(const std::vector<double>& row);
 
 // 64-bit FNV-1a of a text: the checksum of /scene (attribute scene_fnv1a).
 std::uint64_t fnv1a(const std::string& text);

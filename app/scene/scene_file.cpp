@@ -45,7 +45,7 @@ const SceneSchema kSchema = {
     {"deform", {"erate_y"}},
     {"output", {"sample_interval", "snapshot_interval", "series", "dense_interval", "dense_snapshot_interval",
                 "pretrigger", "dense_window"}},
-    {"events", {"precursors", "threshold", "recovery", "window"}},
+    {"events", {"precursors", "rule", "threshold", "recovery", "window", "cell", "significance", "noise_cells", "min_sliding"}},
     {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "zoom", "on",
                 "pretrigger_frames", "threads"}},
 };
@@ -106,10 +106,15 @@ void readOutputAndEvents(const SceneReader& r, SceneParams& p) {
     if (o.dense_window <= 0) o.dense_window = 50 * si;
     auto& e = p.events;
     e.precursors = r.boolean("events", "precursors", p.type == SceneType::Biaxial);
+    e.rule = r.word("events", "rule", "averaged", {"averaged", "paper"}) == "paper" ? PrecursorRule::Paper
+                                                                                   : PrecursorRule::Averaged;
     // The precursor rule's ranges are the engine's (params_check.cpp), the detector's own.
     // (A plain variable, not a structured binding, is captured: clang 14 cannot capture those.)
     for (const auto& entry : {std::pair{"threshold", &PrecursorParams::threshold}, std::pair{"recovery", &PrecursorParams::recovery},
-                              std::pair{"window", &PrecursorParams::window}}) {
+                              std::pair{"window", &PrecursorParams::window}, std::pair{"cell", &PrecursorParams::cell},
+                              std::pair{"significance", &PrecursorParams::significance},
+                              std::pair{"noise_cells", &PrecursorParams::noise_cells},
+                              std::pair{"min_sliding", &PrecursorParams::min_sliding}}) {
         const char* key = entry.first;
         r.real("events", key, e.*entry.second, [key](Real v) { return allowedValue("events", key, v); });
     }

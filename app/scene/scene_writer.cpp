@@ -106,9 +106,14 @@ std::string sceneToToml(const SceneParams& p) {
     if (!o.series.empty()) out.insert("series", toStringArray(o.series));
     root.insert("output", std::move(out));
     root.insert("events", toml::table{{"precursors", p.events.precursors && p.type == SceneType::Biaxial},
+                                      {"rule", p.events.rule == PrecursorRule::Paper ? "paper" : "averaged"},
                                       {"threshold", p.events.threshold},
                                       {"recovery", p.events.recovery},
-                                      {"window", p.events.window}});
+                                      {"window", p.events.window},
+                                      {"cell", p.events.cell},
+                                      {"significance", p.events.significance},
+                                      {"noise_cells", p.events.noise_cells},
+                                      {"min_sliding", p.events.min_sliding}});
     const auto& q = p.render;
     toml::table ren{{"interval", q.interval},
                     {"every", q.every},
