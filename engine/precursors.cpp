@@ -15,11 +15,11 @@ namespace {
 
 // State vectors: version 2 (this one) and 1 (paper rule only, before the averaged rule).
 constexpr double kStateVersion = 2;
-constexpr std::size_t kHeader = 13;  // version, rule, 7 parameters, M_max, last t, active, last M_s
+constexpr std::size_t kHeader = 13;  // version, rule, 7 parameters, M_max, last t, active, kappa
 constexpr std::size_t kRecord = 15;  // fields of Precursor
 constexpr std::size_t kRow = 7;      // fields of PrecursorRow
 constexpr std::size_t kHeader1 = 7, kRecord1 = 13, kRow1 = 6; // version 1
-constexpr std::size_t kMinDiffs = 10;
+constexpr std::size_t kMinResiduals = 10;
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -93,7 +93,7 @@ std::vector<PrecursorRow> cellsOfRows(const std::vector<PrecursorRow>& rows, dou
 }
 
 PrecursorDetector::PrecursorDetector(const PrecursorParams& params)
-    : params_(params), max_so_far_(-std::numeric_limits<double>::infinity()), last_t_(kNaN), last_sliding_(kNaN) {
+    : params_(params), max_so_far_(-std::numeric_limits<double>::infinity()), last_t_(kNaN), kappa_(kNaN) {
     validate(params); // the ranges of params_check.cpp, the scene file's too
 }
 
@@ -116,8 +116,8 @@ void PrecursorDetector::include(const PrecursorRow& row) {
 }
 
 double PrecursorDetector::sigma() const {
-    if (diffs_.size() < kMinDiffs) return kNaN;
-    std::vector<double> d(diffs_.begin(), diffs_.end());
+    if (residuals_.size() < kMinResiduals) return kNaN;
+    std::vector<double> d(residuals_.begin(), residuals_.end());
     auto median = [](std::vector<double>& v) {
         const std::size_t h = v.size() / 2;
         std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(h), v.end());
@@ -136,14 +136,6 @@ PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
     last_t_ = row.t;
     if (row.sliding > max_so_far_) max_so_far_ = row.sliding;
     const bool averaged = params_.rule == PrecursorRule::Averaged;
-    if (averaged) {
-        if (std::isfinite(last_sliding_)) {
-            diffs_.push_back(row.sliding - last_sliding_);
-            while (diffs_.size() > static_cast<std::size_t>(params_.noise_cells)) diffs_.pop_front();
-        }
-        last_sliding_ = row.sliding;
-    }
-
     if (active_) {
         include(row);
         const Precursor& r = record_;
@@ -163,10 +155,28 @@ PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
     // then back up the rise that led to it: the onset is the top of the plunge.
     double need = params_.threshold * max_so_far_;
     double noise = kNaN;
+    double level = kNaN; // the median M_s of the window's rows before this one
     if (averaged) {
-        // Not before friction has taken hold, nor before the noise is known.
+        if (recent_.size() < 2) return ev;
+        std::vector<double> earlier;
+        for (std::size_t k = 0; k + 1 < recent_.size(); ++k) earlier.push_back(recent_[k].sliding);
+        const std::size_t h = earlier.size() / 2;
+        std::nth_element(earlier.begin(), earlier.begin() + static_cast<std::ptrdiff_t>(h), earlier.end());
+        level = earlier[h];
+        // Not before friction has taken hold (neither an event nor the noise), nor before the
+        // noise is known.
         if (std::isfinite(row.contacts) && max_so_far_ < params_.min_sliding * row.contacts) return ev;
-        noise = sigma();
+        // The noise: this row's distance from the level, scaled as counting noise (sqrt(M_s)).
+        const double scale = std::sqrt(std::max(1.0, level));
+        residuals_.push_back((row.sliding - level) / scale);
+        while (residuals_.size() > static_cast<std::size_t>(params_.noise_cells)) residuals_.pop_front();
+        // The quietest the series has been since friction took hold (a whole window of
+        // residuals): the slips of the regime after the maximum of M_s are events, not noise.
+        if (residuals_.size() >= static_cast<std::size_t>(params_.noise_cells)) {
+            const double k = sigma();
+            if (std::isnan(kappa_) || k < kappa_) kappa_ = k;
+        }
+        noise = kappa_ * scale;
         if (std::isnan(noise)) return ev;
         need = std::max(need, params_.significance * noise);
     }
@@ -179,7 +189,18 @@ PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
         }
     }
     if (peak == recent_.size()) return ev;
-    while (peak > 0 && recent_[peak - 1].sliding > recent_[peak].sliding) --peak;
+    if (averaged) {
+        // The top of the plunge on a noisy plateau: the latest row before this one within the
+        // noise of the median of the window's rows (the level M_s fell from), not the first
+        // noisy high that qualified.
+        for (std::size_t k = recent_.size() - 1; k-- > 0;)
+            if (recent_[k].sliding >= level - noise) {
+                peak = std::max(peak, k);
+                break;
+            }
+    } else {
+        while (peak > 0 && recent_[peak - 1].sliding > recent_[peak].sliding) --peak;
+    }
     const double p = recent_[peak].sliding;
 
     Precursor& r = record_;
@@ -213,13 +234,13 @@ std::vector<double> PrecursorDetector::save() const {
     std::vector<double> s{kStateVersion,       ruleCode(params_.rule), params_.threshold,    params_.recovery,
                           params_.window,      params_.cell,           params_.significance, params_.noise_cells,
                           params_.min_sliding, max_so_far_,            last_t_,              active_ ? 1.0 : 0.0,
-                          last_sliding_};
+                          kappa_};
     putRecord(s, record_);
     s.push_back(static_cast<double>(recent_.size()));
     for (const PrecursorRow& r : recent_)
         for (double v : {r.t, r.f_over_f0, r.sliding, r.ekin, r.stiffness, r.ttest, r.contacts}) s.push_back(v);
-    s.push_back(static_cast<double>(diffs_.size()));
-    s.insert(s.end(), diffs_.begin(), diffs_.end());
+    s.push_back(static_cast<double>(residuals_.size()));
+    s.insert(s.end(), residuals_.begin(), residuals_.end());
     return s;
 }
 
@@ -264,12 +285,12 @@ void PrecursorDetector::restore(const std::vector<double>& s) {
     max_so_far_ = h[0];
     last_t_ = h[1];
     active_ = h[2] != 0;
-    last_sliding_ = v1 ? kNaN : h[3];
+    kappa_ = v1 ? kNaN : h[3];
     record_ = getRecord(s.data() + header, !v1);
     recent_.clear();
     for (const double* q = s.data() + at_rows + 1; q != s.data() + after_rows; q += width)
         recent_.push_back({q[0], q[1], q[2], q[3], q[4], q[5], v1 ? kNaN : q[6]});
-    diffs_.assign(s.begin() + static_cast<std::ptrdiff_t>(expected - diffs), s.end());
+    residuals_.assign(s.begin() + static_cast<std::ptrdiff_t>(expected - diffs), s.end());
 }
 
 std::vector<Precursor> detectPrecursors(const std::vector<PrecursorRow>& rows, const PrecursorParams& params) {

@@ -18,14 +18,22 @@
 //              M_s(q) - M_s now > 0 and M_s(q) - M_s now >= need, where
 //              need = threshold * M_max (paper), max(threshold * M_max, significance * sigma)
 //              (averaged) with sigma the noise below; (every row after q is then lower).
-//   noise      (averaged) sigma = 1.4826 * the median absolute deviation of the differences
-//              of successive cell means over the last `noise_cells` cells: the scatter of a
-//              difference of two cell means, measured on the series itself (about
-//              sqrt(2 M_s / n_eff) for independent flickers); no event before 10 differences.
+//   noise      (averaged) sigma = kappa * sqrt(L), L the median M_s of the window's rows
+//              before this one (the level it would fall from). kappa: 1.4826 * the median
+//              absolute deviation of the residuals (m - L) / sqrt(L) of the last
+//              `noise_cells` rows seen while no event was open (how far M_s strays from its
+//              level by itself, scaled as counting noise so that it follows M_s through the
+//              loading's rise), and of those estimates the smallest since friction took hold
+//              (M_max >= min_sliding * M) over a whole window: the quiet rise before the
+//              maximum of M_s sets it, not the slips after it, which are events. No event
+//              before the first whole window.
 //   start-up   (averaged) no event is confirmed while M_max < min_sliding * M (M, the contacts
 //              of the row; NaN: not checked).
-//   onset      from q back over the rows of strictly rising M_s that lead to it (within the
-//              same rows): the top of the plunge, row r, P = M_s(r).
+//   onset      (paper) from q back over the rows of strictly rising M_s that lead to it
+//              (within the same rows); (averaged) the latest row before this one, not before
+//              q, whose M_s is at least L - sigma (within the noise of the level M_s fell
+//              from: on a noisy plateau the first high that qualifies can lie far before the
+//              plunge). The top of the plunge: row r, P = M_s(r).
 //   confirmed  the first row for which a qualifying row exists: the event starts (reported
 //              then, with t_start = t_r, in the past).
 //   minimum    the lowest M_s from the onset on (the first row reaching it): t_min.
@@ -58,7 +66,7 @@ struct PrecursorParams {
     double window = 1.0;     // [time] how far back the onset is looked for (> 0; infinity: no limit)
     // The averaged rule only (docs/analyses.md, "The precursor rule", for their calibration):
     double cell = 0.01;         // [time] the cells over which M_s is averaged (> 0)
-    double significance = 6;    // the drop must exceed this many sigma (>= 0; 0: no noise floor)
+    double significance = 10;   // the drop must exceed this many sigma (>= 0; 0: no noise floor)
     double noise_cells = 200;   // cells of the trailing window that sigma is measured on (>= 10, whole)
     double min_sliding = 0.01;  // no event while M_max < min_sliding * M, in [0, 1)
 };
@@ -144,7 +152,7 @@ public:
 
 private:
     void include(const PrecursorRow& row);
-    double sigma() const; // the noise of the averaged rule (NaN before 10 differences)
+    double sigma() const; // kappa of the averaged rule (NaN before 10 residuals)
 
     PrecursorParams params_;
     double max_so_far_;               // M_max
@@ -152,8 +160,8 @@ private:
     bool active_ = false;
     Precursor record_;
     std::deque<PrecursorRow> recent_; // rows that may hold the onset (idle only)
-    double last_sliding_;             // the previous row's M_s (NaN before the first)
-    std::deque<double> diffs_;        // the last noise_cells differences (averaged rule)
+    std::deque<double> residuals_;    // the last noise_cells residuals (averaged rule, idle rows)
+    double kappa_;                    // the smallest kappa of a whole window so far (NaN: none yet)
 };
 
 // The detector fed all rows, then finish(): the Ended records and the open one, if any.

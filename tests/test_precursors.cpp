@@ -6,9 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <string>
 
 namespace gs {
@@ -16,6 +18,16 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDt = 0.01; // time between rows
+
+// The paper's rule (the drop logic on the rows as they come): the tests of this first part.
+PrecursorParams paper(double threshold = 0.10, double recovery = 0.5, double window = 1.0) {
+    PrecursorParams p;
+    p.rule = PrecursorRule::Paper;
+    p.threshold = threshold;
+    p.recovery = recovery;
+    p.window = window;
+    return p;
+}
 
 // A planted drop: M_s falls by depth * (largest clean M_s so far) over 3 rows, stays at the
 // bottom for 2 rows, then recovers linearly to the baseline over `recover` rows (never when
@@ -102,7 +114,7 @@ TEST(Precursor, PlantedDropsAboveTheThresholdAreFoundAndThoseBelowAreNot) {
                                        {44.0, 0.20, 40}};
     for (unsigned long long seed = 1; seed <= 10; ++seed) {
         SCOPED_TRACE(seed);
-        const auto events = detectPrecursors(series(planted, 50, seed));
+        const auto events = detectPrecursors(series(planted, 50, seed), paper());
         ASSERT_EQ(events.size(), 4u);
         expectPlanted(events[0], planted[0]);
         expectPlanted(events[1], planted[2]);
@@ -112,7 +124,7 @@ TEST(Precursor, PlantedDropsAboveTheThresholdAreFoundAndThoseBelowAreNot) {
 }
 
 TEST(Precursor, NoiseAndSlowChangesAloneGiveNoEvent) {
-    for (unsigned long long seed = 1; seed <= 10; ++seed) EXPECT_TRUE(detectPrecursors(series({}, 50, seed)).empty());
+    for (unsigned long long seed = 1; seed <= 10; ++seed) EXPECT_TRUE(detectPrecursors(series({}, 50, seed), paper()).empty());
 }
 
 TEST(Precursor, TwoDropsCloseTogetherAreTwoEvents) {
@@ -120,7 +132,7 @@ TEST(Precursor, TwoDropsCloseTogetherAreTwoEvents) {
     const std::vector<Drop> planted = {{30.0, 0.15}, {30.4, 0.15}};
     for (unsigned long long seed = 1; seed <= 10; ++seed) {
         SCOPED_TRACE(seed);
-        const auto events = detectPrecursors(series(planted, 35, seed));
+        const auto events = detectPrecursors(series(planted, 35, seed), paper());
         ASSERT_EQ(events.size(), 2u);
         expectPlanted(events[0], planted[0]);
         expectPlanted(events[1], planted[1]);
@@ -131,7 +143,7 @@ TEST(Precursor, TwoDropsCloseTogetherAreTwoEvents) {
 TEST(Precursor, ADropRightAtTheStart) {
     // The series begins at the peak: the onset is the first row.
     const std::vector<Drop> planted = {{10.0, 0.2}};
-    const auto events = detectPrecursors(series(planted, 12, 3, 10.0));
+    const auto events = detectPrecursors(series(planted, 12, 3, 10.0), paper());
     ASSERT_EQ(events.size(), 1u);
     expectPlanted(events[0], planted[0]);
     EXPECT_EQ(events[0].t_start, 10.0);
@@ -140,7 +152,7 @@ TEST(Precursor, ADropRightAtTheStart) {
 TEST(Precursor, AnEventOpenAtTheEndIsReportedIncomplete) {
     const std::vector<Drop> planted = {{10.0, 0.2, 0}};
     const auto rows = series(planted, 11, 4, 5.0);
-    const auto events = detectPrecursors(rows);
+    const auto events = detectPrecursors(rows, paper());
     ASSERT_EQ(events.size(), 1u);
     expectPlanted(events[0], planted[0]);
     EXPECT_EQ(events[0].t_end, rows.back().t);
@@ -149,7 +161,7 @@ TEST(Precursor, AnEventOpenAtTheEndIsReportedIncomplete) {
 TEST(Precursor, OnlineReportsTheStartWhenTheDropIsConfirmedAndTheEndOnce) {
     const std::vector<Drop> planted = {{20.0, 0.3}};
     const auto rows = series(planted, 22, 5, 15.0);
-    PrecursorDetector d;
+    PrecursorDetector d(paper());
     int started = 0, ended = 0;
     double t_started = 0;
     for (const auto& r : rows) {
@@ -184,7 +196,7 @@ TEST(Precursor, HandMadeSeriesGivesTheExactRecords) {
     const double m[] = {50, 100, 95, 89, 85, 90, 93, 96, 80};
     std::vector<PrecursorRow> rows;
     for (int k = 0; k < 9; ++k) rows.push_back({double(k), 1.0 + k, m[k], k == 3 ? 2.0 : 1.0, kNaN, k == 5 ? 7.0 : kNaN});
-    const auto events = detectPrecursors(rows, {0.10, 0.5, 10.0});
+    const auto events = detectPrecursors(rows, paper(0.10, 0.5, 10.0));
     ASSERT_EQ(events.size(), 2u);
     const Precursor& a = events[0];
     EXPECT_EQ(a.t_start, 1);
@@ -210,7 +222,7 @@ TEST(Precursor, HandMadeSeriesGivesTheExactRecords) {
     EXPECT_FALSE(b.complete);
     // With the default window of 1 (one row back here) no fall within one row reaches 10
     // until 96 -> 80: the slow fall 100 -> 85 over three rows is no precursor.
-    const auto windowed = detectPrecursors(rows);
+    const auto windowed = detectPrecursors(rows, paper());
     ASSERT_EQ(windowed.size(), 1u);
     EXPECT_EQ(windowed[0].t_start, 7);
 }
@@ -218,19 +230,19 @@ TEST(Precursor, HandMadeSeriesGivesTheExactRecords) {
 TEST(Precursor, SaveAndRestoreMidSeriesContinueIdentically) {
     const std::vector<Drop> planted = {{8.0, 0.125}, {20.0, 0.30}, {30.0, 0.15}, {30.4, 0.15}, {44.0, 0.20, 0}};
     const auto rows = series(planted, 46, 11);
-    const auto straight = detectPrecursors(rows);
+    const auto straight = detectPrecursors(rows, paper());
     ASSERT_EQ(straight.size(), 5u);
     // Cuts near and inside every event, and a few elsewhere.
     std::vector<std::size_t> cuts = {0, 1, 500, 2500, rows.size() - 1, rows.size()};
     for (const Drop& d : planted)
         for (int k = -20; k <= 40; k += 3) cuts.push_back(static_cast<std::size_t>(std::lround(d.t / kDt) + k));
     for (std::size_t cut : cuts) {
-        PrecursorDetector a;
+        PrecursorDetector a(paper());
         std::vector<Precursor> events;
         for (std::size_t k = 0; k < cut; ++k)
             if (auto e = a.feed(rows[k]); e.kind == PrecursorEvent::Kind::Ended) events.push_back(e.record);
         const std::vector<double> state = a.save();
-        PrecursorDetector b; // a fresh detector, as after a resume
+        PrecursorDetector b(paper()); // a fresh detector, as after a resume
         b.restore(state);
         EXPECT_EQ(b.save().size(), state.size());
         for (std::size_t k = cut; k < rows.size(); ++k)
@@ -242,18 +254,18 @@ TEST(Precursor, SaveAndRestoreMidSeriesContinueIdentically) {
 }
 
 TEST(Precursor, BadParametersAndStatesAreRejected) {
-    EXPECT_THROW(PrecursorDetector({0.0, 0.5, 1.0}), std::invalid_argument);
-    EXPECT_THROW(PrecursorDetector({0.1, 1.5, 1.0}), std::invalid_argument);
-    EXPECT_THROW(PrecursorDetector({0.1, 0.5, 0.0}), std::invalid_argument);
-    EXPECT_NO_THROW(PrecursorDetector({0.1, 0.5, std::numeric_limits<double>::infinity()}));
-    PrecursorDetector a;
+    EXPECT_THROW(PrecursorDetector(paper(0.0, 0.5, 1.0)), std::invalid_argument);
+    EXPECT_THROW(PrecursorDetector(paper(0.1, 1.5, 1.0)), std::invalid_argument);
+    EXPECT_THROW(PrecursorDetector(paper(0.1, 0.5, 0.0)), std::invalid_argument);
+    EXPECT_NO_THROW(PrecursorDetector(paper(0.1, 0.5, std::numeric_limits<double>::infinity())));
+    PrecursorDetector a(paper());
     a.feed({0, 1, 10, 0, 0, 0});
     auto s = a.save();
-    PrecursorDetector other({0.2, 0.5, 1.0});
+    PrecursorDetector other(paper(0.2, 0.5, 1.0));
     EXPECT_THROW(other.restore(s), std::invalid_argument);
     s.pop_back();
-    EXPECT_THROW(PrecursorDetector().restore(s), std::invalid_argument);
-    EXPECT_THROW(PrecursorDetector().restore({}), std::invalid_argument);
+    EXPECT_THROW(PrecursorDetector(paper()).restore(s), std::invalid_argument);
+    EXPECT_THROW(PrecursorDetector(paper()).restore({}), std::invalid_argument);
 }
 
 
@@ -286,7 +298,7 @@ Sample sampleOf(const PrecursorRow& r, bool regular = true) {
 TEST(PrecursorWatch, ItsEventsAreDetectPrecursorsOverTheRowsItWasFed) {
     const std::vector<Drop> planted = {{8.0, 0.125}, {20.0, 0.30}, {30.0, 0.15}, {30.4, 0.15}, {44.0, 0.20, 0}};
     const auto rows = series(planted, 46, 11);
-    PrecursorWatch watch(PrecursorParams{});
+    PrecursorWatch watch(paper());
     Heard a, b;
     watch.subscribe(a);
     watch.subscribe(b);
@@ -302,7 +314,7 @@ TEST(PrecursorWatch, ItsEventsAreDetectPrecursorsOverTheRowsItWasFed) {
         if (!failed) fed.push_back(r);
     }
     watch.close(); // nothing open any more
-    const auto want = detectPrecursors(fed);
+    const auto want = detectPrecursors(fed, paper());
     ASSERT_EQ(want.size(), 5u);
     ASSERT_EQ(a.ended.size(), want.size());
     for (std::size_t k = 0; k < want.size(); ++k) expectSame(a.ended[k], want[k]);
@@ -315,13 +327,13 @@ TEST(PrecursorWatch, ItsEventsAreDetectPrecursorsOverTheRowsItWasFed) {
     for (std::size_t k = 0; k < a.ended.size(); ++k) expectSame(b.ended[k], a.ended[k]);
 
     // Without failure, close() ends the open one (as detectPrecursors' finish()).
-    PrecursorWatch w2(PrecursorParams{});
+    PrecursorWatch w2(paper());
     Heard c;
     w2.subscribe(c);
     for (const PrecursorRow& r : rows) w2.observe(sampleOf(r), Phase::Loading, false);
     ASSERT_TRUE(w2.active());
     w2.close();
-    const auto all = detectPrecursors(rows);
+    const auto all = detectPrecursors(rows, paper());
     ASSERT_EQ(c.ended.size(), all.size());
     for (std::size_t k = 0; k < all.size(); ++k) expectSame(c.ended[k], all[k]);
     EXPECT_EQ(c.how.back(), PrecursorClose::End);
@@ -331,17 +343,207 @@ TEST(PrecursorWatch, ItsEventsAreDetectPrecursorsOverTheRowsItWasFed) {
 // refuse the same values, with an error that names the key.
 TEST(PrecursorWatch, ParametersAreCheckedInOnePlace) {
     try {
-        PrecursorWatch w(PrecursorParams{1.0, 0.5, 1.0});
+        PrecursorWatch w(paper(1.0, 0.5, 1.0));
         FAIL() << "threshold = 1 accepted";
     } catch (const ModelError& e) {
         EXPECT_EQ(e.section(), "events");
         EXPECT_EQ(e.key(), "threshold");
         EXPECT_NE(std::string(e.what()).find("in (0, 1)"), std::string::npos) << e.what();
     }
-    EXPECT_THROW(PrecursorDetector({1.0, 0.5, 1.0}), ModelError);
-    EXPECT_THROW(PrecursorDetector({0.5, 0.5, kNaN}), ModelError);
+    EXPECT_THROW(PrecursorDetector(paper(1.0, 0.5, 1.0)), ModelError);
+    EXPECT_THROW(PrecursorDetector(paper(0.5, 0.5, kNaN)), ModelError);
     EXPECT_EQ(allowedValue("events", "recovery", 1.0), "");
     EXPECT_NE(allowedValue("events", "recovery", 0.0), "");
+}
+
+// ---------------------------------------------------------------------------
+// The averaged rule: cells of fixed time, a noise floor, no start-up events.
+// ---------------------------------------------------------------------------
+
+constexpr double kCell = 0.01;
+
+// A loading-like M_s: rising from 0 to 400 over t in [0, 10], then a plateau; M = 2000
+// contacts. Planted drops (depth as a fraction of 400) fall over 0.03, hold 0.02, recover
+// over 0.2. Each sample is a Poisson draw around that mean: independent counting noise of
+// amplitude sqrt(M_s) per sample, the noise the cells average.
+struct Planted {
+    double t, depth;
+};
+
+double meanSliding(double t, const std::vector<Planted>& drops) {
+    double m = 400 * std::min(1.0, t / 10);
+    for (const Planted& d : drops) {
+        const double u = t - d.t;
+        double f = 0;
+        if (u >= 0 && u < 0.03) f = u / 0.03;
+        else if (u >= 0.03 && u < 0.05) f = 1;
+        else if (u >= 0.05 && u < 0.25) f = 1 - (u - 0.05) / 0.2; // recovered at u = 0.25
+        m -= f * d.depth * 400;
+    }
+    return std::max(m, 0.0);
+}
+
+// Samples every `every` (the cadence), t in (0, t_end].
+std::vector<PrecursorRow> poissonSamples(const std::vector<Planted>& drops, double every, double t_end,
+                                         unsigned long long seed) {
+    std::mt19937_64 rng(seed);
+    std::vector<PrecursorRow> rows;
+    const auto n = static_cast<long>(std::lround(t_end / every));
+    for (long k = 1; k <= n; ++k) {
+        const double t = static_cast<double>(k) * every;
+        const double mean = meanSliding(t, drops);
+        const double ms = mean > 0 ? static_cast<double>(std::poisson_distribution<long>(mean)(rng)) : 0.0;
+        rows.push_back({t, 1 + 0.02 * t, ms, 1e-9, kNaN, kNaN, 2000});
+    }
+    return rows;
+}
+
+std::vector<Precursor> averagedEvents(const std::vector<PrecursorRow>& samples, PrecursorParams p = {}) {
+    return detectPrecursors(cellsOfRows(samples, p.cell), p);
+}
+
+TEST(PrecursorAveraged, CellsAreTheMeansOfTheirSamplesOnTheFixedGrid) {
+    // Samples at 0.004: cells [0, 0.01) hold t = 0.004, 0.008; [0.01, 0.02) 0.012, 0.016; ...
+    std::vector<PrecursorRow> rows;
+    for (int k = 1; k <= 10; ++k) rows.push_back({0.004 * k, 1.0 + k, static_cast<double>(k), 10.0 * k, kNaN, kNaN, 100.0 + k});
+    const auto cells = cellsOfRows(rows, kCell);
+    ASSERT_EQ(cells.size(), 4u); // the cell of t = 0.04 is still open
+    EXPECT_DOUBLE_EQ(cells[0].t, 0.005);
+    EXPECT_DOUBLE_EQ(cells[0].sliding, 1.5);  // samples 1, 2
+    EXPECT_DOUBLE_EQ(cells[1].sliding, 3.5);  // 3 (0.012), 4 (0.016)
+    EXPECT_DOUBLE_EQ(cells[2].sliding, 6.0);  // 5 (0.020), 6 (0.024), 7 (0.028)
+    EXPECT_DOUBLE_EQ(cells[3].sliding, 8.5);  // 8 (0.032), 9 (0.036)
+    EXPECT_DOUBLE_EQ(cells[0].f_over_f0, 4.0); // the state of the first sample after the cell
+    EXPECT_DOUBLE_EQ(cells[3].contacts, 110.0);
+}
+
+TEST(PrecursorAveraged, PlantedDropsAreFoundAndNoiseAloneFiresNoneAtThreeCadences) {
+    const std::vector<Planted> planted = {{12.0, 0.30}, {15.0, 0.40}, {18.5, 0.25}};
+    for (unsigned long long seed = 1; seed <= 4; ++seed) {
+        SCOPED_TRACE(seed);
+        std::vector<std::vector<Precursor>> lists;
+        for (double every : {kCell / 10, kCell / 25, kCell / 100}) {
+            SCOPED_TRACE(every);
+            for (const auto& e : averagedEvents(poissonSamples({}, every, 20, seed)))
+                ADD_FAILURE() << "noise alone fired: t_start " << e.t_start << ", M_s " << e.sliding_before << " -> "
+                              << e.sliding_min << ", need " << e.need << ", sigma " << e.noise;
+            const auto events = averagedEvents(poissonSamples(planted, every, 20, seed + 100));
+            ASSERT_EQ(events.size(), planted.size());
+            for (std::size_t k = 0; k < planted.size(); ++k) {
+                EXPECT_GE(events[k].t_start, planted[k].t - 5 * kCell);
+                EXPECT_LE(events[k].t_start, planted[k].t + 2 * kCell);
+                EXPECT_NEAR(events[k].t_min, planted[k].t + 0.04, 0.045); // the bottom, or noise on the first cells of the recovery
+                EXPECT_GT(events[k].need, 0.10 * 400 - 1e-9);
+                EXPECT_GT(events[k].noise, 0);
+            }
+            lists.push_back(events);
+        }
+        // The same list at every cadence, the times within four cells (the onset on a fall of
+        // three, the minimum on a bottom two cells long, the end on a slow recovery): each
+        // cadence draws noise of its own here, where a run's cells do not depend on the
+        // cadence at all (the run-file tests).
+        for (const auto& l : lists)
+            for (std::size_t k = 0; k < planted.size(); ++k) {
+                EXPECT_LE(std::fabs(l[k].t_start - lists[0][k].t_start), 4 * kCell + 1e-9);
+                EXPECT_LE(std::fabs(l[k].t_min - lists[0][k].t_min), 4 * kCell + 1e-9);
+                EXPECT_LE(std::fabs(l[k].t_end - lists[0][k].t_end), 4 * kCell + 1e-9);
+            }
+    }
+}
+
+TEST(PrecursorAveraged, ThePaperRuleCountsTheSameNoiseAndItsCountDependsOnTheCadence) {
+    // What the averaged rule is for: on instantaneous rows the paper's 10 % of 400 is 2 sigma
+    // of the counting noise, and denser rows find more of its excursions.
+    const auto every_cell = detectPrecursors(poissonSamples({}, kCell, 20, 7), paper());
+    const auto dense = detectPrecursors(poissonSamples({}, kCell / 10, 20, 7), paper());
+    EXPECT_GT(every_cell.size(), 0u);
+    EXPECT_GT(dense.size(), every_cell.size());
+}
+
+TEST(PrecursorAveraged, TheFloorFollowsTheMeasuredNoise) {
+    // The same drop, 15 % of the maximum: found over quiet cells, not over cells twenty times
+    // as noisy (10 sigma = 200 there, beyond the drop of 60 plus the noise on its two ends).
+    auto cells = [](double amplitude) {
+        std::mt19937_64 rng(3);
+        std::normal_distribution<double> noise(0, amplitude);
+        std::vector<PrecursorRow> out;
+        for (int k = 0; k < 2000; ++k) {
+            const double t = (k + 0.5) * kCell;
+            out.push_back({t, 1.0, meanSliding(10 + t, {{14.0, 0.15}}) + noise(rng), kNaN, kNaN, kNaN, 2000});
+        }
+        return out;
+    };
+    const auto quiet = detectPrecursors(cells(1.0), PrecursorParams{});
+    ASSERT_EQ(quiet.size(), 1u);
+    EXPECT_NEAR(quiet[0].noise, 1.0, 0.15); // the noise's own amplitude
+    EXPECT_DOUBLE_EQ(quiet[0].need, 0.10 * quiet[0].sliding_max_before);
+    EXPECT_TRUE(detectPrecursors(cells(20.0), PrecursorParams{}).empty());
+}
+
+TEST(PrecursorAveraged, NoEventBeforeFrictionHasTakenHold) {
+    // A plunge of half of M_s while it is a handful of contacts (6 of M = 2000): the start-up.
+    std::vector<PrecursorRow> cells;
+    for (int k = 0; k < 400; ++k) {
+        const double t = (k + 0.5) * kCell;
+        double m = k < 300 ? 6 : 3;
+        if (k % 2) m += 0.2; // a little noise so that sigma is known
+        cells.push_back({t, 1.0, m, kNaN, kNaN, kNaN, 2000});
+    }
+    EXPECT_TRUE(detectPrecursors(cells, PrecursorParams{}).empty());
+    PrecursorParams off;
+    off.min_sliding = 0;
+    EXPECT_EQ(detectPrecursors(cells, off).size(), 1u);
+}
+
+TEST(PrecursorAveraged, SaveAndRestoreContinueIdenticallyAndOldStatesSayWhy) {
+    const auto cells = cellsOfRows(poissonSamples({{12.0, 0.25}, {15.0, 0.35}}, kCell / 10, 20, 5), kCell);
+    const PrecursorParams p;
+    const auto straight = detectPrecursors(cells, p);
+    ASSERT_EQ(straight.size(), 2u);
+    for (std::size_t cut : {std::size_t{5}, std::size_t{1199}, std::size_t{1201}, std::size_t{1203}, std::size_t{1510}}) {
+        PrecursorDetector a(p);
+        std::vector<Precursor> events;
+        for (std::size_t k = 0; k < cut; ++k)
+            if (auto e = a.feed(cells[k]); e.kind == PrecursorEvent::Kind::Ended) events.push_back(e.record);
+        PrecursorDetector b(p);
+        b.restore(a.save());
+        for (std::size_t k = cut; k < cells.size(); ++k)
+            if (auto e = b.feed(cells[k]); e.kind == PrecursorEvent::Kind::Ended) events.push_back(e.record);
+        if (auto e = b.finish()) events.push_back(*e);
+        ASSERT_EQ(events.size(), straight.size()) << "cut " << cut;
+        for (std::size_t k = 0; k < events.size(); ++k) {
+            expectSame(events[k], straight[k]);
+            EXPECT_TRUE(same(events[k].noise, straight[k].noise));
+        }
+    }
+    // A version-1 state (the paper rule, before the averaged one): a paper detector takes it,
+    // an averaged one says that it was the paper rule.
+    const std::vector<double> v1 = {1, 0.1, 0.5, 1.0, 50, 3.0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    PrecursorDetector old(paper());
+    EXPECT_NO_THROW(old.restore(v1));
+    try {
+        PrecursorDetector(p).restore(v1);
+        FAIL() << "a paper-rule state restored into the averaged rule";
+    } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find("rule paper"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("before events.rule existed"), std::string::npos) << e.what();
+    }
+}
+
+TEST(PrecursorAveraged, ParametersAreCheckedInOnePlace) {
+    PrecursorParams p;
+    p.cell = 0;
+    EXPECT_THROW(PrecursorDetector{p}, ModelError);
+    p = {};
+    p.noise_cells = 9;
+    EXPECT_THROW(PrecursorDetector{p}, ModelError);
+    p = {};
+    p.min_sliding = 1;
+    EXPECT_THROW(PrecursorDetector{p}, ModelError);
+    p = {};
+    p.significance = -1;
+    EXPECT_THROW(PrecursorDetector{p}, ModelError);
+    EXPECT_NE(allowedValue("events", "cell", std::numeric_limits<double>::infinity()), "");
 }
 
 } // namespace

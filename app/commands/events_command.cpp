@@ -55,7 +55,9 @@ std::string aboutFile(const std::string& file, const std::string& msg) {
 // What the rebuild reads from the file.
 struct Rebuild {
     PrecursorParams params;
-    std::vector<PrecursorRow> rows;
+    std::vector<PrecursorRow> rows;  // the regular loading rows before failure
+    std::vector<PrecursorRow> cells; // the averaged rule's input
+    bool cells_recorded = false;     // from /events/cells (else made of the rows)
     std::optional<std::vector<Precursor>> online;
     bool failure = false;
     std::string last_stop; // "" while running or after a kill
@@ -73,6 +75,7 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
     Rebuild r;
     const RunFileReader f(path);
     const SceneParams scene = parseStoredScene(f.sceneText(), path + ":/scene", overrides);
+    const SceneParams stored = parseStoredScene(f.sceneText(), path + ":/scene", {});
     if (scene.type != SceneType::Biaxial)
         throw h5::H5Error("a free scene has no loading: precursors are events of the loading of biaxial scenes");
     r.params = scene.events;
@@ -84,11 +87,12 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
     auto fo = column(f, c::kFOverF0, false, ""), ekin = column(f, c::kEkin, false, "");
     auto stiff = column(f, c::kStiffness, false, ""), tt = column(f, c::kTtest, false, "");
     auto dense = column(f, c::kDense, false, "");
+    auto contacts = column(f, c::kContacts, false, "");
     if (fo.empty()) r.notes.push_back("/series/f_over_f0 is not recorded: f/f0 of the events is n/a");
     if (ekin.empty()) r.notes.push_back("/series/ekin is not recorded: ekin_peak is n/a (the online detector had it)");
     // A running grainscope may have flushed one column a row ahead of another.
     std::size_t n = std::min({t.size(), phase.size(), ms.size()});
-    for (const auto* v : {&fo, &ekin, &stiff, &tt, &dense})
+    for (const auto* v : {&fo, &ekin, &stiff, &tt, &dense, &contacts})
         if (!v->empty()) n = std::min(n, v->size());
     auto at = [&](const std::vector<double>& v, std::size_t k) { return v.empty() ? kNaN : v[k]; };
 
@@ -101,7 +105,27 @@ Rebuild readRebuild(const std::string& path, const std::vector<Override>& overri
     for (std::size_t k = 0; k < n; ++k) {
         if (phase[k] != 2 || (!dense.empty() && dense[k] != 0)) continue;
         if (std::isfinite(t_fail) && !(t[k] < t_fail)) continue;
-        r.rows.push_back({t[k], at(fo, k), ms[k], at(ekin, k), at(stiff, k), at(tt, k)});
+        r.rows.push_back({t[k], at(fo, k), ms[k], at(ekin, k), at(stiff, k), at(tt, k), at(contacts, k)});
+    }
+    if (r.params.rule == PrecursorRule::Averaged) {
+        // The cells the run recorded, when they are cells of this width (every step counted);
+        // else cells made of the regular rows (each row one sample: a file recorded before
+        // /events/cells, by the paper rule, or a rebuild with another events.cell).
+        auto recorded = f.cells();
+        const bool same = recorded && stored.events.rule == PrecursorRule::Averaged &&
+                          std::memcmp(&stored.events.cell, &r.params.cell, sizeof(double)) == 0;
+        if (same) {
+            for (const PrecursorRow& c : *recorded)
+                if (!std::isfinite(t_fail) || c.t < t_fail) r.cells.push_back(c);
+            r.cells_recorded = true;
+        } else {
+            r.cells = cellsOfRows(r.rows, r.params.cell);
+            r.notes.push_back(fmt::format(
+                "{}: the cells of {:g} are made of the regular rows (the mean of the rows in each cell, not of every "
+                "step; docs/analyses.md)",
+                recorded ? "/events/cells holds cells of another width or rule" : "the file has no /events/cells",
+                r.params.cell));
+        }
     }
     r.online = f.precursors();
     r.last_stop = f.rootString(layout::kLastStop).value_or("");
@@ -134,11 +158,12 @@ std::string precursorListJson(const std::vector<Precursor>& events, bool failure
         o += fmt::format(
             "{}\n{}  {{\"k\": {}, \"t_start\": {}, \"t_min\": {}, \"t_end\": {}, \"f_over_f0\": {}, "
             "\"sliding_before\": {}, \"sliding_min\": {}, \"sliding_max_before\": {}, \"drop_fraction\": {}, "
-            "\"ekin_peak\": {}, \"t_ekin_peak\": {}, \"stiffness_min\": {}, \"ttest_max\": {}, \"complete\": {}, "
-            "\"into_failure\": {}}}",
+            "\"ekin_peak\": {}, \"t_ekin_peak\": {}, \"stiffness_min\": {}, \"ttest_max\": {}, \"noise\": {}, "
+            "\"need\": {}, \"complete\": {}, \"into_failure\": {}}}",
             k ? "," : "", indent, k, jsonNum(p.t_start), jsonNum(p.t_min), jsonNum(p.t_end), jsonNum(p.f_over_f0),
             jsonNum(p.sliding_before), jsonNum(p.sliding_min), jsonNum(p.sliding_max_before), jsonNum(p.drop_fraction),
             jsonNum(p.ekin_peak), jsonNum(p.t_ekin_peak), jsonNum(p.stiffness_min), jsonNum(p.ttest_max),
+            jsonNum(p.noise), jsonNum(p.need),
             p.complete ? "true" : "false", !p.complete && failure_reached ? "true" : "false");
     }
     return o + "\n" + indent + "]";
@@ -151,9 +176,12 @@ int eventsCommand(const EventsOptions& o) {
         std::vector<Override> overrides;
         for (const std::string& s : o.sets) {
             Override ov = parseOverride(s);
-            if (ov.section != "events" || (ov.key != "threshold" && ov.key != "recovery" && ov.key != "window"))
+            static const std::vector<std::string> keys{"rule",         "threshold",   "recovery",   "window", "cell",
+                                                       "significance", "noise_cells", "min_sliding"};
+            if (ov.section != "events" || std::find(keys.begin(), keys.end(), ov.key) == keys.end())
                 throw SceneError(fmt::format("--set {}: events rebuilds the table with other [events] parameters only "
-                                             "(events.threshold, events.recovery, events.window)",
+                                             "(events.rule, events.threshold, events.recovery, events.window, "
+                                             "events.cell, events.significance, events.noise_cells, events.min_sliding)",
                                              s));
             overrides.push_back(std::move(ov));
         }
@@ -170,7 +198,8 @@ int eventsCommand(const EventsOptions& o) {
                 "the run has not reached its end (last stop: {}): resume would continue the online table; finish it "
                 "with grainscope resume {}, or look without writing (--dry-run)",
                 r.last_stop.empty() ? "none: running, or killed" : r.last_stop, path));
-        const std::vector<Precursor> events = detectPrecursors(r.rows, r.params);
+        const bool averaged = r.params.rule == PrecursorRule::Averaged;
+        const std::vector<Precursor> events = detectPrecursors(averaged ? r.cells : r.rows, r.params);
 
         // The comparison, row by row and bit for bit (NaN equals NaN).
         std::vector<std::string> diffs;
@@ -203,9 +232,15 @@ int eventsCommand(const EventsOptions& o) {
         std::ostringstream out;
         const std::string online_n = r.online ? std::to_string(r.online->size()) : "null";
         if (o.json) {
-            out << "{\n  \"file\": " << jsonString(path) << ",\n  \"threshold\": " << jsonNum(r.params.threshold)
-                << ",\n  \"recovery\": " << jsonNum(r.params.recovery) << ",\n  \"window\": " << jsonNum(r.params.window)
-                << ",\n  \"rows\": " << r.rows.size() << ",\n  \"events\": " << events.size()
+            out << "{\n  \"file\": " << jsonString(path) << ",\n  \"rule\": \"" << (averaged ? "averaged" : "paper")
+                << "\",\n  \"threshold\": " << jsonNum(r.params.threshold)
+                << ",\n  \"recovery\": " << jsonNum(r.params.recovery) << ",\n  \"window\": " << jsonNum(r.params.window);
+            if (averaged)
+                out << ",\n  \"cell\": " << jsonNum(r.params.cell) << ",\n  \"significance\": "
+                    << jsonNum(r.params.significance) << ",\n  \"noise_cells\": " << jsonNum(r.params.noise_cells)
+                    << ",\n  \"min_sliding\": " << jsonNum(r.params.min_sliding) << ",\n  \"cells\": " << r.cells.size()
+                    << ",\n  \"cells_recorded\": " << (r.cells_recorded ? "true" : "false");
+            out << ",\n  \"rows\": " << r.rows.size() << ",\n  \"events\": " << events.size()
                 << ",\n  \"precursors\": " << precursorListJson(events, r.failure, "  ")
                 << ",\n  \"online_events\": " << online_n << ",\n  \"identical\": " << (identical ? "true" : "false")
                 << ",\n  \"differences\": [";
@@ -214,11 +249,20 @@ int eventsCommand(const EventsOptions& o) {
             for (std::size_t k = 0; k < r.notes.size(); ++k) out << (k ? ", " : "") << jsonString(r.notes[k]);
             out << "],\n  \"written\": " << (written ? "true" : "false") << "\n}\n";
         } else {
-            out << fmt::format("{}: {} precursor{} from {} regular loading rows{} (threshold = {:g}, recovery = {:g}, "
-                               "window = {:g})\n",
-                               path, events.size(), events.size() == 1 ? "" : "s", r.rows.size(),
-                               r.failure ? " before failure" : "", r.params.threshold, r.params.recovery,
-                               r.params.window);
+            if (averaged)
+                out << fmt::format("{}: {} precursor{} from {} cells of {:g}{}{} (rule averaged: threshold = {:g}, "
+                                   "significance = {:g} sigma over {:g} cells, min_sliding = {:g}, recovery = {:g}, "
+                                   "window = {:g})\n",
+                                   path, events.size(), events.size() == 1 ? "" : "s", r.cells.size(), r.params.cell,
+                                   r.cells_recorded ? "" : " made of the regular rows", r.failure ? " before failure" : "",
+                                   r.params.threshold, r.params.significance, r.params.noise_cells, r.params.min_sliding,
+                                   r.params.recovery, r.params.window);
+            else
+                out << fmt::format("{}: {} precursor{} from {} regular loading rows{} (rule paper: threshold = {:g}, "
+                                   "recovery = {:g}, window = {:g})\n",
+                                   path, events.size(), events.size() == 1 ? "" : "s", r.rows.size(),
+                                   r.failure ? " before failure" : "", r.params.threshold, r.params.recovery,
+                                   r.params.window);
             for (const std::string& n : r.notes) out << "  note: " << n << "\n";
             if (!events.empty()) out << precursorListText(events, r.failure, "  ");
             if (!r.online)

@@ -357,9 +357,16 @@ void Session::rebuildLog(double t) {
     std::unique_ptr<PrecursorWatch> replay = makePrecursorWatch(scene_);
     if (replay) replay->subscribe(*this);
     const std::vector<Sample> all = recordedRows();
+    // The averaged rule's cells, each replayed before the first row at or after its end (the
+    // step that closed it came no later than that row).
+    const std::vector<PrecursorRow> cells = replay && replay->averaged() ? f.cells().value_or(std::vector<PrecursorRow>{})
+                                                                        : std::vector<PrecursorRow>{};
+    const double half = replay ? replay->params().cell / 2 : 0;
+    std::size_t next_cell = 0;
     for (const Sample& s : all) {
         if (!s.regular || s.t > t + 1e-12) continue;
         const Phase phase = static_cast<Phase>(static_cast<int>(s.phase));
+        while (next_cell < cells.size() && cells[next_cell].t + half <= s.t + 1e-12) replay->observeCell(cells[next_cell++]);
         if (replay) replay->observe(s, phase, s.t >= t_failure);
         onRegularRow(s, phase, replay.get());
     }

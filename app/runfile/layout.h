@@ -42,6 +42,7 @@ inline constexpr const char* kStep = "step";
 inline constexpr const char* kDense = "dense";
 inline constexpr const char* kPhase = "phase";
 inline constexpr const char* kSliding = "sliding";
+inline constexpr const char* kContacts = "contacts";
 inline constexpr const char* kFOverF0 = "f_over_f0";
 inline constexpr const char* kEkin = "ekin";
 inline constexpr const char* kStiffness = "stiffness";
@@ -106,6 +107,11 @@ inline constexpr const char* kRebuiltOffline = "rebuilt_offline";
 inline constexpr const char* kThreshold = "threshold";
 inline constexpr const char* kRecovery = "recovery";
 inline constexpr const char* kWindow = "window";
+inline constexpr const char* kRule = "rule";
+inline constexpr const char* kCell = "cell";
+inline constexpr const char* kSignificance = "significance";
+inline constexpr const char* kNoiseCells = "noise_cells";
+inline constexpr const char* kMinSliding = "min_sliding";
 // The columns of /events/precursors: precursorColumns() (recorder.h), from one table.
 // Its column names, in column order (`complete`, a bool, last).
 namespace precursor {

@@ -36,6 +36,13 @@ void writePrecursorTable(const std::string& path, const std::vector<Precursor>& 
     h5::setAttr(g, e::kThreshold, p.threshold);
     h5::setAttr(g, e::kRecovery, p.recovery);
     h5::setAttr(g, e::kWindow, p.window);
+    h5::setAttr(g, e::kRule, std::string(p.rule == PrecursorRule::Paper ? "paper" : "averaged"));
+    if (p.rule == PrecursorRule::Averaged) {
+        h5::setAttr(g, e::kCell, p.cell);
+        h5::setAttr(g, e::kSignificance, p.significance);
+        h5::setAttr(g, e::kNoiseCells, p.noise_cells);
+        h5::setAttr(g, e::kMinSliding, p.min_sliding);
+    }
     h5::flush(f);
 }
 

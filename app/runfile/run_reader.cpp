@@ -194,6 +194,27 @@ std::optional<Table> RunFileReader::eventTable(const std::string& name) const {
 
 std::optional<std::vector<Precursor>> RunFileReader::precursors() const { return readPrecursorTable(file_); }
 
+std::optional<std::vector<PrecursorRow>> RunFileReader::cells() const {
+    const auto table = eventTable(layout::event::kCells);
+    if (!table) return std::nullopt;
+    const std::string full = layout::join(layout::kEvents, layout::event::kCells);
+    std::vector<const std::vector<double>*> cols;
+    for (const std::string& name : cellColumns()) {
+        const std::vector<double>* c = table->find(name);
+        if (!c) throw h5::H5Error(fmt::format("/{} has no column {}: the table is damaged", full, name));
+        cols.push_back(c);
+    }
+    std::vector<PrecursorRow> out;
+    std::size_t rows = std::numeric_limits<std::size_t>::max();
+    for (const auto* c : cols) rows = std::min(rows, c->size()); // a writer may be a row ahead in one column
+    for (std::size_t k = 0; k < rows; ++k) {
+        std::vector<double> v;
+        for (const auto* c : cols) v.push_back((*c)[k]);
+        out.push_back(cellFromRow(v));
+    }
+    return out;
+}
+
 std::optional<std::vector<Precursor>> readPrecursorTable(hid_t file) {
     const std::string full = layout::join(layout::kEvents, layout::event::kPrecursors);
     if (!h5::exists(file, full)) return std::nullopt;

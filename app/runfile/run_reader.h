@@ -103,6 +103,9 @@ public:
     // /events/precursors as records: nullopt when the file has no such table. Columns a
     // table lacks read as NaN (`complete` as 1); throws when one cannot be read.
     std::optional<std::vector<Precursor>> precursors() const;
+    // /events/cells (the averaged rule's cells, PrecursorRow): nullopt when the file has none
+    // (recorded before the averaged rule, or by the paper rule); throws when damaged.
+    std::optional<std::vector<PrecursorRow>> cells() const;
 
     // ---- /snapshots ----
     // The snapshots (10-digit groups), sorted by step; listed once per reader. f_y is read
