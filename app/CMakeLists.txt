@@ -29,6 +29,7 @@ add_library(grainscope_runfile STATIC
   runfile/run_edits.cpp
   runfile/snapshot.cpp
   runfile/snapshot_state.cpp
+  runfile/event_catalogue.cpp
 )
 gs_part_headers(grainscope_runfile runfile ${CMAKE_CURRENT_SOURCE_DIR}/runfile)
 target_link_libraries(grainscope_runfile PUBLIC grainscope_scene grainscope_engine hdf5::hdf5 fmt::fmt)

@@ -18,6 +18,7 @@ add_executable(grainscope_tests
   test_modes.cpp
   test_plot.cpp
   test_events_info.cpp
+  test_event_catalogue.cpp
   test_render_cli.cpp
   test_observables.cpp
   test_snapshot_state.cpp
