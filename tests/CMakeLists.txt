@@ -18,6 +18,7 @@ add_executable(grainscope_tests
   test_modes.cpp
   test_plot.cpp
   test_events_info.cpp
+  test_event_catalogue.cpp
   test_render_cli.cpp
   test_observables.cpp
   test_snapshot_state.cpp
@@ -50,6 +51,7 @@ add_executable(grainscope_engine_tests
   test_analysis.cpp
   test_stiffness.cpp
   test_precursors.cpp
+  test_event_measures.cpp
   helpers.cpp
 )
 target_link_libraries(grainscope_engine_tests PRIVATE grainscope_engine GTest::gtest_main)
