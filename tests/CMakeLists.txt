@@ -50,6 +50,7 @@ add_executable(grainscope_engine_tests
   test_analysis.cpp
   test_stiffness.cpp
   test_precursors.cpp
+  test_event_stats.cpp
   helpers.cpp
 )
 target_link_libraries(grainscope_engine_tests PRIVATE grainscope_engine GTest::gtest_main)
