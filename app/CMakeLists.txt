@@ -53,6 +53,7 @@ add_library(grainscope_commands STATIC
   commands/run_info.cpp
   commands/progress.cpp
   commands/events_command.cpp
+  commands/event_stats_command.cpp
   commands/modes.cpp
   commands/plot.cpp
   commands/export_csv.cpp

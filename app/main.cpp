@@ -3,6 +3,7 @@
 #include "commands/commands.h"
 #include "console/step_command.h"
 #include "commands/events_command.h"
+#include "commands/event_stats_command.h"
 #include "commands/export_csv.h"
 #include "runfile/h5_journal.h"
 #include "commands/plot.h"
@@ -118,13 +119,18 @@ int main(int argc, char** argv) {
     md->add_flag("--json", mod.json, "Print JSON");
 
     gs::EventsOptions evo;
-    bool events_dry = false;
+    bool events_dry = false, events_stats = false;
+    std::vector<std::string> events_files;
     auto* evc = app.add_subcommand("events", "Rebuild the precursor table offline from the series (the rule and rows "
-                                             "of the online detector)");
+                                             "of the online detector); --stats: statistics of the events of one or "
+                                             "several run files");
     evc->footer(gs::kEventsHelp);
-    evc->add_option("file", evo.file, "Run file (.h5)")->required();
+    evc->add_option("files", events_files, "Run file (.h5); several with --stats (their events pooled)")->required();
     evc->add_option("--set", evo.sets, "Override an [events] parameter for the rebuild, e.g. events.threshold=0.05");
     evc->add_flag("--dry-run", events_dry, "Print the rebuilt events and the comparison; leave the file as it is");
+    evc->add_flag("--stats", events_stats, "Only read the files' precursor tables and print the statistics of their "
+                                           "events, pooled: sizes, E_kin peaks, waiting times (power-law fits), rate "
+                                           "against f/f0");
     evc->add_flag("--json", evo.json, "Print JSON");
 
     gs::StepOptions step;
@@ -216,8 +222,22 @@ int main(int argc, char** argv) {
         code = gs::plotCommand(plo);
     } else if (ex->parsed()) code = gs::exportCsv(export_file, export_dir);
     else if (evc->parsed()) {
-        evo.write = !events_dry;
-        code = gs::eventsCommand(evo);
+        if (events_stats) {
+            if (!evo.sets.empty()) {
+                std::fprintf(stderr, "grainscope: events --stats reads the recorded tables as they are: --set is for "
+                                     "the rebuild (without --stats)\n");
+                return gs::kExitUsage;
+            }
+            code = gs::eventStatsCommand({events_files, evo.json});
+        } else if (events_files.size() != 1) {
+            std::fprintf(stderr, "grainscope: events rebuilds the table of one run file (%zu given); several files "
+                                 "are for --stats\n", events_files.size());
+            return gs::kExitUsage;
+        } else {
+            evo.file = events_files.front();
+            evo.write = !events_dry;
+            code = gs::eventsCommand(evo);
+        }
     } else if (md->parsed()) {
         if (!decimal(mod_step, mod.step)) return gs::kExitUsage;
         mod.write = !modes_no_write;

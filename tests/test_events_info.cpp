@@ -1,8 +1,9 @@
-// `grainscope events` (the precursor table rebuilt offline) and what `info` says about a
-// biaxial run: the precursor list and the paper's Table 1 (two regimes around the maximum
-// of M_s). Most checks run on a small synthetic run file whose events and trends are
-// planted, so the expected answers are known exactly; one runs on a recorded run, where the
-// rebuilt table must equal the online one bit for bit.
+// `grainscope events` (the precursor table rebuilt offline; with --stats the statistics of the
+// tables of several files, pooled) and what `info` says about a biaxial run: the precursor
+// list and the paper's Table 1 (two regimes around the maximum of M_s). Most checks run on a
+// small synthetic run file whose events and trends are planted, so the expected answers are
+// known exactly; one runs on a recorded run, where the rebuilt table must equal the online one
+// bit for bit.
 #include "commands/commands.h"
 #include "commands/events_command.h"
 #include "runfile/file_lock.h"
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <string>
@@ -464,6 +466,120 @@ TEST_F(EventsInfo, AFileBeingWrittenIsRefused) {
     EXPECT_EQ(events(file_, {}, /*write=*/false).code, 0) << "a dry run takes no lock";
     held.release();
     EXPECT_EQ(events(file_).code, 0);
+}
+
+// The number of rows of a file's precursor table (0 without one), and of its complete ones.
+std::pair<std::size_t, std::size_t> tableCounts(const std::string& file) {
+    h5::Handle f = openRunFile(file);
+    const auto table = readPrecursorTable(f);
+    std::size_t complete = 0;
+    if (table)
+        for (const Precursor& p : *table) complete += p.complete;
+    return {table ? table->size() : 0, complete};
+}
+
+std::string readBytes(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// `events A B ... --stats` through the command line: the events of several files pooled (two
+// synthetic runs with tables of their own, and a recorded biaxial_tiny), the files only read.
+TEST_F(EventsInfo, StatsPoolTheEventsOfSeveralFilesAndOnlyReadThem) {
+    ASSERT_EQ(events(file_).code, 0); // its table: the three planted events, one into failure
+    const std::string strict = dir_ + "/strict.h5";
+    writeSyntheticRun(strict, syntheticSeries(false));
+    ASSERT_EQ(events(strict, {"events.threshold=0.3"}).code, 0); // another table
+    const std::string recorded = test::sharedRun(test::sourceDir() + "/scenes/biaxial_tiny.toml");
+    const std::vector<std::string> files = {file_, strict, recorded};
+    std::size_t total = 0, complete = 0, waits = 0;
+    for (const auto& f : files) {
+        const auto [n, c] = tableCounts(f);
+        total += n, complete += c, waits += n > 0 ? n - 1 : 0;
+    }
+    ASSERT_GT(total, 3u);
+    std::vector<std::string> before;
+    for (const auto& f : files) before.push_back(readBytes(f));
+
+    std::string args;
+    for (const auto& f : files) args += " " + f;
+    const auto js = test::runCommand(test::grainscope() + " events" + args + " --stats --json");
+    ASSERT_EQ(js.code, 0) << js.output;
+    JsonParser p(js.output);
+    const Json j = p.parse();
+    ASSERT_TRUE(p.ok()) << p.error() << "\n" << js.output;
+    EXPECT_EQ(j["events"].number, total) << "the pooled count is the sum of the files' counts";
+    ASSERT_EQ(j["files"].items.size(), 3u);
+    for (std::size_t k = 0; k < files.size(); ++k) {
+        EXPECT_EQ(j["files"].items[k]["file"].text, files[k]);
+        EXPECT_EQ(j["files"].items[k]["events"].number, tableCounts(files[k]).first) << files[k];
+    }
+    EXPECT_EQ(j["files"].items[0]["n"].number, 256); // biaxial_tiny's N, from /scene
+    EXPECT_EQ(j["open"].number, total - complete);
+    EXPECT_EQ(j["sizes"]["n"].number, complete); // an event left open has no size
+    EXPECT_EQ(j["waiting_times"]["n"].number, waits); // within each run, never across two
+    double binned = 0;
+    for (const Json& b : j["rate"].items) binned += b["events"].number;
+    EXPECT_EQ(binned, total);
+    for (const char* k : {"sizes", "ekin_peak", "waiting_times"}) {
+        const Json& fit = j[k]["fit"];
+        EXPECT_TRUE(fit.has("fitted") && fit.has("alpha") && fit.has("alpha_err") && fit.has("x_min") &&
+                    fit.has("ks") && fit.has("n_tail"))
+            << k;
+        EXPECT_TRUE(fit["fitted"].boolean || !fit["why"].text.empty()) << k;
+    }
+    for (std::size_t k = 0; k < files.size(); ++k) EXPECT_TRUE(readBytes(files[k]) == before[k]) << files[k] << " changed";
+
+    const auto text = test::runCommand(test::grainscope() + " events" + args + " --stats");
+    ASSERT_EQ(text.code, 0) << text.output;
+    EXPECT_TRUE(contains(text.output, "event statistics of 3 run files, pooled: " + std::to_string(total) + " events"))
+        << text.output;
+    EXPECT_TRUE(contains(text.output, "power law:")) << text.output;
+    EXPECT_TRUE(contains(text.output, "waiting times")) << text.output;
+
+    // One file: its own table, too small a sample for a fit, which it says.
+    const auto one = test::runCommand(test::grainscope() + " events " + file_ + " --stats");
+    ASSERT_EQ(one.code, 0) << one.output;
+    EXPECT_TRUE(contains(one.output, "event statistics of 1 run file: 3 events (1 left open")) << one.output;
+    EXPECT_TRUE(contains(one.output, "not fitted: only 2 values: a fit needs at least 10")) << one.output;
+}
+
+TEST_F(EventsInfo, StatsNameTheBadFileAndExitTwo) {
+    ASSERT_EQ(events(file_).code, 0);
+    const std::string gs = test::grainscope() + " events ";
+    const std::string missing = dir_ + "/nope.h5";
+    auto r = test::runCommand(gs + file_ + " " + missing + " --stats");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, missing)) << r.output;
+
+    const std::string no_table = dir_ + "/no_table.h5"; // a run file whose table was never made
+    writeSyntheticRun(no_table, syntheticSeries(false));
+    r = test::runCommand(gs + file_ + " " + no_table + " --stats --json");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, no_table + ": no precursor table (/events/precursors)")) << r.output;
+
+    const std::string free_file = dir_ + "/free.h5";
+    writeSyntheticRun(free_file, syntheticSeries(false), true, /*free_scene=*/true);
+    r = test::runCommand(gs + free_file + " --stats");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, free_file + ": a free scene has no loading")) << r.output;
+
+    const std::string junk = dir_ + "/junk.h5";
+    { std::ofstream(junk) << "not an HDF5 file at all"; }
+    r = test::runCommand(gs + junk + " --stats");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, junk)) << r.output;
+
+    // Without --stats: one file, as before; --set is for the rebuild only.
+    r = test::runCommand(gs + file_ + " " + file_ + " --dry-run");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, "several files are for --stats")) << r.output;
+    r = test::runCommand(gs + file_ + " --stats --set events.threshold=0.2");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, "--set is for the rebuild")) << r.output;
+    r = test::runCommand(gs + file_ + " --dry-run");
+    EXPECT_EQ(r.code, 0) << r.output;
+    EXPECT_TRUE(contains(r.output, "identical to the online table (3 events)")) << r.output;
 }
 
 // On a recorded run (dense rows around events included) the offline rebuild equals the online

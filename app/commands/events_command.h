@@ -29,16 +29,25 @@ int eventsCommand(const EventsOptions& o);
 
 // --help text of `grainscope events`, for main.cpp (CLI11):
 //   app.add_subcommand("events", kEventsHelp)
-//   positional  FILE.h5            "the run file"
+//   positional  FILE.h5...         "the run file (several: --stats only)"
 //   --set k=v   (repeatable)       "override a [events] parameter for the rebuild, e.g. --set events.threshold=0.05"
 //   --dry-run                      "print the rebuilt events and the comparison; leave the file as it is"
+//   --stats                        "the statistics of the recorded events of one or several files, pooled
+//                                   (event_stats_command.h): reads only"
 //   --json                         "print JSON instead of text"
 inline constexpr const char* kEventsHelp =
     "Rebuild the precursor table of a run file offline from its series (regular loading rows before "
     "failure) with the scene's [events] parameters (threshold, recovery, window; --set events.KEY=VALUE "
     "overrides them), print the events and whether they equal the table recorded during the run, and "
     "replace /events/precursors with the rebuilt table (not with --dry-run). Refused (exit 2) while a "
-    "grainscope run or resume is writing the file.";
+    "grainscope run or resume is writing the file.\n"
+    "With --stats: read the /events/precursors tables of one or several run files (over seeds), as they are "
+    "(no rebuild, nothing written), and print the statistics of the pooled events: the sizes Delta M_s/N "
+    "and the E_kin peaks, each with a maximum-likelihood power-law fit (x_min by the Kolmogorov-Smirnov "
+    "distance, alpha with its standard error, or why it was not fitted), the waiting times between "
+    "successive events of a run (mean, median, fit) and the rate of events per unit f/f0 "
+    "(docs/analyses.md, \"Event statistics\"). A missing file, a scene that is not biaxial or a file "
+    "without a precursor table is an error naming the file (exit 2).";
 
 // The list as `info` and `events` print it: a header and one line per event, each starting
 // with `indent`. failure_reached: an event left open is "(into failure)", else "(open)".
