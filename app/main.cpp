@@ -94,8 +94,11 @@ int main(int argc, char** argv) {
     std::string plot_size;
     std::string figure_help = "Figure:";
     for (const auto& fi : gs::plotFigures()) figure_help += std::string(" ") + fi.name;
-    auto* pl = app.add_subcommand("plot", "Draw one of the paper's figures from a run file (gnuplot: PNG, SVG or PDF)");
-    pl->add_option("file", plo.file, "Run file (.h5)")->required();
+    auto* pl = app.add_subcommand("plot", "Draw one of the paper's figures from a run file, or the statistics of "
+                                          "the precursor events of one or several (gnuplot: PNG, SVG or PDF)");
+    std::vector<std::string> plot_files;
+    pl->add_option("files", plot_files, "Run file (.h5); several for event-sizes, waiting-times and event-rate "
+                                        "(their events pooled)")->required();
     pl->add_option("--figure", plo.figure, figure_help)->required();
     pl->add_option("-o,--output", plo.output, "Image to write: .png, .svg or .pdf")->required();
     pl->add_option("--data", plo.data, "Also write the plotted columns to this text file");
@@ -219,6 +222,8 @@ int main(int argc, char** argv) {
                 return gs::kExitUsage;
             }
         }
+        plo.file = plot_files.front();
+        plo.pooled.assign(plot_files.begin() + 1, plot_files.end());
         code = gs::plotCommand(plo);
     } else if (ex->parsed()) code = gs::exportCsv(export_file, export_dir);
     else if (evc->parsed()) {

@@ -1,5 +1,6 @@
 // Figures (`plot`) and CSV export of a run file: every figure renders at the requested size
-// in each format, --data holds the plotted columns, the errors name what is wrong.
+// in each format, --data holds the plotted columns, the event figures pool several files, the
+// errors name what is wrong.
 #include "commands/export_csv.h"
 #include "runfile/h5.h"
 #include "helpers.h"
@@ -207,13 +208,17 @@ TEST_F(Plot, TheRecordedFileDrawsWhatItHasAndNamesWhatItLacks) {
         const std::string out = dir_ + "/recorded-" + fig.name + ".png";
         const auto r = plotCapture(options(recorded_, fig.name, out));
         const std::string name = fig.name;
-        if (name == "power" || name == "ttest" || name == "precursor") {
+        if (name == "power" || name == "ttest" || name == "precursor" || name == "event-sizes" ||
+            name == "waiting-times" || name == "event-rate") {
             if (r.code == 0) continue;
             EXPECT_EQ(r.code, 2) << r.err;
             EXPECT_NE(r.err.find(recorded_), std::string::npos) << r.err;
             EXPECT_TRUE(r.err.find("has no series column") != std::string::npos ||
                         r.err.find("holds no values") != std::string::npos ||
-                        r.err.find("has no precursor events") != std::string::npos)
+                        r.err.find("has no precursor events") != std::string::npos ||
+                        r.err.find("no precursor table") != std::string::npos ||
+                        r.err.find("no complete precursor event") != std::string::npos ||
+                        r.err.find("no waiting time") != std::string::npos)
                 << r.err;
             continue;
         }
@@ -238,6 +243,10 @@ TEST_F(Plot, DataFileHoldsThePlottedColumns) {
         {"transitions", {"f_over_f0", "cs", "sc", "so", "co", "os", "oc"}},
         {"ttest", {"f_over_f0", "ttest"}},
         {"precursor", {"t", "sliding", "ekin", "stiffness", "ttest"}},
+        {"event-sizes",
+         {"drop_per_disk", "ccdf_drop_per_disk", "fit_drop_per_disk", "ekin_peak", "ccdf_ekin_peak", "fit_ekin_peak"}},
+        {"waiting-times", {"waiting_time", "ccdf", "fit"}},
+        {"event-rate", {"f_over_f0", "rate", "events", "exposure"}},
     };
     for (const Case& c : cases) {
         PlotOptions o = options(full_, c.figure, dir_ + "/data-" + c.figure + ".png");
@@ -255,6 +264,10 @@ TEST_F(Plot, DataFileHoldsThePlottedColumns) {
             // The event (t_start to t_end: 5 rows) and at least 10 rows either side.
             EXPECT_GE(lines.size() - 1, 25u);
             EXPECT_LT(lines.size() - 1, loading);
+        } else if (std::string(c.figure).rfind("event", 0) == 0 || std::string(c.figure) == "waiting-times") {
+            // Rows of the events, not of the series: at most one per event (and checked below).
+            EXPECT_GE(lines.size() - 1, 1u) << c.figure;
+            EXPECT_LE(lines.size() - 1, std::max<std::size_t>(precursorRows(full_), 20)) << c.figure;
         } else if (std::string(c.figure) == "transitions") {
             EXPECT_EQ(lines.size() - 1, regularLoading) << c.figure << ": regular loading rows";
         } else {
@@ -271,6 +284,96 @@ TEST_F(Plot, DataFileHoldsThePlottedColumns) {
     double x = 0, e = 0;
     row >> x >> e;
     EXPECT_EQ(e, ekin[first]);
+}
+
+// The figures of event statistics pool the events of several files: the counts add up, and a
+// sample pooled with itself keeps its CCDF; the other figures take one file.
+TEST_F(Plot, EventFiguresPoolTheEventsOfSeveralFiles) {
+    const std::string copy = dir_ + "/pooled_copy.h5";
+    fs::copy_file(full_, copy, fs::copy_options::overwrite_existing);
+    const auto data = [&](const std::string& figure, const std::vector<std::string>& more) {
+        PlotOptions o = options(full_, figure, dir_ + "/pooled-" + figure + ".png");
+        o.pooled = more;
+        o.data = dir_ + "/pooled-" + figure + std::to_string(more.size()) + ".dat";
+        const auto r = plotCapture(o);
+        EXPECT_EQ(r.code, 0) << figure << ": " << r.err;
+        std::vector<std::vector<double>> rows;
+        const auto lines = splitLines(readText(o.data));
+        for (std::size_t k = 1; k < lines.size(); ++k) {
+            std::stringstream ss(lines[k]);
+            std::vector<double> row;
+            for (std::string w; ss >> w;) row.push_back(std::strtod(w.c_str(), nullptr));
+            rows.push_back(row);
+        }
+        return rows;
+    };
+    const auto rate1 = data("event-rate", {}), rate2 = data("event-rate", {copy});
+    ASSERT_EQ(rate1.size(), rate2.size());
+    double events1 = 0, events2 = 0;
+    for (std::size_t k = 0; k < rate1.size(); ++k) {
+        events1 += rate1[k][2], events2 += rate2[k][2];
+        EXPECT_EQ(rate2[k][3], 2 * rate1[k][3]) << "bin " << k << ": two runs cover it";
+        if (std::isfinite(rate1[k][1])) {
+            EXPECT_DOUBLE_EQ(rate2[k][1], rate1[k][1]) << "bin " << k;
+        }
+    }
+    EXPECT_EQ(events1, static_cast<double>(precursorRows(full_)));
+    EXPECT_EQ(events2, 2 * events1);
+    for (const char* figure : {"event-sizes", "waiting-times"}) {
+        const auto one = data(figure, {}), two = data(figure, {copy});
+        ASSERT_EQ(one.size(), two.size()) << figure;
+        for (std::size_t k = 0; k < one.size(); ++k)
+            for (std::size_t c = 0; c < 2 && c < one[k].size(); ++c)
+                if (std::isfinite(one[k][c])) {
+                    EXPECT_DOUBLE_EQ(two[k][c], one[k][c]) << figure << " row " << k;
+                }
+    }
+
+    // Another figure with two files; an event figure of a file without a precursor table.
+    PlotOptions o = options(full_, "sliding", dir_ + "/x.png");
+    o.pooled = {copy};
+    auto r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--figure sliding draws one run file (2 given)"), std::string::npos) << r.err;
+    const std::string bare = dir_ + "/no_table.h5";
+    fs::copy_file(full_, bare, fs::copy_options::overwrite_existing);
+    {
+        h5::Handle f = h5::openFile(bare, true);
+        h5::remove(f, "events/precursors");
+        h5::flush(f);
+    }
+    o = options(full_, "event-sizes", dir_ + "/x.png");
+    o.pooled = {bare};
+    r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find(bare + ": no precursor table"), std::string::npos) << r.err;
+}
+
+// Too few events for a fit: the figure is drawn, and says why there is no power law.
+TEST_F(Plot, EventSizesOfTooFewEventsSayWhyThereIsNoFit) {
+    const std::string file = dir_ + "/few_events.h5";
+    fs::copy_file(full_, file, fs::copy_options::overwrite_existing);
+    {
+        h5::Handle f = h5::openFile(file, true);
+        h5::remove(f, "events/precursors");
+        h5::Handle p = h5::openOrCreateGroup(h5::openOrCreateGroup(f, "events"), "precursors");
+        h5::writeDoubles(p, "t_start", {6.0, 6.5, 7.5});
+        h5::writeDoubles(p, "f_over_f0", {1.2, 1.4, 1.8});
+        h5::writeDoubles(p, "sliding_before", {40, 50, 60});
+        h5::writeDoubles(p, "sliding_min", {30, 45, 40});
+        h5::writeDoubles(p, "ekin_peak", {1e-6, 3e-6, 2e-5});
+        h5::flush(f);
+    }
+    PlotOptions o = options(file, "event-sizes", dir_ + "/few.png");
+    o.data = dir_ + "/few.dat";
+    const auto r = plotCapture(o);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(pngSize(o.output), std::make_pair(640u, 480u));
+    const auto lines = splitLines(readText(o.data));
+    ASSERT_EQ(lines.size(), 4u); // three sizes (10, 5 and 20 of N) and three peaks
+    EXPECT_NE(lines[1].find(" 1 NaN "), std::string::npos) << lines[1]; // P(X >= smallest) = 1, no fit line
+    h5::Handle f = openRunFile(file);
+    EXPECT_EQ(h5::readDoubles(f, "events/precursors/t_start").size(), 3u); // plot only reads
 }
 
 TEST_F(Plot, SvgAndPdfOutputs) {

@@ -5,6 +5,7 @@
 #include "plot.h"
 
 #include "commands.h"
+#include "event_stats_command.h"
 #include "export_csv.h"
 #include "runfile/run_reader.h"
 
@@ -52,7 +53,18 @@ const std::vector<FigureInfo> kFigures = {
     {"transitions", "contact status changes per series row (C->S, S->C, S->O, C->O, O->S, O->C) vs f/f0"},
     {"ttest", "t-test of the spatial distribution of sliding contacts vs f/f0"},
     {"precursor", "close-up of precursor --event K: M_s, E_kin, stiffness k, t-test vs t"},
+    // The statistics of the precursor events (event_stats_command.h): of one or several run
+    // files, their events pooled.
+    {"event-sizes", "complementary CDFs of the event sizes ΔM_s/N and of the E_kin peaks, log-log, with the "
+                    "power-law fits from x_min (several files: pooled)"},
+    {"waiting-times", "complementary CDF of the waiting times between successive events of a run, log-log, with "
+                      "the power-law fit (several files: pooled)"},
+    {"event-rate", "events per unit f/f0 per run vs f/f0 (several files: pooled)"},
 };
+
+bool eventFigure(const std::string& name) {
+    return name == "event-sizes" || name == "waiting-times" || name == "event-rate";
+}
 
 std::string figureList() {
     std::string s;
@@ -439,6 +451,198 @@ Figure precursor(const Run& run, int event) {
     return fig;
 }
 
+// ---- The statistics of events: of the pooled events of one or several files ----
+
+// Which files, for the messages: "A.h5" or "A.h5 and 2 more".
+std::string filesText(const std::vector<std::string>& files, bool names_only = false) {
+    namespace fs = std::filesystem;
+    const std::string first = names_only ? fs::path(files.front()).filename().string() : files.front();
+    return files.size() == 1 ? first : fmt::format("{} and {} more", first, files.size() - 1);
+}
+
+// Columns of unequal lengths side by side in $DATA: the shorter ones padded with NaN (gnuplot
+// skips those points).
+void padColumns(Figure& fig) {
+    std::size_t rows = 0;
+    for (const auto& c : fig.cols) rows = std::max(rows, c.size());
+    for (auto& c : fig.cols) c.resize(rows, NAN);
+}
+
+// The values > 0 (what a log axis shows), their CCDF, and the fitted law's P(X >= x) at each
+// x >= x_min: (n_tail / n) (x / x_min)^(1 - alpha), NaN below x_min or without a fit.
+struct LogCcdf {
+    Ccdf ccdf;
+    std::vector<double> fit;
+};
+LogCcdf logCcdf(const std::vector<double>& v, const PowerLawFit& f) {
+    std::vector<double> pos;
+    for (double x : v)
+        if (std::isfinite(x) && x > 0) pos.push_back(x);
+    LogCcdf c{complementaryCdf(pos), {}};
+    for (double x : c.ccdf.x)
+        c.fit.push_back(f.fitted && x >= f.x_min ? static_cast<double>(f.n_tail) / static_cast<double>(f.n) *
+                                                       std::pow(x / f.x_min, 1 - f.alpha)
+                                                 : NAN);
+    return c;
+}
+
+// Tics of the log x axis of a CCDF over the values v: powers of ten over two decades or more;
+// below that 1, 2 and 5 times the powers of ten inside the range (gnuplot would label one or none).
+std::string logXTics(const std::vector<double>& v) {
+    double lo = INFINITY, hi = 0;
+    for (double x : v)
+        if (x > 0 && std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    if (!(hi > 0) || hi / lo >= 100) return "set format x '10^{%L}'\nset xtics autofreq\n";
+    std::string tics;
+    for (double e = std::floor(std::log10(lo / 1.6)); e <= std::ceil(std::log10(hi * 1.6)); ++e)
+        for (double m : {1.0, 2.0, 5.0}) {
+            const double x = m * std::pow(10.0, e);
+            if (x >= lo / 1.6 && x <= hi * 1.6) tics += fmt::format("{}{:g}", tics.empty() ? "" : ", ", x);
+        }
+    return "set format x '%g'\nset xtics (" + (tics.empty() ? num(lo) : tics) + ")\n";
+}
+
+// Text cut at spaces into lines of at most `width` characters (a long word stays whole).
+std::vector<std::string> wrapWords(const std::string& text, std::size_t width) {
+    std::vector<std::string> lines;
+    std::stringstream words(text);
+    std::string line;
+    for (std::string w; words >> w;) {
+        if (!line.empty() && line.size() + 1 + w.size() > width) lines.push_back(line), line.clear();
+        line += (line.empty() ? "" : " ") + w;
+    }
+    if (!line.empty()) lines.push_back(line);
+    return lines;
+}
+
+// One log-log panel of a CCDF (columns xcol, xcol+1 = P, xcol+2 = the fit) and its fit. The
+// key sits bottom left, where a CCDF (falling from P = 1) leaves room: the points, the
+// exponent, x_min, KS and the tail, or why there is no fit (noenhanced: it may hold underscores).
+std::string ccdfPanel(const LogCcdf& c, const PowerLawFit& f, std::size_t xcol, const std::string& xlabel,
+                      const char* color, const std::string& what) {
+    std::string s = "set logscale xy\nset format y '10^{%L}'\n" + logXTics(c.ccdf.x);
+    s += fmt::format("set xlabel {}\nset ylabel 'P(X ≥ x)'\n", gpQuote(xlabel));
+    s += "set key bottom left Left reverse box lc rgb '#cccccc' samplen 2\n";
+    if (c.ccdf.x.empty()) {
+        s += "set xrange [1:10]\nset yrange [0.1:1]\nunset key\n";
+        s += fmt::format("set label 2 {} at graph 0.5, graph 0.5 center noenhanced\nplot NaN notitle\nunset label 2\n",
+                         gpQuote("no " + what + " > 0 to draw"));
+        return s;
+    }
+    // The ranges hug the data with a margin (a single point has no range of its own), and a
+    // decade below the smallest P for the key.
+    const double lo = c.ccdf.x.front(), hi = c.ccdf.x.back();
+    s += fmt::format("set xrange [{}:{}]\nset yrange [{}:1.6]\n", num(lo / 1.6), num(hi * 1.6),
+                     num(c.ccdf.p.back() / 12));
+    const auto entry = [](const std::string& text, bool enhanced) {
+        return fmt::format(", \\\n     keyentry with lines lc rgb '#ffffff' title {}{}", gpQuote(text),
+                           enhanced ? "" : " noenhanced");
+    };
+    s += fmt::format("plot $DATA using {}:{} with points pt 7 ps 0.6 lc rgb '{}' title {}", xcol, xcol + 1, color,
+                     gpQuote(fmt::format("CCDF, n = {}", f.n)));
+    if (f.fitted) {
+        s += fmt::format(", \\\n     $DATA using {}:{} with lines lw 1.5 lc rgb 'black' title {}", xcol, xcol + 2,
+                         gpQuote(fmt::format("fit: α = {:.2f} ± {:.2f}", f.alpha, f.alpha_err)));
+        s += entry(fmt::format("x_{{min}} = {:.3g}", f.x_min), true);
+        s += entry(fmt::format("KS = {:.2f}, n_{{tail}} = {}", f.ks, f.n_tail), true);
+    } else {
+        for (const std::string& line : wrapWords("no fit: " + f.why, 26)) s += entry(line, false);
+    }
+    return s + "\n";
+}
+
+Figure eventSizes(const EventSamples& s, const std::vector<std::string>& files) {
+    const PowerLawFit fit_size = fitPowerLaw(s.sizes), fit_ekin = fitPowerLaw(s.ekin_peaks);
+    const LogCcdf cs = logCcdf(s.sizes, fit_size), ce = logCcdf(s.ekin_peaks, fit_ekin);
+    if (cs.ccdf.x.empty() && ce.ccdf.x.empty())
+        throw PlotError(fmt::format("{}: no complete precursor event to draw ({} event{} in /events/precursors, {} "
+                                    "left open): nothing to plot for event-sizes",
+                                    filesText(files), s.events, s.events == 1 ? "" : "s", s.open));
+    Figure fig;
+    fig.add("drop_per_disk", cs.ccdf.x);
+    fig.add("ccdf_drop_per_disk", cs.ccdf.p);
+    fig.add("fit_drop_per_disk", cs.fit);
+    fig.add("ekin_peak", ce.ccdf.x);
+    fig.add("ccdf_ekin_peak", ce.ccdf.p);
+    fig.add("fit_ekin_peak", ce.fit);
+    padColumns(fig);
+    std::string& g = fig.commands;
+    g += "unset label 1\n"; // the page title says it
+    g += fmt::format("set multiplot layout 1,2 margins 0.1,0.98,0.12,0.9 spacing 0.13,0 title {} noenhanced\n",
+                     gpQuote(fmt::format("{}: sizes of {} complete event{} of {} run{}", filesText(files, true),
+                                         s.sizes.size(), s.sizes.size() == 1 ? "" : "s", s.runs.size(),
+                                         s.runs.size() == 1 ? "" : "s")));
+    g += ccdfPanel(cs, fit_size, 1, "ΔM_s / N", kColors[0], "ΔM_s/N");
+    g += ccdfPanel(ce, fit_ekin, 4, "E_{kin} peak", kColors[1], "E_kin peak");
+    g += "unset multiplot\n";
+    return fig;
+}
+
+Figure waitingTimesFigure(const EventSamples& s, const std::vector<std::string>& files) {
+    const PowerLawFit f = fitPowerLaw(s.waits);
+    const LogCcdf c = logCcdf(s.waits, f);
+    if (c.ccdf.x.empty())
+        throw PlotError(fmt::format("{}: no waiting time to draw: it needs two events in one run file ({} event{} in "
+                                    "{} file{})",
+                                    filesText(files), s.events, s.events == 1 ? "" : "s", s.runs.size(),
+                                    s.runs.size() == 1 ? "" : "s"));
+    Figure fig;
+    fig.add("waiting_time", c.ccdf.x);
+    fig.add("ccdf", c.ccdf.p);
+    fig.add("fit", c.fit);
+    const SampleSummary sum = summarize(s.waits);
+    fig.commands += fmt::format("set title {} noenhanced\n",
+                                gpQuote(fmt::format("{} waiting times of {} run{}: mean {:.3g}, median {:.3g}", sum.n,
+                                                    s.runs.size(), s.runs.size() == 1 ? "" : "s", sum.mean, sum.median)));
+    fig.commands += ccdfPanel(c, f, 1, "waiting time Δt between successive events", kColors[2], "waiting time");
+    return fig;
+}
+
+Figure eventRateFigure(const EventSamples& s, const std::vector<std::string>& files) {
+    const std::vector<RateBin> bins = eventRate(s.loads, s.spans, rateBins(s.events));
+    if (bins.empty())
+        throw PlotError(fmt::format("{}: no loading rows with f/f0: the rate of events against the load cannot be "
+                                    "drawn",
+                                    filesText(files)));
+    Figure fig;
+    std::vector<double> at, rate, events, exposure;
+    double top = 0;
+    for (const RateBin& b : bins) {
+        at.push_back((b.from + b.to) / 2);
+        rate.push_back(b.rate);
+        events.push_back(static_cast<double>(b.events));
+        exposure.push_back(b.exposure);
+        if (std::isfinite(b.rate)) top = std::max(top, b.rate);
+    }
+    fig.add("f_over_f0", at);
+    fig.add("rate", rate);
+    fig.add("events", events);
+    fig.add("exposure", exposure);
+    std::string& g = fig.commands;
+    g += fmt::format("set title {} noenhanced\n",
+                     gpQuote(fmt::format("{} event{} of {} run{}, {} bins", s.events, s.events == 1 ? "" : "s",
+                                         s.runs.size(), s.runs.size() == 1 ? "" : "s", bins.size())));
+    g += "set xlabel 'f/f_0'\nset ylabel 'events per unit f/f_0 per run'\nunset key\n";
+    g += fmt::format("set xrange [{}:{}]\nset yrange [0:{}]\n", num(bins.front().from), num(bins.back().to),
+                     num(top > 0 ? 1.15 * top : 1));
+    g += fmt::format("set boxwidth {} absolute\nset style fill solid 0.35 border lc rgb '{}'\n",
+                     num(bins.front().to - bins.front().from), kColors[0]);
+    g += fmt::format("plot $DATA using 1:2 with boxes lc rgb '{}' notitle\n", kColors[0]);
+    return fig;
+}
+
+Figure buildEventFigure(const std::string& name, const std::vector<std::string>& files) {
+    EventSamples s;
+    try {
+        s = poolEvents(readRunEvents(files));
+    } catch (const EventFileError& e) {
+        throw PlotError(e.what());
+    }
+    if (name == "event-sizes") return eventSizes(s, files);
+    if (name == "waiting-times") return waitingTimesFigure(s, files);
+    return eventRateFigure(s, files);
+}
+
 Figure buildFigure(const Run& run, const std::string& name, int event) {
     if (name == "stress-strain") return stressStrain(run);
     if (name == "kinetic-energy") return kineticEnergy(run);
@@ -614,8 +818,14 @@ int plot(const PlotOptions& o) {
     if (o.output.empty()) throw PlotError("no output file: -o OUT.png, .svg or .pdf");
     const std::string terminal = terminalFor(o);
 
-    const Run run = readRun(o.file);
-    const Figure fig = buildFigure(run, o.figure, o.event);
+    if (!o.pooled.empty() && !eventFigure(o.figure))
+        throw PlotError(fmt::format("--figure {} draws one run file ({} given): several files are for the figures of "
+                                    "event statistics (event-sizes, waiting-times, event-rate)",
+                                    o.figure, 1 + o.pooled.size()));
+    std::vector<std::string> files = {o.file};
+    files.insert(files.end(), o.pooled.begin(), o.pooled.end());
+    const Figure fig = eventFigure(o.figure) ? buildEventFigure(o.figure, files)
+                                             : buildFigure(readRun(o.file), o.figure, o.event);
 
     const std::string gnuplot = findOnPath("gnuplot");
     if (gnuplot.empty()) throw PlotError("gnuplot not found on PATH: install Debian's gnuplot-nox (apt-get install gnuplot-nox)");
@@ -632,7 +842,7 @@ int plot(const PlotOptions& o) {
     script += fmt::format("set output {}\n", gpQuote(o.output));
     // Which file and figure, small in the corner (the margin above the graph holds the events).
     script += fmt::format("set label 1 {} at screen 0.01, screen 0.985 left noenhanced textcolor rgb '#606060'\n",
-                          gpQuote(fmt::format("{}: {}", fs::path(o.file).filename().string(), o.figure)));
+                          gpQuote(fmt::format("{}: {}", filesText(files, /*names_only=*/true), o.figure)));
     script += "set grid lc rgb '#e4e4e4'\nset border lw 1\nset autoscale xfix\n";
     script += dataBlock(fig);
     script += fig.commands;
@@ -643,7 +853,7 @@ int plot(const PlotOptions& o) {
     const bool made = fs::exists(o.output, ec) && fs::file_size(o.output, ec) > 0;
     if (status != 0 || !made) {
         if (!existed) fs::remove(o.output, ec);
-        throw PlotError(fmt::format("gnuplot ({}) failed drawing {} of {}{}:\n{}", gnuplot, o.figure, o.file,
+        throw PlotError(fmt::format("gnuplot ({}) failed drawing {} of {}{}:\n{}", gnuplot, o.figure, filesText(files),
                                     status ? fmt::format(" (exit status {})", status) : ", no output written",
                                     messages.empty() ? "(no messages)" : messages),
                         kExitGnuplot);

@@ -1,4 +1,5 @@
-// `grainscope plot FILE.h5 --figure NAME -o OUT`: the paper's figures from a run file,
+// `grainscope plot FILE.h5 --figure NAME -o OUT`: the paper's figures from a run file, and the
+// statistics of its precursor events (of several files' events pooled: FILE.h5 MORE.h5 ...),
 // drawn by gnuplot (Debian's gnuplot-nox) run as a child process.
 #pragma once
 
@@ -9,6 +10,8 @@ namespace gs {
 
 struct PlotOptions {
     std::string file;   // run file
+    std::vector<std::string> pooled; // further run files: the event figures (event-sizes, waiting-times,
+                                     // event-rate) pool their events with file's; refused for the others
     std::string figure; // one of plotFigureNames()
     std::string output; // .png (pngcairo), .svg or .pdf (pdfcairo, width/height at 100 dpi)
     std::string data;   // "" or a text file for the plotted columns (header line "# name name ...")
@@ -17,7 +20,8 @@ struct PlotOptions {
 };
 
 // Returns an exit code of commands.h: 0 done, 2 bad input (unknown figure, a column the file
-// does not have, --event out of range, no loading rows, unwritable output, no gnuplot),
+// does not have, --event out of range, no loading rows, several files for a figure of one,
+// a file without precursor table for the event figures, unwritable output, no gnuplot),
 // 1 gnuplot failed (its messages are shown). Errors go to stderr.
 int plotCommand(const PlotOptions& o);
 
