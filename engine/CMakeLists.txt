@@ -19,6 +19,7 @@ add_library(grainscope_engine STATIC
   precursors.cpp
   precursor_watch.cpp
   event_measures.cpp
+  event_stats.cpp
   params_check.cpp
   runner.cpp
 )

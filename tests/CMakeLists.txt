@@ -52,6 +52,7 @@ add_executable(grainscope_engine_tests
   test_stiffness.cpp
   test_precursors.cpp
   test_event_measures.cpp
+  test_event_stats.cpp
   helpers.cpp
 )
 target_link_libraries(grainscope_engine_tests PRIVATE grainscope_engine GTest::gtest_main)
