@@ -186,6 +186,10 @@ void drawPanel(const Frame& f, View v, const PixelRect& r) {
     ImGui::Text("M_s = %lld of %lld contacts", static_cast<long long>(f.sliding_count),
                 static_cast<long long>(f.contacts_count));
     ImGui::Text("E_kin = %.4e", f.ekin);
+    if (!f.notes.empty()) {
+        ImGui::Separator();
+        for (const std::string& line : f.notes) ImGui::TextUnformatted(line.c_str());
+    }
     const float w = ImGui::GetContentRegionAvail().x;
     const float lines = 2 * ImGui::GetTextLineHeightWithSpacing() + 2 * ImGui::GetStyle().ItemSpacing.y;
     const float ph = std::max(16.0f, 0.5f * (ImGui::GetContentRegionAvail().y - lines));

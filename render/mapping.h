@@ -33,4 +33,19 @@ struct Mapping {
 // Throws std::invalid_argument for an empty zoom rectangle.
 Mapping worldToPixel(const Frame& f, const RenderSettings& s);
 
+// A world rectangle, y up.
+struct WorldRect {
+    double x0 = 0, y0 = 0, x1 = 1, y1 = 1;
+};
+
+// What the picture shows without zoom: the box plus its margin (before the letterbox).
+WorldRect fullView(const Frame& f);
+
+// `s` zoomed on the square of half-width `half` about (cx, cy) (a zoom rectangle, as above),
+// kept inside fullView(f): the half-width is at most half fullView's larger side, and the square
+// is shifted along an axis where it would cross fullView's edge (centred on it where it is
+// wider than fullView). So (cx, cy) maps to the image's centre unless it lies within `half`
+// of the box's edge. Throws std::invalid_argument unless half > 0 and cx, cy are finite.
+RenderSettings zoomedOn(RenderSettings s, const Frame& f, double cx, double cy, double half);
+
 } // namespace gs::render
