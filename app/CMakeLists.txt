@@ -57,6 +57,7 @@ add_library(grainscope_commands STATIC
   commands/plot.cpp
   commands/export_csv.cpp
   commands/render_commands.cpp
+  commands/event_film.cpp
   commands/analysis_commands.cpp
 )
 gs_part_headers(grainscope_commands commands ${CMAKE_CURRENT_SOURCE_DIR}/commands)

@@ -75,17 +75,26 @@ int main(int argc, char** argv) {
     rd->add_flag("--no-hud", ren.no_hud, "No HUD panel (the legend stays)");
 
     gs::MovieOptions mov;
-    auto* mv = app.add_subcommand("movie", "Film a run file's snapshots (one frame each) as an H.264 MP4");
+    auto* mv = app.add_subcommand("movie", "Film a run file's snapshots (one frame each), or one precursor event, as an "
+                                           "H.264 MP4");
+    mv->footer(gs::kMovieHelp);
     mv->add_option("file", mov.file, "Run file (.h5)")->required();
     mv->add_option("--view", mov.view, "View (as for render)")->capture_default_str();
     mv->add_option("--from", mov.from, "First run time t (default: the first snapshot)");
     mv->add_option("--to", mov.to, "Last run time t (default: the last snapshot)");
+    mv->add_option("--event", mov.event, "Film precursor event K (row K of /events/precursors, from 0): the snapshots "
+                                         "from --before its start to --after its end, its numbers in the HUD");
+    mv->add_option("--before", mov.before, "--event: run time filmed before the event's start (default: the scene's "
+                                           "output.pretrigger)");
+    mv->add_option("--after", mov.after, "--event: run time filmed after the event's end (default: the scene's "
+                                         "output.dense_window)");
     mv->add_option("--fps", mov.fps, "Frames per second")->capture_default_str();
     mv->add_option("--crf", mov.crf, "x264 constant rate factor, 0 (lossless) .. 51")->capture_default_str();
     mv->add_option("--preset", mov.preset, "x264 preset (ultrafast .. veryslow)")->capture_default_str();
     mv->add_option("-o,--output", mov.output, "MP4 file to write")->required();
     mv->add_option("--size", mov.size, "WIDTHxHEIGHT (default 1280x720)");
-    mv->add_option("--zoom", mov.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image");
+    mv->add_option("--zoom", mov.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image; "
+                                       "with --event, `event`: the square about the event's epicentre");
     mv->add_flag("--no-hud", mov.no_hud, "No HUD panel (the legend stays)");
     mv->add_flag("-q,--quiet", mov.quiet, "No progress");
 
@@ -204,7 +213,10 @@ int main(int argc, char** argv) {
         if (ren.has_step && !decimal(ren_step, ren.step)) return gs::kExitUsage;
         code = gs::renderCommand(ren);
     }
-    else if (mv->parsed()) code = gs::movieCommand(mov);
+    else if (mv->parsed()) {
+        mov.has_event = mv->count("--event") > 0;
+        code = gs::movieCommand(mov);
+    }
     else if (pl->parsed()) {
         if (!plot_size.empty()) {
             char x = 0, rest = 0;

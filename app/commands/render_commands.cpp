@@ -2,6 +2,7 @@
 #include "render_commands.h"
 
 #include "commands.h"
+#include "event_film.h"
 #include "film/frames.h"
 #include "render/movie.h"
 #include "render/png.h"
@@ -17,6 +18,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <unistd.h>
 
@@ -195,19 +197,41 @@ int movieCommand(const MovieOptions& o) {
     return guarded(o.file, [&] {
         const render::View view = render::parseView(o.view);
         checkOutput(o.output, ".mp4");
-        render::RenderSettings rs = settingsFrom(o);
+        const bool zoom_event = o.zoom == "event";
+        if (zoom_event && !o.has_event)
+            throw UsageError("--zoom event zooms on a precursor event's epicentre: give --event K too");
+        if (o.has_event && (std::isfinite(o.from) || std::isfinite(o.to)))
+            throw UsageError(fmt::format("--event {} films the event's own window: give --before/--after (how long "
+                                         "before its start and after its end) instead of --from/--to",
+                                         o.event));
+        if (!o.has_event && (!std::isnan(o.before) || !std::isnan(o.after)))
+            throw UsageError("--before and --after are for --event K (the film of a precursor event)");
+        PictureOptions picture = o;
+        if (zoom_event) picture.zoom.clear();
+        render::RenderSettings rs = settingsFrom(picture);
         if (o.fps < 1 || o.fps > 240) throw UsageError(fmt::format("--fps {}: must be in 1 .. 240", o.fps));
         if (o.from > o.to) throw UsageError(fmt::format("--from {} is after --to {}", o.from, o.to));
         const RunFileReader f(o.file);
         const SceneParams scene = parseStoredScene(f.sceneText(), o.file + ":/scene");
-        const auto snaps = listSnapshots(f, scene);
-        std::vector<const SnapInfo*> pick;
-        for (const SnapInfo& s : snaps)
-            if (s.t >= o.from && s.t <= o.to) pick.push_back(&s);
-        if (pick.empty())
-            throw UsageError(fmt::format("{}: no snapshot in t = [{}, {}]; {}", o.file, o.from, o.to, describe(snaps)));
+        std::vector<SnapshotInfo> pick;
+        std::optional<EventFilm> film;
+        if (o.has_event) {
+            film = planEventFilm(f, scene, {o.event, o.before, o.after, zoom_event});
+            pick = film->frames;
+        } else {
+            const auto snaps = listSnapshots(f, scene);
+            for (const SnapInfo& s : snaps)
+                if (s.t >= o.from && s.t <= o.to) pick.push_back(s);
+            if (pick.empty())
+                throw UsageError(fmt::format("{}: no snapshot in t = [{}, {}]; {}", o.file, o.from, o.to, describe(snaps)));
+        }
         FrameContext ctx = contextFromFile(f, scene, std::numeric_limits<double>::infinity());
         const auto full_history = ctx.history;
+        if (zoom_event) { // the box of the film's first snapshot (a copy of the context: frames are built afresh below)
+            const SnapshotData first = f.snapshot(pick.front());
+            FrameContext scratch = ctx;
+            rs = eventZoom(*film, rs, buildFrame(first, scene, render::FrameNeeds{}, scratch), first.r);
+        }
         render::Renderer r(rs);
         render::MovieSettings ms;
         ms.fps = o.fps;
@@ -216,19 +240,32 @@ int movieCommand(const MovieOptions& o) {
         ms.threads = 1;
         render::MovieWriter movie(o.output, rs.width, rs.height, ms);
         for (std::size_t k = 0; k < pick.size(); ++k) {
-            const SnapshotData d = f.snapshot(*pick[k]);
+            const SnapshotData d = f.snapshot(pick[k]);
             // The HUD's history up to this snapshot.
             const auto end = std::upper_bound(ctx.history_t.begin(), ctx.history_t.end(), d.t) - ctx.history_t.begin();
             ctx.history.assign(full_history.begin(), full_history.begin() + end);
-            movie.add(r.draw(buildFrame(d, scene, render::needsOf(view), ctx), view));
+            render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
+            if (film) frame.notes = eventHudLines(*film, d.t);
+            movie.add(r.draw(frame, view));
             if (!o.quiet && isatty(fileno(stderr)))
                 std::fprintf(stderr, "\rgrainscope: frame %zu / %zu", k + 1, pick.size());
         }
         movie.finish();
-        if (!o.quiet)
-            std::fprintf(stderr, "%sgrainscope: %s: %zu frames (t = %.6g .. %.6g, view %s) -> %s\n",
-                         isatty(fileno(stderr)) ? "\n" : "", o.file.c_str(), pick.size(), pick.front()->t,
-                         pick.back()->t, o.view.c_str(), o.output.c_str());
+        if (!o.quiet) {
+            std::string what;
+            if (film) {
+                what = fmt::format("event {} of {} (t_start = {:.6g}, t_end = {:.6g}; window [{:.6g}, {:.6g}]), ", film->event,
+                                   film->events, film->record.t_start, film->record.t_end, film->from, film->to);
+            }
+            std::string zoom;
+            if (zoom_event)
+                zoom = fmt::format(", zoom [{:.6g}, {:.6g}] x [{:.6g}, {:.6g}] about the epicentre ({:.6g}, {:.6g}), "
+                                   "radius {:.6g}",
+                                   rs.zx0, rs.zx1, rs.zy0, rs.zy1, film->x_epicentre, film->y_epicentre, film->radius);
+            std::fprintf(stderr, "%sgrainscope: %s: %s%zu frames (t = %.6g .. %.6g, view %s%s) -> %s\n",
+                         isatty(fileno(stderr)) ? "\n" : "", o.file.c_str(), what.c_str(), pick.size(), pick.front().t,
+                         pick.back().t, o.view.c_str(), zoom.c_str(), o.output.c_str());
+        }
         return static_cast<int>(kExitOk);
     });
 }

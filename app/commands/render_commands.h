@@ -9,7 +9,7 @@ namespace gs {
 struct PictureOptions {
     std::string file, view = "ke", output;
     std::string size;  // "WxH" (default 1280x720)
-    std::string zoom;  // "x0,y0,x1,y1" in the packing's coordinates, y up
+    std::string zoom;  // "x0,y0,x1,y1" in the packing's coordinates, y up (movie --event: or "event")
     bool no_hud = false;
     bool quiet = false;
 };
@@ -29,8 +29,30 @@ struct MovieOptions : PictureOptions {
     double from = -std::numeric_limits<double>::infinity(), to = std::numeric_limits<double>::infinity();
     int fps = 30, crf = 23;
     std::string preset = "veryfast";
+    // --event K: film precursor event K (row K of /events/precursors, from 0) instead of
+    // from .. to; --before / --after: how long before its start and after its end (NaN: the
+    // scene's output.pretrigger and output.dense_window). --zoom event zooms on its epicentre.
+    bool has_event = false;
+    int event = -1;
+    double before = std::numeric_limits<double>::quiet_NaN(), after = std::numeric_limits<double>::quiet_NaN();
 };
 // One frame per snapshot with from <= t <= to (dense event snapshots included), H.264 MP4.
+// With --event K: one frame per snapshot with t_start - before <= t <= t_end + after of event
+// K, the event's numbers in the HUD (event_film.h); --zoom event: the square about its
+// epicentre. Exit 2 with a message naming the file for K out of range (saying how many events
+// there are), a file without precursors, no snapshot in the window (saying which times there
+// are) and --zoom event without the catalogue's epicentre (rebuild it: `grainscope events FILE`).
 int movieCommand(const MovieOptions& o);
+
+// --help footer of `grainscope movie` (main.cpp).
+inline constexpr const char* kMovieHelp =
+    "Without --event, one frame per snapshot with --from <= t <= --to (dense event snapshots included). "
+    "--event K films precursor event K (row K of /events/precursors, as `grainscope info` lists them, from 0): "
+    "every snapshot, regular or dense, with t_start - B <= t <= t_end + A, where B (--before) defaults to the "
+    "scene's output.pretrigger and A (--after) to output.dense_window, with the event's numbers in the HUD "
+    "(f/f0 at its start, M_s before -> min and the drop, the E_kin peak, t - t_start). --zoom event shows the "
+    "square about its epicentre (x_epicentre, y_epicentre, radius of /events/precursors) of half-width "
+    "max(3 radius, 5 mean disk diameters), kept inside the box; a catalogue without them is rebuilt by "
+    "`grainscope events FILE`.";
 
 } // namespace gs
