@@ -19,6 +19,7 @@ add_executable(grainscope_tests
   test_plot.cpp
   test_events_info.cpp
   test_render_cli.cpp
+  test_event_film.cpp
   test_observables.cpp
   test_snapshot_state.cpp
   test_lammps_data.cpp
