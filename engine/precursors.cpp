@@ -20,6 +20,10 @@ constexpr std::size_t kRecord = 15;  // fields of Precursor
 constexpr std::size_t kRow = 7;      // fields of PrecursorRow
 constexpr std::size_t kHeader1 = 7, kRecord1 = 13, kRow1 = 6; // version 1
 constexpr std::size_t kMinResiduals = 10;
+constexpr std::size_t kNoiseLag = 5; // cells (docs/analyses.md)
+// The least kappa: the change of the per-step-averaged M_s over 5 cells on biaxial_small's
+// plateau before the maximum of M_s, 0.107 sqrt(M_s) (docs/analyses.md).
+constexpr double kKappaFloor = 0.1;
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -166,17 +170,18 @@ PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
         // Not before friction has taken hold (neither an event nor the noise), nor before the
         // noise is known.
         if (std::isfinite(row.contacts) && max_so_far_ < params_.min_sliding * row.contacts) return ev;
-        // The noise: this row's distance from the level, scaled as counting noise (sqrt(M_s)).
+        // The noise: the change of M_s over kNoiseLag cells (about an event's fall), scaled as
+        // counting noise (sqrt(M_s)); the median absolute deviation takes the trend out.
         const double scale = std::sqrt(std::max(1.0, level));
-        residuals_.push_back((row.sliding - level) / scale);
-        while (residuals_.size() > static_cast<std::size_t>(params_.noise_cells)) residuals_.pop_front();
-        // The quietest the series has been since friction took hold (a whole window of
-        // residuals): the slips of the regime after the maximum of M_s are events, not noise.
-        if (residuals_.size() >= static_cast<std::size_t>(params_.noise_cells)) {
-            const double k = sigma();
-            if (std::isnan(kappa_) || k < kappa_) kappa_ = k;
+        if (recent_.size() > kNoiseLag) {
+            residuals_.push_back((row.sliding - recent_[recent_.size() - 1 - kNoiseLag].sliding) / scale);
+            while (residuals_.size() > static_cast<std::size_t>(params_.noise_cells)) residuals_.pop_front();
         }
-        noise = kappa_ * scale;
+        // Measured on a whole window of residuals since friction took hold.
+        if (residuals_.size() >= static_cast<std::size_t>(params_.noise_cells)) kappa_ = sigma();
+        // Never below kKappaFloor: a window where M_s barely moved (early in the loading) says
+        // little about how far it can stray.
+        noise = std::max(kappa_, kKappaFloor) * scale;
         if (std::isnan(noise)) return ev;
         need = std::max(need, params_.significance * noise);
     }

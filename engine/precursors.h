@@ -18,15 +18,15 @@
 //              M_s(q) - M_s now > 0 and M_s(q) - M_s now >= need, where
 //              need = threshold * M_max (paper), max(threshold * M_max, significance * sigma)
 //              (averaged) with sigma the noise below; (every row after q is then lower).
-//   noise      (averaged) sigma = kappa * sqrt(L), L the median M_s of the window's rows
-//              before this one (the level it would fall from). kappa: 1.4826 * the median
-//              absolute deviation of the residuals (m - L) / sqrt(L) of the last
-//              `noise_cells` rows seen while no event was open (how far M_s strays from its
-//              level by itself, scaled as counting noise so that it follows M_s through the
-//              loading's rise), and of those estimates the smallest since friction took hold
-//              (M_max >= min_sliding * M) over a whole window: the quiet rise before the
-//              maximum of M_s sets it, not the slips after it, which are events. No event
-//              before the first whole window.
+//   noise      (averaged) sigma = max(kappa, 0.1) * sqrt(L), L the median M_s of the window's
+//              rows before this one (the level it would fall from). kappa: 1.4826 * the
+//              median absolute deviation of d = (m_k - m_{k-5}) / sqrt(L) over the last
+//              `noise_cells` rows seen while no event was open, since friction took hold
+//              (the change of M_s over 5 cells, about an event's fall, scaled as counting
+//              noise so that it follows M_s through the loading's rise; the deviation from
+//              the median takes the trend out). 0.1: on biaxial_small's plateau before the
+//              maximum of M_s kappa is 0.107; a window where M_s barely moved says little.
+//              No event before the first whole window.
 //   start-up   (averaged) no event is confirmed while M_max < min_sliding * M (M, the contacts
 //              of the row; NaN: not checked).
 //   onset      (paper) from q back over the rows of strictly rising M_s that lead to it
@@ -66,7 +66,7 @@ struct PrecursorParams {
     double window = 1.0;     // [time] how far back the onset is looked for (> 0; infinity: no limit)
     // The averaged rule only (docs/analyses.md, "The precursor rule", for their calibration):
     double cell = 0.01;         // [time] the cells over which M_s is averaged (> 0)
-    double significance = 10;   // the drop must exceed this many sigma (>= 0; 0: no noise floor)
+    double significance = 8;    // the drop must exceed this many sigma (>= 0; 0: no noise floor)
     double noise_cells = 200;   // cells of the trailing window that sigma is measured on (>= 10, whole)
     double min_sliding = 0.01;  // no event while M_max < min_sliding * M, in [0, 1)
 };

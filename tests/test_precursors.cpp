@@ -461,8 +461,8 @@ TEST(PrecursorAveraged, ThePaperRuleCountsTheSameNoiseAndItsCountDependsOnTheCad
 }
 
 TEST(PrecursorAveraged, TheFloorFollowsTheMeasuredNoise) {
-    // The same drop, 15 % of the maximum: found over quiet cells, not over cells twenty times
-    // as noisy (10 sigma = 200 there, beyond the drop of 60 plus the noise on its two ends).
+    // The same drop, 15 % of the maximum: found over quiet cells, not over cells seven times
+    // as noisy (8 sigma = 226 there, beyond the drop of 60 plus the noise on its two ends).
     auto cells = [](double amplitude) {
         std::mt19937_64 rng(3);
         std::normal_distribution<double> noise(0, amplitude);
@@ -473,11 +473,15 @@ TEST(PrecursorAveraged, TheFloorFollowsTheMeasuredNoise) {
         }
         return out;
     };
-    const auto quiet = detectPrecursors(cells(1.0), PrecursorParams{});
+    const auto quiet = detectPrecursors(cells(3.0), PrecursorParams{});
     ASSERT_EQ(quiet.size(), 1u);
-    EXPECT_NEAR(quiet[0].noise, 1.0, 0.15); // the noise's own amplitude
+    EXPECT_NEAR(quiet[0].noise, 3.0 * std::sqrt(2.0), 0.6); // a difference of two cells 5 apart
     EXPECT_DOUBLE_EQ(quiet[0].need, 0.10 * quiet[0].sliding_max_before);
     EXPECT_TRUE(detectPrecursors(cells(20.0), PrecursorParams{}).empty());
+    // A series that barely moves: sigma is never taken below 0.1 sqrt(M_s).
+    const auto still = detectPrecursors(cells(0.01), PrecursorParams{});
+    ASSERT_EQ(still.size(), 1u);
+    EXPECT_NEAR(still[0].noise, 0.1 * std::sqrt(400.0), 0.05);
 }
 
 TEST(PrecursorAveraged, NoEventBeforeFrictionHasTakenHold) {

@@ -158,6 +158,7 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
         rec.writeCheckpoint(sim);
         if (why != StopReason::Done) rec.drain();
         rec.finishSegment(sim, why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted");
+        rec.writeCatalogue(); // each event measured on what the file now holds (event_catalogue.h)
     } catch (const NumericalError& e) {
         progress.finish();
         if (film) film->finish(quiet); // the film up to the failure
@@ -165,6 +166,7 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
         try {
             rec.drain();
             rec.finishSegment(sim, "numerical failure");
+            rec.writeCatalogue();
             printError(fmt::format("{} keeps every row written so far and the last good checkpoint", rec.path()));
         } catch (const h5::H5Error& w) {
             h5::stopCommits();

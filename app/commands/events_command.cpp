@@ -150,7 +150,32 @@ std::string precursorListText(const std::vector<Precursor>& events, bool failure
     return o;
 }
 
-std::string precursorListJson(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent) {
+std::string catalogueListText(const std::vector<EventMeasures>& measures, const std::string& indent) {
+    std::string o = fmt::format("{}{:>3}  {:>19}  {:>9}  {:>13}  {:>13}  {:>9}  {:>10}  {:>10}  {:>13}  {:>5}  {:>9}\n",
+                                indent, "K", "epicentre (x, y)", "radius", "hot raw", "hot non-aff.", "dM_s/N",
+                                "E_released", "stress_dip", "lost/gained", "dM", "lead");
+    auto pct = [](double f, double sh) {
+        return std::isfinite(f) ? fmt::format("{:.2g}%:{:.0f}%", 100 * f, 100 * sh) : std::string("n/a");
+    };
+    for (std::size_t k = 0; k < measures.size(); ++k) {
+        const EventMeasures& m = measures[k];
+        const std::string where = std::isfinite(m.x_epicentre) ? fmt::format("({:.4g}, {:.4g})", m.x_epicentre, m.y_epicentre)
+                                                               : std::string("n/a");
+        const std::string lg = std::isfinite(m.contacts_lost)
+                                   ? fmt::format("{:g}/{:g} ({}/{})", m.contacts_lost, m.contacts_gained,
+                                                 cell(m.lost_permanently, "{:g}"), cell(m.gained_permanently, "{:g}"))
+                                   : std::string("n/a");
+        o += fmt::format("{}{:>3}  {:>19}  {:>9}  {:>13}  {:>13}  {:>9}  {:>10}  {:>10}  {:>13}  {:>5}  {:>9}\n", indent, k,
+                         where, cell(m.radius, "{:.3g}"), pct(m.hot_fraction, m.hot_share),
+                         pct(m.hot_fraction_na, m.hot_share_na), cell(m.drop_per_disk, "{:.3g}"),
+                         cell(m.energy_released, "{:.3g}"), cell(m.stress_drop, "{:.3g}"), lg,
+                         cell(m.contacts_change, "{:g}"), cell(m.lead_time, "{:.3g}"));
+    }
+    return o;
+}
+
+std::string precursorListJson(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent,
+                              const std::vector<EventMeasures>* measures) {
     if (events.empty()) return "[]";
     std::string o = "[";
     for (std::size_t k = 0; k < events.size(); ++k) {
@@ -165,6 +190,13 @@ std::string precursorListJson(const std::vector<Precursor>& events, bool failure
             jsonNum(p.ekin_peak), jsonNum(p.t_ekin_peak), jsonNum(p.stiffness_min), jsonNum(p.ttest_max),
             jsonNum(p.noise), jsonNum(p.need),
             p.complete ? "true" : "false", !p.complete && failure_reached ? "true" : "false");
+        if (measures && k < measures->size()) {
+            o.pop_back(); // the closing brace
+            const std::vector<double> v = eventMeasureValues((*measures)[k]);
+            const auto& names = eventMeasureNames();
+            for (std::size_t c = 0; c < names.size(); ++c) o += fmt::format(", \"{}\": {}", names[c], jsonNum(v[c]));
+            o += "}";
+        }
     }
     return o + "\n" + indent + "]";
 }
@@ -200,6 +232,7 @@ int eventsCommand(const EventsOptions& o) {
                 r.last_stop.empty() ? "none: running, or killed" : r.last_stop, path));
         const bool averaged = r.params.rule == PrecursorRule::Averaged;
         const std::vector<Precursor> events = detectPrecursors(averaged ? r.cells : r.rows, r.params);
+        const std::vector<EventMeasures> measures = measureEvents(RunFileReader(path), events);
 
         // The comparison, row by row and bit for bit (NaN equals NaN).
         std::vector<std::string> diffs;
@@ -225,7 +258,7 @@ int eventsCommand(const EventsOptions& o) {
         }
         bool written = false;
         if (o.write) {
-            writePrecursorTable(path, events, r.params);
+            writePrecursorTable(path, events, r.params, measures);
             written = true;
         }
 
@@ -241,7 +274,7 @@ int eventsCommand(const EventsOptions& o) {
                     << ",\n  \"min_sliding\": " << jsonNum(r.params.min_sliding) << ",\n  \"cells\": " << r.cells.size()
                     << ",\n  \"cells_recorded\": " << (r.cells_recorded ? "true" : "false");
             out << ",\n  \"rows\": " << r.rows.size() << ",\n  \"events\": " << events.size()
-                << ",\n  \"precursors\": " << precursorListJson(events, r.failure, "  ")
+                << ",\n  \"precursors\": " << precursorListJson(events, r.failure, "  ", &measures)
                 << ",\n  \"online_events\": " << online_n << ",\n  \"identical\": " << (identical ? "true" : "false")
                 << ",\n  \"differences\": [";
             for (std::size_t k = 0; k < diffs.size(); ++k) out << (k ? ", " : "") << jsonString(diffs[k]);
@@ -264,7 +297,12 @@ int eventsCommand(const EventsOptions& o) {
                                    r.failure ? " before failure" : "", r.params.threshold, r.params.recovery,
                                    r.params.window);
             for (const std::string& n : r.notes) out << "  note: " << n << "\n";
-            if (!events.empty()) out << precursorListText(events, r.failure, "  ");
+            if (!events.empty()) {
+                out << precursorListText(events, r.failure, "  ");
+                out << "  the catalogue (docs/analyses.md, \"The precursor catalogue\"; hot = disks above the mean "
+                       "E_kin : their share of it):\n"
+                    << catalogueListText(measures, "  ");
+            }
             if (!r.online)
                 out << "  the file has no online table (/events/precursors): nothing to compare with\n";
             else if (identical)

@@ -3,6 +3,7 @@
 // pieces `info` shares with it: printing the table (read by runfile/run_reader.h).
 #pragma once
 
+#include "runfile/event_catalogue.h"
 #include "runfile/run_reader.h" // readPrecursorTable, which `info` shares
 #include "engine/precursors.h"
 
@@ -55,6 +56,11 @@ std::string precursorListText(const std::vector<Precursor>& events, bool failure
 // The list as a JSON array of objects (keys k, t_start, t_min, t_end, f_over_f0,
 // sliding_before, sliding_min, sliding_max_before, drop_fraction, ekin_peak, t_ekin_peak,
 // stiffness_min, ttest_max, complete, into_failure); `indent` precedes every line but the first.
-std::string precursorListJson(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent);
+// With `measures` (one per event), each object also holds the catalogue's columns
+// (layout::event::measure names).
+std::string precursorListJson(const std::vector<Precursor>& events, bool failure_reached, const std::string& indent,
+                              const std::vector<EventMeasures>* measures = nullptr);
+// The catalogue as text: one line per event (where, how big, what changed, stability).
+std::string catalogueListText(const std::vector<EventMeasures>& measures, const std::string& indent);
 
 } // namespace gs

@@ -219,6 +219,7 @@ std::string runSummary(const std::string& path, bool json) {
     const SceneParams scene = parseStoredScene(f.sceneText(), path + ":/scene");
     std::vector<Field> fields;
     std::optional<std::vector<Precursor>> precursors;
+    std::optional<std::vector<EventMeasures>> catalogue; // its columns of /events/precursors
     std::optional<std::pair<Regime, Regime>> regimes;
     bool failure_reached = false;
     auto add = [&](std::string key, std::string text, double v, bool is_int = false) {
@@ -404,6 +405,7 @@ std::string runSummary(const std::string& path, bool json) {
         add("volume_min_t", "", v_t);
         // The precursors (/events/precursors) and the first complete one.
         precursors = f.precursors();
+        catalogue = readEventMeasures(f);
         double p_f = NAN, p_t = NAN;
         long p_k = -1;
         if (precursors)
@@ -461,7 +463,8 @@ std::string runSummary(const std::string& path, bool json) {
         for (const auto& fl : fields) if (fl.key != "dt_limits") o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
         if (biaxial) {
             o << ",\n  \"precursors\": "
-              << (precursors ? precursorListJson(*precursors, failure_reached, "  ") : std::string("null"));
+              << (precursors ? precursorListJson(*precursors, failure_reached, "  ", catalogue ? &*catalogue : nullptr)
+                             : std::string("null"));
             o << ",\n  \"regimes\": {\n    \"to_failure\": " << (failure_reached ? "true" : "false")
               << ",\n    \"before_max\": " << regimeJson(regimes->first)
               << ",\n    \"after_max\": " << regimeJson(regimes->second) << "\n  }";
@@ -487,8 +490,15 @@ std::string runSummary(const std::string& path, bool json) {
             else if (precursors->empty())
                 o << "  precursors: none\n";
             else
+            {
                 o << fmt::format("  precursors ({}):\n", precursors->size())
                   << precursorListText(*precursors, failure_reached, "    ");
+                if (catalogue)
+                    o << "  the catalogue (hot = disks above the mean E_kin : their share of it):\n"
+                      << catalogueListText(*catalogue, "    ");
+                else
+                    o << "  the catalogue: not in the file (rebuild it with grainscope events " << path << ")\n";
+            }
             o << regimesText(regimes->first, regimes->second, failure_reached);
         }
     }

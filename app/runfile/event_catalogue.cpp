@@ -279,22 +279,34 @@ void measureRows(EventMeasures& m, const Precursor& e, const SceneFacts& scene, 
         if (why.empty()) m.contacts_change = b - a;
         else setNaN(m, mc::kContactsChange, why);
     }
-    // stress_drop
+    // stress_drop: the dip below the stress's own trend (under the force-controlled load
+    // sigma1 - sigma2 keeps rising through an event; what the event takes is the shortfall):
+    // a straight line fitted to the rows of [t_start - 20 sample_interval, t_start],
+    // extrapolated over [t_start, t_end]; the largest trend - stress there.
     {
         std::string why = rows.absent("stress");
-        double top = -INFINITY, low = INFINITY;
+        double dip = -INFINITY;
         if (why.empty()) {
             const auto& s = rows.col.at("stress");
-            const auto [a0, a1] = rows.within(e.t_start - si, e.t_start);
+            const auto [a0, a1] = rows.within(e.t_start - 20 * si, e.t_start);
+            double n = 0, st = 0, ss = 0, stt = 0, sts = 0;
             for (std::size_t k = a0; k < a1; ++k)
-                if (!std::isnan(s[k])) top = std::max(top, s[k]);
-            const auto [b0, b1] = rows.within(e.t_start, e.t_end);
-            for (std::size_t k = b0; k < b1; ++k)
-                if (!std::isnan(s[k])) low = std::min(low, s[k]);
-            if (!std::isfinite(top)) why = "no stress in the rows of [t_start - sample_interval, t_start]";
-            else if (!std::isfinite(low)) why = "no stress in the rows of [t_start, t_end]";
+                if (!std::isnan(s[k])) {
+                    const double u = rows.t[k] - e.t_start;
+                    n += 1, st += u, ss += s[k], stt += u * u, sts += u * s[k];
+                }
+            const double det = n * stt - st * st;
+            if (n < 3 || !(det > 0)) {
+                why = "fewer than 3 rows with stress in [t_start - 20 sample_interval, t_start] (the trend)";
+            } else {
+                const double slope = (n * sts - st * ss) / det, at0 = (ss - slope * st) / n;
+                const auto [b0, b1] = rows.within(e.t_start, e.t_end);
+                for (std::size_t k = b0; k < b1; ++k)
+                    if (!std::isnan(s[k])) dip = std::max(dip, at0 + slope * (rows.t[k] - e.t_start) - s[k]);
+                if (!std::isfinite(dip)) why = "no stress in the rows of [t_start, t_end]";
+            }
         }
-        if (why.empty()) m.stress_drop = top - low;
+        if (why.empty()) m.stress_drop = dip;
         else setNaN(m, mc::kStressDrop, why);
     }
     // t_stiffness_min, lead_time
@@ -334,6 +346,19 @@ std::vector<double> eventMeasureValues(const EventMeasures& m) {
     std::vector<double> v;
     for (const auto& c : kColumns) v.push_back(m.*(c.field));
     return v;
+}
+
+std::optional<std::vector<EventMeasures>> readEventMeasures(const RunFileReader& file) {
+    const auto table = file.eventTable(layout::event::kPrecursors);
+    if (!table) return std::nullopt;
+    bool any = false;
+    for (const auto& c : kColumns) any = any || table->find(c.name) != nullptr;
+    if (!any) return std::nullopt;
+    std::vector<EventMeasures> out(table->rows());
+    for (const auto& c : kColumns)
+        if (const std::vector<double>* col = table->find(c.name))
+            for (std::size_t k = 0; k < out.size() && k < col->size(); ++k) out[k].*(c.field) = (*col)[k];
+    return out;
 }
 
 std::vector<EventMeasures> measureEvents(const RunFileReader& file, const std::vector<Precursor>& events,

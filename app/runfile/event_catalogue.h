@@ -18,9 +18,11 @@
 //   drop             sliding_before - sliding_min (the record's)
 //   drop_per_disk    drop / N
 //   duration         t_end - t_start
-//   stress_drop      max of stress over the rows with t in [t_start - sample_interval, t_start]
-//                    minus its min over the rows with t in [t_start, t_end] (stress =
-//                    f_y/lx - f_x/ly = sigma1 - sigma2, engine/observables.h)
+//   stress_drop      the largest shortfall of stress below its trend over the rows of
+//                    [t_start, t_end]: the trend a least-squares line through the rows of
+//                    [t_start - 20 sample_interval, t_start] (stress = f_y/lx - f_x/ly =
+//                    sigma1 - sigma2, engine/observables.h; under the force-controlled load it
+//                    rises through an event, so the raw max - min measures the load's ramp)
 //   energy_released  (e_elastic(t_start) - e_elastic(t_end)) + (work(t_end) - work(t_start)):
 //                    the springs' energy given up plus the walls' work in the event, by the
 //                    energy balance the kinetic energy gained plus the energy dissipated
@@ -38,6 +40,7 @@
 
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -73,6 +76,10 @@ struct EventCatalogueParams {
 // that order.
 const std::vector<std::string>& eventMeasureNames();
 std::vector<double> eventMeasureValues(const EventMeasures& m);
+// The catalogue's columns of /events/precursors as the file holds them: nullopt when the table
+// or all of those columns are absent (a file before the catalogue, or a segment still running),
+// NaN for a column it lacks; why_nan is not recorded (empty).
+std::optional<std::vector<EventMeasures>> readEventMeasures(const RunFileReader& file);
 
 // One EventMeasures per event, in the order given. Reads /scene, /series and the snapshots the
 // events use (each at most once while consecutive events need it). Throws as the reader does

@@ -3,6 +3,9 @@
 #include "checkpoint.h"
 #include "fault.h"
 #include "layout.h"
+#include "event_catalogue.h"
+#include "run_edits.h"
+#include "run_reader.h"
 #include "engine/observables.h"
 #include "scene/scene_file.h"
 #include "version.h"
@@ -173,6 +176,11 @@ void Recorder::openPrecursors(std::size_t cut_to) {
     if (!trigger_) return;
     h5::Handle ev = h5::openOrCreateGroup(file_, layout::kEvents);
     precursor_group_ = h5::openOrCreateGroup(ev, layout::event::kPrecursors);
+    // While a segment runs the table holds the detector's columns only: the catalogue's
+    // columns of the last segment's end go, and come back at this one's (writeCatalogue).
+    const auto& keep = precursorColumns();
+    for (const std::string& name : h5::children(precursor_group_))
+        if (std::find(keep.begin(), keep.end(), name) == keep.end()) h5::remove(precursor_group_, name);
     precursors_ = std::make_unique<h5::Series>(precursor_group_, precursorColumns(), cut_to);
 }
 
@@ -188,6 +196,7 @@ void Recorder::onPrecursorCell(const PrecursorRow& cell) {
 }
 
 void Recorder::appendPrecursor(const Precursor& p) {
+    if (!precursors_) throw std::logic_error("Recorder: an event after writeCatalogue (the segment has ended)");
     precursors_->append(precursorRow(p));
 }
 
@@ -563,6 +572,24 @@ void Recorder::onFailure(const Simulation& sim) {
     h5::setAttr(g, layout::event::kFOverF0, pr.f_over_f0_failure);
     h5::setAttr(g, layout::event::kStep, pr.step_failure);
     h5::setAttr(g, layout::event::kWallSeconds, wall_base_ + segmentSeconds()); // from the run's start (its segments) to failure
+    flush();
+}
+
+void Recorder::writeCatalogue() {
+    if (!trigger_) return;
+    flush();
+    std::vector<Precursor> events;
+    std::vector<EventMeasures> measures;
+    {
+        const RunFileReader f(file_, path_);
+        events = f.precursors().value_or(std::vector<Precursor>{});
+        measures = measureEvents(f, events);
+    }
+    precursors_.reset();
+    precursor_group_.reset();
+    writePrecursorTable(file_, events, scene_.events, measures, /*rebuilt_offline=*/false);
+    precursor_group_ = h5::openGroup(file_, layout::join(layout::kEvents, layout::event::kPrecursors));
+    precursors_.reset(); // reopened (detector's columns only) by the next segment's openPrecursors
     flush();
 }
 

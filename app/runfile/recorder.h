@@ -100,6 +100,11 @@ public:
     void writeCheckpoint(const Simulation& sim);
     // Adds this segment's wall time and steps to the root attributes and flushes.
     void finishSegment(const Simulation& sim, const std::string& stop);
+    // Measures every event of /events/precursors on the file's rows and snapshots and writes
+    // the table again with the catalogue's columns (event_catalogue.h), as `grainscope
+    // events` would: at the end of a segment, after drain(). No more rows may be appended to
+    // the table in this segment (the next one starts from the detector's columns again).
+    void writeCatalogue();
     // Rows and snapshots still held for the trigger are written (those it keeps). A run that
     // reached its stop condition closes its watch first (PrecursorWatch::close: an event
     // still open ends). A stop by --until, an interrupt or a numerical failure drains after

@@ -5,6 +5,8 @@
 #include "recorder.h"
 #include "snapshot.h"
 
+#include <stdexcept>
+
 namespace gs {
 
 void writeSnapshotMode(const std::string& path, std::int64_t step, const ModeRecord& m) {
@@ -21,18 +23,35 @@ void writeSnapshotMode(const std::string& path, std::int64_t step, const ModeRec
     h5::flush(f);
 }
 
-void writePrecursorTable(const std::string& path, const std::vector<Precursor>& events, const PrecursorParams& p) {
-    namespace e = layout::event;
+void writePrecursorTable(const std::string& path, const std::vector<Precursor>& events, const PrecursorParams& p,
+                         const std::vector<EventMeasures>& measures) {
     h5::Handle f = h5::openFile(path, /*writable=*/true);
+    writePrecursorTable(f, events, p, measures, /*rebuilt_offline=*/true);
+}
+
+void writePrecursorTable(hid_t f, const std::vector<Precursor>& events, const PrecursorParams& p,
+                         const std::vector<EventMeasures>& measures, bool rebuilt_offline) {
+    namespace e = layout::event;
+    if (!measures.empty() && measures.size() != events.size())
+        throw std::logic_error("writePrecursorTable: one EventMeasures per event, or none");
     h5::Handle ev = h5::openOrCreateGroup(f, layout::kEvents);
     if (h5::exists(ev, e::kPrecursors)) h5::remove(ev, e::kPrecursors);
     h5::Handle g = h5::openOrCreateGroup(ev, e::kPrecursors);
     {
-        h5::Series table(g, precursorColumns());
-        for (const Precursor& r : events) table.append(precursorRow(r));
+        std::vector<std::string> names = precursorColumns();
+        if (!measures.empty()) names.insert(names.end(), eventMeasureNames().begin(), eventMeasureNames().end());
+        h5::Series table(g, names);
+        for (std::size_t k = 0; k < events.size(); ++k) {
+            std::vector<double> row = precursorRow(events[k]);
+            if (!measures.empty()) {
+                const std::vector<double> m = eventMeasureValues(measures[k]);
+                row.insert(row.end(), m.begin(), m.end());
+            }
+            table.append(row);
+        }
     }
     // Which parameters made this table (/scene keeps those of the run).
-    h5::setAttr(g, e::kRebuiltOffline, std::int64_t(1));
+    if (rebuilt_offline) h5::setAttr(g, e::kRebuiltOffline, std::int64_t(1));
     h5::setAttr(g, e::kThreshold, p.threshold);
     h5::setAttr(g, e::kRecovery, p.recovery);
     h5::setAttr(g, e::kWindow, p.window);

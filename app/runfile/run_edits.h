@@ -3,6 +3,8 @@
 // events` rebuilds. The caller holds the file's lock (FileLock); each edit is one commit.
 #pragma once
 
+#include "event_catalogue.h"
+
 #include "engine/precursors.h"
 
 #include <cstdint>
@@ -23,8 +25,12 @@ struct ModeRecord {
 // Stores (or replaces) the mode in /snapshots/<step> of the run file at `path`.
 void writeSnapshotMode(const std::string& path, std::int64_t step, const ModeRecord& m);
 
-// Replaces /events/precursors by `events`, with the attributes saying it was rebuilt offline
-// and with which parameters (/scene keeps those of the run).
-void writePrecursorTable(const std::string& path, const std::vector<Precursor>& events, const PrecursorParams& p);
+// Replaces /events/precursors by `events` and their catalogue (`measures`: one each, or none:
+// the detector's columns only), with the parameters that made it as attributes (/scene keeps
+// those of the run) and, by path, the attribute saying it was rebuilt offline.
+void writePrecursorTable(const std::string& path, const std::vector<Precursor>& events, const PrecursorParams& p,
+                         const std::vector<EventMeasures>& measures);
+void writePrecursorTable(hid_t file, const std::vector<Precursor>& events, const PrecursorParams& p,
+                         const std::vector<EventMeasures>& measures, bool rebuilt_offline);
 
 } // namespace gs
