@@ -9,6 +9,7 @@
 #include "engine/precursors.h"
 #include "runfile/recorder.h"
 #include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 #include "engine/runner.h"
 #include "scene/scene_file.h"
 #include "console/session.h"
@@ -138,21 +139,21 @@ TEST(Console, UntilStopsAtTheFirstStepWhereItsConditionHolds) {
 TEST(Console, UntilPrecursorStopsAtTheFirstPrecursorOfARecordedRun) {
     const std::string file = test::sharedRun(tinyScene());
     // Where the recorded run's detector confirmed its first precursor: the same rule fed the
-    // file's regular loading rows before failure.
+    // file's cells (/events/cells, the averaged rule); the watch confirms on the first step
+    // past the cell's end.
     h5::silenceErrors();
     h5::Handle f = openRunFile(file);
-    const auto t = h5::readDoubles(f, "series/t"), phase = h5::readDoubles(f, "series/phase"),
-               dense = h5::readDoubles(f, "series/dense"), ms = h5::readDoubles(f, "series/sliding"),
-               ekin = h5::readDoubles(f, "series/ekin"), fo = h5::readDoubles(f, "series/f_over_f0");
     const auto first = h5::readDoubles(f, "events/precursors/t_start");
     ASSERT_FALSE(first.empty()) << "the tiny run has no precursor to stop at";
     const SceneParams scene = parseScene(readSceneText(f, file), file);
+    ASSERT_EQ(scene.events.rule, PrecursorRule::Averaged);
+    const RunFileReader reader(file);
+    const auto cells = reader.cells();
+    ASSERT_TRUE(cells.has_value());
     PrecursorDetector det(scene.events);
     double t_confirm = NAN;
-    for (std::size_t k = 0; k < t.size() && std::isnan(t_confirm); ++k) {
-        if (phase[k] != 2 || dense[k] != 0) continue;
-        if (det.feed({t[k], fo[k], ms[k], ekin[k], NAN, NAN}).kind == PrecursorEvent::Kind::Started) t_confirm = t[k];
-    }
+    for (const PrecursorRow& c : *cells)
+        if (std::isnan(t_confirm) && det.feed(c).kind == PrecursorEvent::Kind::Started) t_confirm = c.t + scene.events.cell / 2;
     ASSERT_FALSE(std::isnan(t_confirm));
 
     auto s = Session::open(tinyScene());
@@ -160,7 +161,8 @@ TEST(Console, UntilPrecursorStopsAtTheFirstPrecursorOfARecordedRun) {
     EXPECT_EQ(r.data["stopped"], "precursor");
     EXPECT_EQ(r.data["precursor"]["index"], 0);
     EXPECT_DOUBLE_EQ(r.data["precursor"]["t_start"].get<double>(), first[0]);
-    EXPECT_NEAR(s->simulation().state().time, t_confirm, 0.5 * s->simulation().dt());
+    EXPECT_GE(s->simulation().state().time, t_confirm - 1e-12);
+    EXPECT_LT(s->simulation().state().time, t_confirm + s->simulation().dt() + 1e-12);
     // And the next one is the file's second.
     if (first.size() > 1) {
         const CommandResult r2 = ok(*s, "until precursor");

@@ -217,9 +217,8 @@ TEST(EventCatalogue, MeasuresAnEventWhereTheFileHasItsSnapshotsAndSaysWhyNotElse
     EXPECT_EQ(a.drop, 15);
     EXPECT_DOUBLE_EQ(a.drop_per_disk, 15.0 / kDisks);
     EXPECT_EQ(a.duration, te - ts);
-    // max over [1.54, 1.55] is at 1.55; min over [1.55, 1.60] at the dip's first row, 1.551.
-    EXPECT_EQ(a.stress_drop, stressAt(ts) - stressAt(denseT(55, 1)));
-    EXPECT_NEAR(a.stress_drop, 0.03 - 0.0001, 1e-12);
+    // The trend through [ts - 0.2, ts] is the undisturbed line; the dip below it is 0.03.
+    EXPECT_NEAR(a.stress_drop, 0.03, 1e-9);
     // (e(1.55) - e(1.60)) + (w(1.60) - w(1.55)) = (0.00105 - 0.0011 + 0.002) + 0.00025.
     EXPECT_NEAR(a.energy_released, 0.0022, 1e-12);
     // What it changed.
@@ -256,7 +255,7 @@ TEST(EventCatalogue, MeasuresAnEventWhereTheFileHasItsSnapshotsAndSaysWhyNotElse
     EXPECT_EQ(b.drop, 15);
     EXPECT_NEAR(b.energy_released, 0.001 * (2.50 - 2.55) + 0.005 * 0.05, 1e-12);
     EXPECT_EQ(b.contacts_change, 0);
-    EXPECT_EQ(b.stress_drop, 0); // a rising stress: both extremes at t_start's row
+    EXPECT_NEAR(b.stress_drop, 0, 1e-12); // a stress on its straight line: no shortfall
 }
 
 // A recorded biaxial_tiny run (the trigger's dense snapshots): every column is finite or says

@@ -215,8 +215,11 @@ Series syntheticSeries(bool with_dense) {
 // root attributes of a finished run.
 void writeSyntheticRun(const std::string& path, const Series& s, bool finished = true, bool free_scene = false) {
     h5::silenceErrors();
-    const SceneParams scene = loadScene(test::sourceDir() + (free_scene ? "/scenes/pair_head_on.toml"
-                                                                        : "/scenes/biaxial_tiny.toml"));
+    SceneParams scene = loadScene(test::sourceDir() + (free_scene ? "/scenes/pair_head_on.toml"
+                                                                  : "/scenes/biaxial_tiny.toml"));
+    // The planted series is one of instantaneous rows: the paper's rule reads it as it is
+    // (the averaged rule has its own tests, test_precursors.cpp, and the recorded runs below).
+    scene.events.rule = PrecursorRule::Paper;
     h5::Handle f = h5::createFile(path);
     const std::string text = sceneToToml(scene);
     h5::writeString(f, "scene", text);

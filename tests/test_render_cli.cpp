@@ -108,7 +108,8 @@ protected:
     // Recorded once for every test process of the build (test::sharedRun); read only.
     static const std::string& filmed() {
         static const std::string file = test::sharedRun(
-            tinyScene() + " --set output.snapshot_interval=0.5 --set 'render.views=[\"ke\",\"sliding\"]' "
+            // The paper's rule: the tests below replay its detector on the recorded rows.
+            tinyScene() + " --set 'events.rule=\"paper\"' --set output.snapshot_interval=0.5 --set 'render.views=[\"ke\",\"sliding\"]' "
                           "--set render.interval=0.25 --set 'render.on=\"loading\"' --set 'render.size=\"320x240\"' "
                           "--set render.frames=true");
         return file;
@@ -382,7 +383,9 @@ TEST(RenderCliPrecursor, OneMoviePerPrecursorAndViewWithItsPretriggerFrames) {
     constexpr int kEvery = 1000, kPre = 3;
     const std::string file =
         record(dir, "pre",
-               "--set 'render.views=[\"ke\",\"sliding\"]' --set render.every=" + std::to_string(kEvery) +
+               // The paper's rule, whose detector this test replays on the rows (about 12 events).
+               "--set 'events.rule=\"paper\"' --set 'render.views=[\"ke\",\"sliding\"]' --set render.every=" +
+                   std::to_string(kEvery) +
                    " --set 'render.on=\"precursor\"' --set render.pretrigger_frames=" + std::to_string(kPre) +
                    " --set 'render.size=\"320x240\"'");
     const RunFacts r = readFacts(file);

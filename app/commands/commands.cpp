@@ -154,7 +154,7 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
         progress.finish();
         if (film) film->finish(quiet);
         if (profile) printProfile(sim, wall());
-        rec.writeSnapshot(sim);
+        rec.writeStopSnapshot(sim);
         rec.writeCheckpoint(sim);
         if (why != StopReason::Done) rec.drain();
         rec.finishSegment(sim, why == StopReason::Done ? "done" : why == StopReason::Until ? "until" : "interrupted");

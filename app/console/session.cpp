@@ -116,7 +116,10 @@ public:
         if (rule_ == Rule::Failure) stop("failure");
     }
     std::int64_t stepEvery(const Simulation&) const override {
+        // `until precursor` under the averaged rule: its watch confirms on the step that closes
+        // a cell (precursor_watch.h), between rows.
         const bool every_step = rule_ == Rule::Steps || rule_ == Rule::Condition ||
+                                (rule_ == Rule::Precursor && s_.watch_ && s_.watch_->averaged()) ||
                                 (s_.pic_ && s_.pic_->movie && (s_.pic_->every_steps > 0 || s_.pic_->every_time > 0));
         return every_step ? 1 : 0;
     }
@@ -129,6 +132,7 @@ public:
                 s_.addMovieFrame();
         }
         if (rule_ == Rule::Steps && steps >= steps_wanted) stop("steps");
+        if (rule_ == Rule::Precursor && s_.log_.started > started0_) stop("precursor");
         if (rule_ == Rule::Condition) {
             const Sample m = measure(sim, condition->needs() | kQState);
             const auto v = sampleValues(m);

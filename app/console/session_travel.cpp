@@ -82,7 +82,7 @@ CommandResult Session::save(const std::vector<std::string>& args) {
     // The recording now holds a final snapshot and a checkpoint of this moment, as a stop by
     // --until leaves it; the copy gets the rows its trigger still holds, as such a stop writes.
     rec_->beginSegment(*sim_);
-    rec_->writeSnapshot(*sim_);
+    rec_->writeStopSnapshot(*sim_);
     rec_->writeCheckpoint(*sim_);
     rec_->finishSegment(*sim_, "until");
     std::error_code ec;

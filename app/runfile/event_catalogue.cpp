@@ -127,7 +127,7 @@ class Snapshots {
 public:
     Snapshots(const RunFileReader& file, double t_failure) : file_(file) {
         for (const SnapshotInfo& s : file.snapshots())
-            if (!(s.t > t_failure)) list_.push_back(s); // NaN t_failure: all
+            if (!(s.t > t_failure) && !s.stop) list_.push_back(s); // NaN t_failure: all; never a stop's
         std::stable_sort(list_.begin(), list_.end(),
                          [](const SnapshotInfo& a, const SnapshotInfo& b) { return a.t < b.t; });
     }

@@ -59,6 +59,7 @@ inline constexpr const char* kStep = "step";
 inline constexpr const char* kFY = "f_y";
 inline constexpr const char* kFX = "f_x";
 inline constexpr const char* kPhase = "phase";
+inline constexpr const char* kStop = "stop"; // attribute: 1 on the snapshot a segment's stop wrote
 inline constexpr const char* kDense = "dense";
 // Datasets.
 inline constexpr const char* kX = "x";

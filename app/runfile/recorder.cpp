@@ -525,6 +525,13 @@ void Recorder::writeSnapshot(const Simulation& sim) {
     writeSnapshotData(snaps, collectSnapshot(sim));
 }
 
+void Recorder::writeStopSnapshot(const Simulation& sim) {
+    const std::string name = layout::join(layout::kSnapshots, snapshotName(sim.state().step));
+    const bool there = h5::exists(file_, name); // a snapshot of the cadence at this very step: not marked
+    writeSnapshot(sim);
+    if (!there) h5::setAttr(h5::openGroup(file_, name), layout::snapshot::kStop, std::int64_t(1));
+}
+
 void Recorder::writeCheckpoint(const Simulation& sim) {
     sim.checkState(); // throws NumericalError: a checkpoint only ever holds a good state
     CheckpointInfo info;
@@ -583,6 +590,7 @@ void Recorder::writeCatalogue() {
     {
         const RunFileReader f(file_, path_);
         events = f.precursors().value_or(std::vector<Precursor>{});
+        if (events.empty()) return; // nothing to measure: the table stays as the segment left it
         measures = measureEvents(f, events);
     }
     precursors_.reset();

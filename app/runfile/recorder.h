@@ -97,6 +97,9 @@ public:
     // A run segment (run or resume) begins: its wall time and steps are counted from here.
     void beginSegment(const Simulation& sim);
     void writeSnapshot(const Simulation& sim);
+    // The snapshot of a segment's stop, marked so (layout::snapshot::kStop): a run stopped and
+    // resumed has it where the straight run has none, and the catalogue does not use it.
+    void writeStopSnapshot(const Simulation& sim);
     void writeCheckpoint(const Simulation& sim);
     // Adds this segment's wall time and steps to the root attributes and flushes.
     void finishSegment(const Simulation& sim, const std::string& stop);

@@ -50,8 +50,12 @@ void writePrecursorTable(hid_t f, const std::vector<Precursor>& events, const Pr
             table.append(row);
         }
     }
-    // Which parameters made this table (/scene keeps those of the run).
-    if (rebuilt_offline) h5::setAttr(g, e::kRebuiltOffline, std::int64_t(1));
+    // Which parameters made a rebuilt table (/scene keeps those of the run).
+    if (!rebuilt_offline) {
+        h5::flush(f);
+        return;
+    }
+    h5::setAttr(g, e::kRebuiltOffline, std::int64_t(1));
     h5::setAttr(g, e::kThreshold, p.threshold);
     h5::setAttr(g, e::kRecovery, p.recovery);
     h5::setAttr(g, e::kWindow, p.window);

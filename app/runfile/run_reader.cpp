@@ -261,6 +261,7 @@ const std::vector<SnapshotInfo>& RunFileReader::snapshots(bool with_force) const
             if (with_force) i.f_y = h5::getAttrDouble(s, a::kFY);
             i.phase = static_cast<int>(h5::getAttrInt(s, a::kPhase));
             i.dense = h5::hasAttr(s, a::kDense) && h5::getAttrInt(s, a::kDense) != 0;
+            i.stop = h5::hasAttr(s, a::kStop) && h5::getAttrInt(s, a::kStop) != 0;
             out.push_back(i);
         }
     }

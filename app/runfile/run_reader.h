@@ -36,6 +36,7 @@ struct SnapshotInfo {
     double f_y = 0; // read only for biaxial scenes (snapshots(scene_is_biaxial)); 0 otherwise
     int phase = 0;
     bool dense = false;
+    bool stop = false; // written where a segment stopped (--until, an interrupt, the end)
 };
 
 // The lowest mode of K that `grainscope modes` stored with a snapshot.
