@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -614,6 +615,49 @@ TEST(EventsRecorded, RebuildOfARecordedRunIsIdenticalToTheOnlineTable) {
     ASSERT_TRUE(p.ok()) << p.error();
     EXPECT_EQ(j["precursors"].items.size(), online);
     EXPECT_TRUE(j["regimes"]["before_max"].has("sliding"));
+}
+
+// The averaged rule's list is a fact of the trajectory, not of the output: biaxial_tiny recorded
+// with rows every 0.005, 0.01 and 0.02 and without dense rows has the same cells and the same
+// events, every detector column bit for bit, online and rebuilt offline.
+TEST(EventsRecorded, TheListDoesNotDependOnTheOutputCadence) {
+    const std::string dir = test::scratchDir("events_cadence");
+    const std::vector<std::pair<std::string, std::string>> runs = {
+        {"default", ""},
+        {"half", "--set output.sample_interval=0.005"},
+        {"double", "--set output.sample_interval=0.02"},
+        {"nodense", "--set output.dense_interval=0.01"}};
+    std::vector<std::vector<Precursor>> lists;
+    std::vector<std::vector<PrecursorRow>> cells;
+    for (const auto& [name, sets] : runs) {
+        SCOPED_TRACE(name);
+        const std::string file = dir + "/" + name + ".h5";
+        const auto run = test::runCommand(test::grainscope() + " run " + test::sourceDir() +
+                                          "/scenes/biaxial_tiny.toml -o " + file + " --quiet " + sets);
+        ASSERT_EQ(run.code, 0) << run.output;
+        const RunFileReader f(file);
+        const auto table = f.precursors();
+        ASSERT_TRUE(table.has_value());
+        lists.push_back(*table);
+        cells.push_back(f.cells().value());
+        const auto rebuilt = events(file, {}, /*write=*/false);
+        EXPECT_TRUE(contains(rebuilt.out, "identical to the online table (" + std::to_string(table->size()) + " events)"))
+            << rebuilt.out;
+    }
+    ASSERT_GE(lists[0].size(), 2u) << "biaxial_tiny has events at its [events] (significance 3)";
+    for (std::size_t r = 1; r < runs.size(); ++r) {
+        SCOPED_TRACE(runs[r].first);
+        ASSERT_EQ(cells[r].size(), cells[0].size());
+        for (std::size_t k = 0; k < cells[0].size(); ++k)
+            ASSERT_EQ(cellRow(cells[r][k]), cellRow(cells[0][k])) << "cell " << k;
+        ASSERT_EQ(lists[r].size(), lists[0].size());
+        for (std::size_t k = 0; k < lists[0].size(); ++k) {
+            const auto a = precursorRow(lists[r][k]), b = precursorRow(lists[0][k]);
+            for (std::size_t c = 0; c < a.size(); ++c)
+                EXPECT_TRUE(std::memcmp(&a[c], &b[c], sizeof(double)) == 0)
+                    << "event " << k << ", " << precursorColumns()[c] << ": " << a[c] << " vs " << b[c];
+        }
+    }
 }
 
 } // namespace

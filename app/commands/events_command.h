@@ -20,11 +20,13 @@ struct EventsOptions {
     bool json = false;
 };
 
-// Rebuilds the table from the regular loading rows before failure (phase == 2, dense == 0 or
-// no dense column, t < /events/failure's t) with the scene's [events] threshold, recovery and
-// window (overrides on top), prints it and whether it equals the online table row by row
-// (exactly, bit for bit), and with `write` replaces /events/precursors by it (under the
-// file's lock). Exit codes: 0 done, 2 bad file, bad override, or a file that a running
+// Rebuilds the table with the scene's [events] parameters (overrides on top): the averaged
+// rule from /events/cells (cells before /events/failure's t) when the file has cells of this
+// width, else from cells made of the regular loading rows before failure (phase == 2, dense
+// == 0 or no dense column, t < failure's t); the paper rule from those rows. Measures each
+// event (event_catalogue.h), prints the list, the catalogue and whether the list equals the
+// online table row by row (the detector's columns, exactly, bit for bit), and with `write`
+// replaces /events/precursors by it and its catalogue (under the file's lock). Exit codes: 0 done, 2 bad file, bad override, or a file that a running
 // grainscope is writing (the message names the file).
 int eventsCommand(const EventsOptions& o);
 
@@ -37,11 +39,15 @@ int eventsCommand(const EventsOptions& o);
 //                                   (event_stats_command.h): reads only"
 //   --json                         "print JSON instead of text"
 inline constexpr const char* kEventsHelp =
-    "Rebuild the precursor table of a run file offline from its series (regular loading rows before "
-    "failure) with the scene's [events] parameters (threshold, recovery, window; --set events.KEY=VALUE "
-    "overrides them), print the events and whether they equal the table recorded during the run, and "
-    "replace /events/precursors with the rebuilt table (not with --dry-run). Refused (exit 2) while a "
-    "grainscope run or resume is writing the file.\n"
+    "Rebuild the precursor table of a run file offline with the scene's [events] parameters (rule, "
+    "threshold, recovery, window, cell, significance, noise_cells, min_sliding; --set events.KEY=VALUE "
+    "overrides them): the averaged rule from the file's cells (/events/cells; a file recorded before them "
+    "gets cells made of its regular loading rows, with a note), the paper rule from the regular loading "
+    "rows before failure. Measure each event on the file's rows and snapshots (the catalogue: where, how "
+    "big, what changed, stability; docs/analyses.md), print the events, the catalogue and whether the "
+    "events equal the table recorded during the run, and replace /events/precursors with the rebuilt "
+    "table and its catalogue (not with --dry-run). Refused (exit 2) while a grainscope run or resume is "
+    "writing the file.\n"
     "With --stats: read the /events/precursors tables of one or several run files (over seeds), as they are "
     "(no rebuild, nothing written), and print the statistics of the pooled events: the sizes Delta M_s/N "
     "and the E_kin peaks, each with a maximum-likelihood power-law fit (x_min by the Kolmogorov-Smirnov "
