@@ -5,6 +5,8 @@
 #include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 
+#include "json_text.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -19,18 +21,6 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string jsonNum(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
-
-std::string jsonString(const std::string& s) {
-    std::string o = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') o += '\\', o += c;
-        else if (c == '\n') o += "\\n";
-        else if (static_cast<unsigned char>(c) < 0x20) o += fmt::format("\\u{:04x}", c);
-        else o += c;
-    }
-    return o + "\"";
-}
 
 std::string aboutFile(const std::string& file, const std::string& msg) {
     return msg.find(file) != std::string::npos ? msg : file + ": " + msg;

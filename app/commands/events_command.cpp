@@ -10,6 +10,8 @@
 #include "scene/scene_file.h"
 #include "engine/params_check.h"
 
+#include "json_text.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -26,18 +28,6 @@ namespace {
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string jsonNum(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : "null"; }
-
-std::string jsonString(const std::string& s) {
-    std::string o = "\"";
-    for (char c : s) {
-        if (c == '"' || c == '\\') o += '\\', o += c;
-        else if (c == '\n') o += "\\n";
-        else if (static_cast<unsigned char>(c) < 0x20) o += fmt::format("\\u{:04x}", c);
-        else o += c;
-    }
-    return o + "\"";
-}
 
 // A number for the text list: "n/a" where there is none (no stiffness or t-test recorded).
 std::string cell(double v, const char* spec) {
