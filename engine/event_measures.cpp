@@ -259,6 +259,17 @@ ContactChanges contactChanges(std::span<const std::int64_t> before, std::span<co
     return c;
 }
 
+std::vector<double> nonAffineEnergies(const DiskMotion& d) {
+    const LinearField field = fitLinearField(d.x, d.v, diskMasses(d.r, d.density));
+    return diskKineticEnergies(nonAffineVelocities(d.x, d.v, field), d.r, d.omega, d.density, field.spin());
+}
+
+double epicentreWindow(const DiskMotion& d, const EpicentreParams& params) {
+    double rsum = 0;
+    for (double r : d.r) rsum += r;
+    return d.r.empty() ? 0 : params.window_diameters * 2 * rsum / static_cast<double>(d.r.size());
+}
+
 SnapshotMeasures measureEventSnapshot(const DiskMotion& d, const EpicentreParams& params) {
     const std::size_t n = d.r.size();
     requireSize(d.x.size(), 2 * n, "x");

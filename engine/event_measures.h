@@ -142,5 +142,9 @@ struct SnapshotMeasures {
 };
 // Throws std::invalid_argument for arrays of inconsistent lengths or a bad window.
 SnapshotMeasures measureEventSnapshot(const DiskMotion& disks, const EpicentreParams& params = {});
+// Each disk's non-affine kinetic energy (the linear field fitted to this state taken out).
+std::vector<double> nonAffineEnergies(const DiskMotion& disks);
+// The epicentre's window for these disks: params.window_diameters mean diameters.
+double epicentreWindow(const DiskMotion& disks, const EpicentreParams& params);
 
 } // namespace gs

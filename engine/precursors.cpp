@@ -196,10 +196,15 @@ PrecursorEvent PrecursorDetector::feed(const PrecursorRow& row) {
     if (peak == recent_.size()) return ev;
     if (averaged) {
         // The top of the plunge on a noisy plateau: the latest row before this one within the
-        // noise of the median of the window's rows (the level M_s fell from), not the first
+        // noise of the level M_s fell from (the median of the rows up to q), not the first
         // noisy high that qualified.
+        std::vector<double> upto;
+        for (std::size_t k = 0; k <= peak; ++k) upto.push_back(recent_[k].sliding);
+        const std::size_t h = upto.size() / 2;
+        std::nth_element(upto.begin(), upto.begin() + static_cast<std::ptrdiff_t>(h), upto.end());
+        const double from = upto[h];
         for (std::size_t k = recent_.size() - 1; k-- > 0;)
-            if (recent_[k].sliding >= level - noise) {
+            if (recent_[k].sliding >= from - noise) {
                 peak = std::max(peak, k);
                 break;
             }

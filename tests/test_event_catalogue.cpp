@@ -173,7 +173,8 @@ std::string why(const EventMeasures& m, const char* column) {
 TEST(EventCatalogue, ColumnsAreLayoutsInItsOrder) {
     const std::vector<std::string> want = {
         mc::kTSnapshot,     mc::kXEpicentre,     mc::kYEpicentre,       mc::kRadius,        mc::kHotFraction,
-        mc::kHotShare,      mc::kHotFractionNa,  mc::kHotShareNa,       mc::kDrop,          mc::kDropPerDisk,
+        mc::kHotShare,      mc::kHotFractionNa,  mc::kHotShareNa,       mc::kHotFractionRise, mc::kHotShareRise,
+        mc::kDrop,          mc::kDropPerDisk,
         mc::kEnergyReleased, mc::kStressDrop,    mc::kDuration,         mc::kContactsLost,  mc::kContactsGained,
         mc::kLostPermanently, mc::kGainedPermanently, mc::kContactsChange, mc::kTStiffnessMin, mc::kLeadTime};
     EXPECT_EQ(eventMeasureNames(), want);

@@ -34,6 +34,8 @@ const MeasureColumn kColumns[] = {
     {mc::kHotShare, &EventMeasures::hot_share},
     {mc::kHotFractionNa, &EventMeasures::hot_fraction_na},
     {mc::kHotShareNa, &EventMeasures::hot_share_na},
+    {mc::kHotFractionRise, &EventMeasures::hot_fraction_rise},
+    {mc::kHotShareRise, &EventMeasures::hot_share_rise},
     {mc::kDrop, &EventMeasures::drop},
     {mc::kDropPerDisk, &EventMeasures::drop_per_disk},
     {mc::kEnergyReleased, &EventMeasures::energy_released},
@@ -181,9 +183,11 @@ void setNaN(EventMeasures& m, const char* column, const std::string& why) {
 
 // The 'where' columns.
 void measureWhere(EventMeasures& m, const Precursor& e, const SceneFacts& scene, const SnapshotInfo* best,
+                  const SnapshotInfo* before,
                   Snapshots& snaps, const EventCatalogueParams& params, bool failed) {
-    const char* cols[] = {mc::kTSnapshot,  mc::kXEpicentre,    mc::kYEpicentre, mc::kRadius,
-                          mc::kHotFraction, mc::kHotShare, mc::kHotFractionNa, mc::kHotShareNa};
+    const char* cols[] = {mc::kTSnapshot,   mc::kXEpicentre,      mc::kYEpicentre, mc::kRadius,
+                          mc::kHotFraction,  mc::kHotShare,        mc::kHotFractionNa, mc::kHotShareNa,
+                          mc::kHotFractionRise, mc::kHotShareRise};
     auto none = [&](const std::string& why) {
         for (const char* c : cols) setNaN(m, c, why);
     };
@@ -211,6 +215,34 @@ void measureWhere(EventMeasures& m, const Precursor& e, const SceneFacts& scene,
     if (s.epicentre.hot == 0)
         for (const char* c : {mc::kXEpicentre, mc::kYEpicentre, mc::kRadius})
             setNaN(m, c, "no disk above the mean non-affine kinetic energy at the peak snapshot (all at rest)");
+    // The event's own energy: each disk's non-affine kinetic energy at the peak less that at the
+    // snapshot before the onset (no less than 0). The deforming packing's own agitation (about
+    // the whole E_kin at a weak precursor of a large packing) cancels; the epicentre is found
+    // on this rise when there is a 'before' snapshot of the same disks.
+    const char* rise_cols[] = {mc::kHotFractionRise, mc::kHotShareRise};
+    if (!before) {
+        for (const char* c : rise_cols) setNaN(m, c, "no snapshot at or before t_start (the rise needs one)");
+        return;
+    }
+    const SnapshotData& b = snaps.data(*before);
+    if (b.r.size() != d.r.size()) {
+        for (const char* c : rise_cols) setNaN(m, c, "the snapshot before holds other disks");
+        return;
+    }
+    const DiskMotion at_peak{d.x, d.v, d.r, d.omega, scene.density};
+    const std::vector<double> e_peak = nonAffineEnergies(at_peak);
+    const std::vector<double> e_before = nonAffineEnergies(DiskMotion{b.x, b.v, b.r, b.omega, scene.density});
+    std::vector<double> rise(e_peak.size());
+    for (std::size_t k = 0; k < rise.size(); ++k) rise[k] = std::max(0.0, e_peak[k] - e_before[k]);
+    const HotShare h = hotShare(rise);
+    m.hot_fraction_rise = h.fraction;
+    m.hot_share_rise = h.share;
+    const Epicentre ep = findEpicentre(d.x, rise, epicentreWindow(at_peak, params.epicentre));
+    if (ep.hot > 0) {
+        m.x_epicentre = ep.x;
+        m.y_epicentre = ep.y;
+        m.radius = ep.radius;
+    }
 }
 
 // The contact columns.
@@ -378,7 +410,7 @@ std::vector<EventMeasures> measureEvents(const RunFileReader& file, const std::v
         else setNaN(m, mc::kDropPerDisk, "/scene gives no number of disks");
         const Chosen chosen = choose(snaps.list(), e, scene.dense_window);
         snaps.keepOnly({chosen.peak, chosen.before, chosen.after, chosen.later});
-        measureWhere(m, e, scene, chosen.peak, snaps, params, failed);
+        measureWhere(m, e, scene, chosen.peak, chosen.before, snaps, params, failed);
         measureContacts(m, chosen, snaps, failed);
         measureRows(m, e, scene, rows);
         out.push_back(std::move(m));

@@ -53,6 +53,7 @@ struct EventMeasures {
     double x_epicentre = kNaN, y_epicentre = kNaN, radius = kNaN;
     double hot_fraction = kNaN, hot_share = kNaN;       // the paper's measure on the raw E_kin
     double hot_fraction_na = kNaN, hot_share_na = kNaN; // the same on the non-affine E_kin
+    double hot_fraction_rise = kNaN, hot_share_rise = kNaN; // the same on its rise over 'before' 
     // How big.
     double drop = kNaN, drop_per_disk = kNaN, energy_released = kNaN, stress_drop = kNaN, duration = kNaN;
     // What it changed.

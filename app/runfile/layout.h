@@ -145,6 +145,8 @@ inline constexpr const char* kHotFraction = "hot_fraction";       // the paper's
 inline constexpr const char* kHotShare = "hot_share";
 inline constexpr const char* kHotFractionNa = "hot_fraction_na";  // the same on the non-affine E_kin
 inline constexpr const char* kHotShareNa = "hot_share_na";
+inline constexpr const char* kHotFractionRise = "hot_fraction_rise"; // on the rise over the onset
+inline constexpr const char* kHotShareRise = "hot_share_rise";
 // How big.
 inline constexpr const char* kDrop = "drop";                      // M_s before - M_s min
 inline constexpr const char* kDropPerDisk = "drop_per_disk";      // drop / N
