@@ -237,7 +237,12 @@ void measureWhere(EventMeasures& m, const Precursor& e, const SceneFacts& scene,
     const HotShare h = hotShare(rise);
     m.hot_fraction_rise = h.fraction;
     m.hot_share_rise = h.share;
-    const Epicentre ep = findEpicentre(d.x, rise, epicentreWindow(at_peak, params.epicentre));
+    // The epicentre on where the hot disks crowd, each counting once: the rise of a single
+    // disk (a rattler set going) can exceed a whole region's, its count cannot.
+    std::vector<double> crowd(rise.size());
+    const double mean_rise = rise.empty() ? 0 : std::accumulate(rise.begin(), rise.end(), 0.0) / static_cast<double>(rise.size());
+    for (std::size_t k = 0; k < rise.size(); ++k) crowd[k] = rise[k] > mean_rise ? 1.0 : 0.0;
+    const Epicentre ep = findEpicentre(d.x, crowd, epicentreWindow(at_peak, params.epicentre));
     if (ep.hot > 0) {
         m.x_epicentre = ep.x;
         m.y_epicentre = ep.y;
