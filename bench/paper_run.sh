@@ -23,8 +23,12 @@ commit="$(git -C "$HERE" rev-parse --short=12 HEAD)$(git -C "$HERE" diff --quiet
 until_opt=()
 [ -n "${UNTIL:-}" ] && until_opt=(--until "$UNTIL")
 
-finished() { # the file's last segment ended at the scene's stop
-  [ -f "$RUN" ] && "$GS" info "$RUN" --json | grep -q '"last_stop": "done"'
+finished() { # the file's last segment ended at the scene's stop (the output taken whole first:
+  # grep -q would close the pipe early, and pipefail would then count info's SIGPIPE as "no")
+  [ -f "$RUN" ] || return 1
+  local info
+  info=$("$GS" info "$RUN" --json) || return 1
+  grep -q '"last_stop": "done"' <<< "$info"
 }
 if ! finished; then
   if [ -f "$RUN" ]; then
