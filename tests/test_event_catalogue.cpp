@@ -176,7 +176,7 @@ TEST(EventCatalogue, ColumnsAreLayoutsInItsOrder) {
         mc::kHotShare,      mc::kHotFractionNa,  mc::kHotShareNa,       mc::kHotFractionRise, mc::kHotShareRise,
         mc::kDrop,          mc::kDropPerDisk,
         mc::kEnergyReleased, mc::kStressDrop,    mc::kDuration,         mc::kContactsLost,  mc::kContactsGained,
-        mc::kLostPermanently, mc::kGainedPermanently, mc::kContactsChange, mc::kTStiffnessMin, mc::kLeadTime};
+        mc::kLostPermanently, mc::kGainedPermanently, mc::kContactsChange, mc::kKMin, mc::kTStiffnessMin, mc::kLeadTime};
     EXPECT_EQ(eventMeasureNames(), want);
     EventMeasures m;
     m.radius = 3;
@@ -233,6 +233,7 @@ TEST(EventCatalogue, MeasuresAnEventWhereTheFileHasItsSnapshotsAndSaysWhyNotElse
     EXPECT_EQ(a.contacts_change, 12); // M(1.57) - M(1.55)
     // Stability: k's minimum at 1.558, 0.004 before the E_kin peak.
     EXPECT_EQ(a.t_stiffness_min, denseT(55, 8));
+    EXPECT_EQ(a.k_min, stiffnessAt(denseT(55, 8)));
     EXPECT_NEAR(a.lead_time, 0.004, 1e-12);
 
     // The event without snapshots near it: the one at t = 2.9 is after the failure (2.8),

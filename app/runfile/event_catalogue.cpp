@@ -46,6 +46,7 @@ const MeasureColumn kColumns[] = {
     {mc::kLostPermanently, &EventMeasures::lost_permanently},
     {mc::kGainedPermanently, &EventMeasures::gained_permanently},
     {mc::kContactsChange, &EventMeasures::contacts_change},
+    {mc::kKMin, &EventMeasures::k_min},
     {mc::kTStiffnessMin, &EventMeasures::t_stiffness_min},
     {mc::kLeadTime, &EventMeasures::lead_time},
 };
@@ -356,8 +357,10 @@ void measureRows(EventMeasures& m, const Precursor& e, const SceneFacts& scene, 
             for (std::size_t j = a; j < b; ++j)
                 if (!std::isnan(k[j]) && k[j] < least) least = k[j], m.t_stiffness_min = rows.t[j];
             if (std::isnan(m.t_stiffness_min)) why = "no stiffness in the rows of [t_start, t_end]";
+            else m.k_min = least;
         }
         if (!why.empty()) {
+            setNaN(m, mc::kKMin, why);
             setNaN(m, mc::kTStiffnessMin, why);
             setNaN(m, mc::kLeadTime, why);
         } else if (!std::isfinite(e.t_ekin_peak)) {

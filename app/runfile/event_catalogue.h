@@ -61,7 +61,7 @@ struct EventMeasures {
     double lost_permanently = kNaN, gained_permanently = kNaN;
     double contacts_change = kNaN;
     // Stability.
-    double t_stiffness_min = kNaN, lead_time = kNaN;
+    double k_min = kNaN, t_stiffness_min = kNaN, lead_time = kNaN;
 
     // Not columns: the times of the snapshots used (NaN: none) and, for every NaN column,
     // why (its name in layout::event::measure -> the reason).

@@ -160,6 +160,7 @@ inline constexpr const char* kLostPermanently = "lost_permanently";
 inline constexpr const char* kGainedPermanently = "gained_permanently";
 inline constexpr const char* kContactsChange = "contacts_change"; // M at t_min - M at t_start
 // Stability.
+inline constexpr const char* kKMin = "k_min";                      // the least k over the event's rows
 inline constexpr const char* kTStiffnessMin = "t_stiffness_min";
 inline constexpr const char* kLeadTime = "lead_time";             // t_ekin_peak - t_stiffness_min
 } // namespace measure
