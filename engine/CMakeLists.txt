@@ -18,6 +18,7 @@ add_library(grainscope_engine STATIC
   stiffness.cpp
   precursors.cpp
   precursor_watch.cpp
+  event_states.cpp
   event_measures.cpp
   event_stats.cpp
   params_check.cpp

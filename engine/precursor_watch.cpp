@@ -39,6 +39,7 @@ void PrecursorWatch::onEvery(const Simulation& sim) {
         return;
     }
     const double t = st.time;
+    if (states_) states_->step(sim);
     if (cells_.closes(t)) {
         const Sample m = measure(sim, kQState | kQContacts | kQEkin);
         feed(cells_.close(m.f_over_f0, m.ekin, m.contacts));
@@ -52,9 +53,10 @@ void PrecursorWatch::feed(const PrecursorRow& row) {
     if (averaged())
         for (PrecursorSubscriber* sub : subscribers_) sub->onPrecursorCell(row);
     const PrecursorEvent e = detector_.feed(row);
-    if (e.kind == PrecursorEvent::Kind::Started)
+    if (e.kind == PrecursorEvent::Kind::Started) {
+        if (states_) states_->started(e.record);
         for (PrecursorSubscriber* sub : subscribers_) sub->onPrecursorStart(e.record);
-    else if (e.kind == PrecursorEvent::Kind::Ended)
+    } else if (e.kind == PrecursorEvent::Kind::Ended)
         endEvent(e.record, PrecursorClose::Recovered);
 }
 
@@ -83,10 +85,29 @@ void PrecursorWatch::reset() {
     detector_ = PrecursorDetector(detector_.params());
     cells_.clear();
     last_row_t_ = std::numeric_limits<double>::quiet_NaN();
+    if (states_) states_->clear();
 }
 
 void PrecursorWatch::endEvent(const Precursor& record, PrecursorClose how) {
+    EventState onset, peak;
+    if (states_) states_->ended(record, onset, peak);
     for (PrecursorSubscriber* sub : subscribers_) sub->onPrecursorEnd(record, how);
+    if (!peak.empty())
+        for (PrecursorSubscriber* sub : subscribers_) sub->onPrecursorStates(record, onset, peak);
+}
+
+void PrecursorWatch::captureStates() {
+    if (averaged() && !states_) states_ = std::make_unique<EventStates>(detector_.params().cell);
+}
+
+std::vector<double> PrecursorWatch::saveStates() const { return states_ ? states_->save() : std::vector<double>{}; }
+
+void PrecursorWatch::restoreStates(const std::vector<double>& state) {
+    if (!states_) return;
+    if (state.empty())
+        states_->clear();
+    else
+        states_->restore(state);
 }
 
 std::vector<double> PrecursorWatch::save() const {

@@ -17,12 +17,16 @@
 // The watch must hear of a row before its subscribers do: it goes first among the run's
 // observers (a subscriber that handles the row itself then sees the event of that row).
 // It knows Samples, the phase and the failure, never files or pixels; its whole state is
-// the detector's and the open cell's (save/restore).
+// the detector's and the open cell's (save/restore), and, when it catches states
+// (captureStates: the recorder asks for them), each event's onset and peak state
+// (event_states.h; saveStates/restoreStates), given out by onPrecursorStates.
 #pragma once
 
+#include "event_states.h"
 #include "precursors.h"
 #include "runner.h"
 
+#include <memory>
 #include <vector>
 
 namespace gs {
@@ -43,6 +47,9 @@ public:
     virtual void onPrecursorCell(const PrecursorRow&) {}
     // The whole record (complete only when how == Recovered).
     virtual void onPrecursorEnd(const Precursor& record, PrecursorClose how) = 0;
+    // Just after onPrecursorEnd, when the watch catches states (captureStates) and caught
+    // them: the packing just before the onset and at the E_kin peak (event_states.h).
+    virtual void onPrecursorStates(const Precursor&, const EventState& /*onset*/, const EventState& /*peak*/) {}
 };
 
 class PrecursorWatch : public Observer {
@@ -84,6 +91,14 @@ public:
     std::vector<double> save() const;
     void restore(const std::vector<double>& state);
 
+    // Averaged rule, on a running simulation: catch each event's onset and peak states
+    // (event_states.h) and give them to the subscribers. Their state is saved apart (it is
+    // large: a few copies of the packing): saveStates/restoreStates, empty when not caught.
+    void captureStates();
+    bool capturesStates() const { return states_ != nullptr; }
+    std::vector<double> saveStates() const;
+    void restoreStates(const std::vector<double>& state);
+
 private:
     void endEvent(const Precursor& record, PrecursorClose how);
     void feed(const PrecursorRow& row);
@@ -93,6 +108,7 @@ private:
     PrecursorCells cells_;
     std::vector<PrecursorSubscriber*> subscribers_;
     double last_row_t_;
+    std::unique_ptr<EventStates> states_; // null: no states caught
 };
 
 } // namespace gs

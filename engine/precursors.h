@@ -78,6 +78,9 @@ struct PrecursorRow {
     double contacts = std::numeric_limits<double>::quiet_NaN(); // M (the start-up rule)
 };
 
+// The cell [k width, (k+1) width) that holds time t: k.
+inline std::int64_t cellIndex(double t, double width) { return static_cast<std::int64_t>(std::floor(t / width)); }
+
 // M_s averaged over the fixed cells [k width, (k+1) width) of the run's time: samples (each
 // step's count online, or series rows offline for files recorded before the cells) are added
 // in time order; a sample past the open cell closes it first. The cell's row takes the state
@@ -95,7 +98,7 @@ public:
     void restore(const double* s) { cell_ = static_cast<std::int64_t>(s[0]), sum_ = s[1], n_ = static_cast<std::int64_t>(s[2]); }
 
 private:
-    std::int64_t cellOf(double t) const { return static_cast<std::int64_t>(std::floor(t / width_)); }
+    std::int64_t cellOf(double t) const { return cellIndex(t, width_); }
     double width_;
     std::int64_t cell_ = 0;
     double sum_ = 0;

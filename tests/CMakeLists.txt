@@ -52,6 +52,7 @@ add_executable(grainscope_engine_tests
   test_analysis.cpp
   test_stiffness.cpp
   test_precursors.cpp
+  test_event_states.cpp
   test_event_measures.cpp
   test_event_stats.cpp
   helpers.cpp

@@ -13,6 +13,7 @@
 #include "engine/setup.h"
 #include "helpers.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -172,7 +173,7 @@ std::string why(const EventMeasures& m, const char* column) {
 
 TEST(EventCatalogue, ColumnsAreLayoutsInItsOrder) {
     const std::vector<std::string> want = {
-        mc::kTSnapshot,     mc::kXEpicentre,     mc::kYEpicentre,       mc::kRadius,        mc::kHotFraction,
+        mc::kTSnapshot,     mc::kTRiseFrom,     mc::kXEpicentre,     mc::kYEpicentre,       mc::kRadius,        mc::kHotFraction,
         mc::kHotShare,      mc::kHotFractionNa,  mc::kHotShareNa,       mc::kHotFractionRise, mc::kHotShareRise,
         mc::kDrop,          mc::kDropPerDisk,
         mc::kEnergyReleased, mc::kStressDrop,    mc::kDuration,         mc::kContactsLost,  mc::kContactsGained,
@@ -183,7 +184,7 @@ TEST(EventCatalogue, ColumnsAreLayoutsInItsOrder) {
     m.lead_time = 7;
     const auto v = eventMeasureValues(m);
     ASSERT_EQ(v.size(), want.size());
-    EXPECT_EQ(v[3], 3);
+    EXPECT_EQ(v[4], 3);
     EXPECT_EQ(v.back(), 7);
     EXPECT_TRUE(std::isnan(v[0]));
 }
@@ -281,7 +282,8 @@ TEST(EventCatalogue, ARecordedRunsEventsAreMeasuredOrSayWhyNot) {
         }
         if (std::isfinite(m.x_epicentre)) {
             ++located;
-            EXPECT_GE(m.t_snapshot, (*events)[k].t_start);
+            // The caught peak state (from the start of the onset cell on) or a snapshot.
+            EXPECT_GE(m.t_snapshot, (*events)[k].t_start - 0.5 * PrecursorParams{}.cell);
             EXPECT_GT(m.radius, 0);
             for (double h : {m.hot_fraction, m.hot_share, m.hot_fraction_na, m.hot_share_na}) {
                 EXPECT_GE(h, 0);
@@ -301,6 +303,83 @@ TEST(EventCatalogue, ARecordedRunsEventsAreMeasuredOrSayWhyNot) {
         EXPECT_TRUE(std::isfinite(m.contacts_change)) << why(m, mc::kContactsChange);
     }
     EXPECT_GT(located, 0) << "the dense snapshots locate at least one event";
+}
+
+// The kinetic energy of a stored state's disks (translation and rotation, mass rho pi r^2).
+double diskKineticEnergy(const SnapshotData& d, double density) {
+    double e = 0;
+    for (std::size_t k = 0; k < d.r.size(); ++k) {
+        const double m = density * M_PI * d.r[k] * d.r[k];
+        e += 0.5 * m * (d.v[2 * k] * d.v[2 * k] + d.v[2 * k + 1] * d.v[2 * k + 1]) + 0.25 * m * d.r[k] * d.r[k] * d.omega[k] * d.omega[k];
+    }
+    return e;
+}
+
+// A recorded biaxial_tiny run: every event has its caught onset and peak (engine/event_states.h),
+// within the event's cells, each the state whose E_kin it records, and the catalogue's 'where'
+// columns are measured on them.
+TEST(EventCatalogue, EveryEventHasItsCaughtStatesAndTheCatalogueUsesThem) {
+    const std::string file = test::sharedRun(test::sourceDir() + "/scenes/biaxial_tiny.toml");
+    const RunFileReader f(file);
+    const auto events = f.precursors();
+    ASSERT_TRUE(events.has_value());
+    ASSERT_FALSE(events->empty());
+    const std::vector<CaughtStates> caught = f.eventStates();
+    ASSERT_EQ(caught.size(), events->size());
+    const double cell = PrecursorParams{}.cell, density = 1.0;
+    const std::vector<EventMeasures> all = measureEvents(f, *events);
+    for (std::size_t k = 0; k < caught.size(); ++k) {
+        const Precursor& e = (*events)[k];
+        const CaughtStates& c = caught[k];
+        EXPECT_EQ(c.row, static_cast<std::int64_t>(k));
+        EXPECT_EQ(c.t_start, e.t_start);
+        EXPECT_EQ(c.t_end, e.t_end);
+        ASSERT_TRUE(c.onset && c.peak) << "event " << k;
+        // The onset: in the onset cell; the peak: from it to the cell of t_end.
+        EXPECT_GE(c.onset->t, e.t_start - 0.5 * cell);
+        EXPECT_LT(c.onset->t, e.t_start + 0.5 * cell);
+        EXPECT_GE(c.peak->t, c.onset->t);
+        EXPECT_LT(c.peak->t, e.t_end + 0.5 * cell);
+        EXPECT_TRUE(c.onset->contact_fn.empty());
+        EXPECT_EQ(c.peak->r.size(), static_cast<std::size_t>(kDisks));
+        h5::Handle g = h5::openGroup(f.file(), fmt::format("{}/{:06d}/{}", layout::kEventStates, k, layout::event_states::kPeak));
+        const double ekin = h5::getAttrDouble(g, layout::event_states::kEkin);
+        EXPECT_NEAR(diskKineticEnergy(*c.peak, density), ekin, 1e-9 * ekin) << "event " << k;
+        h5::Handle o = h5::openGroup(f.file(), fmt::format("{}/{:06d}/{}", layout::kEventStates, k, layout::event_states::kOnset));
+        EXPECT_GE(ekin, h5::getAttrDouble(o, layout::event_states::kEkin)) << "the peak has at least the onset's E_kin";
+        EXPECT_EQ(all[k].t_snapshot, c.peak->t);
+        EXPECT_EQ(all[k].t_rise_from, c.onset->t);
+    }
+}
+
+// Stopped in the middle of an event and resumed, the run catches the same states, to the bit.
+TEST(EventCatalogue, AResumedRunCatchesTheSameStatesAsAStraightOne) {
+    h5::silenceErrors();
+    const std::string scene = test::sourceDir() + "/scenes/biaxial_tiny.toml";
+    const std::string straight = test::sharedRun(scene);
+    const auto events = RunFileReader(straight).precursors();
+    ASSERT_TRUE(events && events->size() >= 2);
+    const Precursor& e = (*events)[1];
+    const double stop = 0.5 * (e.t_start + e.t_end); // after the onset, before the end
+    const std::string dir = test::scratchDir("event_states_resume");
+    const std::string two = dir + "/two.h5";
+    const auto gs = test::grainscope();
+    const auto a = test::runCommand(gs + " run " + scene + " -o " + two + " --force --quiet --until " + fmt::format("{:.17g}", stop));
+    ASSERT_EQ(a.code, 0) << a.output;
+    const auto b = test::runCommand(gs + " resume " + two + " --quiet");
+    ASSERT_EQ(b.code, 0) << b.output;
+    const std::vector<CaughtStates> want = RunFileReader(straight).eventStates(), got = RunFileReader(two).eventStates();
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t k = 0; k < want.size(); ++k) {
+        ASSERT_TRUE(got[k].peak && want[k].peak && got[k].onset && want[k].onset);
+        EXPECT_EQ(got[k].t_start, want[k].t_start);
+        for (const auto& [g, w] : {std::pair{&*got[k].onset, &*want[k].onset}, std::pair{&*got[k].peak, &*want[k].peak}}) {
+            EXPECT_EQ(g->step, w->step) << "event " << k;
+            EXPECT_EQ(g->x, w->x) << "event " << k;
+            EXPECT_EQ(g->v, w->v) << "event " << k;
+            EXPECT_EQ(g->omega, w->omega) << "event " << k;
+        }
+    }
 }
 
 } // namespace

@@ -27,6 +27,7 @@ struct MeasureColumn {
 };
 const MeasureColumn kColumns[] = {
     {mc::kTSnapshot, &EventMeasures::t_snapshot},
+    {mc::kTRiseFrom, &EventMeasures::t_rise_from},
     {mc::kXEpicentre, &EventMeasures::x_epicentre},
     {mc::kYEpicentre, &EventMeasures::y_epicentre},
     {mc::kRadius, &EventMeasures::radius},
@@ -182,26 +183,24 @@ void setNaN(EventMeasures& m, const char* column, const std::string& why) {
     m.why_nan[column] = why;
 }
 
-// The 'where' columns.
-void measureWhere(EventMeasures& m, const Precursor& e, const SceneFacts& scene, const SnapshotInfo* best,
-                  const SnapshotInfo* before,
-                  Snapshots& snaps, const EventCatalogueParams& params, bool failed) {
+void setWhereNaN(EventMeasures& m, const std::string& why) {
+    for (const char* c : {mc::kTSnapshot, mc::kTRiseFrom, mc::kXEpicentre, mc::kYEpicentre, mc::kRadius, mc::kHotFraction,
+                          mc::kHotShare, mc::kHotFractionNa, mc::kHotShareNa, mc::kHotFractionRise, mc::kHotShareRise})
+        setNaN(m, c, why);
+}
+
+// The 'where' columns, at `d` (the caught peak state, or the snapshot nearest the peak), the
+// rise over `b` (the caught onset state, or the snapshot before; nullptr: none).
+void measureWhere(EventMeasures& m, const SceneFacts& scene, const SnapshotData& d, const SnapshotData* b,
+                  const EventCatalogueParams& params) {
     const char* cols[] = {mc::kTSnapshot,   mc::kXEpicentre,      mc::kYEpicentre, mc::kRadius,
                           mc::kHotFraction,  mc::kHotShare,        mc::kHotFractionNa, mc::kHotShareNa,
                           mc::kHotFractionRise, mc::kHotShareRise};
-    auto none = [&](const std::string& why) {
-        for (const char* c : cols) setNaN(m, c, why);
-    };
-    if (!std::isfinite(e.t_ekin_peak))
-        return none("the event has no E_kin peak (t_ekin_peak is NaN: ekin not recorded)");
-    if (!best)
-        return none(failed ? "no snapshot in [t_start, t_end + dense_window] before failure"
-                           : "no snapshot in [t_start, t_end + dense_window]");
-    const SnapshotData& d = snaps.data(*best);
     m.t_snapshot = d.t;
     if (d.r.empty()) {
         for (const char* c : cols)
             if (std::string(c) != mc::kTSnapshot) setNaN(m, c, "the peak snapshot holds no disks");
+        setNaN(m, mc::kTRiseFrom, "the peak snapshot holds no disks");
         return;
     }
     const SnapshotMeasures s =
@@ -220,19 +219,19 @@ void measureWhere(EventMeasures& m, const Precursor& e, const SceneFacts& scene,
     // snapshot before the onset (no less than 0). The deforming packing's own agitation (about
     // the whole E_kin at a weak precursor of a large packing) cancels; the epicentre is found
     // on this rise when there is a 'before' snapshot of the same disks.
-    const char* rise_cols[] = {mc::kHotFractionRise, mc::kHotShareRise};
-    if (!before) {
+    const char* rise_cols[] = {mc::kTRiseFrom, mc::kHotFractionRise, mc::kHotShareRise};
+    if (!b) {
         for (const char* c : rise_cols) setNaN(m, c, "no snapshot at or before t_start (the rise needs one)");
         return;
     }
-    const SnapshotData& b = snaps.data(*before);
-    if (b.r.size() != d.r.size()) {
+    if (b->r.size() != d.r.size()) {
         for (const char* c : rise_cols) setNaN(m, c, "the snapshot before holds other disks");
         return;
     }
+    m.t_rise_from = b->t;
     const DiskMotion at_peak{d.x, d.v, d.r, d.omega, scene.density};
     const std::vector<double> e_peak = nonAffineEnergies(at_peak);
-    const std::vector<double> e_before = nonAffineEnergies(DiskMotion{b.x, b.v, b.r, b.omega, scene.density});
+    const std::vector<double> e_before = nonAffineEnergies(DiskMotion{b->x, b->v, b->r, b->omega, scene.density});
     std::vector<double> rise(e_peak.size());
     for (std::size_t k = 0; k < rise.size(); ++k) rise[k] = std::max(0.0, e_peak[k] - e_before[k]);
     const HotShare h = hotShare(rise);
@@ -410,6 +409,7 @@ std::vector<EventMeasures> measureEvents(const RunFileReader& file, const std::v
     const bool failed = std::isfinite(t_failure);
     Snapshots snaps(file, t_failure);
     const Rows rows = readRows(file);
+    const std::vector<CaughtStates> caught = file.eventStates();
     for (const Precursor& e : events) {
         EventMeasures m;
         m.duration = e.t_end - e.t_start;
@@ -418,7 +418,21 @@ std::vector<EventMeasures> measureEvents(const RunFileReader& file, const std::v
         else setNaN(m, mc::kDropPerDisk, "/scene gives no number of disks");
         const Chosen chosen = choose(snaps.list(), e, scene.dense_window);
         snaps.keepOnly({chosen.peak, chosen.before, chosen.after, chosen.later});
-        measureWhere(m, e, scene, chosen.peak, chosen.before, snaps, params, failed);
+        // The states caught for this event (its t_start, to the last digit), else the snapshots.
+        const CaughtStates* states = nullptr;
+        for (const CaughtStates& c : caught)
+            if (c.t_start == e.t_start && c.peak) states = &c;
+        if (states) {
+            measureWhere(m, scene, *states->peak, states->onset ? &*states->onset : nullptr, params);
+        } else if (!std::isfinite(e.t_ekin_peak)) {
+            setWhereNaN(m, "the event has no E_kin peak (t_ekin_peak is NaN: ekin not recorded)");
+        } else if (!chosen.peak) {
+            setWhereNaN(m, failed ? "no snapshot in [t_start, t_end + dense_window] before failure"
+                                  : "no snapshot in [t_start, t_end + dense_window]");
+        } else {
+            measureWhere(m, scene, snaps.data(*chosen.peak), chosen.before ? &snaps.data(*chosen.before) : nullptr,
+                         params);
+        }
         measureContacts(m, chosen, snaps, failed);
         measureRows(m, e, scene, rows);
         out.push_back(std::move(m));

@@ -50,6 +50,7 @@ struct EventMeasures {
     static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
     // Where: at the 'peak' snapshot, on the non-affine kinetic energy.
     double t_snapshot = kNaN;
+    double t_rise_from = kNaN; // the state the rise is measured from
     double x_epicentre = kNaN, y_epicentre = kNaN, radius = kNaN;
     double hot_fraction = kNaN, hot_share = kNaN;       // the paper's measure on the raw E_kin
     double hot_fraction_na = kNaN, hot_share_na = kNaN; // the same on the non-affine E_kin

@@ -20,6 +20,7 @@ inline constexpr const char* kSeries = "series";         // group: one dataset a
 inline constexpr const char* kSnapshots = "snapshots";   // group: one group a snapshot
 inline constexpr const char* kEvents = "events";         // group: one group an event
 inline constexpr const char* kCheckpoint = "checkpoint"; // group: the two slots
+inline constexpr const char* kEventStates = "event_states"; // group: one group an event (below)
 
 // Root attributes.
 inline constexpr const char* kVersion = "grainscope_version";
@@ -137,7 +138,8 @@ inline constexpr const char* kComplete = "complete";
 // lacks what a quantity needs).
 namespace measure {
 // Where: at the snapshot nearest the E_kin peak, on the non-affine kinetic energy.
-inline constexpr const char* kTSnapshot = "t_snapshot";           // the snapshot's time
+inline constexpr const char* kTSnapshot = "t_snapshot";           // the peak state's (or snapshot's) time
+inline constexpr const char* kTRiseFrom = "t_rise_from";          // the onset state's (or snapshot's) time
 inline constexpr const char* kXEpicentre = "x_epicentre";
 inline constexpr const char* kYEpicentre = "y_epicentre";
 inline constexpr const char* kRadius = "radius";                  // of the region it shook
@@ -174,6 +176,19 @@ inline constexpr const char* kEkin = "ekin";
 inline constexpr const char* kContacts = "contacts";
 } // namespace cell
 } // namespace event
+
+// ---- /event_states/<row> (row: the event's row of /events/precursors, 6 digits) ----------
+// The states the precursor watch caught (engine/event_states.h): two groups laid out as
+// snapshots (/snapshots/<step>, without contacts: contact_* have no rows).
+namespace event_states {
+inline constexpr std::size_t kNameDigits = 6;
+inline constexpr const char* kRow = "row";         // attribute: the event's row when written
+inline constexpr const char* kTStart = "t_start";  // attribute: the event's t_start (its key)
+inline constexpr const char* kTEnd = "t_end";      // attribute
+inline constexpr const char* kOnset = "onset";     // group: the entry of the onset cell
+inline constexpr const char* kPeak = "peak";       // group: the largest E_kin from onset to end
+inline constexpr const char* kEkin = "ekin";       // attribute of onset and peak: E_kin of the disks
+} // namespace event_states
 
 // ---- /checkpoint/{a,b} ---------------------------------------------------------------
 namespace checkpoint {
@@ -269,6 +284,7 @@ inline constexpr const char* kComplete = "complete";
 // The recorder's trigger state (precursor detection on).
 inline constexpr const char* kTrigger = "trigger";
 inline constexpr const char* kDetector = "detector";
+inline constexpr const char* kEventStates = "event_states"; // dataset: PrecursorWatch::saveStates
 inline constexpr const char* kHeldRows = "held_rows";
 inline constexpr const char* kHeldRowsExtra = "held_rows_extra";
 inline constexpr const char* kWrittenTotals = "written_totals";

@@ -156,6 +156,7 @@ void Recorder::setWatch(PrecursorWatch& w) {
     if (watch_) watch_->unsubscribe(*this);
     watch_ = &w;
     w.subscribe(*this);
+    w.captureStates(); // each event's onset and peak (averaged rule): /event_states
 }
 
 PrecursorWatch& Recorder::watch() const {
@@ -193,6 +194,24 @@ void Recorder::openCells(std::size_t cut_to) {
 
 void Recorder::onPrecursorCell(const PrecursorRow& cell) {
     if (cells_) cells_->append(cellRow(cell)); // committed with the next regular row
+}
+
+void Recorder::onPrecursorStates(const Precursor& record, const EventState& onset, const EventState& peak) {
+    namespace es = layout::event_states;
+    if (!precursors_ || precursors_->rows() == 0) return;
+    const auto row = static_cast<std::int64_t>(precursors_->rows()) - 1; // onPrecursorEnd appended it
+    h5::Handle all = h5::openOrCreateGroup(file_, layout::kEventStates);
+    const std::string name = fmt::format("{:0{}d}", row, es::kNameDigits);
+    h5::remove(all, name);
+    h5::Handle g = h5::openOrCreateGroup(all, name);
+    h5::setAttr(g, es::kRow, row);
+    h5::setAttr(g, es::kTStart, record.t_start);
+    h5::setAttr(g, es::kTEnd, record.t_end);
+    for (const auto& [what, state] : {std::pair{es::kOnset, &onset}, std::pair{es::kPeak, &peak}}) {
+        if (state->empty()) continue;
+        writeSnapshotData(g, snapshotOfState(*state), what);
+        h5::setAttr(h5::openGroup(g, what), es::kEkin, state->ekin);
+    }
 }
 
 void Recorder::appendPrecursor(const Precursor& p) {
@@ -264,6 +283,13 @@ void Recorder::cutSnapshotsAndEvents(std::int64_t step, std::int64_t held_from) 
     h5::Handle events = h5::openGroup(file_, layout::kEvents);
     for (const std::string& name : h5::children(events))
         if (name != layout::event::kPrecursors && name != layout::event::kCells && h5::getAttrInt(h5::openGroup(events, name), layout::event::kStep) > step) h5::remove(events, name);
+    // The states of events whose rows were cut (written with them, after the checkpoint).
+    if (h5::exists(file_, layout::kEventStates)) {
+        const std::int64_t kept = precursors_ ? static_cast<std::int64_t>(precursors_->rows()) : 0;
+        h5::Handle states = h5::openGroup(file_, layout::kEventStates);
+        for (const std::string& name : h5::children(states))
+            if (h5::getAttrInt(h5::openGroup(states, name), layout::event_states::kRow) >= kept) h5::remove(states, name);
+    }
 }
 
 void Recorder::writeSceneText(const SceneParams& scene) {
@@ -287,6 +313,7 @@ RecorderMark Recorder::mark(const Simulation& sim) const {
     m.cell_rows = cells_ ? static_cast<std::int64_t>(cells_->rows()) : 0;
     m.scene = scene_;
     if (trigger_) m.detector = watch().save();
+    if (trigger_) m.states = watch().saveStates();
     m.held_rows = held_rows_;
     m.held_snaps = held_snaps_;
     m.keep_from = keep_from_;
@@ -303,6 +330,7 @@ void Recorder::rewind(const RecorderMark& m) {
     openCells(static_cast<std::size_t>(m.cell_rows));
     cutSnapshotsAndEvents(m.step, m.held_snaps.empty() ? m.step + 1 : m.held_snaps.front().step);
     if (trigger_) watch().restore(m.detector);
+    if (trigger_) watch().restoreStates(m.states);
     held_rows_ = m.held_rows;
     held_snaps_ = m.held_snaps;
     keep_from_ = m.keep_from;
@@ -437,6 +465,8 @@ void Recorder::saveTrigger(hid_t slot) const {
     h5::remove(slot, ck::kTrigger);
     h5::Handle g = h5::openOrCreateGroup(slot, ck::kTrigger);
     h5::writeDoubles(g, ck::kDetector, watch().save());
+    if (const std::vector<double> states = watch().saveStates(); !states.empty())
+        h5::writeDoubles(g, ck::kEventStates, states);
     h5::setAttr(g, ck::kKeepFrom, keep_from_);
     h5::setAttr(g, ck::kKeepUntil, keep_until_);
     h5::setAttr(g, ck::kLastWrittenT, last_written_t_);
@@ -473,6 +503,11 @@ void Recorder::restoreTrigger(hid_t slot) {
         watch().restore(h5::readDoubles(g, ck::kDetector));
     } catch (const std::invalid_argument& e) {
         throw h5::H5Error(fmt::format("its checkpoint's precursor detector cannot be restored: {}", e.what()));
+    }
+    try { // a checkpoint without caught states (none yet, or before them): an empty catch
+        watch().restoreStates(h5::exists(g, ck::kEventStates) ? h5::readDoubles(g, ck::kEventStates) : std::vector<double>{});
+    } catch (const std::invalid_argument& e) {
+        throw h5::H5Error(fmt::format("its checkpoint's event states cannot be restored: {}", e.what()));
     }
     keep_from_ = h5::getAttrDouble(g, ck::kKeepFrom);
     keep_until_ = h5::getAttrDouble(g, ck::kKeepUntil);

@@ -36,6 +36,7 @@ struct RecorderMark {
     std::int64_t series_rows = 0, precursor_rows = 0, cell_rows = 0;
     SceneParams scene;
     std::vector<double> detector; // PrecursorWatch::save (empty without the trigger)
+    std::vector<double> states;   // PrecursorWatch::saveStates
     std::deque<Sample> held_rows;
     std::deque<SnapshotData> held_snaps;
     double keep_from = 0, keep_until = 0, last_written_t = 0;
@@ -145,6 +146,7 @@ private:
     void onPrecursorStart(const Precursor& so_far) override;
     void onPrecursorEnd(const Precursor& record, PrecursorClose how) override;
     void onPrecursorCell(const PrecursorRow& cell) override;
+    void onPrecursorStates(const Precursor& record, const EventState& onset, const EventState& peak) override;
 
     std::string path_;
     FileLock lock_; // released after file_ is closed (members are destroyed in reverse order)

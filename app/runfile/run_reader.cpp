@@ -290,6 +290,25 @@ SnapshotData RunFileReader::snapshotByName(const std::string& name) const {
     return readSnapshotData(h5::openGroup(file_, layout::join(layout::kSnapshots, name)));
 }
 
+std::vector<CaughtStates> RunFileReader::eventStates() const {
+    namespace es = layout::event_states;
+    std::vector<CaughtStates> out;
+    if (!h5::exists(file_, layout::kEventStates)) return out;
+    h5::Handle all = h5::openGroup(file_, layout::kEventStates);
+    for (const std::string& name : h5::children(all)) {
+        h5::Handle g = h5::openGroup(all, name);
+        CaughtStates c;
+        c.row = h5::getAttrInt(g, es::kRow);
+        c.t_start = h5::getAttrDouble(g, es::kTStart);
+        c.t_end = h5::getAttrDouble(g, es::kTEnd);
+        if (h5::exists(g, es::kOnset)) c.onset = readSnapshotData(h5::openGroup(g, es::kOnset));
+        if (h5::exists(g, es::kPeak)) c.peak = readSnapshotData(h5::openGroup(g, es::kPeak));
+        out.push_back(std::move(c));
+    }
+    std::stable_sort(out.begin(), out.end(), [](const CaughtStates& a, const CaughtStates& b) { return a.row < b.row; });
+    return out;
+}
+
 std::optional<SnapshotMode> RunFileReader::snapshotMode(const SnapshotInfo& s) const {
     h5::Handle g = h5::openGroup(file_, layout::join(layout::kSnapshots, s.name));
     if (!h5::exists(g, layout::snapshot::kModeVector)) return std::nullopt;

@@ -58,6 +58,14 @@ private:
     h5::Handle g_;
 };
 
+// One event's caught states (/event_states/<row>): the entry of its onset cell and its E_kin
+// peak (engine/event_states.h), as snapshots without contacts; keyed by the event's t_start.
+struct CaughtStates {
+    std::int64_t row = 0;
+    double t_start = 0, t_end = 0;
+    std::optional<SnapshotData> onset, peak;
+};
+
 class RunFileReader {
 public:
     // Opens a run file read-only (openRunFile: no lock; the file is checked to be one).
@@ -120,6 +128,11 @@ public:
     SnapshotData snapshotByName(const std::string& name) const; // a group of /snapshots
     // The stored mode of a snapshot; nullopt when `grainscope modes` stored none.
     std::optional<SnapshotMode> snapshotMode(const SnapshotInfo& s) const;
+
+    // ---- /event_states ----
+    // The states the precursor watch caught (layout::event_states), in row order; empty
+    // without the group (a file recorded before them, or by the paper rule).
+    std::vector<CaughtStates> eventStates() const;
 
     // ---- /checkpoint ----
     bool hasCheckpoint() const; // a complete one (throws when a slot is damaged)

@@ -100,8 +100,25 @@ SnapshotData collectSnapshot(const Simulation& sim) {
     return d;
 }
 
-void writeSnapshotData(hid_t snaps, const SnapshotData& d) {
-    const std::string name = snapshotName(d.step);
+SnapshotData snapshotOfState(const EventState& s) {
+    SnapshotData d;
+    d.t = s.t;
+    d.step = s.step;
+    d.phase = s.phase;
+    d.f_x = s.f_x;
+    d.f_y = s.f_y;
+    d.dense = true;
+    d.x = s.x;
+    d.v = s.v;
+    d.theta = s.theta;
+    d.omega = s.omega;
+    d.r = s.r;
+    d.walls = s.walls;
+    return d;
+}
+
+void writeSnapshotData(hid_t snaps, const SnapshotData& d, const std::string& given) {
+    const std::string name = given.empty() ? snapshotName(d.step) : given;
     h5::remove(snaps, name);
     h5::Handle g = h5::openOrCreateGroup(snaps, name);
     h5::setAttr(g, layout::snapshot::kT, d.t);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "h5.h"
+#include "engine/event_states.h"
 #include "engine/simulation.h"
 
 #include <cstdint>
@@ -24,7 +25,10 @@ struct SnapshotData {
     double box[4] = {0, 0, 1, 1}; // x_lo, y_lo, lx, ly
 };
 SnapshotData collectSnapshot(const Simulation& sim);
-void writeSnapshotData(hid_t snapshots_group, const SnapshotData& d);
+// A caught state (engine/event_states.h) as a snapshot without contacts.
+SnapshotData snapshotOfState(const EventState& s);
+// Writes d as the group `name` (default: snapshotName(d.step)) of `parent`, replacing it.
+void writeSnapshotData(hid_t parent, const SnapshotData& d, const std::string& name = {});
 SnapshotData readSnapshotData(hid_t group); // the inverse (a group of /snapshots)
 
 // Snapshot group name: the step, zero-padded to 10 digits.
