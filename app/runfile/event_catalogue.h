@@ -4,8 +4,10 @@
 // energy: engine/event_measures.h), how big it was and what it changed in the contact
 // network. Read-only: the file is read through a RunFileReader, every name is layout.h's.
 //
-// The snapshots of an event (among /snapshots, none later than /events/failure's t when the
-// run failed: a snapshot after failure shows the collapse, not the event):
+// The states of an event: its caught onset and peak (/event_states, engine/event_states.h:
+// the same t_start) when the file has them -> the "where" columns (the rise from the onset).
+// Else, and for the rest, the snapshots (among /snapshots, none later than /events/failure's
+// t when the run failed: a snapshot after failure shows the collapse, not the event):
 //   peak    the snapshot nearest t_ekin_peak (the earlier on ties) with t in
 //           [t_start, t_end + output.dense_window]            -> the "where" columns
 //   before  the latest snapshot with t <= t_start              -> contacts lost, gained
