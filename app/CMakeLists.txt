@@ -58,13 +58,15 @@ add_library(grainscope_commands STATIC
   commands/modes.cpp
   commands/plot.cpp
   commands/export_csv.cpp
+  commands/export_files.cpp
   commands/render_commands.cpp
   commands/event_film.cpp
   commands/analysis_commands.cpp
 )
 gs_part_headers(grainscope_commands commands ${CMAKE_CURRENT_SOURCE_DIR}/commands)
+find_package(ZLIB REQUIRED) # export --vtk: vtkZLibDataCompressor's blocks
 target_link_libraries(grainscope_commands PUBLIC grainscope_film grainscope_runfile grainscope_scene grainscope_engine
-                      grainscope_render fmt::fmt nlohmann_json::nlohmann_json)
+                      grainscope_render fmt::fmt nlohmann_json::nlohmann_json PRIVATE ZLIB::ZLIB)
 gs_part_walls(grainscope_commands grainscope_film grainscope_runfile grainscope_scene grainscope_engine
               grainscope_render)
 

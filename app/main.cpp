@@ -5,6 +5,7 @@
 #include "commands/events_command.h"
 #include "commands/event_stats_command.h"
 #include "commands/export_csv.h"
+#include "commands/export_files.h"
 #include "runfile/h5_journal.h"
 #include "commands/plot.h"
 #include "commands/render_commands.h"
@@ -114,10 +115,22 @@ int main(int argc, char** argv) {
     pl->add_option("--event", plo.event, "--figure precursor: the row of /events/precursors, from 0");
     pl->add_option("--size", plot_size, "WIDTHxHEIGHT in pixels (default 800x600; PDF at 100 dpi)");
 
-    std::string export_file, export_dir;
-    auto* ex = app.add_subcommand("export", "Write a run file's series and event tables as CSV files");
-    ex->add_option("file", export_file, "Run file (.h5)")->required();
-    ex->add_option("--csv", export_dir, "Directory to write series.csv and the event tables into")->required();
+    gs::ExportOptions exo;
+    auto* ex = app.add_subcommand("export", "Write a run file for other tools: CSV tables, ParaView (VTK) files with the "
+                                            "contact network, LAMMPS dumps (OVITO) and data files (docs/export.md)");
+    ex->add_option("file", exo.file, "Run file (.h5)")->required();
+    ex->add_option("--csv", exo.csv_dir, "Directory to write series.csv and the event tables into");
+    ex->add_option("--vtk", exo.vtk_dir, "Directory to write per snapshot disks_/contacts_/walls_<step>.vtp and the "
+                                         "collections run.pvd (open it in ParaView), disks.pvd, contacts.pvd, walls.pvd into");
+    ex->add_option("--lammps-dump", exo.lammps_dump, "LAMMPS text dump of the disks, one frame a snapshot (OVITO, read_dump); "
+                                                     "FILE.contacts gets the contacts as a dump local");
+    ex->add_option("--lammps-data", exo.lammps_data, "LAMMPS data file (atom_style sphere, 2D) of one snapshot (--step, "
+                                                     "default the last)");
+    ex->add_option("--from", exo.from, "--vtk, --lammps-dump: the first time exported (default: the first snapshot)");
+    ex->add_option("--to", exo.to, "--vtk, --lammps-dump: the last time exported (default: the last snapshot)");
+    ex->add_option("--every", exo.every, "--vtk, --lammps-dump: every K-th snapshot of the range")->capture_default_str();
+    ex->add_option("--step", exo.step, "--lammps-data: the snapshot's step");
+    ex->add_flag("-q,--quiet", exo.quiet, "No progress");
 
     gs::ModesOptions mod;
     bool modes_no_write = false;
@@ -237,7 +250,7 @@ int main(int argc, char** argv) {
         plo.file = plot_files.front();
         plo.pooled.assign(plot_files.begin() + 1, plot_files.end());
         code = gs::plotCommand(plo);
-    } else if (ex->parsed()) code = gs::exportCsv(export_file, export_dir);
+    } else if (ex->parsed()) code = gs::exportCommand(exo);
     else if (evc->parsed()) {
         if (events_stats) {
             if (!evo.sets.empty()) {

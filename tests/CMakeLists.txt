@@ -85,6 +85,13 @@ find_program(GS_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUI
 # the parts' include directories cannot stop).
 add_test(NAME Layering COMMAND ${GS_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/tools/structure --check ${CMAKE_SOURCE_DIR})
 
+# The Python reader (python/grainscope) and the exports read back by VTK's own XML reader and by
+# LAMMPS (tests/python, pytest; Debian's python3-pytest, python3-h5py, python3-vtk9, lammps).
+add_test(NAME PythonReaderAndExports
+         COMMAND ${GS_SYSTEM_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+set_tests_properties(PythonReaderAndExports PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "GRAINSCOPE_BIN=$<TARGET_FILE:grainscope>;GRAINSCOPE_SOURCE=${CMAKE_SOURCE_DIR};OMPI_MCA_plm_rsh_agent=")
+
 # The workbench through HTTP and in headless Chromium (Python; Debian's python3, with
 # python3-selenium for the browser). The browser test exits 77, a skip, only where Chromium,
 # chromium-driver or Selenium is missing, and says so.

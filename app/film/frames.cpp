@@ -63,12 +63,30 @@ render::RenderSettings renderSettings(const RenderParams& q) {
     return r;
 }
 
+std::vector<double> nonAffineDisplacement(const SnapshotData& d, const FrameContext& ctx) {
+    const std::size_t n = d.r.size();
+    std::vector<double> u(2 * n, 0.0);
+    if (!ctx.has_reference || ctx.x0.size() != 2 * n || !(ctx.lx0 > 0 && ctx.ly0 > 0)) return u;
+    if (!d.periodic && d.walls.size() != 4) return u;
+    // The affine part: the box (the walls, or a periodic box) stretched from its size at the
+    // start of loading, its left and bottom sides fixed.
+    const double x_left = d.periodic ? d.box[0] : d.walls[0], y_bottom = d.periodic ? d.box[1] : d.walls[2];
+    const double x_right = d.periodic ? d.box[0] + d.box[2] : d.walls[1];
+    const double y_top = d.periodic ? d.box[1] + d.box[3] : d.walls[3];
+    const double sx = (x_right - x_left) / ctx.lx0, sy = (y_top - y_bottom) / ctx.ly0;
+    for (std::size_t k = 0; k < n; ++k) {
+        u[2 * k] = d.x[2 * k] - (x_left + (ctx.x0[2 * k] - ctx.x_left0) * sx);
+        u[2 * k + 1] = d.x[2 * k + 1] - (y_bottom + (ctx.x0[2 * k + 1] - ctx.y_bottom0) * sy);
+    }
+    return u;
+}
+
 render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const render::FrameNeeds& needs,
                          FrameContext& ctx) {
     render::Frame f;
     const std::size_t n = d.r.size(), m = d.contact_fn.size();
     const bool biaxial = scene.type == SceneType::Biaxial;
-    const double density = biaxial ? scene.packing.density : scene.particles.density;
+    const double density = diskDensity(scene);
     f.t = d.t;
     f.step = d.step;
     f.phase = static_cast<int>(d.phase);
@@ -149,18 +167,12 @@ render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const 
             for (std::size_t k = 0; k < n; ++k) f.rotation[k] = static_cast<float>(d.theta[k] - ctx.theta0[k]);
     }
     if (needs.displacement) {
-        f.dx.assign(n, 0.0f);
-        f.dy.assign(n, 0.0f);
-        if (have_ref && ctx.lx0 > 0 && ctx.ly0 > 0) {
-            // The affine part: the box stretched from its size at the start of loading, the
-            // left and bottom walls fixed.
-            const double sx = (f.x_right - f.x_left) / ctx.lx0, sy = (f.y_top - f.y_bottom) / ctx.ly0;
-            for (std::size_t k = 0; k < n; ++k) {
-                const double ax = f.x_left + (ctx.x0[2 * k] - ctx.x_left0) * sx;
-                const double ay = f.y_bottom + (ctx.x0[2 * k + 1] - ctx.y_bottom0) * sy;
-                f.dx[k] = static_cast<float>(d.x[2 * k] - ax);
-                f.dy[k] = static_cast<float>(d.x[2 * k + 1] - ay);
-            }
+        const std::vector<double> u = nonAffineDisplacement(d, ctx);
+        f.dx.resize(n);
+        f.dy.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            f.dx[k] = static_cast<float>(u[2 * k]);
+            f.dy[k] = static_cast<float>(u[2 * k + 1]);
         }
     }
     std::int64_t sliding = 0;

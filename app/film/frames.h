@@ -39,6 +39,11 @@ FrameContext contextFromFile(const RunFileReader& file, const SceneParams& scene
 // RenderParams becomes render::RenderSettings; the legend stays on).
 render::RenderSettings renderSettings(const RenderParams& q);
 
+// Each disk's displacement since the start of loading less the box's affine one (the box
+// stretched from its size then, its left and bottom walls fixed), interleaved x, y; zeros
+// without a reference (before the loading, or a periodic scene).
+std::vector<double> nonAffineDisplacement(const SnapshotData& d, const FrameContext& ctx);
+
 render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const render::FrameNeeds& needs,
                          FrameContext& ctx);
 

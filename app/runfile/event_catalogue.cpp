@@ -63,7 +63,7 @@ SceneFacts sceneFacts(const RunFileReader& file) {
     f.dense_window = s.output.dense_window;
     f.sample_interval = s.output.sample_interval;
     const bool biaxial = s.type == SceneType::Biaxial;
-    f.density = biaxial ? s.packing.density : s.particles.density;
+    f.density = diskDensity(s);
     f.disks = biaxial ? s.packing.n : static_cast<double>(s.particles.r.size());
     return f;
 }
@@ -229,6 +229,11 @@ void measureWhere(EventMeasures& m, const SceneFacts& scene, const SnapshotData&
         return;
     }
     m.t_rise_from = b->t;
+    if (b->step == d.step) { // a caught peak that is the onset: E_kin fell through the event
+        for (const char* c : {mc::kHotFractionRise, mc::kHotShareRise})
+            setNaN(m, c, "the peak state is the onset state (E_kin did not rise during the event)");
+        return;
+    }
     const DiskMotion at_peak{d.x, d.v, d.r, d.omega, scene.density};
     const std::vector<double> e_peak = nonAffineEnergies(at_peak);
     const std::vector<double> e_before = nonAffineEnergies(DiskMotion{b->x, b->v, b->r, b->omega, scene.density});

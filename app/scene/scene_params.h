@@ -55,4 +55,9 @@ struct SceneParams : Model {
     std::string packing_format = "lammps";
 };
 
+// The 2D density of the disks (m = rho pi r^2): a biaxial scene's packing's, else its particles'.
+inline double diskDensity(const SceneParams& s) {
+    return s.type == SceneType::Biaxial ? s.packing.density : s.particles.density;
+}
+
 } // namespace gs
