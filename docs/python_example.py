@@ -23,7 +23,9 @@ os.makedirs(OUT, exist_ok=True)
 run = grainscope.open(RUN)
 f0 = run.scene["walls"]["f0"]
 s = run.series()                       # regular rows, in time order
-loading = s["phase"] == 2              # the loading phase (docs/run-file.md, /series)
+loading = s["phase"] == 2              # the loading phase (docs/run-file.md, /series) ...
+if "failure" in run.events:            # ... up to failure (after it the packing collapses)
+    loading &= s["t"] <= run.events["failure"]["t"]
 precursors = run.precursors()          # the detector's and the catalogue's columns, one row an event
 
 # 1. M_s against f/f0, the precursors marked.
@@ -40,9 +42,10 @@ fig.savefig(os.path.join(OUT, "ms_vs_load.png"), dpi=120)
 # 2. The first precursor, and the snapshot just before its onset.
 k = 0
 first = {name: column[k] for name, column in precursors.items()}
+# The epicentre is the catalogue's (files recorded before it have none: `grainscope events FILE`).
+where = (first.get("x_epicentre", np.nan), first.get("y_epicentre", np.nan))
 print(f"first precursor: t = {first['t_start']:.4f} .. {first['t_end']:.4f}, f/f0 = {first['f_over_f0']:.4f}, "
-      f"M_s {first['sliding_before']:.0f} -> {first['sliding_min']:.0f}, "
-      f"epicentre ({first['x_epicentre']:.3f}, {first['y_epicentre']:.3f})")
+      f"M_s {first['sliding_before']:.0f} -> {first['sliding_min']:.0f}, epicentre ({where[0]:.3f}, {where[1]:.3f})")
 before = [i for i in run.snapshots if i.t <= first["t_start"] and not i.stop][-1]
 snap = run.snapshot(step=before.step)
 
@@ -52,7 +55,8 @@ fig, ax = plt.subplots(figsize=(5, 5))
 ax.scatter(snap.x[:, 0], snap.x[:, 1], s=2, color="0.8")
 ax.scatter(c["point"][~snap.sliding(), 0], c["point"][~snap.sliding(), 1], s=1, color="0.3", label="C")
 ax.scatter(c["point"][snap.sliding(), 0], c["point"][snap.sliding(), 1], s=4, color="C3", label="S")
-ax.plot(first["x_epicentre"], first["y_epicentre"], "x", color="k", ms=10, label="epicentre")
+if np.isfinite(where[0]):
+    ax.plot(*where, "x", color="k", ms=10, label="epicentre")
 ax.set_aspect("equal")
 ax.set_title(f"t = {snap.t:.3f}: {int(snap.sliding().sum())} of {len(c['fn'])} contacts sliding")
 ax.legend(loc="upper right", fontsize=7)
