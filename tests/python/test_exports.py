@@ -96,6 +96,9 @@ def test_lammps_reads_the_data_file_and_it_comes_back(tiny_run, tmp_path):
     lammps("dimension 2\nboundary f f p\natom_style sphere\nread_data packing.data\nwrite_data back.data\n", tmp_path)
     text = (tmp_path / "back.data").read_text()
     assert f"{len(snap.r)} atoms" in text
+    bounds = {line.split()[2]: (float(line.split()[0]), float(line.split()[1]))
+              for line in text.splitlines() if line.endswith(("xlo xhi", "ylo yhi"))}
+    assert bounds["xlo"] == (snap.walls[0], snap.walls[1]) and bounds["ylo"] == (snap.walls[2], snap.walls[3])
     atoms = np.loadtxt([l for l in text.split("Atoms")[1].split("Velocities")[0].splitlines()[2:] if l.strip()])
     atoms = atoms[np.argsort(atoms[:, 0])]
     assert np.array_equal(atoms[:, 0].astype(int), np.arange(1, len(snap.r) + 1))

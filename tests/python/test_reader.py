@@ -55,6 +55,16 @@ def test_the_precursors_as_info_lists_them(tiny_run, tiny_info):
             assert (want is None and math.isnan(got)) or got == want, (k, key, got, want)
 
 
+def test_a_pandas_frame_holds_the_same_columns(tiny_run):
+    import pandas  # Debian python3-pandas (tools/install-deps)
+    with grainscope.open(tiny_run) as run:
+        d, f = run.series(), run.series(frame=True)
+        p, q = run.precursors(frame=True), run.precursors()
+    assert isinstance(f, pandas.DataFrame) and list(f.columns) == list(d.keys())
+    assert np.array_equal(f["sliding"].to_numpy(), d["sliding"])
+    assert len(p) == len(q["t_start"]) > 0 and np.array_equal(p["t_start"].to_numpy(), q["t_start"])
+
+
 def test_a_snapshot_by_step_time_and_load(tiny_run):
     with grainscope.open(tiny_run) as run:
         infos = run.snapshots
