@@ -96,8 +96,9 @@ void PrecursorWatch::endEvent(const Precursor& record, PrecursorClose how) {
         for (PrecursorSubscriber* sub : subscribers_) sub->onPrecursorStates(record, onset, peak);
 }
 
-void PrecursorWatch::captureStates() {
-    if (averaged() && !states_) states_ = std::make_unique<EventStates>(detector_.params().cell);
+void PrecursorWatch::captureStates(bool on) {
+    if (!on) states_.reset();
+    else if (averaged() && !states_) states_ = std::make_unique<EventStates>(detector_.params().cell);
 }
 
 std::vector<double> PrecursorWatch::saveStates() const { return states_ ? states_->save() : std::vector<double>{}; }

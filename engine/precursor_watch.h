@@ -94,7 +94,7 @@ public:
     // Averaged rule, on a running simulation: catch each event's onset and peak states
     // (event_states.h) and give them to the subscribers. Their state is saved apart (it is
     // large: a few copies of the packing): saveStates/restoreStates, empty when not caught.
-    void captureStates();
+    void captureStates(bool on = true); // off: the states caught so far are dropped
     bool capturesStates() const { return states_ != nullptr; }
     std::vector<double> saveStates() const;
     void restoreStates(const std::vector<double>& state);

@@ -113,6 +113,9 @@ std::vector<std::string> runFileDifferences(const std::string& a, const std::str
     if (datasetBytes(fa, "scene") != datasetBytes(fb, "scene")) diffs.push_back("/scene differs");
     for (const char* g : {"series", "snapshots"}) compareTree(fa, fb, g, g, {}, diffs);
     compareTree(fa, fb, "events", "events", {"wall_seconds"}, diffs); // the wall clock at each event
+    const bool sa = h5::exists(fa, "event_states"), sb = h5::exists(fb, "event_states"); // the caught states
+    if (sa != sb) diffs.push_back(fmt::format("/event_states only in {}", sa ? a : b));
+    else if (sa) compareTree(fa, fb, "event_states", "event_states", {}, diffs);
     compareTree(fa, fb, newestCheckpoint(fa), newestCheckpoint(fb), {"sequence", "wall_seconds"}, diffs);
     return diffs;
 }

@@ -156,7 +156,7 @@ void Recorder::setWatch(PrecursorWatch& w) {
     if (watch_) watch_->unsubscribe(*this);
     watch_ = &w;
     w.subscribe(*this);
-    w.captureStates(); // each event's onset and peak (averaged rule): /event_states
+    w.captureStates(scene_.events.states); // each event's onset and peak (averaged rule): /event_states
 }
 
 PrecursorWatch& Recorder::watch() const {
@@ -300,6 +300,7 @@ void Recorder::writeSceneText(const SceneParams& scene) {
 
 void Recorder::updateScene(const SceneParams& scene) {
     scene_ = scene;
+    if (watch_) watch_->captureStates(scene.events.states); // an event open now keeps no states if turned off
     writeSceneText(scene);
     flush();
 }

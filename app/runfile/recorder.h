@@ -67,13 +67,16 @@ public:
     // The run's precursor watch, whose events the recorder writes and whose state its
     // checkpoints and marks hold; needed (before restoreTrigger or the first row) when the
     // scene watches for precursors. The recorder subscribes; the watch must outlive it, and
-    // must hear of each row before the recorder does (std::logic_error otherwise).
+    // must hear of each row before the recorder does (std::logic_error otherwise). With
+    // events.states (the scene set before) the watch catches each event's states, written
+    // to /event_states.
     void setWatch(PrecursorWatch& watch);
     // Reads the trigger's state from the file's newest complete checkpoint, the watch's
     // detector included.
     void restoreTriggerFromCheckpoint();
     // Parameters changed mid-run (param_changes.h): the output cadences and windows change
-    // from now on, /scene is rewritten (with its checksum); the columns and the detector stay.
+    // from now on, /scene is rewritten (with its checksum); the columns and the detector stay
+    // (events.states turns the catching of event states on or off).
     void updateScene(const SceneParams& scene);
     const SceneParams& scene() const { return scene_; }
 

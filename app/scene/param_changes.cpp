@@ -23,6 +23,7 @@ const std::map<std::string, std::set<std::string>>& changeable() {
                     "dense_window"}},
         {"render", {"*"}},
         {"run", {"duration"}},
+        {"events", {"states"}}, // what is caught, not the rule
     };
     return table;
 }

@@ -45,7 +45,7 @@ const SceneSchema kSchema = {
     {"deform", {"erate_y"}},
     {"output", {"sample_interval", "snapshot_interval", "series", "dense_interval", "dense_snapshot_interval",
                 "pretrigger", "dense_window"}},
-    {"events", {"precursors", "rule", "threshold", "recovery", "window", "cell", "significance", "noise_cells", "min_sliding"}},
+    {"events", {"precursors", "states", "rule", "threshold", "recovery", "window", "cell", "significance", "noise_cells", "min_sliding"}},
     {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "zoom", "on",
                 "pretrigger_frames", "threads"}},
 };
@@ -106,6 +106,7 @@ void readOutputAndEvents(const SceneReader& r, SceneParams& p) {
     if (o.dense_window <= 0) o.dense_window = 50 * si;
     auto& e = p.events;
     e.precursors = r.boolean("events", "precursors", p.type == SceneType::Biaxial);
+    e.states = r.boolean("events", "states", true);
     e.rule = r.word("events", "rule", "averaged", {"averaged", "paper"}) == "paper" ? PrecursorRule::Paper
                                                                                    : PrecursorRule::Averaged;
     // The precursor rule's ranges are the engine's (params_check.cpp), the detector's own.

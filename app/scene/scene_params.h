@@ -19,6 +19,7 @@ namespace gs {
 // detector's own (PrecursorParams, engine/precursors.h), not a copy of them.
 struct EventParams : PrecursorParams {
     bool precursors = true; // detect them online (loading phase of biaxial scenes)
+    bool states = true;     // catch each event's onset and peak states (averaged rule; engine/event_states.h)
 };
 
 // What the renderer films (read by the app's render observer; the engine ignores it).

@@ -106,6 +106,7 @@ std::string sceneToToml(const SceneParams& p) {
     if (!o.series.empty()) out.insert("series", toStringArray(o.series));
     root.insert("output", std::move(out));
     root.insert("events", toml::table{{"precursors", p.events.precursors && p.type == SceneType::Biaxial},
+                                      {"states", p.events.states},
                                       {"rule", p.events.rule == PrecursorRule::Paper ? "paper" : "averaged"},
                                       {"threshold", p.events.threshold},
                                       {"recovery", p.events.recovery},
