@@ -172,8 +172,13 @@ std::string vtkContacts(const SnapshotData& d) {
         offs[c] = static_cast<std::int64_t>(2 * (c + 1));
         status[c] = d.contact_status[c];
         const auto i = static_cast<std::size_t>(d.contact_ij[2 * c]), j = static_cast<std::size_t>(d.contact_ij[2 * c + 1]);
-        branch[3 * c] = d.x[2 * j] - d.x[2 * i];
-        branch[3 * c + 1] = d.x[2 * j + 1] - d.x[2 * i + 1];
+        double bx = d.x[2 * j] - d.x[2 * i], by = d.x[2 * j + 1] - d.x[2 * i + 1];
+        if (d.periodic) { // the nearest image: a contact across the box's edge
+            bx -= d.box[2] * std::round(bx / d.box[2]);
+            by -= d.box[3] * std::round(by / d.box[3]);
+        }
+        branch[3 * c] = bx;
+        branch[3 * c + 1] = by;
     }
     std::vector<std::int64_t> id(n);
     for (std::size_t k = 0; k < n; ++k) id[k] = static_cast<std::int64_t>(k);
