@@ -124,6 +124,19 @@ def test_lammps_reads_the_data_file_and_it_comes_back(tiny_run, tmp_path):
     # One step from the same positions (with the velocities the data file carried).
     moved = np.abs(one.x - snap.x).max()
     assert moved <= 2 * np.abs(snap.v).max() * dt + 1e-9, moved
+    # That periodic run exported: the branch vectors are the nearest images (no contact longer
+    # than its two radii), the walls file is the periodic box.
+    out = tmp_path / "periodic"
+    run_gs("export", str(again), "--vtk", str(out), "--quiet")
+    net = read_vtp(out / "contacts_0000000001.vtp")
+    branch = vtk_to_numpy(net.GetCellData().GetArray("branch"))[:, :2]
+    ij = vtk_to_numpy(net.GetLines().GetConnectivityArray()).reshape(-1, 2)
+    assert len(ij) == len(one.contacts["fn"]) > 0
+    assert (np.linalg.norm(branch, axis=1) <= one.r[ij[:, 0]] + one.r[ij[:, 1]]).all()
+    across = np.linalg.norm(one.x[ij[:, 1]] - one.x[ij[:, 0]], axis=1) > 0.5 * one.box[2]
+    assert across.any(), "some contacts cross the periodic edge"
+    corners = vtk_to_numpy(read_vtp(out / "walls_0000000001.vtp").GetPoints().GetData())
+    assert corners[:, 0].min() == one.box[0] and corners[:, 0].max() == one.box[0] + one.box[2]
 
 
 def test_lammps_reads_the_dump(tiny_run, tmp_path):
