@@ -193,9 +193,14 @@ bool exists(hid_t loc, const std::string& path) {
 Handle openOrCreateGroup(hid_t loc, const std::string& name) {
     if (exists(loc, name)) return openGroup(loc, name);
     // Attributes stay in the object header (which carries a checksum) up to 64 of them;
-    // HDF5's dense storage beyond its default of 8 keeps values in a heap without one.
+    // HDF5's dense storage beyond its default of 8 keeps values in a heap without one. The
+    // same for links (a group's members): dense link storage keeps them in a fractal heap
+    // whose blocks have no checksum, and a flipped byte there made HDF5 free a wild pointer
+    // while `info --verify` walked the file (BadFiles.FlippedBytes under ASan, 2026-12-25).
+    // Compact, they stay in the checksummed object header, up to HDF5's limit of 65535.
     Handle gcpl(checkId(H5Pcreate(H5P_GROUP_CREATE), "group plist"));
     check(H5Pset_attr_phase_change(gcpl, 64, 48), "attribute storage " + name);
+    check(H5Pset_link_phase_change(gcpl, 65535, 65534), "link storage " + name);
     return Handle(checkId(H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), "create group " + name));
 }
 
