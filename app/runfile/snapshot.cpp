@@ -1,5 +1,7 @@
 #include "snapshot.h"
 
+#include <limits>
+
 #include "layout.h"
 
 #include <fmt/format.h>
@@ -40,33 +42,9 @@ const SnapshotArray<std::int64_t> kSnapshotInts[] = {
 SnapshotData collectSnapshot(const Simulation& sim) {
     const State& st = sim.state();
     const Particles& p = st.particles;
-    SnapshotData d;
-    d.t = st.time;
-    d.step = st.step;
-    d.f_y = st.walls.f_applied_y;
-    d.f_x = st.walls.f_applied_x;
-    d.phase = static_cast<int>(st.protocol.phase);
-    // Disks in id order, so that row k is disk k in every snapshot.
-    const Index n = p.size();
-    std::vector<Index> slot(n);
-    for (Index k = 0; k < n; ++k) slot[p.id[k]] = k;
-    d.x.resize(2 * n);
-    d.v.resize(2 * n);
-    d.theta.resize(n);
-    d.omega.resize(n);
-    d.r.resize(n);
-    for (Index id = 0; id < n; ++id) {
-        const Index k = slot[id];
-        d.x[2 * id] = p.x[k];
-        d.x[2 * id + 1] = p.y[k];
-        d.v[2 * id] = p.vx[k];
-        d.v[2 * id + 1] = p.vy[k];
-        d.theta[id] = p.theta[k];
-        d.omega[id] = p.omega[k];
-        d.r[id] = p.r[k];
-    }
-    const auto& w = st.walls;
-    d.walls = {w.x_left, w.x_right, w.y_bottom, w.y_top};
+    // The disks in id order (row k is disk k in every snapshot): the caught state's copy.
+    SnapshotData d = snapshotOfState(captureState(sim, std::numeric_limits<double>::quiet_NaN()));
+    d.dense = false;
     d.periodic = st.box.periodic;
     d.box[0] = st.box.x_lo;
     d.box[1] = st.box.y_lo;
