@@ -11,19 +11,92 @@
 #include "commands/render_commands.h"
 #include "workbench/workbench.h"
 #include "studies/tradeoff.h"
+#include "render/movie.h"
 #include "render/views.h"
+#include "runfile/version.h"
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
 
 #include <cstdio>
 #include <cerrno>
 #include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+// Levenshtein distance, for "did you mean" (a few dozen names: no need to be clever).
+std::size_t editDistance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] != b[j - 1] ? 1 : 0)});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+// The closest of names to word, when it is close enough to be a slip (else "").
+std::string closest(const std::string& word, const std::vector<std::string>& names) {
+    std::string best;
+    std::size_t best_d = std::string::npos;
+    for (const std::string& n : names) {
+        const std::size_t d = editDistance(word, n);
+        if (d < best_d) best_d = d, best = n;
+    }
+    return best_d <= std::max<std::size_t>(2, word.size() / 3) ? best : std::string();
+}
+
+// Every long option of a subcommand, as typed ("--until").
+std::vector<std::string> longOptions(const CLI::App& sub) {
+    std::vector<std::string> out;
+    for (const CLI::Option* opt : sub.get_options())
+        for (const std::string& l : opt->get_lnames()) out.push_back("--" + l);
+    return out;
+}
+
+// CLI11's own check message of a number prints the whole double range; this one says it.
+CLI::Validator positiveSeconds() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            if (text.empty() || *end != '\0' || !(v > 0) || v == HUGE_VAL)
+                return "expected a number of seconds > 0, e.g. 600 (got " + text + ")";
+            return {};
+        },
+        "SECONDS>0");
+}
+
+constexpr const char* kStartHere =
+    "Start here (from the repository root, after the build of the README):\n"
+    "  grainscope run scenes/biaxial_tiny.toml -o tiny.h5     256 disks to failure, about 2 s\n"
+    "  grainscope info tiny.h5                                the summary: failure load, precursors, ...\n"
+    "  grainscope plot tiny.h5 --figure stress-strain -o ss.png\n"
+    "  grainscope render tiny.h5 --view sliding --load 1.8 -o sliding.png\n"
+    "  grainscope run scenes/biaxial_small.toml               the default scene: 1024 disks and a film, ~5 min\n"
+    "`grainscope COMMAND --help` says more of each; docs/ and README.md say the rest.";
+
+} // namespace
 
 int main(int argc, char** argv) {
     CLI::App app{"grainscope: 2D soft-sphere DEM of granular assemblies under a biaxial load.\n"
                  "Runs are recorded in HDF5 (layout: docs/run-file.md).\n"
                  "Exit codes: 0 done, 1 numerical failure or write error, 2 bad input or usage, 130 interrupted."};
     app.require_subcommand(1);
+    app.footer(kStartHere);
+    app.set_version_flag("--version", std::string("grainscope ") + gs::grainscopeVersion() + " (commit " + gs::gitCommit() + ")",
+                         "Print the version and the commit it was built from");
 
     gs::RunOptions run;
     auto* r = app.add_subcommand("run", "Run a scene (TOML) from its start and record it");
@@ -32,10 +105,10 @@ int main(int argc, char** argv) {
     r->add_option("--set", run.sets, "Override a scene value: section.key=value (repeatable)");
     r->add_option("--until", run.until, "Stop (with a checkpoint) at this run time t; continue with `resume`");
     r->add_flag("-q,--quiet", run.quiet, "No progress line and no summary");
-    r->add_flag("-f,--force", run.force, "Overwrite the run file if it exists");
+    r->add_flag("-f,--force", run.force, "Overwrite the run file (and the films beside it) if they exist");
     r->add_flag("--profile", run.profile, "Print the time spent in each stage of the step at the end");
     r->add_option("--checkpoint-every", run.checkpoint_every, "Wall-clock seconds between checkpoints")
-        ->capture_default_str()->check(CLI::PositiveNumber);
+        ->capture_default_str()->check(positiveSeconds());
     r->add_flag("--durable", run.durable,
                 "fdatasync every commit of the run file, so that it also survives a power cut (slower)");
 
@@ -49,7 +122,7 @@ int main(int argc, char** argv) {
     s->add_flag("-q,--quiet", resume.quiet, "No progress line and no summary");
     s->add_flag("--profile", resume.profile, "Print the time spent in each stage of the step at the end");
     s->add_option("--checkpoint-every", resume.checkpoint_every, "Wall-clock seconds between checkpoints")
-        ->capture_default_str()->check(CLI::PositiveNumber);
+        ->capture_default_str()->check(positiveSeconds());
     s->add_flag("--durable", resume.durable,
                 "fdatasync every commit of the run file, so that it also survives a power cut (slower)");
 
@@ -72,6 +145,7 @@ int main(int argc, char** argv) {
     rd->add_option("--time", ren.time, "The snapshot nearest to this run time t");
     rd->add_option("--load", ren.load, "The loading snapshot nearest to this f/f0");
     rd->add_option("-o,--output", ren.output, "PNG file to write")->required();
+    rd->add_flag("-f,--force", ren.force, "Overwrite the PNG if it exists");
     rd->add_option("--size", ren.size, "WIDTHxHEIGHT (default 1280x720)");
     rd->add_option("--zoom", ren.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image");
     rd->add_flag("--no-hud", ren.no_hud, "No HUD panel (the legend stays)");
@@ -92,8 +166,11 @@ int main(int argc, char** argv) {
                                          "output.dense_window)");
     mv->add_option("--fps", mov.fps, "Frames per second")->capture_default_str();
     mv->add_option("--crf", mov.crf, "x264 constant rate factor, 0 (lossless) .. 51")->capture_default_str();
-    mv->add_option("--preset", mov.preset, "x264 preset (ultrafast .. veryslow)")->capture_default_str();
+    mv->add_option("--preset", mov.preset, "x264 preset: the faster, the larger the file")
+        ->capture_default_str()
+        ->check(CLI::IsMember(gs::render::x264Presets()));
     mv->add_option("-o,--output", mov.output, "MP4 file to write")->required();
+    mv->add_flag("-f,--force", mov.force, "Overwrite the MP4 if it exists");
     mv->add_option("--size", mov.size, "WIDTHxHEIGHT (default 1280x720)");
     mv->add_option("--zoom", mov.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image; "
                                        "with --event, `event`: the square about the event's epicentre");
@@ -114,6 +191,7 @@ int main(int argc, char** argv) {
     pl->add_option("--data", plo.data, "Also write the plotted columns to this text file");
     pl->add_option("--event", plo.event, "--figure precursor: the row of /events/precursors, from 0");
     pl->add_option("--size", plot_size, "WIDTHxHEIGHT in pixels (default 800x600; PDF at 100 dpi)");
+    pl->add_flag("-f,--force", plo.force, "Overwrite the image (and the --data file) if they exist");
 
     gs::ExportOptions exo;
     auto* ex = app.add_subcommand("export", "Write a run file for other tools: CSV tables, ParaView (VTK) files with the "
@@ -131,6 +209,7 @@ int main(int argc, char** argv) {
     ex->add_option("--every", exo.every, "--vtk, --lammps-dump: every K-th snapshot of the range")->capture_default_str();
     ex->add_option("--step", exo.step, "--lammps-data: the snapshot's step");
     ex->add_flag("-q,--quiet", exo.quiet, "No progress");
+    ex->add_flag("-f,--force", exo.force, "Overwrite files that exist (without it, nothing is written when one would be)");
 
     gs::ModesOptions mod;
     bool modes_no_write = false;
@@ -202,12 +281,56 @@ int main(int argc, char** argv) {
     to->add_flag("--report", tro.report_only, "Write the report from the cases finished so far; run nothing");
     to->add_option("--case", tro.case_id, "Internal: run one case (what the child processes do)")->group("");
 
+    // A first word that is no command is a slip (or a file given without its command).
+    std::vector<std::string> commands;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) commands.push_back(sub->get_name());
+    if (argc > 1 && argv[1][0] != '-') {
+        const std::string first = argv[1];
+        bool known = false;
+        for (const std::string& c : commands) known = known || c == first;
+        if (!known) {
+            std::string list;
+            for (const std::string& c : commands) list += (list.empty() ? "" : ", ") + c;
+            const std::string near = closest(first, commands);
+            const bool looks_file = first.find('.') != std::string::npos || first.find('/') != std::string::npos;
+            std::fprintf(stderr, "grainscope: %s is not a command%s; the commands are: %s%s\n", first.c_str(),
+                         !near.empty() ? (" (did you mean `" + near + "`?)").c_str() : "", list.c_str(),
+                         looks_file ? (" (a scene runs with `grainscope run " + first + "`, a run file is read by `grainscope info " +
+                                       first + "`)").c_str()
+                                    : "");
+            std::fprintf(stderr, "Run `grainscope --help` for what each does.\n");
+            return gs::kExitUsage;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
         return app.exit(e);
     } catch (const CLI::CallForAllHelp& e) {
         return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ExtrasError& e) {
+        // An option the command does not know: name it and the one probably meant.
+        const CLI::App* sub = nullptr;
+        for (const CLI::App* c : app.get_subcommands()) sub = c;
+        std::string said;
+        if (sub) {
+            for (const std::string& extra : sub->remaining()) {
+                if (extra.rfind("--", 0) != 0) continue;
+                const std::string name = extra.substr(0, extra.find('='));
+                const std::string near = closest(name, longOptions(*sub));
+                said = fmt::format("grainscope {}: {} is not an option of `{}`{}", sub->get_name(), name, sub->get_name(),
+                                   near.empty() ? "" : fmt::format(" (did you mean {}?)", near));
+                break;
+            }
+            if (said.empty())
+                said = fmt::format("grainscope {}: unexpected argument{} {}", sub->get_name(),
+                                   sub->remaining().size() == 1 ? "" : "s", fmt::format("{}", fmt::join(sub->remaining(), " ")));
+        }
+        std::fprintf(stderr, "%s\nRun `grainscope %s --help` for its options.\n", said.empty() ? e.what() : said.c_str(),
+                     sub ? sub->get_name().c_str() : "");
+        return gs::kExitUsage;
     } catch (const CLI::ParseError& e) {
         app.exit(e);
         return gs::kExitUsage;
@@ -232,6 +355,8 @@ int main(int argc, char** argv) {
     else if (i->parsed()) code = gs::infoCommand(info);
     else if (rd->parsed()) {
         ren.has_step = rd->count("--step") > 0;
+        ren.has_time = rd->count("--time") > 0;
+        ren.has_load = rd->count("--load") > 0;
         if (ren.has_step && !decimal(ren_step, ren.step)) return gs::kExitUsage;
         code = gs::renderCommand(ren);
     }
@@ -247,6 +372,7 @@ int main(int argc, char** argv) {
                 return gs::kExitUsage;
             }
         }
+        plo.has_event = pl->count("--event") > 0;
         plo.file = plot_files.front();
         plo.pooled.assign(plot_files.begin() + 1, plot_files.end());
         code = gs::plotCommand(plo);

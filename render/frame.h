@@ -65,6 +65,7 @@ struct Frame {
     std::vector<HudPoint> history;
     std::string title;                // e.g. the scene name
     std::string vector_label;         // velocity view: what the arrows are, when not velocities
+    std::string view_label;           // the HUD's name of the view, when not the view's own (e.g. "mode")
     std::vector<std::string> notes;   // HUD lines under its numbers (e.g. the event a film shows); none: as before
 };
 

@@ -178,8 +178,9 @@ void drawPanel(const Frame& f, View v, const PixelRect& r) {
         ImGui::End();
         return;
     }
-    if (!f.title.empty()) ImGui::Text("%s  [%s]", f.title.c_str(), std::string(viewName(v)).c_str());
-    else ImGui::Text("[%s]", std::string(viewName(v)).c_str());
+    const std::string view = f.view_label.empty() ? std::string(viewName(v)) : f.view_label;
+    if (!f.title.empty()) ImGui::Text("%s  [%s]", f.title.c_str(), view.c_str());
+    else ImGui::Text("[%s]", view.c_str());
     ImGui::Text("t = %.6g   step %lld", f.t, static_cast<long long>(f.step));
     ImGui::Text("f/f0 = %.4f", f.f_over_f0);
     ImGui::Text("strain = %.4g", f.strain);

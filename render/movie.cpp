@@ -1,5 +1,7 @@
 #include "movie.h"
 
+#include <algorithm>
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
@@ -9,6 +11,7 @@ extern "C" {
 }
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 
@@ -66,6 +69,12 @@ struct MovieWriter::Impl {
     }
 };
 
+const std::vector<std::string>& x264Presets() {
+    static const std::vector<std::string> presets = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                                     "medium",    "slow",      "slower",   "veryslow"};
+    return presets;
+}
+
 MovieWriter::MovieWriter(const std::string& path, int width, int height, MovieSettings s)
     : impl_(std::make_unique<Impl>()) {
     Impl& I = *impl_;
@@ -80,6 +89,11 @@ MovieWriter::MovieWriter(const std::string& path, int width, int height, MovieSe
                                     std::to_string(height) + " must be positive and even (yuv420p)");
     if (s.fps <= 0 || s.fps > 1000) throw std::invalid_argument("movie " + path + ": fps " + std::to_string(s.fps) + " outside 1..1000");
     if (s.crf < 0 || s.crf > 51) throw std::invalid_argument("movie " + path + ": crf " + std::to_string(s.crf) + " outside 0..51");
+    if (std::find(x264Presets().begin(), x264Presets().end(), s.preset) == x264Presets().end()) {
+        std::string list;
+        for (const std::string& p : x264Presets()) list += (list.empty() ? "" : ", ") + p;
+        throw std::invalid_argument("movie " + path + ": preset '" + s.preset + "' is not an x264 preset: " + list);
+    }
     if (s.threads < 0) throw std::invalid_argument("movie " + path + ": threads must be >= 0");
 
     int r = avformat_alloc_output_context2(&I.oc, nullptr, "mp4", path.c_str());
@@ -116,7 +130,7 @@ MovieWriter::MovieWriter(const std::string& path, int width, int height, MovieSe
     r = avio_open(&I.oc->pb, path.c_str(), AVIO_FLAG_WRITE);
     if (r < 0) fail(path, "opening the file", r);
     AVDictionary* fopts = nullptr;
-    av_dict_set(&fopts, "movflags", "+faststart", 0);
+    av_dict_set(&fopts, "movflags", s.fragmented ? "+frag_every_frame+empty_moov+default_base_moof" : "+faststart", 0);
     r = avformat_write_header(I.oc, &fopts);
     av_dict_free(&fopts);
     if (r < 0) fail(path, "writing the header", r);
@@ -212,6 +226,40 @@ bool moovFirst(const std::string& path) {
 }
 
 } // namespace
+
+long long repairFragmentedMovie(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return -1;
+    in.seekg(0, std::ios::end);
+    const std::uint64_t length = static_cast<std::uint64_t>(in.tellg());
+    in.seekg(0);
+    unsigned char hdr[16];
+    std::uint64_t pos = 0, keep = 0; // keep: the end of the last whole moof + mdat (or of the moov)
+    bool fragmented = false, pending_moof = false;
+    while (pos + 8 <= length) {
+        in.seekg(static_cast<std::streamoff>(pos));
+        if (!in.read(reinterpret_cast<char*>(hdr), 8)) break;
+        std::uint64_t size = (std::uint64_t(hdr[0]) << 24) | (hdr[1] << 16) | (hdr[2] << 8) | hdr[3];
+        const std::string type(reinterpret_cast<char*>(hdr + 4), 4);
+        if (size == 1) {
+            if (!in.read(reinterpret_cast<char*>(hdr + 8), 8)) break;
+            size = 0;
+            for (int k = 8; k < 16; ++k) size = (size << 8) | hdr[k];
+        }
+        if (size < 8 || pos + size > length) break; // cut off in the middle of this box
+        pos += size;
+        if (type == "moov" || type == "ftyp") keep = pos;
+        if (type == "moof") fragmented = pending_moof = true;
+        if (type == "mdat" && pending_moof) pending_moof = false, keep = pos;
+        if (type == "mfra") keep = pos; // the index a finished fragmented file ends with
+    }
+    if (!fragmented && keep < length) return -1; // not ours to mend: a plain MP4 without its moov
+    if (keep == length) return 0;
+    in.close();
+    std::error_code ec;
+    std::filesystem::resize_file(path, keep, ec);
+    return ec ? -1 : static_cast<long long>(length - keep);
+}
 
 MovieProbe probeMovie(const std::string& path) {
     AVFormatContext* ic = nullptr;

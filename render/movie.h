@@ -7,6 +7,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace gs::render {
 
@@ -15,7 +16,14 @@ struct MovieSettings {
     int crf = 23;                     // x264 constant rate factor (0..51, lower = better)
     std::string preset = "veryfast";  // x264 preset
     int threads = 1;                  // x264 threads (0 = x264 decides: all cores)
+    // Fragmented MP4 (an empty moov first, then a fragment a frame): a film cut short by a
+    // kill still plays up to the last frame the encoder had given out. For films made beside a run;
+    // the others are +faststart (one moov, moved to the front at finish()).
+    bool fragmented = false;
 };
+
+// x264's presets, fastest first: what MovieSettings::preset may be.
+const std::vector<std::string>& x264Presets();
 
 class MovieWriter {
 public:
@@ -48,6 +56,11 @@ struct MovieProbe {
     bool bt709 = false;    // primaries, transfer and matrix all tagged BT.709
     bool moov_first = false; // faststart: the moov box comes before mdat
 };
+
+// A fragmented MP4 cut short (its writer killed in the middle of a fragment): cut back to its
+// last whole fragment, so that it plays and decodes cleanly. Returns the bytes cut (0 when it
+// was whole), -1 when it is no fragmented MP4 or cannot be mended.
+long long repairFragmentedMovie(const std::string& path);
 
 // Opens `path` with libavformat and decodes its best video stream, counting frames.
 // Throws std::runtime_error naming the path and the cause.

@@ -8,6 +8,7 @@ add_executable(grainscope_tests
   test_crash.cpp
   test_bad_files.cpp
   test_cli.cpp
+  test_surface.cpp
   test_tradeoff.cpp
   test_render.cpp
   test_scene_file.cpp

@@ -177,6 +177,7 @@ protected:
         o.width = 640;
         o.height = 480;
         if (figure == "precursor") o.event = 0;
+        o.force = true; // the tests draw over their own outputs; the rule itself: OverwriteNeedsForce
         return o;
     }
 
@@ -515,11 +516,39 @@ TEST_F(Plot, NoLoadingRows) {
     EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
 }
 
+// One overwrite rule (output_rule.h): an image or data file that exists is kept, byte for
+// byte, unless --force; with it, replaced.
+TEST_F(Plot, OverwriteNeedsForce) {
+    const std::string out = dir_ + "/mine.svg", data = dir_ + "/mine.dat";
+    std::ofstream(out) << "my own figure";
+    PlotOptions o = options(full_, "sliding", out);
+    o.force = false;
+    auto r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("-o " + out + ": the file exists; pass --force"), std::string::npos) << r.err;
+    EXPECT_EQ(readText(out), "my own figure");
+    // The data file is checked too, before the image is drawn.
+    std::ofstream(data) << "my own data";
+    o.output = dir_ + "/fresh.svg";
+    o.data = data;
+    r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--data " + data + ": the file exists"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(o.output)) << "nothing is written when one output is refused";
+    EXPECT_EQ(readText(data), "my own data");
+    o.force = true;
+    o.output = out;
+    r = plotCapture(o);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(readText(out).find("<svg"), std::string::npos);
+}
+
 TEST_F(Plot, BadOutputsAndInputs) {
     std::ofstream(dir_ + "/plain") << "x";
     auto r = plotCapture(options(full_, "sliding", dir_ + "/plain/x.png"));
     EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.err.find("cannot write " + dir_ + "/plain/x.png"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("-o " + dir_ + "/plain/x.png: " + dir_ + "/plain is a file, not a directory"), std::string::npos)
+        << r.err;
 
     PlotOptions o = options(full_, "sliding", dir_ + "/x.png");
     o.data = dir_ + "/plain/x.dat";

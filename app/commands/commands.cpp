@@ -1,13 +1,16 @@
 #include "commands.h"
 
 #include "runfile/checkpoint.h"
+#include "runfile/layout.h"
 #include "runfile/file_lock.h"
 #include "runfile/h5.h"
 #include "runfile/h5_journal.h"
 #include "scene/param_changes.h"
 #include "film/frames.h"
+#include "output_rule.h"
 #include "progress.h"
 #include "film/render_observer.h"
+#include "render/movie.h"
 #include "runfile/recorder.h"
 #include "runfile/run_file.h"
 #include "runfile/run_reader.h"
@@ -23,6 +26,7 @@
 #include <chrono>
 #include <csignal>
 #include <ctime>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -102,6 +106,25 @@ std::string resumedFilmBase(const std::string& base) {
     }
 }
 
+// The films of earlier segments of a run that was killed end in a partial fragment: cut them
+// back to their last whole frame, so that they play cleanly (render/movie.h).
+void mendKilledFilms(const std::string& run_path, bool quiet) {
+    namespace fs = std::filesystem;
+    std::string stem = fs::path(run_path).filename().string();
+    if (stem.size() > 3 && stem.compare(stem.size() - 3, 3, ".h5") == 0) stem.resize(stem.size() - 3);
+    const fs::path dir = fs::path(run_path).has_parent_path() ? fs::path(run_path).parent_path() : fs::path(".");
+    std::error_code ec;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        if (name.rfind(stem + "-", 0) != 0 || it->path().extension() != ".mp4") continue;
+        const long long cut = render::repairFragmentedMovie(it->path().string());
+        if (cut > 0 && !quiet)
+            std::fprintf(stderr, "grainscope: %s was cut short when the run stopped: mended to its last whole frame "
+                                 "(%lld bytes of a partial one removed)\n",
+                         it->path().string().c_str(), cut);
+    }
+}
+
 // scene: the scene sim runs (its model and the app's settings); watch: the run's precursor
 // watch (null when it watches for none), which the recorder follows already; it hears of
 // every row first.
@@ -139,7 +162,7 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
     auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     StopReason why;
     try {
-        rec.beginSegment(sim);
+        rec.beginSegment(sim, control.until);
         if (fresh) {
             std::vector<Observer*> first{&rec};
             if (watch) first.insert(first.begin(), watch);
@@ -205,35 +228,63 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
 
 } // namespace
 
+// The films a run makes beside its file (render_observer.cpp names them so): the overwrite
+// rule covers them with the run file.
+std::vector<std::string> filmPaths(const SceneParams& scene, const std::string& out) {
+    std::vector<std::string> paths;
+    if (scene.render.views.empty() || scene.render.on == "precursor") return paths;
+    std::string base = out;
+    if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
+    for (const std::string& v : scene.render.views) {
+        if (scene.render.movie) paths.push_back(base + "-" + v + ".mp4");
+        if (scene.render.frames) paths.push_back(base + "-" + v);
+    }
+    return paths;
+}
+
 int runCommand(const RunOptions& o) {
+    if (!(o.until > 0)) {
+        printError(fmt::format("--until {}: a run starts at t = 0; give a later time (or leave --until out to run to "
+                               "the scene's end)",
+                               o.until));
+        return kExitUsage;
+    }
     SceneParams scene;
     State initial;
+    std::string out = o.output;
+    namespace fs = std::filesystem;
     try {
         std::vector<Override> overrides;
         for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
         scene = loadScene(o.scene, overrides);
+        // The outputs before the set-up, which takes minutes for millions of disks.
+        if (out.empty()) {
+            out = "runs/" + scene.name + ".h5";
+            std::error_code ec;
+            fs::create_directories("runs", ec);
+        }
+        checkOutputFile(out, o.force, "-o");
+        for (const std::string& film : filmPaths(scene, out)) checkOutputFile(film, o.force, "-o (a film of the run)");
+        const auto t0 = std::chrono::steady_clock::now();
+        // A few hundred thousand disks take seconds to place; say so rather than seem to hang.
+        const long long disks = scene.type == SceneType::Biaxial ? static_cast<long long>(scene.packing.n)
+                                                                 : static_cast<long long>(scene.particles.x.size());
+        const bool tell = !o.quiet && disks >= 100000;
+        if (tell)
+            std::fprintf(stderr, "grainscope: setting up %s: placing %lld disks (it says when done)\n",
+                         scene.name.c_str(), disks);
         initial = makeInitialState(scene);
+        if (tell)
+            std::fprintf(stderr, "grainscope: set up in %.1f s\n",
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     } catch (const SceneError& e) {
         printError(e.what());
         return kExitUsage;
     } catch (const SetupError& e) {
         printError(fmt::format("{}: {}", o.scene, e.what()));
         return kExitUsage;
-    }
-    std::string out = o.output;
-    namespace fs = std::filesystem;
-    if (out.empty()) {
-        out = "runs/" + scene.name + ".h5";
-        std::error_code ec;
-        fs::create_directories("runs", ec);
-    }
-    const fs::path parent = fs::path(out).parent_path();
-    if (!parent.empty() && !fs::is_directory(parent)) {
-        printError(fmt::format("-o {}: the directory {} does not exist", out, parent.string()));
-        return kExitUsage;
-    }
-    if (fs::exists(out) && !o.force) {
-        printError(fmt::format("-o {}: the file exists; pass --force to overwrite it, or choose another name", out));
+    } catch (const OutputRefused& e) {
+        printError(e.what());
         return kExitUsage;
     }
     h5::silenceErrors();
@@ -273,21 +324,55 @@ int resumeCommand(const ResumeOptions& o) {
     SceneParams scene, changed;
     State st;
     CheckpointInfo info;
+    double until = o.until;
     try {
+        // Everything that can refuse the resume is read with the file locked but open read-only:
+        // a refusal leaves it as it was, to the byte and its modification time.
         checkRunFilePath(o.file);
-        rec = Recorder::open(o.file);
-        scene = parseStoredScene(readSceneText(rec->file(), o.file), o.file + ":/scene");
-        // --set: what may change mid-run, from the checkpoint on (the recorder and /scene
-        // take the new values; the simulation derives them from the old, see setParams).
-        changed = scene;
-        if (!o.sets.empty()) {
-            std::vector<Override> overrides;
-            for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
-            changed = changedScene(scene, overrides, "--set");
+        FileLock lock = FileLock::acquire(o.file, /*create=*/false);
+        {
+            const RunFileReader f(o.file);
+            scene = parseStoredScene(readSceneText(f.file(), o.file), o.file + ":/scene");
+            // --set: what may change mid-run, from the checkpoint on (the recorder and /scene
+            // take the new values; the simulation derives them from the old, see setParams).
+            changed = scene;
+            if (!o.sets.empty()) {
+                std::vector<Override> overrides;
+                for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
+                changed = changedScene(scene, overrides, "--set");
+            }
+            st = readCheckpoint(f.file(), &info);
+            checkCheckpointFitsScene(st, scene, o.file);
+            checkAppendable(f.file(), o.file);
+            // A segment killed or interrupted on its way to --until U goes on to U, not to the end.
+            const auto target = f.rootDouble(layout::kSegmentUntil);
+            if (!std::isfinite(until) && target && *target > st.time) {
+                until = *target;
+                if (!o.quiet)
+                    std::fprintf(stderr, "grainscope: %s: the interrupted segment was going to --until %.10g: "
+                                         "resuming to it (give --until to go elsewhere)\n",
+                                 o.file.c_str(), until);
+            }
+            if (until <= st.time) {
+                printError(fmt::format("--until {}: the checkpoint is already at t = {}; give a later time", until, st.time));
+                return kExitUsage;
+            }
+            // A run killed after its last checkpoint but before it closed the file (final
+            // snapshot, last_stop) is finished by resume; one that closed cleanly has nothing left.
+            bool done = st.protocol.done;
+            if (done && !o.sets.empty()) { // a larger stop_strain, max_time or duration lets it go on
+                Simulation probe(scene, st, /*forces_valid=*/true);
+                probe.setParams(changed);
+                done = probe.done();
+            }
+            if (done && f.hasRootAttr(layout::kLastStop)) {
+                printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume "
+                                       "(--set load.stop_strain, load.max_time or run.duration further to go on)",
+                                       o.file, st.time));
+                return kExitUsage;
+            }
         }
-        st = readCheckpoint(rec->file(), &info);
-        checkCheckpointFitsScene(st, scene, o.file);
-        checkAppendable(rec->file(), o.file);
+        rec = Recorder::open(o.file, std::move(lock));
         // Only once the file is known to be whole: HDF5 itself can crash on some damaged links.
         rec->setScene(changed);
         watch = makePrecursorWatch(changed); // the precursor rule is the same for the whole run
@@ -303,24 +388,6 @@ int resumeCommand(const ResumeOptions& o) {
         printError(fmt::format("cannot resume: {}", e.what()));
         return kExitUsage;
     }
-    if (o.until <= st.time) {
-        printError(fmt::format("--until {}: the checkpoint is already at t = {}; give a later time", o.until, st.time));
-        return kExitUsage;
-    }
-    // A run killed after its last checkpoint but before it closed the file (final snapshot,
-    // last_stop) is finished by resume; one that closed cleanly has nothing left.
-    bool done = st.protocol.done;
-    if (done && !o.sets.empty()) { // a larger stop_strain, max_time or duration lets it go on
-        Simulation probe(scene, st, /*forces_valid=*/true);
-        probe.setParams(changed);
-        done = probe.done();
-    }
-    if (done && RunFileReader(rec->file(), o.file).hasRootAttr(layout::kLastStop)) {
-        printError(fmt::format("{}: the run already reached its stop condition at t = {}; nothing to resume (--set "
-                               "load.stop_strain, load.max_time or run.duration further to go on)",
-                               o.file, st.time));
-        return kExitUsage;
-    }
     rec->checkpoint_every = o.checkpoint_every;
     try {
         rec->rollBack(info, st.step, st.time);
@@ -331,6 +398,7 @@ int resumeCommand(const ResumeOptions& o) {
                                e.what()));
         return e.ioError() ? kExitNumerical : kExitUsage;
     }
+    mendKilledFilms(o.file, o.quiet);
     int code;
     {
         Simulation sim(scene, std::move(st), /*forces_valid=*/true,
@@ -344,7 +412,7 @@ int resumeCommand(const ResumeOptions& o) {
                              sim.dt() != dt0 ? fmt::format(" (dt {:.6g} -> {:.6g})", dt0, sim.dt()).c_str() : "");
         }
         RunControl control;
-        control.until = o.until;
+        control.until = until;
         code = execute(sim, changed, *rec, watch.get(), control, o.quiet, /*fresh=*/false, o.profile);
     }
     rec.reset();

@@ -2,6 +2,7 @@
 
 #include "commands.h"
 #include "export_csv.h"
+#include "output_rule.h"
 #include "film/frames.h"
 #include "runfile/run_reader.h"
 #include "scene/scene_file.h"
@@ -420,6 +421,27 @@ void exportLammpsData(const RunFileReader& f, const SceneParams& scene, const Ex
                              num(d.t));
 }
 
+// Every file the export would write, checked by the overwrite rule before anything is written.
+void checkOutputs(const RunFileReader& f, const ExportOptions& o, const std::vector<SnapshotInfo>& snaps) {
+    if (!o.csv_dir.empty()) {
+        std::vector<std::string> names{"series.csv"};
+        for (const std::string& name : f.eventNames()) names.push_back(name + ".csv");
+        checkOutputFiles(o.csv_dir, names, o.force, "--csv");
+    }
+    if (!o.vtk_dir.empty()) {
+        std::vector<std::string> names{"run.pvd", "disks.pvd", "contacts.pvd", "walls.pvd"};
+        for (const SnapshotInfo& s : snaps)
+            for (const char* part : {"disks_", "contacts_", "walls_"})
+                names.push_back(part + snapshotName(s.step) + ".vtp");
+        checkOutputFiles(o.vtk_dir, names, o.force, "--vtk");
+    }
+    if (!o.lammps_dump.empty()) {
+        checkOutputFile(o.lammps_dump, o.force, "--lammps-dump");
+        checkOutputFile(o.lammps_dump + ".contacts", o.force, "--lammps-dump (its contacts)");
+    }
+    if (!o.lammps_data.empty()) checkOutputFile(o.lammps_data, o.force, "--lammps-data");
+}
+
 } // namespace
 
 int exportCommand(const ExportOptions& o) {
@@ -435,19 +457,21 @@ int exportCommand(const ExportOptions& o) {
         std::cerr << fmt::format("grainscope export: --from {} is after --to {}\n", num(*o.from), num(*o.to));
         return kExitUsage;
     }
-    if (!o.csv_dir.empty())
-        if (const int rc = exportCsv(o.file, o.csv_dir); rc != kExitOk) return rc;
-    if (o.vtk_dir.empty() && o.lammps_dump.empty() && o.lammps_data.empty()) return kExitOk;
     h5::silenceErrors();
     try {
         const RunFileReader f(o.file);
         const SceneParams scene = parseStoredScene(f.sceneText(), o.file + ":/scene");
-        if (!o.vtk_dir.empty() || !o.lammps_dump.empty()) {
-            const std::vector<SnapshotInfo> snaps = selectSnapshots(f, o);
-            if (!o.vtk_dir.empty()) exportVtk(f, scene, snaps, o);
-            if (!o.lammps_dump.empty()) exportLammpsDump(f, scene, snaps, o);
-        }
+        std::vector<SnapshotInfo> snaps;
+        if (!o.vtk_dir.empty() || !o.lammps_dump.empty()) snaps = selectSnapshots(f, o);
+        checkOutputs(f, o, snaps);
+        if (!o.csv_dir.empty())
+            if (const int rc = exportCsv(o.file, o.csv_dir); rc != kExitOk) return rc;
+        if (!o.vtk_dir.empty()) exportVtk(f, scene, snaps, o);
+        if (!o.lammps_dump.empty()) exportLammpsDump(f, scene, snaps, o);
         if (!o.lammps_data.empty()) exportLammpsData(f, scene, o);
+    } catch (const OutputRefused& e) {
+        std::cerr << "grainscope export: " << e.what() << "\n";
+        return kExitUsage;
     } catch (const ExportInputError& e) {
         std::cerr << "grainscope export: " << e.what() << "\n";
         return kExitUsage;
@@ -455,7 +479,8 @@ int exportCommand(const ExportOptions& o) {
         std::cerr << "grainscope export: " << e.what() << "\n";
         return kExitNumerical;
     } catch (const h5::H5Error& e) {
-        std::cerr << "grainscope export: " << o.file << ": " << e.what() << "\n";
+        const std::string m = e.what();
+        std::cerr << "grainscope export: " << (m.rfind(o.file, 0) == 0 ? m : o.file + ": " + m) << "\n";
         return kExitUsage;
     } catch (const SceneError& e) {
         std::cerr << "grainscope export: " << e.what() << "\n";

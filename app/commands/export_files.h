@@ -31,6 +31,7 @@ struct ExportOptions {
     std::int64_t every = 1;
     std::optional<std::int64_t> step; // --lammps-data
     bool quiet = false;               // no progress on stderr
+    bool force = false;               // overwrite files that exist (output_rule.h)
 };
 
 int exportCommand(const ExportOptions& options);

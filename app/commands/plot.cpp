@@ -4,6 +4,8 @@
 // so no path of the user's ever passes through a shell.
 #include "plot.h"
 
+#include "output_rule.h"
+
 #include "commands.h"
 #include "event_stats_command.h"
 #include "export_csv.h"
@@ -808,15 +810,23 @@ int plot(const PlotOptions& o) {
                                     [&](const FigureInfo& f) { return o.figure == f.name; });
     if (known == kFigures.end())
         throw PlotError(fmt::format("unknown figure '{}': the figures are {}", o.figure, figureList()));
-    if (o.event != -1 && o.figure != "precursor")
+    const bool has_event = o.has_event || o.event != -1;
+    if (has_event && o.figure != "precursor")
         throw PlotError(fmt::format("--event is for --figure precursor only (not {})", o.figure));
-    if (o.figure == "precursor" && o.event == -1)
+    if (o.figure == "precursor" && !has_event)
         throw PlotError("--figure precursor needs --event K (K = 0 for the first row of /events/precursors)");
+
     if (o.width < 16 || o.height < 16 || o.width > 20000 || o.height > 20000)
         throw PlotError(fmt::format("--size {}x{} is out of range: width and height must be 16 to 20000 pixels",
                                     o.width, o.height));
     if (o.output.empty()) throw PlotError("no output file: -o OUT.png, .svg or .pdf");
     const std::string terminal = terminalFor(o);
+    try {
+        checkOutputFile(o.output, o.force, "-o");
+        if (!o.data.empty()) checkOutputFile(o.data, o.force, "--data");
+    } catch (const OutputRefused& e) {
+        throw PlotError(e.what());
+    }
 
     if (!o.pooled.empty() && !eventFigure(o.figure))
         throw PlotError(fmt::format("--figure {} draws one run file ({} given): several files are for the figures of "

@@ -16,6 +16,8 @@ struct PlotOptions {
     std::string output; // .png (pngcairo), .svg or .pdf (pdfcairo, width/height at 100 dpi)
     std::string data;   // "" or a text file for the plotted columns (header line "# name name ...")
     int event = -1;     // --figure precursor: row of /events/precursors, from 0
+    bool has_event = false; // --event given (a negative K is refused as such)
+    bool force = false;     // overwrite output and data (output_rule.h)
     int width = 800, height = 600; // pixels
 };
 

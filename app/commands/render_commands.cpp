@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "event_film.h"
 #include "film/frames.h"
+#include "output_rule.h"
 #include "render/movie.h"
 #include "render/png.h"
 #include "render/renderer.h"
@@ -90,14 +91,27 @@ render::RenderSettings settingsFrom(const PictureOptions& o) {
     return renderSettings(r);
 }
 
-void checkOutput(const std::string& out, const char* ext) {
+void checkOutput(const std::string& out, const char* ext, bool force) {
     namespace fs = std::filesystem;
     if (out.empty()) throw UsageError(fmt::format("-o is required: the {} file to write", ext));
-    if (fs::path(out).extension() != ext)
+    if (!fs::is_directory(out) && fs::path(out).extension() != ext)
         throw UsageError(fmt::format("-o {}: the file must end in {}", out, ext));
-    const fs::path parent = fs::path(out).parent_path();
-    if (!parent.empty() && !fs::is_directory(parent))
-        throw UsageError(fmt::format("-o {}: the directory {} does not exist", out, parent.string()));
+    checkOutputFile(out, force, "-o");
+}
+
+// --zoom must show some of the packing: a rectangle beside it would draw a blank image.
+void checkZoomHoldsDisks(const SnapshotData& d, const render::RenderSettings& rs, const std::string& zoom) {
+    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+    bool any = false;
+    for (std::size_t k = 0; k < d.r.size(); ++k) {
+        const double x = d.x[2 * k], y = d.x[2 * k + 1], r = d.r[k];
+        x0 = std::min(x0, x - r), x1 = std::max(x1, x + r), y0 = std::min(y0, y - r), y1 = std::max(y1, y + r);
+        any = any || (x + r > rs.zx0 && x - r < rs.zx1 && y + r > rs.zy0 && y - r < rs.zy1);
+    }
+    if (!any)
+        throw UsageError(fmt::format("--zoom {}: the rectangle holds no disk of snapshot step {}; the packing spans "
+                                     "x = {:.4g} .. {:.4g}, y = {:.4g} .. {:.4g}",
+                                     zoom, d.step, x0, x1, y0, y1));
 }
 
 template <class F>
@@ -115,7 +129,7 @@ int guarded(const std::string& file, F&& body) {
     } catch (const SceneError& e) {
         std::fprintf(stderr, "grainscope: %s\n", e.what());
         return kExitUsage;
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::invalid_argument& e) { // OutputRefused among them
         std::fprintf(stderr, "grainscope: %s\n", e.what());
         return kExitUsage;
     } catch (const std::runtime_error& e) { // PNG, movie or GL failures name their path
@@ -131,10 +145,17 @@ int renderCommand(const RenderOptions& o) {
         // "mode": the lowest eigenvector of K stored by `grainscope modes`, drawn as arrows.
         const bool mode = o.view == "mode";
         const render::View view = mode ? render::View::Velocity : render::parseView(o.view);
-        checkOutput(o.output, ".png");
+        checkOutput(o.output, ".png", o.force);
         const bool by_step = o.has_step || o.step >= 0;
-        const int given = by_step + std::isfinite(o.time) + std::isfinite(o.load);
-        if (given != 1) throw UsageError("give exactly one of --step, --time and --load");
+        const bool has_time = o.has_time || std::isfinite(o.time), has_load = o.has_load || std::isfinite(o.load);
+        const int given = by_step + has_time + has_load;
+        if (given != 1)
+            throw UsageError(fmt::format("give exactly one of --step, --time and --load (the moment to draw; {} given)",
+                                         given == 0 ? "none" : "several"));
+        if (has_time && !std::isfinite(o.time))
+            throw UsageError(fmt::format("--time {}: expected a finite run time t, e.g. --time 60", o.time));
+        if (has_load && !std::isfinite(o.load))
+            throw UsageError(fmt::format("--load {}: expected a finite load f/f0, e.g. --load 1.7", o.load));
         if (by_step && o.step < 0) throw UsageError(fmt::format("--step {}: a step is >= 0", o.step));
         render::RenderSettings rs = settingsFrom(o);
         const RunFileReader f(o.file);
@@ -167,6 +188,14 @@ int renderCommand(const RenderOptions& o) {
             if (!best || std::abs(key(*s) - want) < std::abs(key(*best) - want)) best = s;
         const SnapshotData d = f.snapshot(*best);
         FrameContext ctx = contextFromFile(f, scene, d.t);
+        if ((view == render::View::Rotation || view == render::View::Displacement) &&
+            (!ctx.has_reference || best->phase != 2))
+            throw UsageError(fmt::format(
+                "--view {}: snapshot step {} (t = {:.6g}) is {}: the {} view measures from the loading's start, so it "
+                "has nothing to show there; pick a loading snapshot (--load, or --time after the loading's start{})",
+                o.view, best->step, best->t, best->phase != 2 ? "not in the loading" : "of a run without a loading start",
+                o.view, ctx.loading_started ? fmt::format(" at t = {:.6g}", ctx.t_load_start) : std::string()));
+        if (!o.zoom.empty()) checkZoomHoldsDisks(d, rs, o.zoom);
         render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
         if (mode) {
             const auto stored = f.snapshotMode(*best);
@@ -182,6 +211,7 @@ int renderCommand(const RenderOptions& o) {
                 frame.vy[k] = static_cast<float>(u[3 * k + 1]);
             }
             frame.vector_label = fmt::format("mode of K, {:.4g}", lambda.empty() ? 0.0 : lambda.front());
+            frame.view_label = "mode";
         }
         render::Renderer r(rs);
         render::writePng(o.output, r.draw(frame, view));
@@ -196,7 +226,7 @@ int renderCommand(const RenderOptions& o) {
 int movieCommand(const MovieOptions& o) {
     return guarded(o.file, [&] {
         const render::View view = render::parseView(o.view);
-        checkOutput(o.output, ".mp4");
+        checkOutput(o.output, ".mp4", o.force);
         const bool zoom_event = o.zoom == "event";
         if (zoom_event && !o.has_event)
             throw UsageError("--zoom event zooms on a precursor event's epicentre: give --event K too");

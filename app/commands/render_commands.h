@@ -12,10 +12,12 @@ struct PictureOptions {
     std::string zoom;  // "x0,y0,x1,y1" in the packing's coordinates, y up (movie --event: or "event")
     bool no_hud = false;
     bool quiet = false;
+    bool force = false; // overwrite the output (output_rule.h)
 };
 
 struct RenderOptions : PictureOptions {
     bool has_step = false; // --step given (any value: a negative one is refused)
+    bool has_time = false, has_load = false; // --time, --load given (a value that is not finite is refused)
     long long step = -1;
     double time = std::numeric_limits<double>::quiet_NaN();
     double load = std::numeric_limits<double>::quiet_NaN(); // f/f0

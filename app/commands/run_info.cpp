@@ -265,6 +265,7 @@ std::string runSummary(const std::string& path, bool json) {
     const double steps = steps_run ? static_cast<double>(*steps_run) : NAN;
     auto rootText = [&f](const char* key, const char* absent) { return f.rootString(key).value_or(absent); };
     const std::string last_stop = rootText(layout::kLastStop, "running or killed");
+    const auto segment_until = f.rootDouble(layout::kSegmentUntil); // the target of a segment that did not get there
     // Who made the file (its first segment; resumes do not change these).
     const std::string version = rootText(layout::kVersion, "unknown"), commit = rootText(layout::kGitCommit, "unknown"),
                       created = rootText(layout::kCreatedUtc, "unknown");
@@ -448,6 +449,7 @@ std::string runSummary(const std::string& path, bool json) {
     if (json) {
         o << "{\n  \"file\": " << jsonString(path) << ",\n  \"scene\": " << jsonString(scene.name)
           << ",\n  \"type\": \"" << type << "\",\n  \"last_stop\": " << jsonString(last_stop)
+          << ",\n  \"segment_until\": " << (segment_until ? jsonNumber(*segment_until, false) : std::string("null"))
           << ",\n  \"created_by\": {\"grainscope_version\": " << jsonString(version)
           << ", \"git_commit\": " << jsonString(commit) << ", \"created_utc\": " << jsonString(created) << "}";
         o << ",\n  \"segments\": [";
@@ -473,6 +475,9 @@ std::string runSummary(const std::string& path, bool json) {
     } else {
         o << path << " (" << scene.name << ", " << type << ", last stop: " << last_stop << ")\n";
         o << "  created by grainscope " << version << " (commit " << commit << ") at " << created << "\n";
+        if (segment_until)
+            o << "  the last segment was going to --until " << fmt::format("{:.10g}", *segment_until)
+              << " and stopped short: `grainscope resume` goes on to it (--until to go elsewhere)\n";
         if (segments.size() > 1) {
             o << "  resumed " << segments.size() - 1 << (segments.size() == 2 ? " time:" : " times:");
             for (std::size_t k = 1; k < segments.size(); ++k)

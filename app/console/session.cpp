@@ -205,6 +205,11 @@ std::unique_ptr<Session> Session::open(const std::string& target, const std::vec
         for (const auto& t : sets) overrides.push_back(parseOverride(t));
         if (!fs::exists(target)) throw SessionError(fmt::format("{}: no such file", target));
         s->scratch_dir_ = makeScratchDir();
+        if (!looksLikeHdf5(target) && fs::path(target).extension() == ".h5")
+            throw SessionError(fmt::format("{} is not a run file: it is not an HDF5 file (a run file begins \"GRAINSCOPE "
+                                           "RUN\" and its HDF5 part); give a run file to continue or a scene (.toml) "
+                                           "to start",
+                                           target));
         if (!looksLikeHdf5(target)) {
             // A scene: a fresh run, recorded from its first row like `grainscope run`.
             s->scene_ = loadScene(target, overrides);
@@ -216,6 +221,7 @@ std::unique_ptr<Session> Session::open(const std::string& target, const std::vec
         } else {
             // A run file: its checkpoint, in a copy (the file itself is never changed).
             checkRunFilePath(target);
+            openRunFile(target); // damage is told about the user's file, before any copy
             s->rec_path_ = s->scratch_dir_ + "/" + fs::path(target).filename().string();
             fs::copy_file(target, s->rec_path_);
             if (fs::exists(target + ".journal")) fs::copy_file(target + ".journal", s->rec_path_ + ".journal");

@@ -23,6 +23,7 @@ RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base
     ps.movie.crf = q.crf;
     ps.movie.preset = q.preset;
     ps.movie.threads = q.threads;
+    ps.movie.fragmented = true; // a killed run leaves films that play up to the kill
     ps.lp_threads = q.threads;
     for (render::View v : views_) {
         render::ViewOutput out;

@@ -33,6 +33,9 @@ inline constexpr const char* kSceneChecksum = "scene_fnv1a";
 inline constexpr const char* kDt = "dt";
 inline constexpr const char* kDtSetBy = "dt_set_by";
 inline constexpr const char* kSegments = "segments";
+// The --until of the segment under way: present while it runs and after it was interrupted or
+// killed (resume goes on to it), removed when the segment reaches it or the run its end.
+inline constexpr const char* kSegmentUntil = "segment_until";
 
 // ---- /series -------------------------------------------------------------------------
 // The column names are engine/observables.h's sampleNames(); these are the ones the

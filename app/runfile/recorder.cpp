@@ -246,7 +246,10 @@ std::unique_ptr<Recorder> Recorder::create(const std::string& path, const SceneP
 }
 
 std::unique_ptr<Recorder> Recorder::open(const std::string& path) {
-    FileLock lock = FileLock::acquire(path, /*create=*/false);
+    return open(path, FileLock::acquire(path, /*create=*/false));
+}
+
+std::unique_ptr<Recorder> Recorder::open(const std::string& path, FileLock&& lock) {
     h5::Handle f = h5::openFile(path, /*writable=*/true);
     return std::unique_ptr<Recorder>(new Recorder(path, std::move(lock), std::move(f)));
 }
@@ -344,7 +347,7 @@ void Recorder::rewind(const RecorderMark& m) {
     flush();
 }
 
-void Recorder::beginSegment(const Simulation& sim) {
+void Recorder::beginSegment(const Simulation& sim, double until) {
     snap_every_ = snapshotEvery(sim);
     const Real ds = scene_.output.dense_snapshot_interval;
     // A whole number of dense rows (a held snapshot is taken at a row).
@@ -355,6 +358,8 @@ void Recorder::beginSegment(const Simulation& sim) {
     steps_base_ = h5::getAttrInt(file_, layout::kStepsRun);
     wall_base_ = h5::getAttrDouble(file_, layout::kWallSeconds);
     h5::removeAttr(file_, layout::kLastStop); // absent while running (and after a kill)
+    if (std::isfinite(until)) h5::setAttr(file_, layout::kSegmentUntil, until);
+    else h5::removeAttr(file_, layout::kSegmentUntil);
     // The time step of this segment and what set it (stability.h); files before these
     // attributes have none, and `info` derives both from /scene.
     h5::setAttr(file_, layout::kDt, sim.dt());
@@ -641,6 +646,8 @@ void Recorder::finishSegment(const Simulation& sim, const std::string& stop) {
     h5::setAttr(file_, layout::kWallSeconds, wall_base_ + segmentSeconds());
     h5::setAttr(file_, layout::kStepsRun, steps_base_ + (sim.state().step - segment_step0_));
     h5::setAttr(file_, layout::kLastStop, stop);
+    // An interrupted segment keeps its target for resume; one that got there, or ended, does not.
+    if (stop != "interrupted") h5::removeAttr(file_, layout::kSegmentUntil);
     flush();
 }
 

@@ -58,6 +58,8 @@ public:
     // An existing run file, locked and opened for writing; nothing is changed until
     // rollBack(). Throws LockError or h5::H5Error.
     static std::unique_ptr<Recorder> open(const std::string& path);
+    // The same with the lock already held (resume checks the file read-only under it first).
+    static std::unique_ptr<Recorder> open(const std::string& path, FileLock&& lock);
     // Removes what was written after the checkpoint `info` (of the state at `step`, time `t`): series
     // rows beyond info.series_rows, snapshots and events of later steps; the root totals
     // steps_run and wall_seconds go back to the checkpoint's. Then appending may start.
@@ -99,7 +101,9 @@ public:
     ~Recorder() override;
 
     // A run segment (run or resume) begins: its wall time and steps are counted from here.
-    void beginSegment(const Simulation& sim);
+    // until: the segment's --until (infinity: the scene's end), kept as the root attribute
+    // segment_until while the segment runs (layout.h).
+    void beginSegment(const Simulation& sim, double until = std::numeric_limits<double>::infinity());
     void writeSnapshot(const Simulation& sim);
     // The snapshot of a segment's stop, marked so (layout::snapshot::kStop): a run stopped and
     // resumed has it where the straight run has none, and the catalogue does not use it.

@@ -3,10 +3,13 @@
 #include "engine/observables.h"
 #include "layout.h"
 #include "recorder.h"
+#include "version.h"
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +19,8 @@ namespace gs {
 namespace {
 constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
 } // namespace
+
+const char* grainscopeVersion() { return GRAINSCOPE_VERSION; }
 
 void checkRunFilePath(const std::string& path) {
     namespace fs = std::filesystem;
@@ -52,11 +57,23 @@ h5::Handle openRunFile(const std::string& path) {
         f = h5::openFile(path, /*writable=*/false);
     } catch (const h5::H5Error& e) {
         const std::string what = e.what();
-        if (what.find("truncated file") != std::string::npos) // HDF5: "truncated file: eof = ..., stored_eof = ..."
-        {
-            const auto from = what.find("truncated file"), to = what.find(')', from);
-            throw h5::H5Error(fmt::format("{} is truncated: it is shorter than its HDF5 superblock says ({})", path,
-                                          what.substr(from, to == std::string::npos ? to : to - from)));
+        if (what.find("truncated file") != std::string::npos) { // HDF5: "truncated file: eof = .., stored_eof = .."
+            // Say it in the file's own sizes, not in HDF5's words (stored_eof: the whole file's length).
+            auto number = [&](const char* key) -> long long {
+                const auto at = what.find(key);
+                return at == std::string::npos ? -1 : std::atoll(what.c_str() + at + std::strlen(key));
+            };
+            const long long stored = number("stored_eof = ");
+            std::error_code ec;
+            const auto size = std::filesystem::file_size(path, ec);
+            throw h5::H5Error(fmt::format(
+                "{} is truncated: {} bytes long where its HDF5 structure says {}{} (a copy or download cut short, or "
+                "a full disk); it cannot be read",
+                path, ec ? std::string("fewer") : std::to_string(size),
+                stored >= 0 ? std::to_string(stored) : std::string("more"),
+                size > 0 && stored > 0 ? fmt::format(", {:.1f} % of it", 100.0 * static_cast<double>(size) /
+                                                                         static_cast<double>(stored))
+                                       : std::string()));
         }
         throw h5::H5Error(fmt::format("{} cannot be opened: its HDF5 structure is damaged ({})", path, what));
     }

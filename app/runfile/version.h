@@ -8,4 +8,7 @@ namespace gs {
 // differed from it, "unknown" outside a git checkout (build/generated/git_commit.cpp).
 const char* gitCommit();
 
+// The release version (the project's VERSION in CMakeLists.txt), e.g. "0.1.0".
+const char* grainscopeVersion();
+
 } // namespace gs

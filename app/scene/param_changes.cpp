@@ -1,5 +1,7 @@
 #include "param_changes.h"
 
+#include "scene_file.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -33,6 +35,7 @@ const std::map<std::string, std::set<std::string>>& changeable() {
 std::string whyNotChangeable(const std::string& section, const std::string& key) {
     const auto& t = changeable();
     if (auto it = t.find(section); it != t.end() && (it->second.count("*") || it->second.count(key))) return {};
+
     if (section == "scene")
         return "the scene's type, name and seed make another run: start it with `grainscope run`";
     if (section == "packing" || section == "particles" || section == "periodic")
@@ -60,10 +63,18 @@ std::vector<std::string> changeableKeys() {
 
 SceneParams changedScene(const SceneParams& current, const std::vector<Override>& overrides,
                          const std::string& origin) {
-    for (const Override& o : overrides)
+    for (const Override& o : overrides) {
+        if (!isSceneKey(o.section, o.key)) {
+            std::string list;
+            for (const std::string& k : changeableKeys()) list += (list.empty() ? "" : ", ") + k;
+            throw SceneError(fmt::format("{} {}.{}: there is no such scene key; those that may change in the middle of "
+                                         "a run are {}",
+                                         origin, o.section, o.key, list));
+        }
         if (const std::string why = whyNotChangeable(o.section, o.key); !why.empty())
             throw SceneError(fmt::format("{} {}.{}: may not change in the middle of a run: {}", origin, o.section, o.key,
                                          why));
+    }
     // The resolved scene with the overrides, through the scene loader's own checks.
     SceneParams next = parseScene(sceneToToml(current), origin, overrides);
     // An explicit dt stays unless changed; steps_per_contact alone derives dt again.

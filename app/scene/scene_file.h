@@ -24,6 +24,10 @@ struct Override {
 };
 Override parseOverride(const std::string& text);
 
+// Whether [section] key is a key of scene files at all (the console and --set tell a typo from
+// a key that may not change).
+bool isSceneKey(const std::string& section, const std::string& key);
+
 SceneParams loadScene(const std::string& path, const std::vector<Override>& overrides = {});
 // Parses TOML text; `origin` names it in messages.
 SceneParams parseScene(const std::string& text, const std::string& origin,

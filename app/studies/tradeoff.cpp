@@ -362,6 +362,13 @@ int tradeoffCommand(const TradeoffOptions& o) {
             return kExitOk;
         }
         if (o.dir.empty()) throw SceneError("-o DIR is required");
+        {
+            std::error_code ec;
+            if (fs::exists(o.dir, ec) && !fs::is_directory(o.dir, ec))
+                throw SceneError(fmt::format("-o {}: that is a file; the study needs a directory (created if absent; "
+                                             "an existing study's directory resumes it)",
+                                             o.dir));
+        }
         if (!o.case_id.empty()) {
             for (const Case& c : s.cases)
                 if (c.id == o.case_id) return runCase(s, c, o.dir);
@@ -374,6 +381,10 @@ int tradeoffCommand(const TradeoffOptions& o) {
         return runStudy(s, o);
     } catch (const SceneError& e) {
         std::fprintf(stderr, "grainscope tradeoff: %s\n", e.what());
+        return kExitUsage;
+    } catch (const fs::filesystem_error& e) {
+        std::fprintf(stderr, "grainscope tradeoff: -o %s: cannot create the study's directories there (%s)\n",
+                     o.dir.c_str(), e.code().message().c_str());
         return kExitUsage;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "grainscope tradeoff: %s\n", e.what());
