@@ -135,16 +135,23 @@ int main(int argc, char** argv) {
                 "exit 2 naming the first damaged object");
 
     gs::RenderOptions ren;
-    auto* rd = app.add_subcommand("render", "Draw one snapshot of a run file as a view into a PNG");
+    auto* rd = app.add_subcommand("render", "Draw one snapshot of a run file as a view into a PNG (give exactly one of "
+                                            "--step, --time and --load), or batches of stills");
     rd->add_option("file", ren.file, "Run file (.h5)")->required();
     rd->add_option("--view", ren.view, "View: " + gs::render::viewNames() +
-                                           ", or mode (the lowest eigenvector of K stored by `modes`)")->capture_default_str();
+                                           ", mode (the lowest eigenvector of K stored by `modes`), or all (every view "
+                                           "of the moment: -o is a directory, VIEW.png each)")->capture_default_str();
     std::string ren_step;
     rd->add_option("--step", ren_step, "The snapshot nearest to this step (decimal; leading zeros as in the "
                                        "snapshot names are fine)");
     rd->add_option("--time", ren.time, "The snapshot nearest to this run time t");
     rd->add_option("--load", ren.load, "The loading snapshot nearest to this f/f0");
-    rd->add_option("-o,--output", ren.output, "PNG file to write")->required();
+    rd->add_option("-o,--output", ren.output, "PNG file to write (a directory with --view all or --each-snapshot)")
+        ->required();
+    rd->add_flag("--each-snapshot", ren.each_snapshot, "One view of every snapshot with --from <= t <= --to: "
+                                                       "-o DIR gets VIEW-<step>.png each");
+    rd->add_option("--from", ren.from, "--each-snapshot: the first run time t (default: the first snapshot)");
+    rd->add_option("--to", ren.to, "--each-snapshot: the last run time t (default: the last snapshot)");
     rd->add_flag("-f,--force", ren.force, "Overwrite the PNG if it exists");
     rd->add_option("--size", ren.size, "WIDTHxHEIGHT (default 1280x720)");
     rd->add_option("--zoom", ren.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image");
@@ -164,6 +171,10 @@ int main(int argc, char** argv) {
                                            "output.pretrigger)");
     mv->add_option("--after", mov.after, "--event: run time filmed after the event's end (default: the scene's "
                                          "output.dense_window)");
+    mv->add_option("--every", mov.every, "Frames on a uniform grid of run time DT apart (each the nearest snapshot; "
+                                         "--rebuild: stepped from the snapshot before) instead of one a snapshot");
+    mv->add_flag("--rebuild", mov.rebuild, "--every: each frame the state rebuilt from the latest snapshot at or before "
+                                           "it and stepped to its time exactly (costs the steps between)");
     mv->add_option("--fps", mov.fps, "Frames per second")->capture_default_str();
     mv->add_option("--crf", mov.crf, "x264 constant rate factor, 0 (lossless) .. 51")->capture_default_str();
     mv->add_option("--preset", mov.preset, "x264 preset: the faster, the larger the file")
@@ -362,6 +373,7 @@ int main(int argc, char** argv) {
     }
     else if (mv->parsed()) {
         mov.has_event = mv->count("--event") > 0;
+        mov.has_every = mv->count("--every") > 0;
         code = gs::movieCommand(mov);
     }
     else if (pl->parsed()) {

@@ -2,6 +2,7 @@
 // each mistake is answered with its real cause (the cases of docs/surface.md, before and after).
 #include "helpers.h"
 #include "render/movie.h"
+#include "render/views.h"
 #include "runfile/h5.h"
 #include "runfile/version.h"
 
@@ -201,6 +202,60 @@ TEST_F(Surface, AKilledSegmentResumesToItsOwnTarget) {
     const auto end = test::runCommand(kGs + " resume " + file + " -q");
     EXPECT_EQ(end.code, 0) << end.output;
     EXPECT_NE(test::runCommand(kGs + " info --json " + file).output.find("\"last_stop\": \"done\""), std::string::npos);
+}
+
+// Movies say how many frames they will have before the first; --every puts them on a uniform
+// grid of run time (nearest snapshots, or --rebuild: stepped from the snapshot before).
+TEST_F(Surface, MoviesAnnounceTheirFramesAndTakeAUniformGrid) {
+    auto r = test::runCommand(kGs + " movie " + tiny_ + " --from 5 --to 9 --every 0.1 -o " + dir_ + "/grid.mp4");
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(firstLine(r.output).find("grainscope: " + tiny_ + ": 41 frames (t = "), 0u) << r.output;
+    EXPECT_NE(firstLine(r.output).find("every 0.1 of run time, each the nearest of"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("ETA"), std::string::npos) << r.output;
+    EXPECT_EQ(render::probeMovie(dir_ + "/grid.mp4").frames, 41);
+    r = test::runCommand(kGs + " movie " + tiny_ + " --from 8 --to 8.5 --every 0.05 --rebuild -q -o " + dir_ + "/reb.mp4");
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_EQ(render::probeMovie(dir_ + "/reb.mp4").frames, 11);
+    // One a snapshot: the film's changing pace is said.
+    r = test::runCommand(kGs + " movie " + tiny_ + " -o " + dir_ + "/all.mp4");
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(firstLine(r.output).find("so the film's pace changes"), std::string::npos) << r.output;
+    const int announced = std::atoi(firstLine(r.output).substr(firstLine(r.output).find(": ", 12) + 2).c_str());
+    EXPECT_EQ(render::probeMovie(dir_ + "/all.mp4").frames, announced) << r.output;
+    for (const char* bad : {"--every 0", "--every -1", "--every nan", "--rebuild", "--event 0 --every 0.1"}) {
+        r = test::runCommand(kGs + " movie " + tiny_ + " " + bad + " -o " + dir_ + "/bad.mp4");
+        EXPECT_EQ(r.code, 2) << bad << "\n" << r.output;
+    }
+    EXPECT_FALSE(fs::exists(dir_ + "/bad.mp4"));
+}
+
+// Batch stills: every view of one moment, one view of every snapshot in a range.
+TEST_F(Surface, BatchStills) {
+    auto r = test::runCommand(kGs + " render " + tiny_ + " --load 1.8 --view all -o " + dir_ + "/views");
+    ASSERT_EQ(r.code, 0) << r.output;
+    for (render::View v : render::kAllViews)
+        EXPECT_TRUE(fs::exists(dir_ + "/views/" + std::string(render::viewName(v)) + ".png")) << render::viewName(v);
+    r = test::runCommand(kGs + " render " + tiny_ + " --load 1.8 --view all -o " + dir_ + "/views");
+    EXPECT_EQ(r.code, 2) << "the same again overwrites: refused without --force\n" << r.output;
+    r = test::runCommand(kGs + " render " + tiny_ + " --each-snapshot --view sliding --from 3 --to 9 -o " + dir_ + "/each");
+    ASSERT_EQ(r.code, 0) << r.output;
+    std::size_t expected = 0;
+    {
+        h5::Handle f = h5::openFile(tiny_, false);
+        for (const std::string& name : h5::children(h5::openGroup(f, "snapshots"))) {
+            const double t = h5::getAttrDouble(h5::openGroup(f, "snapshots/" + name), "t");
+            expected += t >= 3 && t <= 9;
+        }
+    }
+    std::size_t written = 0;
+    for (const auto& e : fs::directory_iterator(dir_ + "/each")) written += e.path().extension() == ".png";
+    EXPECT_GT(expected, 5u);
+    EXPECT_EQ(written, expected);
+    r = test::runCommand(kGs + " render " + tiny_ + " --each-snapshot --time 5 -o " + dir_ + "/each2");
+    EXPECT_EQ(r.code, 2) << r.output;
+    r = test::runCommand(kGs + " render " + tiny_ + " --view all --time 5 -o " + dir_ + "/one.png");
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("give a directory"), std::string::npos) << r.output;
 }
 
 // A fragmented film cut at any byte is mended to its last whole frame: it then decodes without

@@ -9,12 +9,17 @@
 #include "render/png.h"
 #include "render/renderer.h"
 #include "runfile/run_reader.h"
+#include "runfile/snapshot.h"
+#include "runfile/snapshot_state.h"
+#include "engine/simulation.h"
 #include "scene/scene_file.h"
 #include "render/views.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -140,18 +145,73 @@ int guarded(const std::string& file, F&& body) {
 
 } // namespace
 
+namespace {
+
+// One view of one snapshot into a PNG. Throws UsageError when the view has nothing to show
+// there (rotation and displacement outside the loading, a mode not computed, an empty zoom).
+void drawStill(const RunFileReader& f, const SceneParams& scene, const SnapInfo& snap, const std::string& view_name,
+               const render::RenderSettings& rs, const std::string& zoom, const std::string& output) {
+    const bool mode = view_name == "mode";
+    const render::View view = mode ? render::View::Velocity : render::parseView(view_name);
+    const SnapshotData d = f.snapshot(snap);
+    FrameContext ctx = contextFromFile(f, scene, d.t);
+    if ((view == render::View::Rotation || view == render::View::Displacement) && (!ctx.has_reference || snap.phase != 2))
+        throw UsageError(fmt::format(
+            "--view {}: snapshot step {} (t = {:.6g}) is {}: the {} view measures from the loading's start, so it "
+            "has nothing to show there; pick a loading snapshot (--load, or --time after the loading's start{})",
+            view_name, snap.step, snap.t, snap.phase != 2 ? "not in the loading" : "of a run without a loading start",
+            view_name, ctx.loading_started ? fmt::format(" at t = {:.6g}", ctx.t_load_start) : std::string()));
+    if (!zoom.empty()) checkZoomHoldsDisks(d, rs, zoom);
+    render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
+    if (mode) {
+        const std::string& file = f.path();
+        const auto stored = f.snapshotMode(snap);
+        if (!stored)
+            throw UsageError(fmt::format("{}: snapshot step {} holds no mode: run `grainscope modes {} --step {}` first",
+                                         file, snap.step, file, snap.step));
+        const auto& u = stored->vector;
+        const auto& lambda = stored->eigenvalues;
+        if (u.size() != 3 * d.r.size())
+            throw UsageError(fmt::format("{}: snapshot step {} has a mode_vector of the wrong size", file, snap.step));
+        for (std::size_t k = 0; k < d.r.size(); ++k) {
+            frame.vx[k] = static_cast<float>(u[3 * k]);
+            frame.vy[k] = static_cast<float>(u[3 * k + 1]);
+        }
+        frame.vector_label = fmt::format("mode of K, {:.4g}", lambda.empty() ? 0.0 : lambda.front());
+        frame.view_label = "mode";
+    }
+    render::Renderer r(rs);
+    render::writePng(output, r.draw(frame, view));
+}
+
+} // namespace
+
 int renderCommand(const RenderOptions& o) {
     return guarded(o.file, [&] {
-        // "mode": the lowest eigenvector of K stored by `grainscope modes`, drawn as arrows.
-        const bool mode = o.view == "mode";
-        const render::View view = mode ? render::View::Velocity : render::parseView(o.view);
-        checkOutput(o.output, ".png", o.force);
+        const bool all_views = o.view == "all";
+        const bool batch = all_views || o.each_snapshot;
+        if (!all_views && o.view != "mode") render::parseView(o.view); // an unknown view before anything is read
+        if (!batch) checkOutput(o.output, ".png", o.force);
+        else if (o.output.empty()) throw UsageError("-o is required: the directory to write the PNGs into");
+        else if (std::filesystem::path(o.output).extension() == ".png")
+            throw UsageError(fmt::format("-o {}: {} writes several PNGs: give a directory", o.output,
+                                         all_views ? "--view all" : "--each-snapshot"));
+        if (all_views && o.each_snapshot)
+            throw UsageError("--view all and --each-snapshot together would draw every view of every snapshot: pick one");
         const bool by_step = o.has_step || o.step >= 0;
         const bool has_time = o.has_time || std::isfinite(o.time), has_load = o.has_load || std::isfinite(o.load);
         const int given = by_step + has_time + has_load;
-        if (given != 1)
-            throw UsageError(fmt::format("give exactly one of --step, --time and --load (the moment to draw; {} given)",
-                                         given == 0 ? "none" : "several"));
+        if (o.each_snapshot) {
+            if (given != 0)
+                throw UsageError("--each-snapshot draws every snapshot in --from .. --to: --step, --time and --load "
+                                 "are for one moment");
+        } else {
+            if (std::isfinite(o.from) || std::isfinite(o.to))
+                throw UsageError("--from and --to are for --each-snapshot (one view of every snapshot in the range)");
+            if (given != 1)
+                throw UsageError(fmt::format("give exactly one of --step, --time and --load (the moment to draw; {} given)",
+                                             given == 0 ? "none" : "several"));
+        }
         if (has_time && !std::isfinite(o.time))
             throw UsageError(fmt::format("--time {}: expected a finite run time t, e.g. --time 60", o.time));
         if (has_load && !std::isfinite(o.load))
@@ -163,20 +223,47 @@ int renderCommand(const RenderOptions& o) {
         const auto snaps = listSnapshots(f, scene);
         if (snaps.empty())
             throw UsageError(fmt::format("{} has no snapshots to draw (set output.snapshot_interval when running)", o.file));
+        namespace fs = std::filesystem;
+        if (o.each_snapshot) {
+            std::vector<const SnapInfo*> in;
+            for (const SnapInfo& s : snaps)
+                if (s.t >= o.from && s.t <= o.to) in.push_back(&s);
+            if (in.empty())
+                throw UsageError(fmt::format("{}: no snapshot in t = [{}, {}]; {}", o.file, o.from, o.to, describe(snaps)));
+            std::vector<std::string> names;
+            for (const SnapInfo* s : in) names.push_back(fmt::format("{}-{}.png", o.view, snapshotName(s->step)));
+            checkOutputFiles(o.output, names, o.force, "-o");
+            fs::create_directories(o.output);
+            int skipped = 0;
+            for (std::size_t k = 0; k < in.size(); ++k) {
+                try {
+                    drawStill(f, scene, *in[k], o.view, rs, o.zoom, (fs::path(o.output) / names[k]).string());
+                } catch (const UsageError& e) {
+                    if (o.view != "rotation" && o.view != "displacement") throw;
+                    ++skipped; // outside the loading: nothing to draw there
+                }
+                if (!o.quiet && isatty(fileno(stderr))) std::fprintf(stderr, "\rgrainscope: %zu / %zu", k + 1, in.size());
+            }
+            std::fprintf(stderr, "%sgrainscope: %s: view %s of %zu snapshots (t = %.6g .. %.6g) -> %s/%s\n",
+                         !o.quiet && isatty(fileno(stderr)) ? "\n" : "", o.file.c_str(), o.view.c_str(),
+                         in.size() - skipped, in.front()->t, in.back()->t, o.output.c_str(),
+                         skipped ? fmt::format(" ({} before the loading skipped: the view measures from its start)",
+                                               skipped).c_str() : "");
+            return static_cast<int>(kExitOk);
+        }
         const SnapInfo* best = nullptr;
-        double lo, hi, want;
         auto key = [&](const SnapInfo& s) {
-            return by_step ? static_cast<double>(s.step) : std::isfinite(o.time) ? s.t : s.f_over_f0;
+            return by_step ? static_cast<double>(s.step) : has_time ? s.t : s.f_over_f0;
         };
-        const char* what = by_step ? "--step" : std::isfinite(o.time) ? "--time" : "--load";
-        want = by_step ? static_cast<double>(o.step) : std::isfinite(o.time) ? o.time : o.load;
+        const char* what = by_step ? "--step" : has_time ? "--time" : "--load";
+        const double want = by_step ? static_cast<double>(o.step) : has_time ? o.time : o.load;
         std::vector<const SnapInfo*> pool;
         for (const SnapInfo& s : snaps)
-            if (std::isfinite(o.load) ? s.phase == 2 : true) pool.push_back(&s);
+            if (has_load ? s.phase == 2 : true) pool.push_back(&s);
         if (pool.empty())
             throw UsageError(fmt::format("--load {}: {} has no snapshot of the loading phase; {}", o.load, o.file,
                                          describe(snaps)));
-        lo = hi = key(*pool.front());
+        double lo = key(*pool.front()), hi = lo;
         for (const SnapInfo* s : pool) {
             lo = std::min(lo, key(*s));
             hi = std::max(hi, key(*s));
@@ -186,38 +273,32 @@ int renderCommand(const RenderOptions& o) {
             throw UsageError(fmt::format("{} {} is outside the run's snapshots: {}", what, want, describe(snaps)));
         for (const SnapInfo* s : pool)
             if (!best || std::abs(key(*s) - want) < std::abs(key(*best) - want)) best = s;
-        const SnapshotData d = f.snapshot(*best);
-        FrameContext ctx = contextFromFile(f, scene, d.t);
-        if ((view == render::View::Rotation || view == render::View::Displacement) &&
-            (!ctx.has_reference || best->phase != 2))
-            throw UsageError(fmt::format(
-                "--view {}: snapshot step {} (t = {:.6g}) is {}: the {} view measures from the loading's start, so it "
-                "has nothing to show there; pick a loading snapshot (--load, or --time after the loading's start{})",
-                o.view, best->step, best->t, best->phase != 2 ? "not in the loading" : "of a run without a loading start",
-                o.view, ctx.loading_started ? fmt::format(" at t = {:.6g}", ctx.t_load_start) : std::string()));
-        if (!o.zoom.empty()) checkZoomHoldsDisks(d, rs, o.zoom);
-        render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
-        if (mode) {
-            const auto stored = f.snapshotMode(*best);
-            if (!stored)
-                throw UsageError(fmt::format("{}: snapshot step {} holds no mode: run `grainscope modes {} --step {}` first",
-                                             o.file, best->step, o.file, best->step));
-            const auto& u = stored->vector;
-            const auto& lambda = stored->eigenvalues;
-            if (u.size() != 3 * d.r.size())
-                throw UsageError(fmt::format("{}: snapshot step {} has a mode_vector of the wrong size", o.file, best->step));
-            for (std::size_t k = 0; k < d.r.size(); ++k) {
-                frame.vx[k] = static_cast<float>(u[3 * k]);
-                frame.vy[k] = static_cast<float>(u[3 * k + 1]);
+        const std::string where = fmt::format("snapshot step {} (t = {:.6g}{})", best->step, best->t,
+                                              best->phase == 2 ? fmt::format(", f/f0 = {:.5g}", best->f_over_f0) : "");
+        if (all_views) {
+            std::vector<std::string> views, names;
+            for (render::View v : render::kAllViews) {
+                views.emplace_back(render::viewName(v));
+                names.push_back(views.back() + ".png");
             }
-            frame.vector_label = fmt::format("mode of K, {:.4g}", lambda.empty() ? 0.0 : lambda.front());
-            frame.view_label = "mode";
+            checkOutputFiles(o.output, names, o.force, "-o");
+            fs::create_directories(o.output);
+            std::string skipped;
+            for (std::size_t k = 0; k < views.size(); ++k) {
+                try {
+                    drawStill(f, scene, *best, views[k], rs, o.zoom, (fs::path(o.output) / names[k]).string());
+                } catch (const UsageError& e) {
+                    if (views[k] != "rotation" && views[k] != "displacement") throw;
+                    skipped += (skipped.empty() ? "" : ", ") + views[k];
+                }
+            }
+            std::fprintf(stderr, "grainscope: %s: every view of %s -> %s/VIEW.png%s\n", o.file.c_str(), where.c_str(),
+                         o.output.c_str(),
+                         skipped.empty() ? "" : fmt::format(" ({} skipped: not in the loading)", skipped).c_str());
+            return static_cast<int>(kExitOk);
         }
-        render::Renderer r(rs);
-        render::writePng(o.output, r.draw(frame, view));
-        std::fprintf(stderr, "grainscope: %s: view %s of snapshot step %lld (t = %.6g%s) -> %s\n", o.file.c_str(),
-                     o.view.c_str(), static_cast<long long>(best->step), best->t,
-                     best->phase == 2 ? fmt::format(", f/f0 = {:.5g}", best->f_over_f0).c_str() : "",
+        drawStill(f, scene, *best, o.view, rs, o.zoom, o.output);
+        std::fprintf(stderr, "grainscope: %s: view %s of %s -> %s\n", o.file.c_str(), o.view.c_str(), where.c_str(),
                      o.output.c_str());
         return static_cast<int>(kExitOk);
     });
@@ -243,17 +324,79 @@ int movieCommand(const MovieOptions& o) {
         if (o.from > o.to) throw UsageError(fmt::format("--from {} is after --to {}", o.from, o.to));
         const RunFileReader f(o.file);
         const SceneParams scene = parseStoredScene(f.sceneText(), o.file + ":/scene");
-        std::vector<SnapshotInfo> pick;
+        if ((o.has_every || !std::isnan(o.every)) && !(o.every > 0 && std::isfinite(o.every)))
+            throw UsageError(fmt::format("--every {}: expected the run time between frames, > 0 (e.g. --every 0.1)", o.every));
+        if (o.rebuild && std::isnan(o.every))
+            throw UsageError("--rebuild steps the state between snapshots to a uniform grid: give --every DT too");
+        if (o.has_event && !std::isnan(o.every))
+            throw UsageError("--every is for films of a time range; --event K films the event's own snapshots");
+        std::vector<SnapshotInfo> pick; // the snapshot each frame comes from
+        std::vector<double> at;         // each frame's run time (the snapshot's, or the grid's)
         std::optional<EventFilm> film;
+        std::size_t from_snapshots = 0; // how many distinct snapshots the frames come from
         if (o.has_event) {
             film = planEventFilm(f, scene, {o.event, o.before, o.after, zoom_event});
             pick = film->frames;
+            for (const SnapshotInfo& p : pick) at.push_back(p.t);
+            from_snapshots = pick.size();
         } else {
             const auto snaps = listSnapshots(f, scene);
-            for (const SnapInfo& s : snaps)
-                if (s.t >= o.from && s.t <= o.to) pick.push_back(s);
-            if (pick.empty())
-                throw UsageError(fmt::format("{}: no snapshot in t = [{}, {}]; {}", o.file, o.from, o.to, describe(snaps)));
+            if (snaps.empty()) throw UsageError(fmt::format("{} has no snapshots to film", o.file));
+            if (std::isnan(o.every)) {
+                for (const SnapInfo& s : snaps)
+                    if (s.t >= o.from && s.t <= o.to) pick.push_back(s), at.push_back(s.t);
+                if (pick.empty())
+                    throw UsageError(fmt::format("{}: no snapshot in t = [{}, {}]; {}", o.file, o.from, o.to, describe(snaps)));
+                from_snapshots = pick.size();
+            } else {
+                std::vector<SnapInfo> sorted = snaps;
+                std::stable_sort(sorted.begin(), sorted.end(), [](const SnapInfo& a, const SnapInfo& b) { return a.t < b.t; });
+                const double t0 = std::max(o.from, sorted.front().t), t1 = std::min(o.to, sorted.back().t);
+                if (!(t1 >= t0))
+                    throw UsageError(fmt::format("{}: t = [{}, {}] is outside the snapshots; {}", o.file, o.from, o.to,
+                                                 describe(snaps)));
+                const auto frames = static_cast<std::size_t>(std::floor((t1 - t0) / o.every + 1e-9)) + 1;
+                if (frames > 100000)
+                    throw UsageError(fmt::format("--every {}: {} frames for t = {} .. {}; more than 100000 is surely a slip",
+                                                 o.every, frames, t0, t1));
+                std::int64_t last_step = -1;
+                for (std::size_t k = 0; k < frames; ++k) {
+                    const double t = t0 + static_cast<double>(k) * o.every;
+                    const SnapInfo* src = nullptr;
+                    if (o.rebuild) { // the latest snapshot at or before t
+                        for (const SnapInfo& s : sorted)
+                            if (s.t <= t + 1e-12) src = &s;
+                    } else {
+                        for (const SnapInfo& s : sorted)
+                            if (!src || std::abs(s.t - t) < std::abs(src->t - t)) src = &s;
+                    }
+                    pick.push_back(*src);
+                    at.push_back(o.rebuild ? t : src->t);
+                    if (src->step != last_step) ++from_snapshots, last_step = src->step;
+                }
+            }
+        }
+        if (!o.quiet) {
+            double spread = 0; // the largest gap between frames in run time: a film that slows down
+            double smallest = INFINITY;
+            for (std::size_t k = 1; k < at.size(); ++k) {
+                spread = std::max(spread, at[k] - at[k - 1]);
+                smallest = std::min(smallest, at[k] - at[k - 1]);
+            }
+            std::string grid;
+            if (!std::isnan(o.every))
+                grid = o.rebuild ? fmt::format(", every {} of run time, rebuilt and stepped from {} snapshots", o.every,
+                                               from_snapshots)
+                                 : fmt::format(", every {} of run time, each the nearest of {} snapshots", o.every,
+                                               from_snapshots);
+            else if (at.size() > 2 && spread > 1.5 * smallest)
+                grid = fmt::format(", one a snapshot: {:.3g} to {:.3g} of run time apart, so the film's pace changes "
+                                   "(the trigger's dense snapshots); --every DT for a uniform grid",
+                                   smallest, spread);
+            else
+                grid = ", one a snapshot";
+            std::fprintf(stderr, "grainscope: %s: %zu frames (t = %.6g .. %.6g%s) -> %.1f s at %d fps\n", o.file.c_str(),
+                         at.size(), at.front(), at.back(), grid.c_str(), static_cast<double>(at.size()) / o.fps, o.fps);
         }
         FrameContext ctx = contextFromFile(f, scene, std::numeric_limits<double>::infinity());
         const auto full_history = ctx.history;
@@ -269,16 +412,39 @@ int movieCommand(const MovieOptions& o) {
         ms.preset = o.preset;
         ms.threads = 1;
         render::MovieWriter movie(o.output, rs.width, rs.height, ms);
+        const auto t_start = std::chrono::steady_clock::now();
+        auto last_line = t_start;
+        std::unique_ptr<Simulation> sim; // --rebuild: the state stepped between snapshots
+        std::int64_t sim_source = -1;
+        std::optional<SnapshotData> held; // the last snapshot read (a grid reads one several times)
         for (std::size_t k = 0; k < pick.size(); ++k) {
-            const SnapshotData d = f.snapshot(pick[k]);
-            // The HUD's history up to this snapshot.
+            SnapshotData d;
+            if (o.rebuild) {
+                if (!sim || sim_source != pick[k].step) {
+                    sim = std::make_unique<Simulation>(simulationFromSnapshot(f.snapshot(pick[k]), scene, f.file()));
+                    sim_source = pick[k].step;
+                }
+                while (sim->state().time + 0.5 * sim->dt() < at[k] && !sim->done()) sim->step();
+                d = collectSnapshot(*sim);
+            } else {
+                if (!held || held->step != pick[k].step) held = f.snapshot(pick[k]);
+                d = *held;
+            }
+            // The HUD's history up to this frame.
             const auto end = std::upper_bound(ctx.history_t.begin(), ctx.history_t.end(), d.t) - ctx.history_t.begin();
             ctx.history.assign(full_history.begin(), full_history.begin() + end);
             render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
             if (film) frame.notes = eventHudLines(*film, d.t);
             movie.add(r.draw(frame, view));
-            if (!o.quiet && isatty(fileno(stderr)))
-                std::fprintf(stderr, "\rgrainscope: frame %zu / %zu", k + 1, pick.size());
+            const auto now = std::chrono::steady_clock::now();
+            const bool tty = isatty(fileno(stderr)) != 0;
+            if (!o.quiet && (tty || now - last_line > std::chrono::seconds(10) || k + 1 == pick.size())) {
+                const double spent = std::chrono::duration<double>(now - t_start).count();
+                const double eta = spent / static_cast<double>(k + 1) * static_cast<double>(pick.size() - k - 1);
+                std::fprintf(stderr, "%sgrainscope: frame %zu / %zu, %.0f s, ETA %.0f s%s", tty ? "\r" : "", k + 1,
+                             pick.size(), spent, eta, tty ? "   " : "\n");
+                last_line = now;
+            }
         }
         movie.finish();
         if (!o.quiet) {
@@ -293,8 +459,8 @@ int movieCommand(const MovieOptions& o) {
                                    "radius {:.6g}",
                                    rs.zx0, rs.zx1, rs.zy0, rs.zy1, film->x_epicentre, film->y_epicentre, film->radius);
             std::fprintf(stderr, "%sgrainscope: %s: %s%zu frames (t = %.6g .. %.6g, view %s%s) -> %s\n",
-                         isatty(fileno(stderr)) ? "\n" : "", o.file.c_str(), what.c_str(), pick.size(), pick.front().t,
-                         pick.back().t, o.view.c_str(), zoom.c_str(), o.output.c_str());
+                         isatty(fileno(stderr)) ? "\n" : "", o.file.c_str(), what.c_str(), pick.size(), at.front(),
+                         at.back(), o.view.c_str(), zoom.c_str(), o.output.c_str());
         }
         return static_cast<int>(kExitOk);
     });
