@@ -204,6 +204,23 @@ TEST_F(Surface, AKilledSegmentResumesToItsOwnTarget) {
     EXPECT_NE(test::runCommand(kGs + " info --json " + file).output.find("\"last_stop\": \"done\""), std::string::npos);
 }
 
+// A large run says what it sets up, phase by phase, before its first progress line.
+TEST_F(Surface, ALargeRunSaysWhatItSetsUp) {
+    const auto r = test::runCommand(kGs + " run " + scene("biaxial_small.toml") + " -o " + dir_ +
+                                    "/large.h5 --set packing.n=100000 --set 'render.views=[]' --until 1e-6");
+    ASSERT_EQ(r.code, 0) << r.output;
+    std::size_t at = 0;
+    for (const char* stage : {"setting up biaxial_small: placing 100000 disks ...", "... done in",
+                              "starting the engine: neighbour lists and the first forces ...", "... done in",
+                              "recording the first row and checkpoint ...", "... done in"}) {
+        at = r.output.find(stage, at);
+        ASSERT_NE(at, std::string::npos) << stage << " (in this order)\n" << r.output;
+    }
+    // A small one does not.
+    const auto small = test::runCommand(kGs + " run " + scene("biaxial_tiny.toml") + " -o " + dir_ + "/small.h5 --until 0.01");
+    EXPECT_EQ(small.output.find("setting up"), std::string::npos) << small.output;
+}
+
 // Movies say how many frames they will have before the first; --every puts them on a uniform
 // grid of run time (nearest snapshots, or --rebuild: stepped from the snapshot before).
 TEST_F(Surface, MoviesAnnounceTheirFramesAndTakeAUniformGrid) {

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 namespace gs {
 
@@ -63,6 +64,25 @@ void installSignalHandlers() {
 }
 
 void printError(const std::string& msg) { std::fprintf(stderr, "grainscope: %s\n", msg.c_str()); }
+
+// Set-up phases that take seconds for a few hundred thousand disks (minutes for tens of
+// millions) say what they do and how long it took, so that a large run never seems to hang.
+constexpr long long kTellStagesFrom = 100000; // disks
+class Stage {
+public:
+    Stage(bool tell, const char* what) : tell_(tell) {
+        if (tell_) std::fprintf(stderr, "grainscope: %s ...\n", what);
+    }
+    ~Stage() {
+        if (tell_)
+            std::fprintf(stderr, "grainscope:   ... done in %.1f s\n",
+                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count());
+    }
+
+private:
+    bool tell_;
+    std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
 
 // "file: message", unless the message names the file first already.
 std::string aboutFile(const std::string& file, const std::string& msg) {
@@ -164,6 +184,8 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
     try {
         rec.beginSegment(sim, control.until);
         if (fresh) {
+            const Stage stage(!quiet && sim.state().particles.size() >= kTellStagesFrom,
+                              "recording the first row and checkpoint");
             std::vector<Observer*> first{&rec};
             if (watch) first.insert(first.begin(), watch);
             sampleNow(sim, first);
@@ -265,18 +287,11 @@ int runCommand(const RunOptions& o) {
         }
         checkOutputFile(out, o.force, "-o");
         for (const std::string& film : filmPaths(scene, out)) checkOutputFile(film, o.force, "-o (a film of the run)");
-        const auto t0 = std::chrono::steady_clock::now();
-        // A few hundred thousand disks take seconds to place; say so rather than seem to hang.
         const long long disks = scene.type == SceneType::Biaxial ? static_cast<long long>(scene.packing.n)
                                                                  : static_cast<long long>(scene.particles.x.size());
-        const bool tell = !o.quiet && disks >= 100000;
-        if (tell)
-            std::fprintf(stderr, "grainscope: setting up %s: placing %lld disks (it says when done)\n",
-                         scene.name.c_str(), disks);
+        const Stage stage(!o.quiet && disks >= kTellStagesFrom,
+                          fmt::format("setting up {}: placing {} disks", scene.name, disks).c_str());
         initial = makeInitialState(scene);
-        if (tell)
-            std::fprintf(stderr, "grainscope: set up in %.1f s\n",
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     } catch (const SceneError& e) {
         printError(e.what());
         return kExitUsage;
@@ -305,8 +320,12 @@ int runCommand(const RunOptions& o) {
     int code;
     {
         // While filming, the render thread keeps render.threads cores busy (docs/performance.md).
+        std::optional<Stage> stage;
+        stage.emplace(!o.quiet && initial.particles.size() >= kTellStagesFrom,
+                      "starting the engine: neighbour lists and the first forces");
         Simulation sim(scene, std::move(initial), /*forces_valid=*/false,
                        scene.render.views.empty() ? 0 : scene.render.threads);
+        stage.reset();
         RunControl control;
         control.until = o.until;
         code = execute(sim, scene, *rec, watch.get(), control, o.quiet, /*fresh=*/true, o.profile);
