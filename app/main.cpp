@@ -207,6 +207,13 @@ int main(int argc, char** argv) {
     gs::ExportOptions exo;
     auto* ex = app.add_subcommand("export", "Write a run file for other tools: CSV tables, ParaView (VTK) files with the "
                                             "contact network, LAMMPS dumps (OVITO) and data files (docs/export.md)");
+    ex->footer("What it writes: --csv DIR: series.csv (every /series column, a row each) and <table>.csv for every "
+               "table under /events (precursors, cells, failure, ...); --vtk DIR: per snapshot disks_<step>.vtp "
+               "(positions, radii, velocities, rotation, kinetic energy, non-affine displacement), contacts_<step>.vtp "
+               "(the contact network: segments with Fn, Ft and status) and walls_<step>.vtp, with the collections "
+               "run.pvd, disks.pvd, contacts.pvd and walls.pvd; --lammps-dump FILE: one frame a snapshot, and "
+               "FILE.contacts as a dump local; --lammps-data FILE: one snapshot as atom_style sphere. Every file is "
+               "checked first: if one exists, nothing is written unless --force. docs/export.md has the columns.");
     ex->add_option("file", exo.file, "Run file (.h5)")->required();
     ex->add_option("--csv", exo.csv_dir, "Directory to write series.csv and the event tables into");
     ex->add_option("--vtk", exo.vtk_dir, "Directory to write per snapshot disks_/contacts_/walls_<step>.vtp and the "
