@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,8 @@ struct Frame {
     std::vector<HudPoint> history;
     std::string title;                // e.g. the scene name
     std::string vector_label;         // velocity view: what the arrows are, when not velocities
+    double changed_since = std::numeric_limits<double>::quiet_NaN(); // status: the moment FrameContact::changed
+                                                                     // compares with (NaN: none, a first frame)
     std::string view_label;           // the HUD's name of the view, when not the view's own (e.g. "mode")
     std::vector<std::string> notes;   // HUD lines under its numbers (e.g. the event a film shows); none: as before
 };

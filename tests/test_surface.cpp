@@ -1,6 +1,9 @@
 // The surface a user touches first: every command that writes follows one overwrite rule, and
 // each mistake is answered with its real cause (the cases of docs/surface.md, before and after).
+#include "film/frames.h"
 #include "helpers.h"
+#include "runfile/run_reader.h"
+#include "scene/scene_file.h"
 #include "render/movie.h"
 #include "render/views.h"
 #include "runfile/h5.h"
@@ -10,7 +13,10 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -273,6 +279,45 @@ TEST_F(Surface, BatchStills) {
     r = test::runCommand(kGs + " render " + tiny_ + " --view all --time 5 -o " + dir_ + "/one.png");
     EXPECT_EQ(r.code, 2) << r.output;
     EXPECT_NE(r.output.find("give a directory"), std::string::npos) << r.output;
+}
+
+// The status view of a still (and of a film's first frame) rings the contacts whose status
+// changed since the snapshot before, not every contact; with no earlier snapshot, none.
+TEST_F(Surface, StatusComparesWithTheSnapshotBefore) {
+    h5::silenceErrors();
+    const RunFileReader f(tiny_);
+    const SceneParams sc = parseStoredScene(f.sceneText(), tiny_);
+    std::vector<SnapshotInfo> snaps = f.snapshots();
+    std::sort(snaps.begin(), snaps.end(), [](const SnapshotInfo& a, const SnapshotInfo& b) { return a.t < b.t; });
+    ASSERT_GT(snaps.size(), 4u);
+    render::FrameNeeds needs;
+    needs.changed = true;
+    for (std::size_t k : {std::size_t{0}, snaps.size() / 2, snaps.size() - 1}) {
+        const SnapshotData d = f.snapshot(snaps[k]);
+        FrameContext ctx = contextFromFile(f, sc, d.t);
+        seedPreviousStatus(ctx, f, sc, d.t);
+        const render::Frame frame = buildFrame(d, sc, needs, ctx);
+        std::size_t changed = 0;
+        for (const auto& c : frame.contacts) changed += c.changed;
+        if (k == 0) {
+            EXPECT_EQ(changed, 0u) << "the first snapshot has nothing before it";
+            EXPECT_TRUE(std::isnan(frame.changed_since));
+            continue;
+        }
+        // By hand: the pairs of the snapshot before and their status.
+        const SnapshotData prev = f.snapshot(snaps[k - 1]);
+        std::map<std::pair<std::int64_t, std::int64_t>, std::int64_t> before;
+        for (std::size_t c = 0; c < prev.contact_status.size(); ++c)
+            before[{prev.contact_ij[2 * c], prev.contact_ij[2 * c + 1]}] = prev.contact_status[c];
+        std::size_t expected = 0;
+        for (std::size_t c = 0; c < d.contact_status.size(); ++c) {
+            const auto it = before.find({d.contact_ij[2 * c], d.contact_ij[2 * c + 1]});
+            expected += it == before.end() || it->second != d.contact_status[c];
+        }
+        EXPECT_EQ(changed, expected) << "snapshot " << k;
+        EXPECT_LT(changed, frame.contacts.size()) << "snapshot " << k << ": not every contact";
+        EXPECT_EQ(frame.changed_since, prev.t);
+    }
 }
 
 // A fragmented film cut at any byte is mended to its last whole frame: it then decodes without

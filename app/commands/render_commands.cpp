@@ -162,6 +162,7 @@ void drawStill(const RunFileReader& f, const SceneParams& scene, const SnapInfo&
             view_name, snap.step, snap.t, snap.phase != 2 ? "not in the loading" : "of a run without a loading start",
             view_name, ctx.loading_started ? fmt::format(" at t = {:.6g}", ctx.t_load_start) : std::string()));
     if (!zoom.empty()) checkZoomHoldsDisks(d, rs, zoom);
+    if (render::needsOf(view).changed) seedPreviousStatus(ctx, f, scene, d.t); // changed since the snapshot before
     render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
     if (mode) {
         const std::string& file = f.path();
@@ -417,6 +418,7 @@ int movieCommand(const MovieOptions& o) {
         std::unique_ptr<Simulation> sim; // --rebuild: the state stepped between snapshots
         std::int64_t sim_source = -1;
         std::optional<SnapshotData> held; // the last snapshot read (a grid reads one several times)
+        if (render::needsOf(view).changed) seedPreviousStatus(ctx, f, scene, at.front()); // the first frame's reference
         for (std::size_t k = 0; k < pick.size(); ++k) {
             SnapshotData d;
             if (o.rebuild) {

@@ -195,11 +195,17 @@ render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const 
                 const std::uint64_t key = (static_cast<std::uint64_t>(d.contact_ij[2 * c]) << 32) |
                                           static_cast<std::uint32_t>(d.contact_ij[2 * c + 1]);
                 const auto it = ctx.previous_status.find(key);
-                fc.changed = it == ctx.previous_status.end() || it->second != d.contact_status[c];
+                // Against the previous moment; a first frame has none to compare with.
+                fc.changed = !std::isnan(ctx.previous_status_t) &&
+                             (it == ctx.previous_status.end() || it->second != d.contact_status[c]);
                 now.emplace(key, d.contact_status[c]);
             }
         }
-        if (needs.changed) ctx.previous_status = std::move(now);
+        if (needs.changed) {
+            f.changed_since = ctx.previous_status_t;
+            ctx.previous_status = std::move(now);
+            ctx.previous_status_t = d.t;
+        }
     }
     if (needs.boxes) {
         // The t-test's boxes (engine/analysis.h): side 4 mean diameters over the box.
@@ -224,6 +230,22 @@ render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const 
     }
     f.history = ctx.history;
     return f;
+}
+
+void seedPreviousStatus(FrameContext& ctx, const RunFileReader& f, const SceneParams& scene, double t) {
+    const std::vector<SnapshotInfo> all = f.snapshots();
+    const SnapshotInfo* before = nullptr;
+    for (const SnapshotInfo& s : all)
+        if (s.t < t && (!before || s.t > before->t)) before = &s;
+    ctx.previous_status.clear();
+    ctx.previous_status_t = std::numeric_limits<double>::quiet_NaN();
+    if (!before) return;
+    render::FrameNeeds needs;
+    needs.changed = true;
+    FrameContext scratch = ctx;
+    buildFrame(f.snapshot(*before), scene, needs, scratch);
+    ctx.previous_status = std::move(scratch.previous_status);
+    ctx.previous_status_t = scratch.previous_status_t;
 }
 
 } // namespace gs

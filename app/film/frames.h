@@ -10,6 +10,7 @@
 #include "runfile/snapshot.h"
 
 #include <cstdint>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 
@@ -24,12 +25,18 @@ struct FrameContext {
     double t_load_start = 0;
     bool loading_started = false;
     std::unordered_map<std::uint64_t, std::int64_t> previous_status; // pair key -> status
+    double previous_status_t = std::numeric_limits<double>::quiet_NaN(); // its moment (NaN: none yet)
     std::vector<render::HudPoint> history;                           // loading rows so far
     std::vector<double> history_t;                                   // their times (from a file)
     std::string title;
 
     void setReference(const SnapshotData& d);
 };
+
+// The status view's reference for a frame drawn from a file: the contacts of the snapshot
+// before `t` (none when t is the first), so that a still or a film's first frame rings what
+// changed since then rather than every contact.
+void seedPreviousStatus(FrameContext& ctx, const RunFileReader& f, const SceneParams& scene, double t);
 
 // The context of a run file up to time t: the loading's reference snapshot (/events/loading_start's
 // step) and the HUD history from the regular loading rows of /series with t_row <= t.

@@ -2,6 +2,8 @@
 // changed since the previous frame.
 #include "scene_builder.h"
 
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace gs::render {
@@ -21,7 +23,10 @@ void build(SceneBuilder& b) {
     lg.title = "contact status";
     lg.swatches.push_back({LegendSwatch::Shape::Disk, kClosedBlue, 3, "C closed (" + std::to_string(nc) + ")"});
     lg.swatches.push_back({LegendSwatch::Shape::Disk, kSlidingStatus, 3, "S sliding (" + std::to_string(ns) + ")"});
-    lg.swatches.push_back({LegendSwatch::Shape::Ring, kChanged, 5, "status changed (" + std::to_string(nch) + ")"});
+    char since[64];
+    if (std::isnan(b.f.changed_since)) std::snprintf(since, sizeof since, "changed: no earlier moment");
+    else std::snprintf(since, sizeof since, "changed since t = %.5g (%zu)", b.f.changed_since, nch);
+    lg.swatches.push_back({LegendSwatch::Shape::Ring, kChanged, 5, since});
 }
 } // namespace
 
