@@ -306,6 +306,57 @@ TEST(Console, WalksTheSnapshotsOfARecordedFile) {
     EXPECT_LT(s->simulation().state().time, t_end);
 }
 
+// A branch continues the past of its snapshot: `snapshots`, `series`, the walks and the
+// bookkeeping see the file's snapshots and rows up to the branch point, then the branch's own
+// (the workbench's timeline kept the branch's alone: 537 snapshots became 11).
+TEST(Console, ABranchKeepsThePastOfItsSnapshot) {
+    const std::string file = test::sharedRun(tinyScene());
+    auto s = Session::open(file);
+    const json all = ok(*s, "snapshots").data["snapshots"];
+    const double t_at = ok(*s, "goto t=6").data["t"];
+    const std::int64_t at = s->simulation().state().step;
+    std::size_t file_upto = 0, file_rows_upto = 0;
+    for (const json& e : all) file_upto += e["step"].get<std::int64_t>() <= at;
+    {
+        const RunFileReader f(file);
+        const auto t = f.requiredColumn("t"), dense = f.requiredColumn("dense");
+        for (std::size_t k = 0; k < t.size(); ++k) file_rows_upto += dense[k] == 0 && t[k] < t_at - 1e-12;
+    }
+    const double peak_file = ok(*s, "get max(sliding)").data["value"];
+    ok(*s, "run 2.5"); // the branch: past a snapshot of its own (snapshot_interval 1)
+    const json after = ok(*s, "snapshots").data["snapshots"];
+    ASSERT_GT(after.size(), file_upto);
+    for (std::size_t k = 0; k < file_upto; ++k) {
+        EXPECT_EQ(after[k]["step"], all[k]["step"]);
+        EXPECT_EQ(after[k]["branch"], 0);
+    }
+    for (std::size_t k = file_upto; k < after.size(); ++k) {
+        EXPECT_GT(after[k]["step"].get<std::int64_t>(), at);
+        EXPECT_EQ(after[k]["branch"], 1);
+    }
+    // The rows: the file's before the branch point, then the branch's.
+    const CommandResult series = ok(*s, "series t");
+    const auto ts = series.data["columns"]["t"].get<std::vector<double>>();
+    EXPECT_GT(ts.size(), file_rows_upto);
+    EXPECT_TRUE(std::is_sorted(ts.begin(), ts.end()));
+    EXPECT_LE(ts.back(), s->simulation().state().time);
+    EXPECT_GT(ts.back(), t_at + 2.0); // the branch's rows
+    EXPECT_GE(ok(*s, "get max(sliding)").data["value"].get<double>(), peak_file);
+    // Back to a snapshot of the file before the branch point, and forward to the branch's own.
+    const json& early = all[1];
+    ok(*s, fmt::format("goto step={}", early["step"].get<std::int64_t>()));
+    EXPECT_EQ(s->simulation().state().step, early["step"].get<std::int64_t>());
+    const json& own = after.back();
+    const CommandResult g = ok(*s, fmt::format("goto step={}", own["step"].get<std::int64_t>()));
+    EXPECT_EQ(g.data["branch"], 1);
+    EXPECT_EQ(s->simulation().state().step, own["step"].get<std::int64_t>());
+    // The loading's start (in the file, not the branch) still gives the strain and the reference.
+    EXPECT_EQ(g.data["phase"], "loading");
+    EXPECT_GT(g.data["strain"].get<double>(), 0);
+    EXPECT_GE(ok(*s, "get max(sliding)").data["value"].get<double>(), peak_file);
+    EXPECT_TRUE(ok(*s, "events").data.contains("loading_start"));
+}
+
 // pick: the disk under a point, or the one whose edge is nearest (the workbench's click).
 TEST(Console, PickFindsTheDiskUnderAPointOrTheNearestEdge) {
     auto s = Session::open(tinyScene());

@@ -288,9 +288,11 @@ void Session::startRecording(const SceneParams& scene, bool fresh) {
     rec_->finishSegment(*sim_, "until");
 }
 
-// A walk put the session on a snapshot; advancing from it records a new branch.
+// A walk put the session on a snapshot; advancing from it records a new branch, which
+// continues the past of that snapshot (its lineage).
 void Session::startBranch() {
     if (!at_snapshot_) return;
+    lineage_ = lineageAt(snapshot_step_, sim_->state().time);
     ++branch_;
     startRecording(scene_, /*fresh=*/false);
     at_snapshot_ = false;
@@ -321,7 +323,44 @@ std::vector<Observer*> Session::observers(std::vector<Observer*> others) const {
     return others;
 }
 
-// Every row of the recording: those written to /series and those its trigger still holds.
+Session::Lineage Session::lineageAt(std::int64_t step, double t) const {
+    constexpr double eps = 1e-12;
+    Lineage l;
+    for (const SnapshotEntry& s : listSnapshots())
+        if (s.step <= step) l.snaps.push_back(s);
+    for (const Sample& s : recordedRows())
+        if (s.t < t - eps) l.rows.push_back(s);
+    const RunFileReader f(rec_->file(), rec_path_);
+    for (const PrecursorRow& c : lineage_.cells)
+        if (c.t < t - eps) l.cells.push_back(c);
+    for (const PrecursorRow& c : f.cells().value_or(std::vector<PrecursorRow>{}))
+        if (c.t < t - eps) l.cells.push_back(c);
+    if (const auto ev = f.event(layout::event::kLoadingStart); ev && ev->number(layout::event::kT) <= t + eps)
+        l.loading_file = rec_path_;
+    else if (lineage_.reference.loading_started && lineage_.reference.t_load_start <= t + eps)
+        l.loading_file = lineage_.loading_file;
+    if (const auto ev = f.event(layout::event::kFailure); ev && ev->number(layout::event::kT) <= t + eps)
+        l.t_failure = ev->number(layout::event::kT);
+    else if (lineage_.t_failure <= t + eps)
+        l.t_failure = lineage_.t_failure;
+    if (log_.ctx.loading_started && log_.ctx.t_load_start <= t + eps) {
+        l.reference = log_.ctx;
+        l.reference.history.clear();
+        l.reference.history_t.clear();
+        l.reference.previous_status.clear();
+    }
+    return l;
+}
+
+std::string Session::loadingStartFile(const std::string& snapshot_file) const {
+    if (snapshot_file != rec_path_ && RunFileReader(snapshot_file).hasEvent(layout::event::kLoadingStart))
+        return snapshot_file;
+    if (RunFileReader(rec_->file(), rec_path_).hasEvent(layout::event::kLoadingStart)) return rec_path_;
+    return lineage_.loading_file.empty() ? snapshot_file : lineage_.loading_file;
+}
+
+// Every row of this state's past: the lineage's, those written to the recording's /series and
+// those its trigger still holds.
 std::vector<Sample> Session::recordedRows() const {
     const RunFileReader f(rec_->file(), rec_path_);
     const auto& names = sampleNames();
@@ -331,7 +370,8 @@ std::vector<Sample> Session::recordedRows() const {
         cols[k] = f.columnOrEmpty(names[k]);
         rows = std::max(rows, cols[k].size());
     }
-    std::vector<Sample> all;
+    std::vector<Sample> all = lineage_.rows;
+    all.reserve(all.size() + rows);
     for (std::size_t r = 0; r < rows; ++r) {
         std::vector<double> v(names.size(), kNaN);
         for (std::size_t k = 0; k < names.size(); ++k)
@@ -341,9 +381,37 @@ std::vector<Sample> Session::recordedRows() const {
         s.regular = s.dense == 0;
         all.push_back(s);
     }
-    for (const Sample& h : rec_->mark(*sim_).held_rows)
+    for (const Sample& h : rec_->heldRows())
         if (all.empty() || h.t > all.back().t) all.push_back(h);
     return all;
+}
+
+std::vector<std::vector<double>> Session::regularColumns(const std::vector<std::size_t>& cols, double now) const {
+    constexpr double eps = 1e-12;
+    const auto& names = sampleNames();
+    std::vector<std::vector<double>> out(cols.size());
+    auto add = [&](const Sample& s) {
+        if (!s.regular || s.t > now + eps) return;
+        const auto v = sampleValues(s);
+        for (std::size_t c = 0; c < cols.size(); ++c) out[c].push_back(v[cols[c]]);
+    };
+    for (const Sample& s : lineage_.rows) add(s);
+    const RunFileReader f(rec_->file(), rec_path_);
+    const std::vector<double> t = f.columnOrEmpty(layout::series::kT), dense = f.columnOrEmpty(layout::series::kDense);
+    std::vector<std::vector<double>> read(cols.size());
+    for (std::size_t c = 0; c < cols.size(); ++c) read[c] = f.columnOrEmpty(names[cols[c]]);
+    double last_t = lineage_.rows.empty() ? -std::numeric_limits<double>::infinity() : lineage_.rows.back().t;
+    for (std::size_t r = 0; r < t.size(); ++r) {
+        last_t = t[r];
+        if ((r < dense.size() && dense[r] != 0) || t[r] > now + eps) continue;
+        for (std::size_t c = 0; c < cols.size(); ++c) out[c].push_back(r < read[c].size() ? read[c][r] : kNaN);
+    }
+    for (const Sample& h : rec_->heldRows())
+        if (h.t > last_t) {
+            add(h);
+            last_t = h.t;
+        }
+    return out;
 }
 
 // The bookkeeping of the run up to time t, from the recording's rows (those written and
@@ -352,9 +420,10 @@ void Session::rebuildLog(double t) {
     log_ = SessionLog{};
     const RunFileReader f(rec_->file(), rec_path_);
     log_.ctx = contextFromFile(f, scene_, t);
+    if (!log_.ctx.loading_started && lineage_.reference.loading_started) log_.ctx = lineage_.reference; // a branch's
     log_.ctx.history.clear();
     log_.ctx.history_t.clear();
-    double t_failure = std::numeric_limits<double>::infinity();
+    double t_failure = lineage_.t_failure;
     if (const auto failure = f.event(layout::event::kFailure)) t_failure = failure->number(layout::event::kT);
     // The events from a replay of those rows (the run's watch keeps its own state: the
     // checkpoint's, or a branch's fresh one).
@@ -363,8 +432,11 @@ void Session::rebuildLog(double t) {
     const std::vector<Sample> all = recordedRows();
     // The averaged rule's cells, each replayed before the first row at or after its end (the
     // step that closed it came no later than that row).
-    const std::vector<PrecursorRow> cells = replay && replay->averaged() ? f.cells().value_or(std::vector<PrecursorRow>{})
-                                                                        : std::vector<PrecursorRow>{};
+    std::vector<PrecursorRow> cells;
+    if (replay && replay->averaged()) {
+        cells = lineage_.cells;
+        for (const PrecursorRow& c : f.cells().value_or(std::vector<PrecursorRow>{})) cells.push_back(c);
+    }
     const double half = replay ? replay->params().cell / 2 : 0;
     std::size_t next_cell = 0;
     for (const Sample& s : all) {

@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -132,13 +133,35 @@ private:
     void startRecording(const SceneParams& scene, bool fresh);
     void startBranch();
     void rebuildLog(double t);
-    std::vector<Sample> recordedRows() const; // every row of the recording, those its trigger holds included
+    // Every row of this state's past: the lineage's (below), then the recording's, those its
+    // trigger holds included.
+    std::vector<Sample> recordedRows() const;
+    // The regular rows with t <= now of that past, as the columns `cols` (indices into
+    // sampleNames()): reads only those columns of the recording (`series`, once a frame of play).
+    std::vector<std::vector<double>> regularColumns(const std::vector<std::size_t>& cols, double now) const;
     struct SnapshotEntry {
         std::string name;
         std::int64_t step;
         double t;
+        std::string path; // the recording that holds it
+        int branch = 0;   // which: 0 the first (the file opened, or the scene's), k the k-th branch
     };
-    std::vector<SnapshotEntry> listSnapshots() const; // of the recording, by step
+    // The snapshots of this state's past, by step: the lineage's, then the recording's.
+    std::vector<SnapshotEntry> listSnapshots() const;
+    // What a branch continues (empty for the first recording): the snapshots, rows and events of
+    // the recordings it branched from, up to its start, so that `snapshots`, `series`, the walks
+    // and the bookkeeping see the whole past and not the branch alone.
+    struct Lineage {
+        std::vector<SnapshotEntry> snaps; // with step <= the branch's start (its snapshot included)
+        std::vector<Sample> rows;         // with t < the branch's start (the branch's first row is there)
+        std::vector<PrecursorRow> cells;  // the averaged rule's cells before it
+        std::string loading_file;         // the recording whose /events/loading_start came before it ("": none)
+        double t_failure = std::numeric_limits<double>::infinity(); // the failure before it
+        FrameContext reference;           // the loading's reference then (no HUD history)
+    };
+    Lineage lineageAt(std::int64_t step, double t) const;
+    // The file whose /events/loading_start applies to a state rebuilt from `snapshot_file`'s snapshot.
+    std::string loadingStartFile(const std::string& snapshot_file) const;
     // A regular row for the bookkeeping; `watch` heard of it already (the run's, or a replay's).
     void onRegularRow(const Sample& s, Phase phase, const PrecursorWatch* watch);
     void onPrecursorStart(const Precursor& so_far) override;
@@ -153,6 +176,7 @@ private:
     std::unique_ptr<Recorder> rec_;
     std::string scratch_dir_, rec_path_;
     int branch_ = 0;            // which recording (a walk to a snapshot starts a new one)
+    Lineage lineage_;           // what the recording continues (a branch's past)
     bool at_snapshot_ = false;  // the state was rebuilt from a snapshot (next/prev/goto)
     std::int64_t snapshot_step_ = -1;
     bool broken_ = false;       // a numerical failure: the state is unusable until rewind/goto

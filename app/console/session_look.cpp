@@ -230,17 +230,15 @@ CommandResult Session::series(const std::vector<std::string>& args) {
         cols.push_back(static_cast<std::size_t>(it - names.begin()));
     }
     const double now = sim_->state().time;
-    std::vector<json> out(cols.size(), json::array());
-    std::size_t rows = 0;
-    for (const Sample& s : recordedRows()) {
-        if (!s.regular || s.t > now + 1e-12) continue;
-        const auto v = sampleValues(s);
-        for (std::size_t c = 0; c < cols.size(); ++c) out[c].push_back(num(v[cols[c]]));
-        ++rows;
-    }
+    const std::vector<std::vector<double>> values = regularColumns(cols, now);
+    const std::size_t rows = values.empty() ? 0 : values[0].size();
     CommandResult r;
     json columns = json::object();
-    for (std::size_t c = 0; c < cols.size(); ++c) columns[args[c]] = std::move(out[c]);
+    for (std::size_t c = 0; c < cols.size(); ++c) {
+        json col = json::array();
+        for (double v : values[c]) col.push_back(num(v));
+        columns[args[c]] = std::move(col);
+    }
     r.data["columns"] = std::move(columns);
     r.data["rows"] = rows;
     r.data["t"] = now;
@@ -249,10 +247,10 @@ CommandResult Session::series(const std::vector<std::string>& args) {
 }
 
 std::vector<Session::SnapshotEntry> Session::listSnapshots() const {
-    std::vector<SnapshotEntry> snaps;
+    std::vector<SnapshotEntry> snaps = lineage_.snaps;
     const RunFileReader f(rec_->file(), rec_path_);
     for (const SnapshotInfo& s : f.snapshots())
-        snaps.push_back({s.name, s.step, s.t});
+        if (snaps.empty() || s.step > snaps.back().step) snaps.push_back({s.name, s.step, s.t, rec_path_, branch_});
     return snaps;
 }
 
@@ -263,7 +261,7 @@ CommandResult Session::snapshots(const std::vector<std::string>& args) {
     json list = json::array();
     std::string text = fmt::format("{} snapshots", snaps.size());
     for (std::size_t k = 0; k < snaps.size(); ++k) {
-        list.push_back({{"name", snaps[k].name}, {"step", snaps[k].step}, {"t", snaps[k].t}});
+        list.push_back({{"name", snaps[k].name}, {"step", snaps[k].step}, {"t", snaps[k].t}, {"branch", snaps[k].branch}});
         if (k < 40) text += fmt::format("\n  step {:>10}  t = {:.6f}", snaps[k].step, snaps[k].t);
     }
     if (snaps.size() > 40) text += fmt::format("\n  ... and {} more (--json lists all)", snaps.size() - 40);

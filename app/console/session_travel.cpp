@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <memory>
 #include <sstream>
 
 namespace gs {
@@ -119,7 +120,6 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
     if (word == "goto" && ((!by_t && !by_step) || !parseNumber(a.substr(by_t ? 2 : 5), want)))
         throw CommandError("goto: expected `goto t=T` (run time) or `goto step=S`");
     const std::vector<Snap> snaps = listSnapshots();
-    const RunFileReader f(rec_->file(), rec_path_);
     if (snaps.empty())
         throw CommandError(fmt::format("{}: the recording has no snapshots (set output.snapshot_interval, or advance to "
                                        "the loading, whose start is one)",
@@ -144,8 +144,19 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
             if (!pick || std::abs((by_t ? s.t : double(s.step)) - want) < std::abs((by_t ? pick->t : double(pick->step)) - want))
                 pick = &s;
     }
-    const SnapshotData d = f.snapshotByName(pick->name);
-    *sim_ = simulationFromSnapshot(d, scene_, f.file());
+    // The snapshot from its recording (this one, or one this branch continues), the loading's
+    // start from the recording that has it.
+    const RunFileReader here(rec_->file(), rec_path_);
+    std::vector<std::unique_ptr<RunFileReader>> opened; // read-only, closed at the end of the walk
+    auto reader = [&](const std::string& path) -> const RunFileReader& {
+        if (path == rec_path_) return here;
+        for (const auto& o : opened)
+            if (o->path() == path) return *o;
+        opened.push_back(std::make_unique<RunFileReader>(path));
+        return *opened.back();
+    };
+    const SnapshotData d = reader(pick->path).snapshotByName(pick->name);
+    *sim_ = simulationFromSnapshot(d, scene_, reader(loadingStartFile(pick->path)).file());
     rebuildLog(d.t);
     at_snapshot_ = true;
     snapshot_step_ = d.step;
@@ -154,6 +165,7 @@ CommandResult Session::walk(const std::string& word, const std::vector<std::stri
     r.data = where();
     r.data["snapshot"] = pick->name;
     r.data["snapshots"] = snaps.size();
+    r.data["branch"] = pick->branch;
     r.text = fmt::format("snapshot step {} ({} of {}): {}; advancing from here records a new branch (the state rebuilt "
                          "from the snapshot: walls at rest, springs from the recorded forces)",
                          pick->step, (pick - snaps.data()) + 1, snaps.size(), whereText());

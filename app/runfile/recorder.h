@@ -82,6 +82,8 @@ public:
 
     // The recorder's state between two steps of `sim` (after every notification of the step).
     RecorderMark mark(const Simulation& sim) const;
+    // The rows held for the trigger, not yet written (oldest first).
+    const std::deque<Sample>& heldRows() const { return held_rows_; }
     // Back to a mark of this file: rows, precursor rows, snapshots and events written after
     // it are removed, the trigger's state and /scene are the mark's.
     void rewind(const RecorderMark& m);
