@@ -414,6 +414,7 @@ TEST(Console, SnapshotsListsWhatGotoWalks) {
     const CommandResult r = ok(*s, "snapshots");
     const json& list = r.data["snapshots"];
     ASSERT_GE(list.size(), 5u);
+    EXPECT_EQ(r.data["last_stop"], "done"); // the shared run went to its end: its last snapshot is the end
     for (std::size_t k = 1; k < list.size(); ++k)
         EXPECT_LT(list[k - 1]["step"].get<long long>(), list[k]["step"].get<long long>());
     const json& third = list[2];

@@ -147,13 +147,10 @@ def main():
         assert "play:" in text("log"), text("log")
 
         # Pause: the button under the pointer is now Pause; afterwards t stays while frames still come.
+        # "paused" is shown once the frame of play under way when Pause came is published (before,
+        # it came one advance early: CI, 2026-12-25, t 3.678584 at "paused", 3.681221 a frame later).
         click_widget("play_pause")
         wait(lambda: page_state() and not page_state()["playing"] and "paused" in text("status"), "the pause")
-        # The advance under way when Pause arrived still ends (CI, 2026-12-25: t 3.678584 at "paused",
-        # 3.681221 one frame later): t is taken from a frame drawn after it.
-        seq = frame_seq()
-        pointer([("move", 690, 290)])
-        wait(lambda: frame_seq() > seq, "a frame after the pause")
         t_paused = status_t()
         seq = frame_seq()
         pointer([("move", 700, 300), ("move", 720, 310)])  # a few frames of hover

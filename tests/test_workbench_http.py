@@ -2,6 +2,8 @@
 a session saved as a console script that `grainscope step --script` replays to the same state,
 and SIGTERM closing it cleanly (a movie in progress finished). Run by ctest (WorkbenchHttp)."""
 import argparse
+import atexit
+import hashlib
 import json
 import os
 import re
@@ -19,6 +21,33 @@ ARGS = None
 
 def scene():
     return os.path.join(ARGS.source, "scenes", "biaxial_tiny.toml")
+
+
+_FINISHED = []
+
+
+def finished_run():
+    """biaxial_tiny run to its end (1.5 s), made once for the tests that open a finished run."""
+    if not _FINISHED:
+        d = tempfile.mkdtemp(prefix="gs-workbench-finished-")
+        atexit.register(shutil.rmtree, d, True)
+        path = os.path.join(d, "tiny.h5")
+        subprocess.run([ARGS.grainscope, "run", scene(), "-o", path, "--quiet", "--set", "render.views=[]"], check=True,
+                       timeout=600)
+        _FINISHED.append(path)
+    return _FINISHED[0]
+
+
+def file_snapshots(path):
+    """(step, t) of every snapshot of a run file, as the console lists them."""
+    r = subprocess.run([ARGS.grainscope, "step", path, "--json"], input="snapshots\n", capture_output=True, text=True,
+                       timeout=120, check=True)
+    return [(e["step"], e["t"]) for e in json.loads(r.stdout.splitlines()[0])["snapshots"]]
+
+
+def digest(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
 
 
 class WorkbenchHttp(unittest.TestCase):
@@ -83,6 +112,68 @@ class WorkbenchHttp(unittest.TestCase):
         self.assertIn(log["show"]["text"], replay.stdout)
         self.assertIn(log["pick 0.3 0.3"]["text"], replay.stdout)
         self.assertIn("t = ", log["show"]["text"])
+
+    def test_a_finished_run_replays_its_snapshots(self):
+        # Opened at its end, a finished run says so; Play replays the recorded snapshots from the
+        # loading's start to the end (no simulation, no error, the file untouched), and stops there.
+        path = finished_run()
+        before = digest(path)
+        snaps = file_snapshots(path)
+        self.wb = wb = Workbench(ARGS.grainscope, path, self.dir)
+        s = wb.wait_state(lambda s: s["version"] >= 1, "the first state")
+        t_end = s["t"]
+        self.assertTrue(s["finished"], s)
+        self.assertIn("finished run", s["note"])
+        self.assertIn("the run is finished", s["log"][0]["text"])
+        self.assertEqual(s["snapshots"], len(snaps))
+        wb.command(":play")
+        s = wb.wait_state(lambda s: s["replaying"] and s["t"] < t_end, "the replay to begin before the end")
+        t_first = s["t"]
+        self.assertLess(t_first, t_end - 1)  # from the loading's start (t = 5), not the end (t = 11.8)
+        seen = set()
+        s = wb.wait_state(lambda s: seen.add(s["step"]) or (not s["playing"] and s["t"] == t_end), "the replay's end")
+        self.assertGreater(len(seen), 5)  # the time moved through the recorded snapshots
+        self.assertLessEqual(seen, {step for step, _ in snaps})  # every state shown was a recorded snapshot
+        errors = [e for e in s["log"] if not e["ok"]]
+        self.assertEqual(errors, [])
+        self.assertIn("the end of the recorded run", s["log"][-1]["text"])
+        self.assertEqual(s["snapshots"], len(snaps))
+        self.assertFalse([e for e in s["log"] if e["line"].startswith("play:")])  # no step was simulated
+        # Play again: the replay begins again at the loading's start.
+        wb.command(":play")
+        wb.wait_state(lambda s: s["replaying"] and s["t"] < t_end, "the second replay")
+        wb.command(":pause")
+        wb.wait_state(lambda s: not s["playing"], "the pause")
+        wb.close()
+        self.assertEqual(digest(path), before)
+
+    def test_goto_and_play_keep_the_files_snapshots(self):
+        # The timeline after `goto t=8` and Play: the file's snapshots all (a replay), and after a
+        # Step from there (a branch) the file's up to the branch point and the branch's own.
+        path = finished_run()
+        snaps = file_snapshots(path)
+        self.wb = wb = Workbench(ARGS.grainscope, path, self.dir)
+        wb.command("goto t=8")
+        s = wb.wait_state(lambda s: any(e["line"] == "goto t=8" for e in s["log"]) and not s["busy"], "the goto")
+        self.assertEqual(s["snapshots"], len(snaps))
+        at = s["step"]
+        wb.command(":play")
+        s = wb.wait_state(lambda s: s["step"] > at and s["replaying"], "the replay from t = 8")
+        wb.command(":pause")
+        s = wb.wait_state(lambda s: not s["playing"], "the pause")
+        self.assertEqual(s["snapshots"], len(snaps))
+        at = s["step"]
+        upto = sum(1 for step, _ in snaps if step <= at)
+        wb.command("step 20000")  # a branch from the snapshot: past one snapshot interval of its own
+        s = wb.wait_state(lambda s: s["step"] == at + 20000 and not s["busy"], "the branch's steps")
+        self.assertGreater(s["snapshots"], upto)  # the file's up to the branch point, then the branch's
+        wb.command(":play")  # at the branch's end: Play simulates on
+        s = wb.wait_state(lambda s: any(e["line"].startswith("play:") for e in s["log"]) and s["step"] > at + 20000,
+                          "play on the branch")
+        wb.command(":pause")
+        s = wb.wait_state(lambda s: not s["playing"], "the pause")
+        self.assertGreater(s["snapshots"], upto)
+        self.assertEqual([e for e in s["log"] if not e["ok"]], [])
 
     def test_sigterm_closes_and_finishes_the_movie(self):
         self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)

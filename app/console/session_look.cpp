@@ -267,6 +267,9 @@ CommandResult Session::snapshots(const std::vector<std::string>& args) {
     if (snaps.size() > 40) text += fmt::format("\n  ... and {} more (--json lists all)", snaps.size() - 40);
     r.data["snapshots"] = list;
     r.data["count"] = snaps.size();
+    // How the recording's last segment stopped ("done": at the run's stop condition; "until":
+    // elsewhere; "": running): whether its last snapshot is the run's end.
+    r.data["last_stop"] = RunFileReader(rec_->file(), rec_path_).rootString(layout::kLastStop).value_or("");
     r.text = text;
     return r;
 }

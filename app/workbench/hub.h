@@ -48,6 +48,11 @@ struct Published {
     double inspected_xyr[3] = {0, 0, 0};
     nlohmann::json events = nlohmann::json::object();   // `events` data
     std::vector<double> snapshot_t; // `snapshots`
+    std::vector<long long> snapshot_step;
+    std::string last_stop;          // how the recording's last segment stopped ("done": the run's end)
+    bool finished = false;          // the state is the end of a run that reached its stop condition
+    bool replaying = false;         // play walks the recorded snapshots (`next`, one a frame)
+    std::string note;               // what Play does here, for the transport panel and the page
     std::string series_name = "sliding";
     std::vector<double> series_t, series_v; // `series t NAME`
     nlohmann::json params = nlohmann::json::object();   // `set` alone: values
@@ -89,6 +94,7 @@ public:
     bool playing = false;
     long long speed = 200; // steps per play chunk
     bool busy = false;
+    bool play_chunk = false; // a frame of play is under way (after Pause, play shows until it is published)
 
     // Queues a line; `:play`, `:pause` and `:speed N` also act at once (pause interrupts the
     // advance in progress). Caller holds no lock.
@@ -96,7 +102,8 @@ public:
 
     // --- published by the session thread
     std::shared_ptr<const Published> published = std::make_shared<Published>();
-    void publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags);
+    // `idle`: the command or play frame under way has ended (busy and play_chunk clear with it).
+    void publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags, bool idle = false);
 
     // --- input, from the page
     std::vector<render::UiEvent> input;

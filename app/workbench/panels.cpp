@@ -65,11 +65,12 @@ void Panels::build(const Published& p, const render::Mapping& m, const render::M
 
 void Panels::transport(const Published& p, float x, float y, float w, float h) {
     if (beginPanel("Transport", x, y, w, h)) {
-        bool playing;
+        bool playing, chunk;
         long long speed;
         {
             std::lock_guard lock(hub_.m);
             playing = hub_.playing;
+            chunk = hub_.play_chunk;
             speed = hub_.speed;
         }
         if (ImGui::Button(playing ? "Pause" : "Play")) post(playing ? ":pause" : ":play");
@@ -98,8 +99,13 @@ void Panels::transport(const Published& p, float x, float y, float w, float h) {
         ImGui::SameLine();
         if (ImGui::Button("until failure")) post("until failure");
         mark("until_failure");
-        ImGui::TextWrapped("%s%s", p.busy.empty() ? (playing ? "playing: " : "paused: ") : "running: ",
+        ImGui::TextWrapped("%s%s",
+                           p.busy.empty() ? (playing ? (p.replaying ? "replaying: " : "playing: ")
+                                                     : chunk ? "pausing: " : "paused: ")
+                                          : "running: ",
                            p.busy.empty() ? p.where.c_str() : p.busy.c_str());
+        if (!p.note.empty()) ImGui::TextColored(ImVec4(0.55f, 0.25f, 0.0f, 1), "%s", p.note.c_str());
+        mark("note");
     }
     ImGui::End();
 }

@@ -55,7 +55,12 @@ json stateJson(Hub& h, const Published& p) {
               {"script", p.script_path},
               {"script_lines", p.script_lines}};
     j["zoom"] = p.has_zoom ? json{p.zoom[0], p.zoom[1], p.zoom[2], p.zoom[3]} : json(nullptr);
-    j["playing"] = h.playing;
+    // Playing until the frame of play under way when Pause came is published (its t is the last).
+    j["playing"] = h.playing || h.play_chunk;
+    j["note"] = p.note;
+    j["finished"] = p.finished;
+    j["replaying"] = p.replaying;
+    j["snapshots"] = p.snapshot_t.size();
     j["widgets"] = h.widgets;
     j["mapping"] = h.mapping;
     j["mapping_seq"] = h.mapping_seq;

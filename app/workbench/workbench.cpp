@@ -55,10 +55,11 @@ void Hub::post(const std::string& line, std::uint64_t tag) {
     session_cv.notify_all();
 }
 
-void Hub::publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags) {
+void Hub::publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags, bool idle) {
     {
         std::lock_guard lock(m);
         published = std::move(p);
+        if (idle) busy = play_chunk = false;
         for (std::uint64_t t : done_tags)
             if (const auto it = outstanding.find(t); it != outstanding.end()) outstanding.erase(it);
     }
@@ -81,8 +82,11 @@ public:
 
     void run() {
         refreshAll();
+        log("open", true, openText());
         publish({});
         auto last_series = Clock::now();
+        const auto replay_gap = std::chrono::microseconds(1000000 / std::max(1, o_.fps));
+        auto next_replay = Clock::now();
         while (!hub_.stop) {
             Hub::Pending p;
             bool auto_step = false;
@@ -95,8 +99,22 @@ public:
                     hub_.queue.pop_front();
                 } else {
                     speed_ = hub_.speed;
-                    p.line = fmt::format("step {}", speed_);
+                    p.line = playChunk();
+                    if (p.line.empty()) { // play stops here (playChunk said why)
+                        hub_.playing = false;
+                        lock.unlock();
+                        publish({});
+                        continue;
+                    }
+                    // A replay shows each snapshot: at most --fps of them a second.
+                    if (p.line == "next" && Clock::now() < next_replay) {
+                        hub_.session_cv.wait_until(lock, next_replay,
+                                                   [&] { return hub_.stop || !hub_.queue.empty() || !hub_.playing; });
+                        continue;
+                    }
+                    next_replay = Clock::now() + replay_gap;
                     auto_step = true;
+                    hub_.play_chunk = true;
                 }
                 hub_.busy = true;
             }
@@ -108,28 +126,117 @@ public:
                 if (!auto_step) setBusy(p.line); // (play's frames come often enough)
                 execute(p.line, auto_step);
                 const bool refresh_series = !auto_step || Clock::now() - last_series > std::chrono::milliseconds(500);
-                if (refresh_series) {
+                if (refresh_series && rowsMayHaveChanged(p.line)) {
                     refreshSeries();
                     last_series = Clock::now();
                 }
             }
-            {
-                std::lock_guard lock(hub_.m);
-                hub_.busy = false;
-            }
             pub_.busy.clear();
-            publish(done);
+            publish(done, /*idle=*/true);
         }
     }
 
 private:
+    // What the open found, for the log: a finished run says what Play does.
+    std::string openText() {
+        std::string text = fmt::format("{}: {}", o_.target, s_.whereText());
+        if (pub_.finished)
+            text += fmt::format("; the run is finished ({} snapshots recorded): Play replays them from the loading's "
+                                "start, the file itself is not changed; Step, until and set simulate on",
+                                pub_.snapshot_t.size());
+        return text;
+    }
+
+    // 1 + the index of the snapshot at `step` in the timeline (0: none there).
+    std::size_t snapshotNumber(long long step) const {
+        const auto it = std::find(pub_.snapshot_step.begin(), pub_.snapshot_step.end(), step);
+        return it == pub_.snapshot_step.end() ? 0 : static_cast<std::size_t>(it - pub_.snapshot_step.begin()) + 1;
+    }
+
+    bool snapshotAhead() const {
+        return !pub_.snapshot_step.empty() && pub_.snapshot_step.back() > s_.simulation().state().step;
+    }
+
+    // At the end of a run that reached its stop condition: the state there, or the recording's
+    // last snapshot when that is the run's end (a rebuilt state does not carry the stop).
+    bool atFinishedEnd() const {
+        if (snapshotAhead()) return false;
+        if (s_.simulation().state().protocol.done) return true;
+        return pub_.last_stop == "done" && !pub_.snapshot_step.empty() &&
+               pub_.snapshot_step.back() == s_.simulation().state().step;
+    }
+
+    // The next frame of play (docs/workbench.md, "Play on a recorded run"): where the recording
+    // has a snapshot after now, the next one (`next`: a replay of the recorded run, the file
+    // untouched); where it ends, the run simulated on (`step N`). A replay that reaches the end of
+    // the recording stops there (Play again simulates on, or on a finished run replays again).
+    // "" when play stops now, with the reason logged.
+    std::string playChunk() {
+        if (snapshotAhead()) {
+            replaying_ = true;
+            return "next";
+        }
+        if (replaying_ || atFinishedEnd()) {
+            const bool end = atFinishedEnd();
+            replaying_ = false;
+            log(":play", true,
+                end ? fmt::format("the end of the recorded run ({}): Play replays it again from the loading's start",
+                                  s_.whereText())
+                    : fmt::format("the end of the recording ({}): Play again simulates on from here (a new branch)",
+                                  s_.whereText()));
+            return "";
+        }
+        return fmt::format("step {}", speed_);
+    }
+
+    // Where play on a finished run begins: the loading's start (its snapshot), else the first snapshot.
+    std::string replayStart() const {
+        std::size_t k = 0;
+        if (pub_.events.contains("loading_start")) {
+            const double t = pub_.events["loading_start"]["t"].get<double>();
+            for (std::size_t j = 0; j < pub_.snapshot_t.size(); ++j)
+                if (std::abs(pub_.snapshot_t[j] - t) < std::abs(pub_.snapshot_t[k] - t)) k = j;
+        }
+        return fmt::format("goto step={}", pub_.snapshot_step[k]);
+    }
+
+    // The rows the plot shows change with the state's time or the recording (not with a look,
+    // a view or a zoom).
+    static bool rowsMayHaveChanged(const std::string& line) {
+        const std::string word = line.substr(0, line.find(' '));
+        return kAdvancing.count(word) || word == "set" || word == "rewind" || word == "save" || word == "mark";
+    }
+
+    std::string playNote() const {
+        bool playing;
+        {
+            std::lock_guard lock(hub_.m);
+            playing = hub_.playing;
+        }
+        const long long now = s_.simulation().state().step;
+        std::size_t k = 0;
+        while (k < pub_.snapshot_step.size() && pub_.snapshot_step[k] < now) ++k;
+        const bool on = k < pub_.snapshot_step.size() && pub_.snapshot_step[k] == now;
+        const std::size_t n = pub_.snapshot_step.size();
+        if (playing && replaying_)
+            return fmt::format("replaying the recorded snapshots: {} of {} (the file is not changed)", k + on, n);
+        if (pub_.finished)
+            return "finished run: Play replays its recorded snapshots from the loading's start (the file is not changed)";
+        if (snapshotAhead())
+            return on ? fmt::format("on recorded snapshot {} of {}: Play replays the recording from here; Step and until "
+                                    "simulate (a new branch)",
+                                    k + 1, n)
+                      : fmt::format("{} recorded snapshots ahead: Play replays them; Step and until simulate", n - k);
+        return "";
+    }
+
     void setBusy(const std::string& line) {
         pub_.busy = line;
         publish({});
     }
 
     void log(const std::string& line, bool ok, const std::string& text, bool merge_play = false) {
-        if (merge_play && !pub_.log.empty() && pub_.log.back().line.rfind("play: ", 0) == 0) {
+        if (merge_play && !pub_.log.empty() && pub_.log.back().line.rfind(line.substr(0, line.find(' ') + 1), 0) == 0) {
             pub_.log.back().line = line;
             pub_.log.back().text = text;
             pub_.log.back().seq = ++log_seq_;
@@ -148,7 +255,11 @@ private:
             hub_.stop = true;
         }
         if (r.ok && !r.quit && r.command != "help" && !r.command.empty()) record(line, r, auto_step);
-        if (auto_step) {
+        if (auto_step && r.command == "next") {
+            log(fmt::format("replay: snapshot {} of {}", snapshotNumber(r.data.value("step", -1LL)),
+                            pub_.snapshot_step.size()),
+                r.ok, r.ok ? r.text : r.error, true);
+        } else if (auto_step) {
             play_steps_ += r.data.value("steps", 0LL);
             log(fmt::format("play: {} steps so far (step {} at a time)", play_steps_, speed_), r.ok,
                 r.ok ? r.text : r.error, true);
@@ -171,11 +282,7 @@ private:
         }
         if (kAdvancing.count(r.command) || r.command == "set") {
             refreshQuery("events", [&](const CommandResult& q) { pub_.events = q.data; });
-            if (!auto_step || ++chunks_ % 10 == 0)
-                refreshQuery("snapshots", [&](const CommandResult& q) {
-                    pub_.snapshot_t.clear();
-                    for (const auto& e : q.data["snapshots"]) pub_.snapshot_t.push_back(e["t"].get<double>());
-                });
+            if (!auto_step || ++chunks_ % 10 == 0) refreshSnapshots();
         }
         if (r.command == "set") refreshQuery("set", [&](const CommandResult& q) { pub_.params = q.data["values"]; });
         if (!kLookOnly.count(r.command) || !r.ok) refreshFrame();
@@ -184,6 +291,15 @@ private:
     // What the script keeps: the commands that worked, an interrupted advance as the steps it
     // took (the same state again), consecutive play chunks as one `step`.
     void record(const std::string& line, const CommandResult& r, bool auto_step) {
+        if (auto_step && r.command == "next") { // consecutive replay frames: one walk to where they ended
+            const std::string walk = fmt::format("goto step={}  # replay", r.data.value("step", 0LL));
+            if (last_was_replay_ && !script_.empty()) script_.back() = walk;
+            else script_.push_back(walk);
+            last_was_replay_ = true;
+            last_was_play_ = false;
+            return;
+        }
+        last_was_replay_ = false;
         if (r.interrupted || auto_step) {
             const long long n = r.data.value("steps", 0LL);
             if (n == 0) return;
@@ -203,12 +319,19 @@ private:
     }
 
     void meta(const std::string& line) {
-        if (line == ":play" || line == ":pause" || line.rfind(":speed ", 0) == 0) {
+        if (line == ":play" && atFinishedEnd() && !pub_.snapshot_step.empty()) {
+            // A finished run: its recorded snapshots again, from the loading's start.
+            log(line, true, "the run is finished: replaying its recorded snapshots from the loading's start (the file "
+                            "is not changed)");
+            execute(replayStart(), false);
+            replaying_ = true;
+        } else if (line == ":play" || line == ":pause" || line.rfind(":speed ", 0) == 0) {
             long long speed;
             {
                 std::lock_guard lock(hub_.m);
                 speed = hub_.speed;
             }
+            if (line == ":play") replaying_ = false; // playChunk decides
             log(line, true, line == ":play" ? "playing" : line == ":pause" ? "paused" : fmt::format("{} steps a frame", speed));
         } else if (line.rfind(":plot ", 0) == 0) {
             pub_.series_name = line.substr(6);
@@ -257,23 +380,40 @@ private:
         pub_.has_zoom = s_.currentZoom(pub_.zoom);
     }
 
+    void refreshSnapshots() {
+        refreshQuery("snapshots", [&](const CommandResult& q) {
+            pub_.snapshot_t.clear();
+            pub_.snapshot_step.clear();
+            for (const auto& e : q.data["snapshots"]) {
+                pub_.snapshot_t.push_back(e["t"].get<double>());
+                pub_.snapshot_step.push_back(e["step"].get<long long>());
+            }
+            pub_.last_stop = q.data.value("last_stop", std::string());
+        });
+    }
+
     void refreshAll() {
         refreshFrame();
         refreshQuery("events", [&](const CommandResult& q) { pub_.events = q.data; });
-        refreshQuery("snapshots", [&](const CommandResult& q) {
-            for (const auto& e : q.data["snapshots"]) pub_.snapshot_t.push_back(e["t"].get<double>());
-        });
+        refreshSnapshots();
         refreshQuery("set", [&](const CommandResult& q) { pub_.params = q.data["values"]; });
         refreshSeries();
+        pub_.finished = atFinishedEnd();
     }
 
-    void publish(const std::vector<std::uint64_t>& done) {
+    void publish(const std::vector<std::uint64_t>& done, bool idle = false) {
         pub_.version++;
         pub_.where = s_.whereText();
         pub_.t = s_.simulation().state().time;
         pub_.step = s_.simulation().state().step;
         pub_.script_lines = script_.size();
-        hub_.publish(std::make_shared<const Published>(pub_), done);
+        pub_.finished = atFinishedEnd();
+        pub_.note = playNote();
+        {
+            std::lock_guard lock(hub_.m);
+            pub_.replaying = replaying_ && hub_.playing;
+        }
+        hub_.publish(std::make_shared<const Published>(pub_), done, idle);
     }
 
     Hub& hub_;
@@ -282,7 +422,8 @@ private:
     Published pub_;
     std::uint64_t log_seq_ = 0;
     std::vector<std::string> script_;
-    bool last_was_play_ = false;
+    bool last_was_play_ = false, last_was_replay_ = false;
+    bool replaying_ = false; // play is walking the recorded snapshots
     long long play_total_ = 0, play_steps_ = 0, chunks_ = 0, speed_ = 0;
 };
 
