@@ -175,6 +175,28 @@ class WorkbenchHttp(unittest.TestCase):
         self.assertGreater(s["snapshots"], upto)
         self.assertEqual([e for e in s["log"] if not e["ok"]], [])
 
+    def test_the_inspector_follows_the_state(self):
+        # A disk picked at the end of a finished run, then `goto t=6`: the inspector shows that disk
+        # in the state at t = 6 (it showed the disk of the end), and again after a replayed frame.
+        self.wb = wb = Workbench(ARGS.grainscope, finished_run(), self.dir)
+        wb.command("pick 0.3 0.3")
+        s = wb.wait_state(lambda s: s["inspector"].startswith("pick ("), "the pick")
+        disk = re.compile(r"disk (\d+): x = \(([-0-9.e+]+), ([-0-9.e+]+)\)")
+        picked = disk.search(s["inspector"]).groups()
+        wb.command("goto t=6")
+        s = wb.wait_state(lambda s: "followed" in s["inspector"], "the inspector after the goto")
+        self.assertRegex(s["inspector"], r"^disk %s at t = %.6f \(picked at t = " % (picked[0], s["t"]))
+        now = disk.search(s["inspector"]).groups()
+        self.assertEqual(now[0], picked[0])  # the same disk
+        self.assertNotEqual(now[1:], picked[1:])  # where it was at t = 6, not at the end
+        want = subprocess.run([ARGS.grainscope, "step", finished_run()], input="goto t=6\ngrain %s\n" % picked[0],
+                              capture_output=True, text=True, timeout=120, check=True).stdout
+        self.assertIn(s["inspector"].split("\n", 1)[1], want)  # grain's text of the console at t = 6
+        wb.command("next")
+        t6 = s["t"]
+        s2 = wb.wait_state(lambda s: s["t"] > t6 and "at t = %.6f" % s["t"] in s["inspector"], "the inspector after next")
+        self.assertNotEqual(disk.search(s2["inspector"]).groups()[1:], now[1:])
+
     def test_sigterm_closes_and_finishes_the_movie(self):
         self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)
         recording = re.search(r"recording into (\S+)\)", "".join(wb.banner)).group(1)

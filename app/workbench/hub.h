@@ -45,6 +45,7 @@ struct Published {
     std::string busy;               // the command running, "" when idle
     std::string inspector;          // the text of the last pick / grain
     bool inspected = false;         // that disk, for a ring on the frame
+    nlohmann::json inspected_data = nlohmann::json::object(); // `grain`'s data of it, in the state now
     double inspected_xyr[3] = {0, 0, 0};
     nlohmann::json events = nlohmann::json::object();   // `events` data
     std::vector<double> snapshot_t; // `snapshots`

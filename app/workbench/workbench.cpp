@@ -274,11 +274,10 @@ private:
             hub_.playing = false;
         }
         if (r.ok && (r.command == "pick" || r.command == "grain")) {
-            pub_.inspector = r.text;
-            pub_.inspected = true;
-            pub_.inspected_xyr[0] = r.data["x"].get<double>();
-            pub_.inspected_xyr[1] = r.data["y"].get<double>();
-            pub_.inspected_xyr[2] = r.data["r"].get<double>();
+            inspect(r, r.text);
+            picked_t_ = s_.simulation().state().time;
+        } else if (r.ok && pub_.inspected && kAdvancing.count(r.command)) {
+            followInspected(); // the inspector shows the disk in the state now, not as it was picked
         }
         if (kAdvancing.count(r.command) || r.command == "set") {
             refreshQuery("events", [&](const CommandResult& q) { pub_.events = q.data; });
@@ -358,6 +357,29 @@ private:
         }
     }
 
+    void inspect(const CommandResult& r, const std::string& text) {
+        pub_.inspector = text;
+        pub_.inspected = true;
+        pub_.inspected_data = r.data;
+        pub_.inspected_xyr[0] = r.data["x"].get<double>();
+        pub_.inspected_xyr[1] = r.data["y"].get<double>();
+        pub_.inspected_xyr[2] = r.data["r"].get<double>();
+    }
+
+    // The inspected disk again, from the state now (a look: not in the script).
+    void followInspected() {
+        const long long id = pub_.inspected_data.value("id", -1LL);
+        const CommandResult q = s_.execute(fmt::format("grain {}", id));
+        if (!q.ok) {
+            pub_.inspected = false;
+            pub_.inspected_data = json::object();
+            pub_.inspector = fmt::format("(disk {} no longer inspected: {})", id, q.error);
+            return;
+        }
+        inspect(q, fmt::format("disk {} at t = {:.6f} (picked at t = {:.6f}, followed)\n{}", id,
+                               s_.simulation().state().time, picked_t_, q.text));
+    }
+
     template <class F>
     void refreshQuery(const std::string& line, F use) {
         const CommandResult q = s_.execute(line);
@@ -424,6 +446,7 @@ private:
     std::vector<std::string> script_;
     bool last_was_play_ = false, last_was_replay_ = false;
     bool replaying_ = false; // play is walking the recorded snapshots
+    double picked_t_ = 0;    // when the inspected disk was picked
     long long play_total_ = 0, play_steps_ = 0, chunks_ = 0, speed_ = 0;
 };
 
