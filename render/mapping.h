@@ -16,6 +16,10 @@ struct RenderSettings {
     // rectangle is centred (more than the rectangle shows along the other axis).
     bool has_zoom = false;
     double zx0 = 0, zy0 = 0, zx1 = 1, zy1 = 1;
+    // Pixels at the left and the right kept for overlays beside the picture (the workbench's
+    // panels): the packing (or the zoom rectangle) is fitted and centred in the columns between,
+    // over the whole height. 0: the whole image.
+    int inset_left = 0, inset_right = 0;
 };
 
 // World -> pixel mapping. Pixel coordinates are top-down: pixel (i, j) covers
@@ -30,6 +34,8 @@ struct Mapping {
 
 // Without zoom: the box (walls, or the frame's bounding region) plus a margin of 3 % of its
 // larger side on every side, aspect kept and centred (letterbox), y up. With zoom: see above.
+// Both within the columns [inset_left, width - inset_right) (the whole width where that leaves
+// fewer than 16 pixels).
 // Throws std::invalid_argument for an empty zoom rectangle.
 Mapping worldToPixel(const Frame& f, const RenderSettings& s);
 

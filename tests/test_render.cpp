@@ -263,6 +263,36 @@ TEST(RenderDraw, ThreeDisksHaveTheirColoursBackgroundAndRadius) {
     for (std::size_t k = 3; k < img.rgba.size(); k += 4) ASSERT_EQ(img.rgba[k], 255) << "alpha at byte " << k;
 }
 
+// Insets: the packing fitted in the columns between them (the workbench's panels stand in the
+// insets and cover none of the box).
+TEST(RenderDraw, InsetsKeepTheirColumnsFreeOfThePacking) {
+    const Frame f = threeDisks();
+    RenderSettings s;
+    s.width = 640, s.height = 480, s.hud = false, s.legend = false;
+    s.inset_left = 200, s.inset_right = 100;
+    const Mapping m = worldToPixel(f, s);
+    // The box 10 + 2 x 3 % margin = 10.6 fits the 340 px between the insets, centred in height.
+    EXPECT_NEAR(m.scale, 340 / 10.6, 1e-9);
+    EXPECT_NEAR(m.px(-0.3), 200, 1e-9);
+    EXPECT_NEAR(m.px(10.3), 540, 1e-9);
+    EXPECT_NEAR(m.py(5), 240, 1e-9);
+    Renderer r(s);
+    const Image& img = r.draw(f, View::Ke);
+    for (int y = 0; y < 480; y += 3)
+        for (int x : {0, 100, 199, 541, 600, 639}) ASSERT_EQ(pixel(img, x, y), kBackground) << x << ", " << y;
+    EXPECT_LT(pixel(img, static_cast<int>(m.px(0)), static_cast<int>(m.py(5))).r, 160) << "no wall at x = 0";
+    EXPECT_LT(pixel(img, static_cast<int>(m.px(10)) - 1, static_cast<int>(m.py(5))).r, 160) << "no wall at x = 10";
+    // A zoom rectangle too fills the columns between, not the image.
+    s.has_zoom = true, s.zx0 = 0, s.zy0 = 0, s.zx1 = 4, s.zy1 = 4;
+    const Mapping z = worldToPixel(f, s);
+    EXPECT_NEAR(z.scale, 340 / 4.0, 1e-9);
+    EXPECT_NEAR(z.px(0), 200, 1e-9);
+    EXPECT_NEAR(z.px(4), 540, 1e-9);
+    // Insets that leave too little: the whole width.
+    s.has_zoom = false, s.inset_left = 400, s.inset_right = 300;
+    EXPECT_NEAR(worldToPixel(f, s).scale, 480 / 10.6, 1e-9);
+}
+
 TEST(RenderDraw, ZoomMapsTheRectangleOntoTheImage) {
     const Frame f = threeDisks();
     // [0, 8] x [1, 7] at 640 x 480: 80 px per unit; and [4, 6] x [4.25, 5.75]: 320 px per unit,

@@ -181,7 +181,8 @@ def main():
         assert "zoom" in text("log")
 
         # Click a disk: the inspector names it, and it lies under the clicked point.
-        W, H = st["width"], st["height"]
+        # The zoom rectangle fills the packing's columns (between the panels), not the whole frame.
+        W, H = m["area_x1"] - m["area_x0"], st["height"]
         want_scale = min(W / (z[2] - z[0]), H / (z[3] - z[1]))
         m = wait(lambda: page_state()["mapping"] if abs(page_state()["mapping"]["scale"] / want_scale - 1) < 1e-9
                  else None, "the zoomed frame's mapping")

@@ -197,6 +197,49 @@ class WorkbenchHttp(unittest.TestCase):
         s2 = wb.wait_state(lambda s: s["t"] > t6 and "at t = %.6f" % s["t"] in s["inspector"], "the inspector after next")
         self.assertNotEqual(disk.search(s2["inspector"]).groups()[1:], now[1:])
 
+    def test_no_panel_covers_the_box_and_the_inspector_fits_its_text(self):
+        # The packing is laid out between the panels' columns: no panel over the box (its walls and
+        # 2 px for their lines), at the end of the run (the box strained wide) and at the loading's
+        # start; the inspector's text (a disk with its contacts) lies within its panel.
+        self.wb = wb = Workbench(ARGS.grainscope, finished_run(), self.dir)
+
+        def settled():
+            # The widgets of frames drawn after the last state (and after the panels' relayout):
+            # a pointer move off the panels, twice, and the frames that show them.
+            for x in (700, 710):
+                _, _, body = wb.request("/input", data=json.dumps([{"type": "move", "x": x, "y": 5}]).encode())
+                seq, after = json.loads(body)["input_seq"], 0
+                while True:
+                    _, h, _ = wb.request("/frame?after=%d" % after)
+                    if int(h["X-Effect-Seq"]) >= seq:
+                        break
+                    after = int(h["X-Frame-Seq"])
+            return wb.state()
+
+        def check(s, what):
+            W, H = s["width"], s["height"]
+            bx0, by0, bx1, by1 = s["box"]
+            self.assertTrue(0 <= bx0 < bx1 <= W and 0 <= by0 < by1 <= H, (what, s["box"]))
+            panels = {k: v for k, v in s["widgets"].items() if k.startswith("panel_")}
+            self.assertGreaterEqual(len(panels), 5, panels.keys())
+            for name, (x0, y0, x1, y1) in panels.items():
+                self.assertTrue(x1 <= bx0 - 2 or x0 >= bx1 + 2 or y1 <= by0 - 2 or y0 >= by1 + 2,
+                                "%s: %s covers the box %s" % (what, name, s["box"]))
+                self.assertTrue(0 <= x0 and x1 <= W and 0 <= y0 and y1 <= H, (what, name, x0, y0, x1, y1))
+            tx0, ty0, tx1, ty1 = s["widgets"]["inspector_text"]
+            px0, py0, px1, py1 = s["widgets"]["panel_Inspector"]
+            self.assertTrue(px0 <= tx0 and tx1 <= px1 and py0 <= ty0 and ty1 <= py1,
+                            "%s: the inspector's text %s outside its panel %s" % (what, [tx0, ty0, tx1, ty1],
+                                                                                  [px0, py0, px1, py1]))
+
+        wb.command("pick 0.3 0.3")
+        s = wb.wait_state(lambda s: s["inspector"].startswith("pick ("), "the pick")
+        self.assertIn("  with ", s["inspector"])  # a disk with contacts: the longest text
+        check(settled(), "at the end")
+        wb.command("goto t=5")
+        wb.wait_state(lambda s: "followed" in s["inspector"], "the goto")
+        check(settled(), "at the loading's start")
+
     def test_sigterm_closes_and_finishes_the_movie(self):
         self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)
         recording = re.search(r"recording into (\S+)\)", "".join(wb.banner)).group(1)

@@ -115,6 +115,7 @@ public:
     nlohmann::json widgets = nlohmann::json::object(); // name -> [x0, y0, x1, y1] in frame pixels (for tests)
     nlohmann::json mapping = nlohmann::json::object(); // world -> pixel of the last frame
     std::uint64_t mapping_seq = 0;                     // the frame at which `mapping` last changed
+    nlohmann::json box = nullptr; // the box (walls, or the frame's region) in the last frame's pixels: x0, y0 (top), x1, y1
     int width = 0, height = 0;
     bool quit = false; // `quit` from the command box
 };

@@ -13,6 +13,8 @@
 
 namespace gs::workbench {
 
+using json = nlohmann::json;
+
 namespace {
 
 constexpr ImGuiWindowFlags kPanelFlags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
@@ -36,7 +38,39 @@ std::string zoomLine(double x0, double y0, double x1, double y1) {
 
 } // namespace
 
+int panelInset(int width) {
+    constexpr int kColumn = 340, kMargin = 8, kInset = kColumn + 2 * kMargin, kMinPacking = 320;
+    return width - 2 * kInset >= kMinPacking ? kInset : 0;
+}
+
 void Panels::post(const std::string& line) { hub_.post(line, tag_); }
+
+bool Panels::begin(const char* name, float x, float y, float w, float fallback, float max_h) {
+    const auto it = content_h_.find(name);
+    const float h = std::max(40.0f, std::min(max_h, it == content_h_.end() ? fallback : it->second));
+    return beginPanel(name, x, y, w, h);
+}
+
+void Panels::markPanel(const char* name) {
+    const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+    widgets_[std::string("panel_") + name] = {pos.x, pos.y, pos.x + size.x, pos.y + size.y};
+}
+
+float Panels::end(const char* name) {
+    const ImVec2 pos = ImGui::GetWindowPos(), size = ImGui::GetWindowSize();
+    if (!ImGui::IsWindowCollapsed()) {
+        // The content's bottom (the cursor is past the last item's spacing) and the window's padding.
+        const float want = ImGui::GetCursorPosY() - ImGui::GetStyle().ItemSpacing.y + ImGui::GetStyle().WindowPadding.y;
+        float& known = content_h_[name];
+        if (std::abs(want - known) > 0.5f) {
+            known = want;
+            relayout_ = true;
+        }
+    }
+    markPanel(name);
+    ImGui::End();
+    return pos.y + size.y;
+}
 
 void Panels::mark(const char* name) {
     const ImVec2 a = ImGui::GetItemRectMin(), b = ImGui::GetItemRectMax();
@@ -48,23 +82,26 @@ void Panels::build(const Published& p, const render::Mapping& m, const render::M
     tag_ = tag;
     const float W = static_cast<float>(width), H = static_cast<float>(height);
     const float col = 340, gap = 6, left = 8, right = W - 8 - col;
-    // Left column under the HUD (render::hudRegion: 8 .. 308), right column under the legend (8 .. 108).
-    const float y_left = 316, y_right = 116;
-    const float avail_left = H - 8 - y_left, avail_right = H - 8 - y_right;
-    transport(p, left, y_left, col, 150);
-    timeline(p, left, y_left + 150 + gap, col, 104);
-    plots(p, left, y_left + 260 + 2 * gap, col, std::max(80.0f, avail_left - 260 - 2 * gap));
-    viewPanel(p, right, y_right, col, 138);
-    inspector(p, right, y_right + 138 + gap, col, 150);
-    parameters(p, right, y_right + 288 + 2 * gap, col, 150);
-    sessionPanel(p, right, y_right + 438 + 3 * gap, col, std::max(120.0f, avail_right - 438 - 3 * gap));
+    area_x0_ = static_cast<float>(panelInset(width));
+    area_x1_ = W - area_x0_;
+    // Left column under the HUD (render::hudRegion: 8 .. 308), right column under the legend
+    // (8 .. 108); each panel as high as its content, the plot and the session's log take the rest.
+    float y = 316;
+    y = transport(p, left, y, col, 260) + gap;
+    y = timeline(p, left, y, col, 140) + gap;
+    plots(p, left, y, col, std::max(80.0f, H - 8 - y));
+    y = 116;
+    y = viewPanel(p, right, y, col, 180) + gap;
+    y = inspector(p, right, y, col, std::max(120.0f, H - 8 - y - 100 - 160 - 2 * gap)) + gap;
+    y = parameters(p, right, y, col, 100 + std::max(0.0f, H - 900) / 3) + gap;
+    sessionPanel(p, right, y, col, std::max(120.0f, H - 8 - y));
     scene(p, m, full, width, height);
     std::lock_guard lock(hub_.m);
     hub_.widgets = widgets_;
 }
 
-void Panels::transport(const Published& p, float x, float y, float w, float h) {
-    if (beginPanel("Transport", x, y, w, h)) {
+float Panels::transport(const Published& p, float x, float y, float w, float max_h) {
+    if (begin("Transport", x, y, w, 150, max_h)) {
         bool playing, chunk;
         long long speed;
         {
@@ -104,14 +141,18 @@ void Panels::transport(const Published& p, float x, float y, float w, float h) {
                                                      : chunk ? "pausing: " : "paused: ")
                                           : "running: ",
                            p.busy.empty() ? p.where.c_str() : p.busy.c_str());
-        if (!p.note.empty()) ImGui::TextColored(ImVec4(0.55f, 0.25f, 0.0f, 1), "%s", p.note.c_str());
-        mark("note");
+        if (!p.note.empty()) {
+            ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.55f, 0.25f, 0.0f, 1));
+            ImGui::TextWrapped("%s", p.note.c_str());
+            ImGui::PopStyleColor();
+            mark("note");
+        }
     }
-    ImGui::End();
+    return end("Transport");
 }
 
-void Panels::timeline(const Published& p, float x, float y, float w, float h) {
-    if (beginPanel("Timeline", x, y, w, h)) {
+float Panels::timeline(const Published& p, float x, float y, float w, float max_h) {
+    if (begin("Timeline", x, y, w, 104, max_h)) {
         const double t0 = p.snapshot_t.empty() ? 0.0 : std::min(p.snapshot_t.front(), p.t);
         const double t1 = std::max(p.snapshot_t.empty() ? p.t : std::max(p.snapshot_t.back(), p.t), t0 + 1e-9);
         float v = timeline_t_ >= 0 ? timeline_t_ : static_cast<float>(p.t);
@@ -149,7 +190,7 @@ void Panels::timeline(const Published& p, float x, float y, float w, float h) {
         ImGui::Text("%zu snapshots, %zu precursors", p.snapshot_t.size(),
                     p.events.contains("precursors") ? p.events["precursors"].size() : std::size_t(0));
     }
-    ImGui::End();
+    return end("Timeline");
 }
 
 void Panels::plots(const Published& p, float x, float y, float w, float h) {
@@ -206,11 +247,12 @@ void Panels::plots(const Published& p, float x, float y, float w, float h) {
         }
         ImGui::Dummy(size);
     }
+    markPanel("Plot");
     ImGui::End();
 }
 
-void Panels::viewPanel(const Published& p, float x, float y, float w, float h) {
-    if (beginPanel("View", x, y, w, h)) {
+float Panels::viewPanel(const Published& p, float x, float y, float w, float max_h) {
+    if (begin("View", x, y, w, 138, max_h)) {
         int k = 0;
         for (render::View view : render::kAllViews) {
             const std::string v(render::viewName(view));
@@ -224,13 +266,14 @@ void Panels::viewPanel(const Published& p, float x, float y, float w, float h) {
         ImGui::TextDisabled("%s", p.has_zoom ? fmt::format("[{:.3g}, {:.3g}] x [{:.3g}, {:.3g}]", p.zoom[0], p.zoom[2],
                                                            p.zoom[1], p.zoom[3]).c_str()
                                               : "whole packing");
-        ImGui::TextDisabled("click: inspect  right-drag: zoom  drag: pan  wheel");
+        ImGui::TextDisabled("click: inspect  right-drag: zoom");
+        ImGui::TextDisabled("drag: pan  wheel: zoom about the pointer");
     }
-    ImGui::End();
+    return end("View");
 }
 
-void Panels::inspector(const Published& p, float x, float y, float w, float h) {
-    if (beginPanel("Inspector", x, y, w, h)) {
+float Panels::inspector(const Published& p, float x, float y, float w, float max_h) {
+    if (begin("Inspector", x, y, w, 150, max_h)) {
         ImGui::SetNextItemWidth(80);
         const bool enter = ImGui::InputText("##grain", grain_, sizeof grain_,
                                             ImGuiInputTextFlags_CharsDecimal | ImGuiInputTextFlags_EnterReturnsTrue);
@@ -240,14 +283,37 @@ void Panels::inspector(const Published& p, float x, float y, float w, float h) {
         mark("grain_go");
         ImGui::SameLine();
         ImGui::TextDisabled("or click a disk");
-        ImGui::BeginChild("##inspector_text", ImVec2(0, 0), false, ImGuiWindowFlags_HorizontalScrollbar);
-        ImGui::TextUnformatted(p.inspector.empty() ? "(nothing picked)" : p.inspector.c_str());
-        ImGui::EndChild();
+        // The disk's fields one to a line (grain's one long line does not fit the column), each
+        // line within the panel's width.
+        ImGui::BeginGroup();
+        const json& d = p.inspected_data;
+        if (!p.inspected || !d.contains("id")) {
+            ImGui::TextWrapped("%s", p.inspector.empty() ? "(nothing picked)" : p.inspector.c_str());
+        } else {
+            const std::string head = p.inspector.substr(0, p.inspector.find('\n'));
+            ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(0.1f, 0.2f, 0.6f, 1));
+            ImGui::TextWrapped("%s", head.c_str());
+            ImGui::PopStyleColor();
+            auto num = [&](const char* k) { return d.value(k, NAN); };
+            ImGui::Text("x = (%.6f, %.6f)", num("x"), num("y"));
+            ImGui::Text("r = %.5g   mass = %.4g", num("r"), num("mass"));
+            ImGui::Text("v = (%+.4e, %+.4e)", num("vx"), num("vy"));
+            ImGui::Text("omega = %+.4e   theta = %.4f", num("omega"), num("theta"));
+            ImGui::Text("ke = %.4e", num("ke"));
+            ImGui::Text("force = (%+.4e, %+.4e)", num("fx"), num("fy"));
+            const json contacts = d.value("contacts", json::array());
+            ImGui::Text("%zu contacts (S sliding, C closed)", contacts.size());
+            for (const json& c : contacts)
+                ImGui::Text("  %6lld %s  fn = %.5g  ft = %+.5g", c.value("other", -1LL),
+                            c.value("status", std::string("?")).c_str(), c.value("fn", NAN), c.value("ft", NAN));
+        }
+        ImGui::EndGroup();
+        mark("inspector_text");
     }
-    ImGui::End();
+    return end("Inspector");
 }
 
-void Panels::parameters(const Published& p, float x, float y, float w, float h) {
+float Panels::parameters(const Published& p, float x, float y, float w, float h) {
     if (beginPanel("Parameters (set)", x, y, w, h)) {
         ImGui::SetNextItemWidth(w - 120);
         ImGui::InputText("##param_value", param_value_, sizeof param_value_);
@@ -267,7 +333,10 @@ void Panels::parameters(const Published& p, float x, float y, float w, float h) 
         }
         ImGui::EndChild();
     }
+    const float bottom = ImGui::GetWindowPos().y + ImGui::GetWindowSize().y;
+    markPanel("Parameters");
     ImGui::End();
+    return bottom;
 }
 
 void Panels::sessionPanel(const Published& p, float x, float y, float w, float h) {
@@ -303,6 +372,7 @@ void Panels::sessionPanel(const Published& p, float x, float y, float w, float h
         ImGui::SetScrollHereY(1.0f);
         ImGui::EndChild();
     }
+    markPanel("Session");
     ImGui::End();
 }
 
@@ -338,7 +408,7 @@ void Panels::scene(const Published& p, const render::Mapping& m, const render::M
             // Zoom about the pointer: the world point under it stays there.
             const double f = std::pow(0.8, io.MouseWheel);
             const ImVec2 c = toWorld(m, mp.x, mp.y);
-            const ImVec2 a = toWorld(m, 0, static_cast<float>(height)), b = toWorld(m, static_cast<float>(width), 0);
+            const ImVec2 a = toWorld(m, area_x0_, static_cast<float>(height)), b = toWorld(m, area_x1_, 0);
             post(zoomLine(c.x + (a.x - c.x) * f, c.y + (a.y - c.y) * f, c.x + (b.x - c.x) * f, c.y + (b.y - c.y) * f));
         }
     }
@@ -362,11 +432,12 @@ void Panels::scene(const Published& p, const render::Mapping& m, const render::M
         post(zoomLine(a.x, a.y, b.x, b.y));
     } else if (drag_button_ == 0 && moved) {
         // Pan: the visible rectangle moves against the drag.
-        const ImVec2 a = toWorld(m, -dx, static_cast<float>(height) - dy),
-                     b = toWorld(m, static_cast<float>(width) - dx, -dy);
+        const ImVec2 a = toWorld(m, area_x0_ - dx, static_cast<float>(height) - dy),
+                     b = toWorld(m, area_x1_ - dx, -dy);
         post(zoomLine(a.x, a.y, b.x, b.y));
     }
     (void)full;
+    (void)width;
 }
 
 } // namespace gs::workbench

@@ -8,9 +8,17 @@
 #include "hub.h"
 #include "render/renderer.h"
 
+#include <map>
 #include <string>
+#include <utility>
 
 namespace gs::workbench {
+
+// The columns the panels take at the left and at the right of a frame `width` pixels wide: the
+// packing is laid out between them (render::RenderSettings::inset_left, inset_right), so that
+// no panel covers the box. 0 where the frame is too narrow (under 1032 px) to leave the packing
+// 320 px between them; the panels then cover its sides.
+int panelInset(int width);
 
 class Panels {
 public:
@@ -19,16 +27,26 @@ public:
     // `full`: that of the whole packing (no zoom), for zooming out and panning.
     void build(const Published& p, const render::Mapping& m, const render::Mapping& full, int width, int height,
                std::uint64_t tag);
+    // A panel's text changed its height in the last build: the next frame lays the panels out
+    // again (the render loop draws it at once). Cleared by the call.
+    bool takeRelayout() { return std::exchange(relayout_, false); }
 
 private:
     void post(const std::string& line);
     void mark(const char* name);
-    void transport(const Published& p, float x, float y, float w, float h);
-    void timeline(const Published& p, float x, float y, float w, float h);
+    // A panel at (x, y), w wide: as high as its content was in the last frame (`fallback` before
+    // the first), at most max_h. end() records its rectangle ("panel_NAME" in the widgets) and
+    // its content's height, and gives its bottom edge.
+    bool begin(const char* name, float x, float y, float w, float fallback, float max_h);
+    float end(const char* name);
+    void markPanel(const char* name); // the current window's rectangle as "panel_NAME"
+    // The panels, each given its top edge; the sized ones return their bottom edge.
+    float transport(const Published& p, float x, float y, float w, float max_h);
+    float timeline(const Published& p, float x, float y, float w, float max_h);
     void plots(const Published& p, float x, float y, float w, float h);
-    void viewPanel(const Published& p, float x, float y, float w, float h);
-    void inspector(const Published& p, float x, float y, float w, float h);
-    void parameters(const Published& p, float x, float y, float w, float h);
+    float viewPanel(const Published& p, float x, float y, float w, float max_h);
+    float inspector(const Published& p, float x, float y, float w, float max_h);
+    float parameters(const Published& p, float x, float y, float w, float h);
     void sessionPanel(const Published& p, float x, float y, float w, float h);
     void scene(const Published& p, const render::Mapping& m, const render::Mapping& full, int width, int height);
 
@@ -50,6 +68,9 @@ private:
     float drag_x0_ = 0, drag_y0_ = 0;
     int snap_count_ = 0, movie_count_ = 0, save_count_ = 0;
     bool recording_ = false;
+    std::map<std::string, float> content_h_; // each sized panel's content height, last frame
+    bool relayout_ = false;
+    float area_x0_ = 0, area_x1_ = 0;        // the packing's columns (between the insets)
 };
 
 } // namespace gs::workbench

@@ -64,6 +64,7 @@ json stateJson(Hub& h, const Published& p) {
     j["widgets"] = h.widgets;
     j["mapping"] = h.mapping;
     j["mapping_seq"] = h.mapping_seq;
+    j["box"] = h.box;
     j["width"] = h.width;
     j["height"] = h.height;
     j["frame_seq"] = h.image ? h.image->seq : 0;

@@ -454,6 +454,7 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
     render::RenderSettings rs;
     rs.width = width;
     rs.height = height;
+    rs.inset_left = rs.inset_right = panelInset(width); // the packing between the panels' columns
     render::Renderer rr(rs);
     Panels panels(h, o.out);
     std::uint64_t drawn_version = 0, drawn_frame = 0, seq = 0;
@@ -461,10 +462,11 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
     const auto min_gap = std::chrono::microseconds(1000000 / std::max(1, o.fps));
     auto last = Clock::now() - std::chrono::seconds(1);
     const render::Frame empty;
+    bool relayout = false; // a panel's height changed with its text: drawn again at once
     while (!h.stop) {
         {
             std::unique_lock lock(h.m);
-            const bool woken = h.render_cv.wait_for(lock, std::chrono::seconds(1), [&] {
+            const bool woken = relayout || h.render_cv.wait_for(lock, std::chrono::seconds(1), [&] {
                 return h.stop.load() || !h.input.empty() || h.published->version != drawn_version;
             });
             if (h.stop) break;
@@ -509,6 +511,7 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
         const auto t0 = Clock::now();
         auto img = std::make_shared<EncodedFrame>();
         const render::Image& image = rr.draw(f, view, &ui, reuse);
+        relayout = panels.takeRelayout();
         const auto t1 = Clock::now();
         img->jpeg = encodeJpeg(image, o.quality);
         const auto t2 = Clock::now();
@@ -531,7 +534,9 @@ void renderLoop(Hub& h, const WorkbenchOptions& o, int width, int height) {
             img->effect_seq = effect;
             img->seq = ++seq;
             h.image = img;
-            const json mapping = {{"scale", m.scale}, {"wx0", m.wx0}, {"wy1", m.wy1}, {"ox", m.ox}, {"oy", m.oy}};
+            const json mapping = {{"scale", m.scale}, {"wx0", m.wx0}, {"wy1", m.wy1}, {"ox", m.ox}, {"oy", m.oy},
+                                  {"area_x0", rs.inset_left}, {"area_x1", width - rs.inset_right}};
+            h.box = {m.px(f.x_left), m.py(f.y_top), m.px(f.x_right), m.py(f.y_bottom)};
             if (mapping != h.mapping) {
                 h.mapping = mapping;
                 h.mapping_seq = img->seq;
