@@ -7,8 +7,9 @@ poll, until X-Effect-Seq reaches the event's input_seq). Four kinds of input:
   step     a click on Step with 1 in its field: `step 1` and the new frame
   wheel    a notch of the wheel over the packing: `zoom ...`, the frame drawn at the new zoom
 Prints medians (and min, max) of --tries tries each, and the draw and JPEG times of the frames.
-Usage: bench/workbench_latency.py --grainscope build/app/grainscope --target RUN.h5 [--tries 15]
-(bench/workbench_latency.sh makes an N = 16384 run file and runs this)."""
+Usage: bench/workbench_latency.py --grainscope build/app/grainscope --target RUN.h5 [--tries 15] [--before CMD]
+(bench/workbench_latency.sh makes an N = 16384 run file and runs this, and on a finished run file
+given as its third argument, e.g. biaxial_small's, at its end and after `goto t=60`)."""
 import argparse
 import json
 import os
@@ -27,6 +28,9 @@ def main():
     ap.add_argument("--target", required=True)
     ap.add_argument("--tries", type=int, default=15)
     ap.add_argument("--size", default="1600x900")
+    ap.add_argument("--before", action="append", default=[],
+                    help="a console command given before measuring (repeatable), e.g. 'goto t=60' on a finished run, "
+                         "where Step would otherwise meet the run's end")
     a = ap.parse_args()
     out = tempfile.mkdtemp(prefix="gs-workbench-bench-")
     wb = Workbench(a.grainscope, a.target, out, extra=["--size", a.size], timeout=600)
@@ -60,6 +64,11 @@ def main():
                 {"type": "up", "button": 0}]
 
     frame_after()
+    for line in a.before:
+        wb.command(line)
+    if a.before:
+        wb.wait_state(lambda s: any(e["line"] == a.before[-1] for e in s["log"]) and not s["busy"], "the --before commands",
+                      timeout=600)
     s = wb.wait_state(lambda s: "view_sliding" in s["widgets"] and "step" in s["widgets"], "the panels", timeout=600)
     wid = s["widgets"]
     # Step 1 at a time: type 1 into the steps field.
@@ -93,7 +102,8 @@ def main():
     final = wb.state()
     wb.close()
     n = final["where"]
-    print("grainscope workbench input-to-frame latency, %s (%s), frames %s, %d tries each" % (a.target, n, a.size, a.tries))
+    print("grainscope workbench input-to-frame latency, %s%s (%s), frames %s, %d tries each" % (
+        a.target, "".join(" after `%s`" % b for b in a.before), n, a.size, a.tries))
     print("%-7s %9s %9s %9s" % ("input", "median", "min", "max"))
     for name, t in kinds.items():
         print("%-7s %6.0f ms %6.0f ms %6.0f ms" % (name, statistics.median(t), min(t), max(t)))
