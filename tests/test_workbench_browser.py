@@ -39,6 +39,9 @@ def main():
     ap.add_argument("--set", action="append", default=[], help="section.key=value for the workbench (repeatable)")
     ap.add_argument("--screenshot-at", help="with --screenshot: a command given before it (e.g. 'goto t=55'), then "
                                             "a click on the disk at the centre of the frame")
+    ap.add_argument("--replay-to", type=float,
+                    help="with --screenshot-at: then Play clicked, and Pause once t >= this (a replay on a finished "
+                         "run), before the click on the disk")
     ap.add_argument("--timeout", type=float, default=180, help="seconds each wait may take")
     a = ap.parse_args()
     chromium = find("chromium", "/usr/bin/chromium", "chromium-browser")
@@ -207,13 +210,22 @@ def main():
             if a.screenshot_at:
                 wb.command(a.screenshot_at)
                 wait(lambda: any(e["line"] == a.screenshot_at for e in wb.state()["log"]), a.screenshot_at)
+                if a.replay_to is not None:
+                    click_widget("play")
+                    wait(lambda: (status_t() or 0) >= a.replay_to, "t >= %g while playing" % a.replay_to)
+                    note = text("note")
+                    assert note.startswith("replaying the recorded snapshots"), note
+                    click_widget("play_pause")
+                    wait(lambda: not page_state()["playing"] and "paused" in text("status"), "the pause")
+                    assert "error: " not in text("log"), text("log")
                 m = wait(lambda: page_state()["mapping"], "the mapping")
                 pointer([("move", 800, 450), ("pause", 0.05), ("down", MouseButton.LEFT), ("pause", 0.05),
                          ("up", MouseButton.LEFT)])
                 wait(lambda: "pick (" in text("log").split("> " + a.screenshot_at)[-1], "the pick after " + a.screenshot_at)
-            pointer([("move", 1590, 890)])
-            seq = frame_seq()
-            wait(lambda: frame_seq() > seq + 1, "two more frames")
+            for x, y in [(1590, 890), (1594, 893)]:  # two frames drawn after the last state, the pointer off the packing
+                seq = frame_seq()
+                pointer([("move", x, y)])
+                wait(lambda: frame_seq() > seq, "a frame after the pointer's move")
             d.save_screenshot(a.screenshot)
         print("workbench browser test: play to t = %g, paused at t = %g, zoom %s, %s" % (
             t1, t_paused, ["%.4g" % v for v in z], ins.splitlines()[0] + " | " + ins.splitlines()[1][:60]))
