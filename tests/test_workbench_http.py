@@ -147,6 +147,21 @@ class WorkbenchHttp(unittest.TestCase):
         wb.close()
         self.assertEqual(digest(path), before)
 
+    def test_a_finished_run_with_a_later_stop_plays_on(self):
+        # The same file opened with its stop condition moved on (--set load.stop_strain=0.3): not
+        # finished any more, Play simulates past the old end.
+        self.wb = wb = Workbench(ARGS.grainscope, finished_run(), self.dir, extra=["--set", "load.stop_strain=0.3"])
+        s = wb.wait_state(lambda s: s["version"] >= 1, "the first state")
+        t_end = s["t"]
+        self.assertFalse(s["finished"], s)
+        self.assertNotIn("finished", s["note"])
+        wb.command(":play")
+        s = wb.wait_state(lambda s: s["t"] > t_end + 0.01, "play past the old end")
+        self.assertTrue(any(e["line"].startswith("play:") for e in s["log"]), s["log"])
+        wb.command(":pause")
+        s = wb.wait_state(lambda s: not s["playing"], "the pause")
+        self.assertEqual([e for e in s["log"] if not e["ok"]], [])
+
     def test_goto_and_play_keep_the_files_snapshots(self):
         # The timeline after `goto t=8` and Play: the file's snapshots all (a replay), and after a
         # Step from there (a branch) the file's up to the branch point and the branch's own.

@@ -565,6 +565,7 @@ json Session::where() const {
     }
     j["failed"] = st.protocol.failed;
     j["done"] = st.protocol.done;
+    j["at_snapshot"] = at_snapshot_;
     j["dt"] = sim_->dt();
     return j;
 }

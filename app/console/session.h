@@ -100,6 +100,9 @@ public:
     // and the same as a line of text ("t = 1.234567, step 4000, loading, f/f0 = ...").
     nlohmann::json where() const;
     std::string whereText() const;
+    // The state was rebuilt from a snapshot by a walk (next, prev, goto) and not advanced since:
+    // advancing records a branch; a rebuilt state does not carry the run's stop (protocol.done).
+    bool atSnapshot() const { return at_snapshot_; }
     // The help text: every command, or one.
     static std::string help(const std::string& command = "");
     static std::vector<std::string> commandNames();

@@ -157,12 +157,13 @@ private:
         return !pub_.snapshot_step.empty() && pub_.snapshot_step.back() > s_.simulation().state().step;
     }
 
-    // At the end of a run that reached its stop condition: the state there, or the recording's
-    // last snapshot when that is the run's end (a rebuilt state does not carry the stop).
+    // At the end of a run that reached its stop condition: the state there (not where `set` or
+    // `--set` moved the stop condition on), or the recording's last snapshot rebuilt by a walk or
+    // a replay when the recording ended at the run's stop (a rebuilt state does not carry it).
     bool atFinishedEnd() const {
         if (snapshotAhead()) return false;
         if (s_.simulation().state().protocol.done) return true;
-        return pub_.last_stop == "done" && !pub_.snapshot_step.empty() &&
+        return s_.atSnapshot() && pub_.last_stop == "done" && !pub_.snapshot_step.empty() &&
                pub_.snapshot_step.back() == s_.simulation().state().step;
     }
 
