@@ -2,6 +2,8 @@
 a session saved as a console script that `grainscope step --script` replays to the same state,
 and SIGTERM closing it cleanly (a movie in progress finished). Run by ctest (WorkbenchHttp)."""
 import argparse
+import atexit
+import hashlib
 import json
 import os
 import re
@@ -19,6 +21,33 @@ ARGS = None
 
 def scene():
     return os.path.join(ARGS.source, "scenes", "biaxial_tiny.toml")
+
+
+_FINISHED = []
+
+
+def finished_run():
+    """biaxial_tiny run to its end (1.5 s), made once for the tests that open a finished run."""
+    if not _FINISHED:
+        d = tempfile.mkdtemp(prefix="gs-workbench-finished-")
+        atexit.register(shutil.rmtree, d, True)
+        path = os.path.join(d, "tiny.h5")
+        subprocess.run([ARGS.grainscope, "run", scene(), "-o", path, "--quiet", "--set", "render.views=[]"], check=True,
+                       timeout=600)
+        _FINISHED.append(path)
+    return _FINISHED[0]
+
+
+def file_snapshots(path):
+    """(step, t) of every snapshot of a run file, as the console lists them."""
+    r = subprocess.run([ARGS.grainscope, "step", path, "--json"], input="snapshots\n", capture_output=True, text=True,
+                       timeout=120, check=True)
+    return [(e["step"], e["t"]) for e in json.loads(r.stdout.splitlines()[0])["snapshots"]]
+
+
+def digest(path):
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
 
 
 class WorkbenchHttp(unittest.TestCase):
@@ -83,6 +112,148 @@ class WorkbenchHttp(unittest.TestCase):
         self.assertIn(log["show"]["text"], replay.stdout)
         self.assertIn(log["pick 0.3 0.3"]["text"], replay.stdout)
         self.assertIn("t = ", log["show"]["text"])
+
+    def test_a_finished_run_replays_its_snapshots(self):
+        # Opened at its end, a finished run says so; Play replays the recorded snapshots from the
+        # loading's start to the end (no simulation, no error, the file untouched), and stops there.
+        path = finished_run()
+        before = digest(path)
+        snaps = file_snapshots(path)
+        self.wb = wb = Workbench(ARGS.grainscope, path, self.dir)
+        s = wb.wait_state(lambda s: s["version"] >= 1, "the first state")
+        t_end = s["t"]
+        self.assertTrue(s["finished"], s)
+        self.assertIn("finished run", s["note"])
+        self.assertIn("the run is finished", s["log"][0]["text"])
+        self.assertEqual(s["snapshots"], len(snaps))
+        wb.command(":play")
+        s = wb.wait_state(lambda s: s["replaying"] and s["t"] < t_end, "the replay to begin before the end")
+        t_first = s["t"]
+        self.assertLess(t_first, t_end - 1)  # from the loading's start (t = 5), not the end (t = 11.8)
+        seen = set()
+        s = wb.wait_state(lambda s: seen.add(s["step"]) or (not s["playing"] and s["t"] == t_end), "the replay's end")
+        self.assertGreater(len(seen), 5)  # the time moved through the recorded snapshots
+        self.assertLessEqual(seen, {step for step, _ in snaps})  # every state shown was a recorded snapshot
+        errors = [e for e in s["log"] if not e["ok"]]
+        self.assertEqual(errors, [])
+        self.assertIn("the end of the recorded run", s["log"][-1]["text"])
+        self.assertEqual(s["snapshots"], len(snaps))
+        self.assertFalse([e for e in s["log"] if e["line"].startswith("play:")])  # no step was simulated
+        # Play again: the replay begins again at the loading's start.
+        wb.command(":play")
+        wb.wait_state(lambda s: s["replaying"] and s["t"] < t_end, "the second replay")
+        wb.command(":pause")
+        wb.wait_state(lambda s: not s["playing"], "the pause")
+        wb.close()
+        self.assertEqual(digest(path), before)
+
+    def test_a_finished_run_with_a_later_stop_plays_on(self):
+        # The same file opened with its stop condition moved on (--set load.stop_strain=0.3): not
+        # finished any more, Play simulates past the old end.
+        self.wb = wb = Workbench(ARGS.grainscope, finished_run(), self.dir, extra=["--set", "load.stop_strain=0.3"])
+        s = wb.wait_state(lambda s: s["version"] >= 1, "the first state")
+        t_end = s["t"]
+        self.assertFalse(s["finished"], s)
+        self.assertNotIn("finished", s["note"])
+        wb.command(":play")
+        s = wb.wait_state(lambda s: s["t"] > t_end + 0.01, "play past the old end")
+        self.assertTrue(any(e["line"].startswith("play:") for e in s["log"]), s["log"])
+        wb.command(":pause")
+        s = wb.wait_state(lambda s: not s["playing"], "the pause")
+        self.assertEqual([e for e in s["log"] if not e["ok"]], [])
+
+    def test_goto_and_play_keep_the_files_snapshots(self):
+        # The timeline after `goto t=8` and Play: the file's snapshots all (a replay), and after a
+        # Step from there (a branch) the file's up to the branch point and the branch's own.
+        path = finished_run()
+        snaps = file_snapshots(path)
+        self.wb = wb = Workbench(ARGS.grainscope, path, self.dir)
+        wb.command("goto t=8")
+        s = wb.wait_state(lambda s: any(e["line"] == "goto t=8" for e in s["log"]) and not s["busy"], "the goto")
+        self.assertEqual(s["snapshots"], len(snaps))
+        at = s["step"]
+        wb.command(":play")
+        s = wb.wait_state(lambda s: s["step"] > at and s["replaying"], "the replay from t = 8")
+        wb.command(":pause")
+        s = wb.wait_state(lambda s: not s["playing"], "the pause")
+        self.assertEqual(s["snapshots"], len(snaps))
+        at = s["step"]
+        upto = sum(1 for step, _ in snaps if step <= at)
+        wb.command("step 20000")  # a branch from the snapshot: past one snapshot interval of its own
+        s = wb.wait_state(lambda s: s["step"] == at + 20000 and not s["busy"], "the branch's steps")
+        self.assertGreater(s["snapshots"], upto)  # the file's up to the branch point, then the branch's
+        wb.command(":play")  # at the branch's end: Play simulates on
+        s = wb.wait_state(lambda s: any(e["line"].startswith("play:") for e in s["log"]) and s["step"] > at + 20000,
+                          "play on the branch")
+        wb.command(":pause")
+        s = wb.wait_state(lambda s: not s["playing"], "the pause")
+        self.assertGreater(s["snapshots"], upto)
+        self.assertEqual([e for e in s["log"] if not e["ok"]], [])
+
+    def test_the_inspector_follows_the_state(self):
+        # A disk picked at the end of a finished run, then `goto t=6`: the inspector shows that disk
+        # in the state at t = 6 (it showed the disk of the end), and again after a replayed frame.
+        self.wb = wb = Workbench(ARGS.grainscope, finished_run(), self.dir)
+        wb.command("pick 0.3 0.3")
+        s = wb.wait_state(lambda s: s["inspector"].startswith("pick ("), "the pick")
+        disk = re.compile(r"disk (\d+): x = \(([-0-9.e+]+), ([-0-9.e+]+)\)")
+        picked = disk.search(s["inspector"]).groups()
+        wb.command("goto t=6")
+        s = wb.wait_state(lambda s: "followed" in s["inspector"], "the inspector after the goto")
+        self.assertRegex(s["inspector"], r"^disk %s at t = %.6f \(picked at t = " % (picked[0], s["t"]))
+        now = disk.search(s["inspector"]).groups()
+        self.assertEqual(now[0], picked[0])  # the same disk
+        self.assertNotEqual(now[1:], picked[1:])  # where it was at t = 6, not at the end
+        want = subprocess.run([ARGS.grainscope, "step", finished_run()], input="goto t=6\ngrain %s\n" % picked[0],
+                              capture_output=True, text=True, timeout=120, check=True).stdout
+        self.assertIn(s["inspector"].split("\n", 1)[1], want)  # grain's text of the console at t = 6
+        wb.command("next")
+        t6 = s["t"]
+        s2 = wb.wait_state(lambda s: s["t"] > t6 and "at t = %.6f" % s["t"] in s["inspector"], "the inspector after next")
+        self.assertNotEqual(disk.search(s2["inspector"]).groups()[1:], now[1:])
+
+    def test_no_panel_covers_the_box_and_the_inspector_fits_its_text(self):
+        # The packing is laid out between the panels' columns: no panel over the box (its walls and
+        # 2 px for their lines), at the end of the run (the box strained wide) and at the loading's
+        # start; the inspector's text (a disk with its contacts) lies within its panel.
+        self.wb = wb = Workbench(ARGS.grainscope, finished_run(), self.dir)
+
+        def settled():
+            # The widgets of frames drawn after the last state (and after the panels' relayout):
+            # a pointer move off the panels, twice, and the frames that show them.
+            for x in (700, 710):
+                _, _, body = wb.request("/input", data=json.dumps([{"type": "move", "x": x, "y": 5}]).encode())
+                seq, after = json.loads(body)["input_seq"], 0
+                while True:
+                    _, h, _ = wb.request("/frame?after=%d" % after)
+                    if int(h["X-Effect-Seq"]) >= seq:
+                        break
+                    after = int(h["X-Frame-Seq"])
+            return wb.state()
+
+        def check(s, what):
+            W, H = s["width"], s["height"]
+            bx0, by0, bx1, by1 = s["box"]
+            self.assertTrue(0 <= bx0 < bx1 <= W and 0 <= by0 < by1 <= H, (what, s["box"]))
+            panels = {k: v for k, v in s["widgets"].items() if k.startswith("panel_")}
+            self.assertGreaterEqual(len(panels), 5, panels.keys())
+            for name, (x0, y0, x1, y1) in panels.items():
+                self.assertTrue(x1 <= bx0 - 2 or x0 >= bx1 + 2 or y1 <= by0 - 2 or y0 >= by1 + 2,
+                                "%s: %s covers the box %s" % (what, name, s["box"]))
+                self.assertTrue(0 <= x0 and x1 <= W and 0 <= y0 and y1 <= H, (what, name, x0, y0, x1, y1))
+            tx0, ty0, tx1, ty1 = s["widgets"]["inspector_text"]
+            px0, py0, px1, py1 = s["widgets"]["panel_Inspector"]
+            self.assertTrue(px0 <= tx0 and tx1 <= px1 and py0 <= ty0 and ty1 <= py1,
+                            "%s: the inspector's text %s outside its panel %s" % (what, [tx0, ty0, tx1, ty1],
+                                                                                  [px0, py0, px1, py1]))
+
+        wb.command("pick 0.3 0.3")
+        s = wb.wait_state(lambda s: s["inspector"].startswith("pick ("), "the pick")
+        self.assertIn("  with ", s["inspector"])  # a disk with contacts: the longest text
+        check(settled(), "at the end")
+        wb.command("goto t=5")
+        wb.wait_state(lambda s: "followed" in s["inspector"], "the goto")
+        check(settled(), "at the loading's start")
 
     def test_sigterm_closes_and_finishes_the_movie(self):
         self.wb = wb = Workbench(ARGS.grainscope, scene(), self.dir)

@@ -45,9 +45,15 @@ struct Published {
     std::string busy;               // the command running, "" when idle
     std::string inspector;          // the text of the last pick / grain
     bool inspected = false;         // that disk, for a ring on the frame
+    nlohmann::json inspected_data = nlohmann::json::object(); // `grain`'s data of it, in the state now
     double inspected_xyr[3] = {0, 0, 0};
     nlohmann::json events = nlohmann::json::object();   // `events` data
     std::vector<double> snapshot_t; // `snapshots`
+    std::vector<long long> snapshot_step;
+    std::string last_stop;          // how the recording's last segment stopped ("done": the run's end)
+    bool finished = false;          // the state is the end of a run that reached its stop condition
+    bool replaying = false;         // play walks the recorded snapshots (`next`, one a frame)
+    std::string note;               // what Play does here, for the transport panel and the page
     std::string series_name = "sliding";
     std::vector<double> series_t, series_v; // `series t NAME`
     nlohmann::json params = nlohmann::json::object();   // `set` alone: values
@@ -89,6 +95,7 @@ public:
     bool playing = false;
     long long speed = 200; // steps per play chunk
     bool busy = false;
+    bool play_chunk = false; // a frame of play is under way (after Pause, play shows until it is published)
 
     // Queues a line; `:play`, `:pause` and `:speed N` also act at once (pause interrupts the
     // advance in progress). Caller holds no lock.
@@ -96,7 +103,8 @@ public:
 
     // --- published by the session thread
     std::shared_ptr<const Published> published = std::make_shared<Published>();
-    void publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags);
+    // `idle`: the command or play frame under way has ended (busy and play_chunk clear with it).
+    void publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags, bool idle = false);
 
     // --- input, from the page
     std::vector<render::UiEvent> input;
@@ -107,6 +115,7 @@ public:
     nlohmann::json widgets = nlohmann::json::object(); // name -> [x0, y0, x1, y1] in frame pixels (for tests)
     nlohmann::json mapping = nlohmann::json::object(); // world -> pixel of the last frame
     std::uint64_t mapping_seq = 0;                     // the frame at which `mapping` last changed
+    nlohmann::json box = nullptr; // the box (walls, or the frame's region) in the last frame's pixels: x0, y0 (top), x1, y1
     int width = 0, height = 0;
     bool quit = false; // `quit` from the command box
 };
