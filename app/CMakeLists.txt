@@ -136,6 +136,9 @@ target_link_libraries(grainscope_bench_observables PRIVATE grainscope_commands)
 # Micro-benchmark: time per stage of the step on a recorded state (bench/step_stages.cpp).
 add_executable(grainscope_bench_step ${CMAKE_SOURCE_DIR}/bench/step_stages.cpp)
 target_link_libraries(grainscope_bench_step PRIVATE grainscope_runfile)
+# Micro-benchmark: a snapshot's write and commit, plain or compressed (bench/snapshot_compression.sh).
+add_executable(grainscope_bench_snapshot_write ${CMAKE_SOURCE_DIR}/bench/snapshot_write.cpp)
+target_link_libraries(grainscope_bench_snapshot_write PRIVATE grainscope_runfile)
 # The machine's arithmetic peak and triad bandwidths, for the limit estimate of bench/performance.sh.
 find_package(Threads REQUIRED)
 add_executable(grainscope_bench_limits ${CMAKE_SOURCE_DIR}/bench/machine_limits.cpp)

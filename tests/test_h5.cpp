@@ -4,6 +4,7 @@
 #include "helpers.h"
 #include "engine/observables.h"
 #include "runfile/recorder.h"
+#include "runfile/snapshot.h"
 #include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
@@ -123,6 +124,62 @@ TEST(H5, CheckpointRoundTripsEveryField) {
     EXPECT_EQ(s.step, o.step);
     EXPECT_EQ(s.transitions, o.transitions);
     EXPECT_EQ(s.energy0, o.energy0);
+}
+
+// A snapshot's datasets are stored shuffled and deflated with the Fletcher-32 checksum last
+// (over the stored bytes); a plain one (as in files before compression) reads the same.
+TEST(H5, SnapshotsAreStoredCompressedWithTheChecksumLastAndPlainOnesStillRead) {
+    h5::silenceErrors();
+    const std::string path = test::scratchDir("compressed") + "/z.h5";
+    SceneParams p = test::gasScene(300, 0.3, 0.012, 1.0, 7);
+    Simulation sim(p, makeInitialState(p));
+    SnapshotData d;
+    for (int k = 0; k < 20000 && d.contact_fn.size() < 5; ++k) {
+        sim.step();
+        if (k % 100 == 0) d = collectSnapshot(sim);
+    }
+    ASSERT_GE(d.contact_fn.size(), 5u) << "the gas should have touching pairs";
+    {
+        h5::Handle f = h5::createFile(path);
+        h5::Handle g = h5::openOrCreateGroup(f, "snapshots");
+        writeSnapshotData(g, d);                                   // the recorder's way
+        writeSnapshotData(g, d, "plain", h5::Storage::Plain);      // as before compression
+    }
+    h5::Handle f = h5::openFile(path, false);
+    const std::string compressed = "snapshots/" + snapshotName(d.step);
+    auto filters = [&](const std::string& set) {
+        h5::Handle s(H5Dopen2(f, set.c_str(), H5P_DEFAULT));
+        h5::Handle dcpl(H5Dget_create_plist(s));
+        std::vector<H5Z_filter_t> out;
+        for (int k = 0; k < H5Pget_nfilters(dcpl); ++k) {
+            unsigned flags = 0, conf = 0;
+            std::size_t n = 0;
+            out.push_back(H5Pget_filter2(dcpl, k, &flags, &n, nullptr, 0, nullptr, &conf));
+        }
+        return out;
+    };
+    for (const char* set : {"x", "v", "r", "contact_ij", "contact_status", "contact_normal"}) {
+        EXPECT_EQ(filters(compressed + "/" + set),
+                  (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32}))
+            << set;
+        EXPECT_EQ(filters(std::string("snapshots/plain/") + set), std::vector<H5Z_filter_t>{H5Z_FILTER_FLETCHER32})
+            << set;
+    }
+    for (const std::string& name : {compressed, std::string("snapshots/plain")}) {
+        const SnapshotData r = readSnapshotData(h5::openGroup(f, name));
+        EXPECT_EQ(r.x, d.x) << name;
+        EXPECT_EQ(r.v, d.v) << name;
+        EXPECT_EQ(r.theta, d.theta) << name;
+        EXPECT_EQ(r.omega, d.omega) << name;
+        EXPECT_EQ(r.r, d.r) << name;
+        EXPECT_EQ(r.walls, d.walls) << name;
+        EXPECT_EQ(r.contact_ij, d.contact_ij) << name;
+        EXPECT_EQ(r.contact_status, d.contact_status) << name;
+        EXPECT_EQ(r.contact_fn, d.contact_fn) << name;
+        EXPECT_EQ(r.contact_ft, d.contact_ft) << name;
+        EXPECT_EQ(r.contact_point, d.contact_point) << name;
+        EXPECT_EQ(r.contact_normal, d.contact_normal) << name;
+    }
 }
 
 } // namespace

@@ -26,10 +26,16 @@ hid_t checkId(hid_t id, const std::string& what) {
 }
 
 // Chunked datasets carry a Fletcher-32 checksum per chunk: a damaged chunk is an error
-// when it is read, not a silently wrong number.
-Handle chunkedCreatePlist(int rank, const hsize_t* chunk, const std::string& name) {
+// when it is read, not a silently wrong number. Filters run in the order they are set and
+// are undone in reverse: the checksum comes last, over the stored (compressed) bytes, so a
+// damaged chunk fails its checksum before zlib ever sees it.
+Handle chunkedCreatePlist(int rank, const hsize_t* chunk, const std::string& name, Storage storage = Storage::Plain) {
     Handle plist(checkId(H5Pcreate(H5P_DATASET_CREATE), "plist"));
     check(H5Pset_chunk(plist, rank, chunk), "chunk " + name);
+    if (storage == Storage::Compressed) {
+        check(H5Pset_shuffle(plist), "shuffle filter " + name);
+        check(H5Pset_deflate(plist, kDeflateLevel), "deflate filter " + name);
+    }
     check(H5Pset_fletcher32(plist), "checksum filter " + name);
     return plist;
 }
@@ -42,7 +48,8 @@ template <>
 hid_t memType<std::int64_t>() { return H5T_NATIVE_INT64; }
 
 template <class T>
-void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, std::size_t cols, hid_t fileType) {
+void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, std::size_t cols, hid_t fileType,
+                Storage storage) {
     const int rank = cols ? 2 : 1;
     const hsize_t rows = cols ? data.size() / cols : data.size();
     hsize_t dims[2] = {rows, cols};
@@ -54,7 +61,7 @@ void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, 
         hsize_t maxdims[2] = {H5S_UNLIMITED, cols};
         hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(rows, 16384)), std::max<hsize_t>(cols, 1)};
         Handle space(checkId(H5Screate_simple(rank, dims, maxdims), "dataspace"));
-        Handle plist = chunkedCreatePlist(rank, chunk, name);
+        Handle plist = chunkedCreatePlist(rank, chunk, name, storage);
         set = Handle(checkId(H5Dcreate2(loc, name.c_str(), fileType, space, H5P_DEFAULT, plist, H5P_DEFAULT),
                              "create " + name));
     }
@@ -273,12 +280,14 @@ std::string getAttrString(hid_t obj, const std::string& name) {
     return s;
 }
 
-void writeDoubles(hid_t loc, const std::string& name, const std::vector<double>& data, std::size_t cols) {
-    writeArray(loc, name, data, cols, H5T_IEEE_F64LE);
+void writeDoubles(hid_t loc, const std::string& name, const std::vector<double>& data, std::size_t cols,
+                  Storage storage) {
+    writeArray(loc, name, data, cols, H5T_IEEE_F64LE, storage);
 }
 
-void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) {
-    writeArray(loc, name, data, cols, H5T_STD_I64LE);
+void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols,
+               Storage storage) {
+    writeArray(loc, name, data, cols, H5T_STD_I64LE, storage);
 }
 
 void writeString(hid_t loc, const std::string& name, const std::string& text) {

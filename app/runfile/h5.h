@@ -64,10 +64,20 @@ std::int64_t getAttrInt(hid_t obj, const std::string& name);
 std::string getAttrString(hid_t obj, const std::string& name);
 bool hasAttr(hid_t obj, const std::string& name);
 
+// How a chunked dataset is stored. Every chunk carries a Fletcher-32 checksum, the last
+// filter of the pipeline, so it covers the bytes as stored. Compressed: HDF5's byte shuffle
+// and deflate (zlib, kDeflateLevel) before it, which every HDF5 reader undoes by itself (the
+// snapshots: bench/results/2026-12-25-snapshot-compression.txt).
+enum class Storage { Plain, Compressed };
+inline constexpr unsigned kDeflateLevel = 1;
+
 // Writes (creating or resizing) a chunked, extendible dataset of shape {rows, cols}
-// (cols = 0: one-dimensional). Used for snapshots and the checkpoint.
-void writeDoubles(hid_t loc, const std::string& name, const std::vector<double>& data, std::size_t cols = 0);
-void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols = 0);
+// (cols = 0: one-dimensional). Used for snapshots (compressed) and the checkpoint (plain).
+// `storage` applies when the dataset is created; a resized one keeps its own.
+void writeDoubles(hid_t loc, const std::string& name, const std::vector<double>& data, std::size_t cols = 0,
+                  Storage storage = Storage::Plain);
+void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols = 0,
+               Storage storage = Storage::Plain);
 void writeString(hid_t loc, const std::string& name, const std::string& text);
 
 std::vector<double> readDoubles(hid_t loc, const std::string& name);

@@ -13,8 +13,9 @@ void writeSnapshotMode(const std::string& path, std::int64_t step, const ModeRec
     namespace a = layout::snapshot;
     h5::Handle f = h5::openFile(path, /*writable=*/true);
     h5::Handle g = h5::openGroup(f, layout::join(layout::kSnapshots, snapshotName(step)));
-    h5::writeDoubles(g, a::kModeVector, m.vector, 3);
-    h5::writeDoubles(g, a::kModeEigenvalues, m.eigenvalues);
+    // Compressed as the rest of the snapshot (docs/run-file.md, "Storage").
+    h5::writeDoubles(g, a::kModeVector, m.vector, 3, h5::Storage::Compressed);
+    h5::writeDoubles(g, a::kModeEigenvalues, m.eigenvalues, 0, h5::Storage::Compressed);
     h5::setAttr(g, a::kModeRotationScale, m.rotation_scale);
     if (m.has_walls) {
         h5::setAttr(g, a::kModeWallRight, m.wall_right);

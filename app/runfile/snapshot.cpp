@@ -95,7 +95,7 @@ SnapshotData snapshotOfState(const EventState& s) {
     return d;
 }
 
-void writeSnapshotData(hid_t snaps, const SnapshotData& d, const std::string& given) {
+void writeSnapshotData(hid_t snaps, const SnapshotData& d, const std::string& given, h5::Storage z) {
     const std::string name = given.empty() ? snapshotName(d.step) : given;
     h5::remove(snaps, name);
     h5::Handle g = h5::openOrCreateGroup(snaps, name);
@@ -105,9 +105,9 @@ void writeSnapshotData(hid_t snaps, const SnapshotData& d, const std::string& gi
     h5::setAttr(g, layout::snapshot::kFX, d.f_x);
     h5::setAttr(g, layout::snapshot::kPhase, d.phase);
     h5::setAttr(g, layout::snapshot::kDense, std::int64_t(d.dense));
-    for (const auto& a : kSnapshotDoubles) h5::writeDoubles(g, a.name, d.*(a.field), a.cols);
-    for (const auto& a : kSnapshotInts) h5::writeInts(g, a.name, d.*(a.field), a.cols);
-    if (d.periodic) h5::writeDoubles(g, layout::snapshot::kBox, std::vector<double>(d.box, d.box + 4));
+    for (const auto& a : kSnapshotDoubles) h5::writeDoubles(g, a.name, d.*(a.field), a.cols, z);
+    for (const auto& a : kSnapshotInts) h5::writeInts(g, a.name, d.*(a.field), a.cols, z);
+    if (d.periodic) h5::writeDoubles(g, layout::snapshot::kBox, std::vector<double>(d.box, d.box + 4), 0, z);
 }
 
 SnapshotData readSnapshotData(hid_t g) {

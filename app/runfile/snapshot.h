@@ -27,8 +27,10 @@ struct SnapshotData {
 SnapshotData collectSnapshot(const Simulation& sim);
 // A caught state (engine/event_states.h) as a snapshot without contacts.
 SnapshotData snapshotOfState(const EventState& s);
-// Writes d as the group `name` (default: snapshotName(d.step)) of `parent`, replacing it.
-void writeSnapshotData(hid_t parent, const SnapshotData& d, const std::string& name = {});
+// Writes d as the group `name` (default: snapshotName(d.step)) of `parent`, replacing it; its
+// datasets compressed (h5.h, Storage: what the recorder writes) unless told (the benchmark).
+void writeSnapshotData(hid_t parent, const SnapshotData& d, const std::string& name = {},
+                       h5::Storage storage = h5::Storage::Compressed);
 SnapshotData readSnapshotData(hid_t group); // the inverse (a group of /snapshots)
 
 // Snapshot group name: the step, zero-padded to 10 digits.
