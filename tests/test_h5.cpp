@@ -4,10 +4,14 @@
 #include "helpers.h"
 #include "engine/observables.h"
 #include "runfile/recorder.h"
+#include "runfile/run_reader.h"
 #include "runfile/snapshot.h"
 #include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
 
 namespace gs {
 namespace {
@@ -180,6 +184,59 @@ TEST(H5, SnapshotsAreStoredCompressedWithTheChecksumLastAndPlainOnesStillRead) {
         EXPECT_EQ(r.contact_point, d.contact_point) << name;
         EXPECT_EQ(r.contact_normal, d.contact_normal) << name;
     }
+}
+
+// `info` says how big each part of the file is: the parts' stored bytes add up to no more
+// than the file, the snapshots' raw bytes are their values' (counted here from what they
+// read back), and compression gains at least 1.25 : 1 on them (1.40 measured on this run).
+TEST(H5, InfoSaysHowBigEachPartOfTheFileIs) {
+    h5::silenceErrors();
+    const std::string file = test::sharedRun(test::sourceDir() + "/scenes/biaxial_tiny.toml");
+    const auto r = test::runCommand(test::grainscope() + " info " + file + " --json");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto j = nlohmann::json::parse(r.output);
+    ASSERT_TRUE(j.contains("sizes")) << r.output;
+    const auto& z = j["sizes"];
+    for (const char* part : {"series", "snapshots", "event_states", "events", "checkpoint"}) {
+        ASSERT_TRUE(z.contains(part)) << part;
+        EXPECT_TRUE(z[part].contains("stored_bytes") && z[part].contains("raw_bytes")) << part;
+        EXPECT_GT(z[part]["stored_bytes"].get<std::uint64_t>(), 0u) << part;
+    }
+    const auto file_bytes = z["file_bytes"].get<std::uint64_t>();
+    EXPECT_EQ(file_bytes, std::filesystem::file_size(file));
+    std::uint64_t parts = 0;
+    for (const char* part : {"series", "snapshots", "event_states", "events", "checkpoint"})
+        parts += z[part]["stored_bytes"].get<std::uint64_t>();
+    EXPECT_LE(parts, file_bytes);
+    EXPECT_EQ(parts + z["rest_bytes"].get<std::uint64_t>(), file_bytes);
+
+    // The snapshots, counted and measured from what they read back.
+    const RunFileReader f(file);
+    std::uint64_t raw = 0;
+    std::size_t dense = 0;
+    for (const SnapshotInfo& s : f.snapshots()) {
+        const SnapshotData d = f.snapshot(s);
+        raw += 8 * (d.x.size() + d.v.size() + d.theta.size() + d.omega.size() + d.r.size() + d.walls.size() +
+                    d.contact_ij.size() + d.contact_status.size() + d.contact_fn.size() + d.contact_ft.size() +
+                    d.contact_point.size() + d.contact_normal.size() + (d.periodic ? 4 : 0));
+        dense += s.dense;
+    }
+    const auto& sn = z["snapshots"];
+    EXPECT_EQ(sn["count"].get<std::size_t>(), f.snapshots().size());
+    EXPECT_EQ(sn["dense"].get<std::size_t>(), dense);
+    EXPECT_GT(dense, 0u) << "biaxial_tiny keeps dense snapshots";
+    EXPECT_EQ(sn["raw_bytes"].get<std::uint64_t>(), raw);
+    const auto stored = sn["stored_bytes"].get<std::uint64_t>();
+    EXPECT_GE(double(raw) / double(stored), 1.25) << "snapshots should be stored compressed";
+    EXPECT_NEAR(sn["ratio"].get<double>(), double(raw) / double(stored), 1e-12);
+    EXPECT_LT(sn["dense_stored_bytes"].get<std::uint64_t>(), stored);
+    EXPECT_EQ(z["event_states"]["events"].get<std::size_t>(), f.eventStates().size());
+    EXPECT_EQ(z["series"]["rows"].get<std::size_t>(), f.requiredColumn("t").size());
+
+    const auto text = test::runCommand(test::grainscope() + " info " + file);
+    ASSERT_EQ(text.code, 0) << text.output;
+    for (const char* line : {"\n  sizes (", "\n    series ", "\n    snapshots ", "\n    checkpoint ", "\n    file "})
+        EXPECT_NE(text.output.find(line), std::string::npos) << line << "\n" << text.output;
 }
 
 } // namespace

@@ -211,6 +211,54 @@ std::string regimesText(const Regime& a, const Regime& b, bool to_failure) {
     return o;
 }
 
+// ---- What each part of the file takes ----
+
+std::string bytesText(std::uint64_t b) {
+    if (b >= 1000000000) return fmt::format("{:.2f} GB", b / 1e9);
+    if (b >= 1000000) return fmt::format("{:.2f} MB", b / 1e6);
+    return fmt::format("{:.1f} kB", b / 1e3);
+}
+
+// raw / stored, the factor the compression gained (NaN without data).
+double ratioOf(const h5::StorageSize& z) { return z.stored > 0 ? double(z.raw) / double(z.stored) : NAN; }
+
+std::string sizesText(const FileSizes& z, std::size_t rows, std::size_t dense_rows) {
+    std::string o = "  sizes (the datasets' bytes as stored in the file; raw: uncompressed):\n";
+    auto line = [&](const char* what, std::uint64_t b, const std::string& note) {
+        o += fmt::format("    {:<13}{:>10}{}{}\n", what, bytesText(b), note.empty() ? "" : "   ", note);
+    };
+    line("series", z.series.stored, fmt::format("{} rows ({} dense)", rows, dense_rows));
+    std::string snaps = fmt::format("{} snapshots", z.snapshot_count);
+    if (z.dense_snapshot_count > 0)
+        snaps += fmt::format(" ({} dense: {})", z.dense_snapshot_count, bytesText(z.dense_snapshots.stored));
+    if (z.snapshots.stored > 0)
+        snaps += fmt::format(", {} raw, {:.2f} : 1", bytesText(z.snapshots.raw), ratioOf(z.snapshots));
+    line("snapshots", z.snapshots.stored, snaps);
+    if (z.event_state_count > 0 || z.event_states.datasets > 0)
+        line("event_states", z.event_states.stored,
+             fmt::format("{} events, {} raw", z.event_state_count, bytesText(z.event_states.raw)));
+    line("events", z.events.stored, "");
+    line("checkpoint", z.checkpoint.stored, "");
+    line("the rest", z.rest() + z.other.stored, "HDF5's metadata, /scene, free space");
+    line("file", z.file, "");
+    return o;
+}
+
+std::string sizeJson(const h5::StorageSize& z) {
+    return fmt::format("\"stored_bytes\": {}, \"raw_bytes\": {}", z.stored, z.raw);
+}
+
+std::string sizesJson(const FileSizes& z, std::size_t rows, std::size_t dense_rows) {
+    return fmt::format(
+        "{{\"file_bytes\": {}, \"series\": {{\"rows\": {}, \"dense_rows\": {}, {}}}, "
+        "\"snapshots\": {{\"count\": {}, \"dense\": {}, {}, \"ratio\": {}, \"dense_stored_bytes\": {}}}, "
+        "\"event_states\": {{\"events\": {}, {}}}, \"events\": {{{}}}, \"checkpoint\": {{{}}}, "
+        "\"rest_bytes\": {}}}",
+        z.file, rows, dense_rows, sizeJson(z.series), z.snapshot_count, z.dense_snapshot_count, sizeJson(z.snapshots),
+        jsonNumber(ratioOf(z.snapshots), false), z.dense_snapshots.stored, z.event_state_count,
+        sizeJson(z.event_states), sizeJson(z.events), sizeJson(z.checkpoint), z.rest() + z.other.stored);
+}
+
 } // namespace
 
 std::string runSummary(const std::string& path, bool json) {
@@ -444,6 +492,11 @@ std::string runSummary(const std::string& path, bool json) {
     add("steps_per_second", fmt::format("steps/s = {:.1f}, particle-steps/s = {:.3g}", sps, sps * n), sps);
     add("particle_steps_per_second", "", sps * n);
 
+    const FileSizes sizes = f.sizes();
+    std::size_t dense_rows = 0;
+    if (const auto d = s.find("dense"); d != s.end())
+        dense_rows = static_cast<std::size_t>(std::count(d->second.begin(), d->second.end(), 1.0));
+
     std::ostringstream o;
     if (json) {
         o << "{\n  \"file\": " << jsonString(path) << ",\n  \"scene\": " << jsonString(scene.name)
@@ -461,6 +514,7 @@ std::string runSummary(const std::string& path, bool json) {
               << ", \"dt_over_h\": " << jsonNumber(dt / choice.limits[k].h, false) << "}";
         o << "}";
         for (const auto& fl : fields) if (fl.key != "dt_limits") o << ",\n  \"" << fl.key << "\": " << jsonNumber(fl.value, fl.is_int);
+        o << ",\n  \"sizes\": " << sizesJson(sizes, t.size(), dense_rows);
         if (biaxial) {
             o << ",\n  \"precursors\": "
               << (precursors ? precursorListJson(*precursors, failure_reached, "  ", catalogue ? &*catalogue : nullptr)
@@ -501,6 +555,7 @@ std::string runSummary(const std::string& path, bool json) {
             }
             o << regimesText(regimes->first, regimes->second, failure_reached);
         }
+        o << sizesText(sizes, t.size(), dense_rows);
     }
     return o.str();
 }

@@ -290,6 +290,50 @@ void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_
     writeArray(loc, name, data, cols, H5T_STD_I64LE, storage);
 }
 
+namespace {
+struct SizeWalk {
+    StorageSize total;
+    std::string bad;
+};
+
+bool addDataset(hid_t set, StorageSize& to) {
+    Handle type(H5Dget_type(set)), space(H5Dget_space(set));
+    if (!type.valid() || !space.valid()) return false;
+    const hssize_t n = H5Sget_simple_extent_npoints(space);
+    if (n < 0) return false;
+    to.stored += H5Dget_storage_size(set);
+    to.raw += static_cast<std::uint64_t>(n) * H5Tget_size(type);
+    ++to.datasets;
+    return true;
+}
+
+herr_t sizeOfObject(hid_t loc, const char* name, const H5O_info_t* info, void* data) {
+    auto* w = static_cast<SizeWalk*>(data);
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    Handle set(H5Dopen2(loc, name, H5P_DEFAULT));
+    if (!set.valid() || !addDataset(set, w->total)) {
+        w->bad = name;
+        return 1; // stops the walk
+    }
+    return 0;
+}
+} // namespace
+
+StorageSize storageSize(hid_t loc, const std::string& path) {
+    Handle obj(checkId(H5Oopen(loc, path.c_str(), H5P_DEFAULT), "open " + path));
+    H5O_info_t info;
+    check(H5Oget_info2(obj, &info, H5O_INFO_BASIC), "look at " + path);
+    SizeWalk w;
+    if (info.type == H5O_TYPE_DATASET) {
+        if (!addDataset(obj, w.total)) fail("HDF5: the size of " + path);
+        return w.total;
+    }
+    const herr_t r = H5Ovisit2(obj, H5_INDEX_NAME, H5_ITER_INC, sizeOfObject, &w, H5O_INFO_BASIC);
+    if (!w.bad.empty()) fail("HDF5: the size of " + path + "/" + w.bad);
+    if (r < 0) fail("HDF5: walk " + path);
+    return w.total;
+}
+
 void writeString(hid_t loc, const std::string& name, const std::string& text) {
     remove(loc, name);
     Handle t = stringType();

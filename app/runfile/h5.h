@@ -80,6 +80,23 @@ void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_
                Storage storage = Storage::Plain);
 void writeString(hid_t loc, const std::string& name, const std::string& text);
 
+// What the datasets under `loc` (a group, walked to the bottom; or one dataset) take in the
+// file: `stored` the bytes of their chunks (H5Dget_storage_size: compressed where they are),
+// `raw` the bytes of their values uncompressed (elements x the size of the stored type).
+// Metadata (object headers, chunk indexes) is in neither. Throws naming the first object
+// that cannot be opened.
+struct StorageSize {
+    std::uint64_t stored = 0, raw = 0;
+    std::size_t datasets = 0;
+    StorageSize& operator+=(const StorageSize& o) {
+        stored += o.stored;
+        raw += o.raw;
+        datasets += o.datasets;
+        return *this;
+    }
+};
+StorageSize storageSize(hid_t loc, const std::string& path);
+
 std::vector<double> readDoubles(hid_t loc, const std::string& name);
 std::vector<std::int64_t> readInts(hid_t loc, const std::string& name);
 std::string readString(hid_t loc, const std::string& name);

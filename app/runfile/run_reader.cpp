@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <limits>
 
 namespace gs {
@@ -316,6 +317,45 @@ std::optional<SnapshotMode> RunFileReader::snapshotMode(const SnapshotInfo& s) c
     m.vector = h5::readDoubles(g, layout::snapshot::kModeVector);
     m.eigenvalues = h5::readDoubles(g, layout::snapshot::kModeEigenvalues);
     return m;
+}
+
+FileSizes RunFileReader::sizes() const {
+    FileSizes z;
+    std::error_code ec;
+    const auto length = std::filesystem::file_size(path_, ec);
+    if (!ec) {
+        z.file = length;
+    } else {
+        hsize_t n = 0;
+        if (H5Fget_filesize(file_, &n) >= 0) z.file = n;
+    }
+    auto measure = [&](const std::string& where) {
+        try {
+            return h5::storageSize(file_, where);
+        } catch (const h5::H5Error& e) {
+            throw h5::H5Error(fmt::format("{} is damaged: the size of /{} cannot be read ({})", path_, where, e.what()));
+        }
+    };
+    for (const std::string& name : h5::children(file_)) {
+        if (name == layout::kSnapshots) continue; // per snapshot, below
+        const h5::StorageSize part = measure(name);
+        if (name == layout::kSeries) z.series = part;
+        else if (name == layout::kEventStates) z.event_states = part;
+        else if (name == layout::kEvents) z.events = part;
+        else if (name == layout::kCheckpoint) z.checkpoint = part;
+        else z.other += part;
+        if (name == layout::kEventStates) z.event_state_count = h5::children(h5::openGroup(file_, name)).size();
+    }
+    for (const SnapshotInfo& s : snapshots()) {
+        const h5::StorageSize one = measure(layout::join(layout::kSnapshots, s.name));
+        z.snapshots += one;
+        ++z.snapshot_count;
+        if (s.dense) {
+            z.dense_snapshots += one;
+            ++z.dense_snapshot_count;
+        }
+    }
+    return z;
 }
 
 bool RunFileReader::hasCheckpoint() const { return hasCompleteCheckpoint(file_); }

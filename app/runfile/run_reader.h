@@ -66,6 +66,22 @@ struct CaughtStates {
     std::optional<SnapshotData> onset, peak;
 };
 
+// What each part of a run file takes (`info`'s sizes): the bytes of its datasets, as stored
+// (compressed where they are) and raw (h5::storageSize).
+struct FileSizes {
+    std::uint64_t file = 0; // the file's length
+    h5::StorageSize series, snapshots, dense_snapshots /* of snapshots */, event_states, events, checkpoint;
+    h5::StorageSize other; // datasets elsewhere (/scene)
+    std::size_t snapshot_count = 0, dense_snapshot_count = 0, event_state_count = 0;
+    std::uint64_t parts() const { // the stored bytes of every dataset
+        return series.stored + snapshots.stored + event_states.stored + events.stored + checkpoint.stored +
+               other.stored;
+    }
+    // The rest of the file: HDF5's metadata (object headers, chunk indexes, heaps), free
+    // space, the 512-byte user block.
+    std::uint64_t rest() const { return file > parts() ? file - parts() : 0; }
+};
+
 class RunFileReader {
 public:
     // Opens a run file read-only (openRunFile: no lock; the file is checked to be one).
@@ -133,6 +149,10 @@ public:
     // The states the precursor watch caught (layout::event_states), in row order; empty
     // without the group (a file recorded before them, or by the paper rule).
     std::vector<CaughtStates> eventStates() const;
+
+    // ---- the whole file ----
+    // Throws naming the first dataset whose size cannot be read (a damaged header).
+    FileSizes sizes() const;
 
     // ---- /checkpoint ----
     bool hasCheckpoint() const; // a complete one (throws when a slot is damaged)
