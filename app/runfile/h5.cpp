@@ -301,7 +301,12 @@ bool addDataset(hid_t set, StorageSize& to) {
     if (!type.valid() || !space.valid()) return false;
     const hssize_t n = H5Sget_simple_extent_npoints(space);
     if (n < 0) return false;
-    to.stored += H5Dget_storage_size(set);
+    // H5Dget_storage_size answers 0, or the chunks it could count, when a chunk index fails
+    // its checksum: only HDF5's error stack tells.
+    H5Eclear2(H5E_DEFAULT);
+    const hsize_t stored = H5Dget_storage_size(set);
+    if (H5Eget_num(H5E_DEFAULT) > 0) return false;
+    to.stored += stored;
     to.raw += static_cast<std::uint64_t>(n) * H5Tget_size(type);
     ++to.datasets;
     return true;
