@@ -87,6 +87,23 @@ def test_a_snapshot_by_step_time_and_load(tiny_run):
     assert (np.linalg.norm(by_step.x[i] - by_step.x[j], axis=1) < by_step.r[i] + by_step.r[j]).all()
 
 
+def test_snapshots_are_stored_compressed_and_read_as_they_were(tiny_run, tiny_info):
+    """h5py sees the filters (shuffle, deflate, the checksum) and undoes them itself; the reader
+    gives the values info's raw size counts."""
+    import h5py
+    with grainscope.open(tiny_run) as run:
+        count = len(run.snapshots)
+        mid = run.snapshots[count // 2]
+        s = run.snapshot(step=mid.step)
+    with h5py.File(tiny_run, "r", locking=False) as f:
+        x = f["snapshots"][mid.name]["x"]
+        assert (x.compression, x.shuffle, x.fletcher32) == ("gzip", True, True)
+        assert np.array_equal(x[()], s.x)
+        assert x.id.get_storage_size() < x.nbytes
+    sizes = tiny_info["sizes"]["snapshots"]
+    assert sizes["count"] == count and sizes["raw_bytes"] > 1.25 * sizes["stored_bytes"]
+
+
 def test_bad_input_says_what(tiny_run, tmp_path):
     with grainscope.open(tiny_run) as run:
         with pytest.raises(ValueError, match="exactly one"):
