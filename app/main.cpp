@@ -58,8 +58,9 @@ int main(int argc, char** argv) {
     i->add_option("file", info.file, "Run file (.h5)")->required();
     i->add_flag("--json", info.json, "Print JSON");
     i->add_flag("--verify", info.verify,
-                "Also read every dataset and attribute (snapshots included) and check every checksum; "
-                "exit 2 naming the first damaged object");
+                "Also read every dataset and attribute (snapshots included) and check every checksum; the "
+                "first line is the verdict (verified, or damaged: OBJECT: what), then the summary; exit 2 when "
+                "damaged");
 
     gs::RenderOptions ren;
     auto* rd = app.add_subcommand("render", "Draw one snapshot of a run file as a view into a PNG");

@@ -132,8 +132,17 @@ TEST_F(BadFiles, FlippedBytesAreRefusedOrReadCorrectly) {
             ref.erase(0, ref.find("\"scene\""));
             EXPECT_EQ(out, ref) << what;
         }
-        const int verify = readerOutcome(kGs + " info --verify " + file, file, what + " (info --verify)");
+        const auto v = readerRun(kGs + " info --verify " + file, file, what + " (info --verify)");
+        const int verify = v.code;
         EXPECT_TRUE(verify == 2 || info == 0) << what << ": info refused, info --verify did not";
+        // The verdict comes first: "verified: ..." or "damaged: <object>: <what>", or the
+        // refusal of a file it cannot open at all (then there is no summary either).
+        const std::string first = v.output.substr(0, v.output.find('\n'));
+        if (verify == 0)
+            EXPECT_EQ(first, "verified: every dataset and checksum read back") << what;
+        else
+            EXPECT_TRUE(first.rfind("damaged: /", 0) == 0 || first.rfind("grainscope: ", 0) == 0)
+                << what << ": the verdict is not the first line\n" << v.output;
         writeAll(file, b);
         const int resume = readerOutcome(kGs + " resume " + file + " --quiet --until 0.95", file, what + " (resume)");
         // A resume that accepted the flipped file gives what the good file gives, but for
@@ -155,6 +164,64 @@ TEST_F(BadFiles, FlippedBytesAreRefusedOrReadCorrectly) {
     std::printf("byte-flip sweep: %d flips, refused by info %d, by info --verify %d, by resume %d; %d resumed with "
                 "the damage left in a snapshot, where --verify still finds it; the rest read exactly as the good file\n",
                 flips, refused_info, refused_verify, refused_resume, carried);
+}
+
+// A byte flipped inside a snapshot's compressed data: info --verify says first which dataset
+// is damaged and why, in words (the chunk's Fletcher-32 checksum, checked before zlib reads
+// it), then the summary (the rest of the file is fine), and exits 2; reading that snapshot
+// (render) names it too. The good file's verdict is "verified".
+TEST_F(BadFiles, AFlipInsideCompressedSnapshotDataIsNamedFirstByVerify) {
+    const auto ok = test::runCommand(kGs + " info --verify " + good());
+    ASSERT_EQ(ok.code, 0) << ok.output;
+    EXPECT_EQ(ok.output.rfind("verified: every dataset and checksum read back\n" + good() + " (", 0), 0u) << ok.output;
+
+    // The chunk of x of the third snapshot: its address (relative to the HDF5 part, which
+    // begins after the 512-byte user block) and stored size.
+    std::string name;
+    haddr_t addr = 0;
+    hsize_t size = 0;
+    {
+        h5::Handle f = h5::openFile(good(), false);
+        h5::Handle snaps = h5::openGroup(f, "snapshots");
+        const auto names = h5::children(snaps);
+        ASSERT_GE(names.size(), 3u);
+        name = names[2];
+        h5::Handle x(H5Dopen2(snaps, (name + "/x").c_str(), H5P_DEFAULT));
+        h5::Handle dcpl(H5Dget_create_plist(x));
+        ASSERT_EQ(H5Pget_nfilters(dcpl), 3) << "shuffle, deflate, Fletcher-32";
+        hsize_t offset[2] = {0, 0};
+        unsigned mask = 0;
+        ASSERT_GE(H5Dget_chunk_info_by_coord(x, offset, &mask, &addr, &size), 0);
+        hsize_t base = 0;
+        h5::Handle fcpl(H5Fget_create_plist(f));
+        ASSERT_GE(H5Pget_userblock(fcpl, &base), 0);
+        addr += base;
+        ASSERT_GT(size, 16u);
+        ASSERT_LT(addr + size, bytes_->size());
+    }
+    const std::string file = *dir_ + "/flip_snapshot.h5";
+    for (const hsize_t at : {hsize_t(0), size / 2, size - 1}) { // zlib's header, the data, the checksum
+        std::string b = *bytes_;
+        b[addr + at] = static_cast<char>(b[addr + at] ^ 0x5a);
+        writeAll(file, b);
+        const std::string what = fmt::format("byte {} of the chunk of /snapshots/{}/x flipped", at, name);
+        const auto r = readerRun(kGs + " info --verify " + file, file, what);
+        EXPECT_EQ(r.code, 2) << what << "\n" << r.output;
+        const std::string verdict = "damaged: /snapshots/" + name +
+                                    "/x: its values cannot be read (the stored bytes fail their Fletcher-32 checksum)";
+        EXPECT_EQ(r.output.rfind(verdict + "\n" + file + " (", 0), 0u) << what << "\n" << r.output;
+        EXPECT_EQ(r.output.find("HDF5:"), std::string::npos) << what << ": the HDF5 layer's words\n" << r.output;
+        const auto j = test::runCommand(kGs + " info --verify --json " + file);
+        EXPECT_EQ(j.code, 2);
+        EXPECT_NE(j.output.find("\"verify\": {\"damaged\": true, \"object\": \"/snapshots/" + name + "/x\""),
+                  std::string::npos)
+            << j.output;
+        const auto render = readerRun(kGs + " render " + file + " --view ke --step " + name + " -o " + *dir_ + "/f.png",
+                                      file, what + " (render)");
+        EXPECT_EQ(render.code, 2) << render.output;
+        EXPECT_NE(render.output.find("the stored bytes fail their Fletcher-32 checksum"), std::string::npos)
+            << render.output;
+    }
 }
 
 // Copies the good file and changes it through HDF5.

@@ -355,11 +355,29 @@ int resumeCommand(const ResumeOptions& o) {
 int infoCommand(const InfoOptions& o) {
     h5::silenceErrors();
     try {
-        std::fputs(runSummary(o.file, o.json).c_str(), stdout);
-        if (o.verify) {
+        if (!o.verify) {
+            std::fputs(runSummary(o.file, o.json).c_str(), stdout);
+            return kExitOk;
+        }
+        // The verdict first, then the summary (when it can still be read), and a damaged
+        // file's error last, for scripts: exit 2.
+        std::optional<FileDamage> damage;
+        {
             const RunFileReader f(o.file);
-            verifyFile(f.file(), o.file, /*with_snapshots=*/true);
-            if (!o.json) std::printf("  verified: every dataset and attribute reads back and every checksum matches\n");
+            damage = findDamage(f.file(), /*with_snapshots=*/true);
+        }
+        if (!o.json) {
+            if (damage)
+                std::printf("damaged: %s: %s\n", damage->object.c_str(), damage->what.c_str());
+            else
+                std::printf("verified: every dataset and checksum read back\n");
+            std::fflush(stdout); // before any error on stderr
+        }
+        std::fputs(runSummary(o.file, o.json, &damage).c_str(), stdout);
+        if (damage) {
+            std::fflush(stdout);
+            printError(fmt::format("{} is damaged: {}: {}", o.file, damage->object, damage->what));
+            return kExitUsage;
         }
     } catch (const h5::H5Error& e) {
         printError(aboutFile(o.file, e.what()));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,11 @@ struct InfoOptions {
 };
 int infoCommand(const InfoOptions& o);
 
-// The summary of a run file as text or JSON (used by `info` and at the end of a run).
-std::string runSummary(const std::string& path, bool json);
+struct FileDamage; // runfile/run_file.h
+
+// The summary of a run file as text or JSON (used by `info` and at the end of a run). With
+// `verified` (what `info --verify` found: nullopt, the file read back whole, or its first
+// damage) the JSON begins with it ("verify"); the text's verdict line is infoCommand's.
+std::string runSummary(const std::string& path, bool json, const std::optional<FileDamage>* verified = nullptr);
 
 } // namespace gs

@@ -2,6 +2,7 @@
 #include "runfile/checkpoint.h"
 #include "commands.h"
 #include "events_command.h"
+#include "runfile/run_file.h"
 #include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 #include "engine/stability.h"
@@ -261,7 +262,7 @@ std::string sizesJson(const FileSizes& z, std::size_t rows, std::size_t dense_ro
 
 } // namespace
 
-std::string runSummary(const std::string& path, bool json) {
+std::string runSummary(const std::string& path, bool json, const std::optional<FileDamage>* verified) {
     namespace ev = layout::event;
     const RunFileReader f(path);
     const SceneParams scene = parseStoredScene(f.sceneText(), path + ":/scene");
@@ -499,7 +500,13 @@ std::string runSummary(const std::string& path, bool json) {
 
     std::ostringstream o;
     if (json) {
-        o << "{\n  \"file\": " << jsonString(path) << ",\n  \"scene\": " << jsonString(scene.name)
+        o << "{\n  \"file\": " << jsonString(path);
+        if (verified) // what info --verify found comes first
+            o << ",\n  \"verify\": "
+              << (*verified ? fmt::format("{{\"damaged\": true, \"object\": {}, \"what\": {}}}",
+                                          jsonString((*verified)->object), jsonString((*verified)->what))
+                            : std::string("{\"damaged\": false}"));
+        o << ",\n  \"scene\": " << jsonString(scene.name)
           << ",\n  \"type\": \"" << type << "\",\n  \"last_stop\": " << jsonString(last_stop)
           << ",\n  \"created_by\": {\"grainscope_version\": " << jsonString(version)
           << ", \"git_commit\": " << jsonString(commit) << ", \"created_utc\": " << jsonString(created) << "}";

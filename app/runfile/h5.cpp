@@ -90,7 +90,16 @@ std::vector<T> readArray(hid_t loc, const std::string& name) {
     Handle space(checkId(H5Dget_space(set), "space " + name));
     const hssize_t n = H5Sget_simple_extent_npoints(space);
     std::vector<T> out(static_cast<std::size_t>(n));
-    if (n > 0) check(H5Dread(set, memType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
+    if (n > 0 && H5Dread(set, memType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
+        // The dataset's whole path (a snapshot's "x" alone names no snapshot), and the cause
+        // (taken first: the next call clears HDF5's error stack).
+        bool io = false;
+        const std::string cause = errorCause(&io);
+        char full[512] = {};
+        const ssize_t len = H5Iget_name(set, full, sizeof full);
+        const std::string what = fmt::format("{} cannot be read", len > 0 ? std::string(full) : name);
+        throw H5Error(cause.empty() ? what : what + " (" + cause + ")", io);
+    }
     return out;
 }
 
@@ -142,6 +151,13 @@ std::string errorCause(bool* from_system_call) {
     std::vector<std::string> descs; // innermost first
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collectError, &descs);
     if (from_system_call) *from_system_call = false;
+    // The filters' own words, said plainly: a chunk whose stored bytes changed (grainscope's
+    // checksum is checked before zlib sees them), and zlib refusing a chunk's bytes (in a file
+    // whose pipeline puts the checksum first, or none).
+    for (const auto& d : descs) {
+        if (d.find("Fletcher32 checksum") != std::string::npos) return "the stored bytes fail their Fletcher-32 checksum";
+        if (d.find("inflate() failed") != std::string::npos) return "the compressed bytes cannot be decompressed";
+    }
     for (const auto& d : descs) { // a system call's own message is the most useful one
         const auto k = d.find("error message = '");
         if (k != std::string::npos) {

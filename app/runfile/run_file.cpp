@@ -94,42 +94,69 @@ herr_t visitObject(hid_t obj, const char* name, const H5O_info_t* info, void* da
     const std::string path = std::string("/") + (std::strcmp(name, ".") == 0 ? "" : name);
     auto failed = [&](const std::string& what) {
         w->bad = path;
-        w->cause = what + ": " + h5::errorCause();
+        const std::string cause = h5::errorCause();
+        w->cause = cause.empty() ? what : what + " (" + cause + ")";
         return herr_t(1); // stops the walk
     };
     h5::Handle o(H5Oopen(obj, name, H5P_DEFAULT));
-    if (!o.valid()) return failed("cannot open it");
+    if (!o.valid()) return failed("it cannot be opened");
     for (hsize_t k = 0; k < info->num_attrs; ++k) {
         h5::Handle a(H5Aopen_by_idx(o, ".", H5_INDEX_NAME, H5_ITER_INC, k, H5P_DEFAULT, H5P_DEFAULT));
-        if (!a.valid()) return failed(fmt::format("cannot open its attribute {}", k));
+        if (!a.valid()) return failed(fmt::format("its attribute {} cannot be opened", k));
         h5::Handle t(H5Aget_type(a)), sp(H5Aget_space(a));
-        if (!t.valid() || !sp.valid()) return failed("cannot read an attribute's type");
-        if (H5Tis_variable_str(t) > 0) continue; // grainscope's string attributes: read by their users
+        if (!t.valid() || !sp.valid()) return failed("an attribute's type cannot be read");
+        if (H5Tis_variable_str(t) > 0) { // grainscope's string attributes (in the global heap)
+            const hssize_t n = H5Sget_simple_extent_npoints(sp);
+            if (n < 0 || n > 4096) return failed("an attribute's size is implausible");
+            h5::Handle st(H5Tcopy(t)); // read as stored (its character set included)
+            if (!st.valid()) return failed("an attribute's type cannot be read");
+            std::vector<char*> text(static_cast<std::size_t>(std::max<hssize_t>(n, 1)), nullptr);
+            if (H5Aread(a, st, text.data()) < 0) return failed("an attribute cannot be read");
+            for (char* c : text) H5free_memory(c);
+            continue;
+        }
         h5::Handle mt(H5Tget_native_type(t, H5T_DIR_ASCEND));
         std::vector<unsigned char> buf(static_cast<std::size_t>(std::max<hssize_t>(H5Sget_simple_extent_npoints(sp), 1)) *
                                        std::max<std::size_t>(H5Tget_size(mt), 1));
-        if (H5Aread(a, mt, buf.data()) < 0) return failed("cannot read an attribute");
+        if (H5Aread(a, mt, buf.data()) < 0) return failed("an attribute cannot be read");
     }
     if (info->type != H5O_TYPE_DATASET) return 0;
     if (!w->with_snapshots && path.rfind("/snapshots/", 0) == 0) return 0;
     h5::Handle t(H5Dget_type(o)), sp(H5Dget_space(o));
-    if (!t.valid() || !sp.valid()) return failed("cannot read its type or shape");
-    if (H5Tget_class(t) == H5T_STRING) return 0; // /scene: read and checked by readSceneText
+    if (!t.valid() || !sp.valid()) return failed("its type or shape cannot be read");
+    if (H5Tget_class(t) == H5T_STRING) return 0; // /scene: read and checked against its checksum after the walk
     h5::Handle mt(H5Tget_native_type(t, H5T_DIR_ASCEND));
     const hssize_t n = H5Sget_simple_extent_npoints(sp);
-    if (n < 0 || n > (hssize_t(1) << 31)) return failed("implausible size");
+    if (n < 0 || n > (hssize_t(1) << 31)) return failed("its size is implausible");
     std::vector<unsigned char> buf(static_cast<std::size_t>(std::max<hssize_t>(n, 1)) * H5Tget_size(mt));
-    if (n > 0 && H5Dread(o, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) return failed("cannot read its values");
+    if (n > 0 && H5Dread(o, mt, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) < 0) return failed("its values cannot be read");
     return 0;
 }
 
 } // namespace
 
-void verifyFile(hid_t file, const std::string& path, bool with_snapshots) {
+std::optional<FileDamage> findDamage(hid_t file, bool with_snapshots) {
     Walk w{with_snapshots, {}, {}};
     const herr_t r = H5Ovisit(file, H5_INDEX_NAME, H5_ITER_INC, visitObject, &w);
-    if (!w.bad.empty()) throw h5::H5Error(fmt::format("{} is damaged: {} {}", path, w.bad, w.cause));
-    if (r < 0) throw h5::H5Error(fmt::format("{} is damaged: its groups cannot be walked ({})", path, h5::errorCause()));
+    if (!w.bad.empty()) return FileDamage{w.bad, w.cause};
+    if (r < 0) return FileDamage{"/", fmt::format("its groups cannot be walked ({})", h5::errorCause())};
+    // /scene (a string the walk leaves to readSceneText), against its checksum.
+    const std::string scene = std::string("/") + layout::kScene;
+    try {
+        if (!h5::exists(file, layout::kScene)) return std::nullopt; // not a run file: its readers say so
+        const std::string text = h5::readString(file, layout::kScene);
+        if (h5::hasAttr(file, layout::kSceneChecksum) &&
+            static_cast<std::uint64_t>(h5::getAttrInt(file, layout::kSceneChecksum)) != fnv1a(text))
+            return FileDamage{scene, "its text does not match its checksum (attribute scene_fnv1a)"};
+    } catch (const h5::H5Error& e) {
+        return FileDamage{scene, fmt::format("it cannot be read ({})", e.what())};
+    }
+    return std::nullopt;
+}
+
+void verifyFile(hid_t file, const std::string& path, bool with_snapshots) {
+    if (const auto d = findDamage(file, with_snapshots))
+        throw h5::H5Error(fmt::format("{} is damaged: {}: {}", path, d->object, d->what));
 }
 
 void checkAppendable(hid_t file, const std::string& path) {

@@ -10,6 +10,7 @@
 #include "engine/state.h"
 #include "scene/scene_params.h"
 
+#include <optional>
 #include <string>
 
 namespace gs {
@@ -25,8 +26,14 @@ h5::Handle openRunFile(const std::string& path);
 std::string readSceneText(hid_t file, const std::string& path);
 
 // Reads every attribute and every dataset (snapshots' only when asked): HDF5 verifies the
-// checksums of the metadata and of each chunk on the way. Throws naming the first damaged
-// object and the cause.
+// checksums of the metadata and of each chunk on the way (and undoes the compression of the
+// snapshots). findDamage gives the first damaged object ("/" when the walk itself fails) and
+// what is wrong with it, nullopt for a file that read back whole; verifyFile throws
+// "<path> is damaged: <object>: <what>".
+struct FileDamage {
+    std::string object, what;
+};
+std::optional<FileDamage> findDamage(hid_t file, bool with_snapshots);
 void verifyFile(hid_t file, const std::string& path, bool with_snapshots);
 
 // The layout resume relies on is there and undamaged (verifyFile without the snapshots,
