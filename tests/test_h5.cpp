@@ -4,9 +4,14 @@
 #include "helpers.h"
 #include "engine/observables.h"
 #include "runfile/recorder.h"
+#include "runfile/run_reader.h"
+#include "runfile/snapshot.h"
 #include "scene/scene_file.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
 
 namespace gs {
 namespace {
@@ -123,6 +128,115 @@ TEST(H5, CheckpointRoundTripsEveryField) {
     EXPECT_EQ(s.step, o.step);
     EXPECT_EQ(s.transitions, o.transitions);
     EXPECT_EQ(s.energy0, o.energy0);
+}
+
+// A snapshot's datasets are stored shuffled and deflated with the Fletcher-32 checksum last
+// (over the stored bytes); a plain one (as in files before compression) reads the same.
+TEST(H5, SnapshotsAreStoredCompressedWithTheChecksumLastAndPlainOnesStillRead) {
+    h5::silenceErrors();
+    const std::string path = test::scratchDir("compressed") + "/z.h5";
+    SceneParams p = test::gasScene(300, 0.3, 0.012, 1.0, 7);
+    Simulation sim(p, makeInitialState(p));
+    SnapshotData d;
+    for (int k = 0; k < 20000 && d.contact_fn.size() < 5; ++k) {
+        sim.step();
+        if (k % 100 == 0) d = collectSnapshot(sim);
+    }
+    ASSERT_GE(d.contact_fn.size(), 5u) << "the gas should have touching pairs";
+    {
+        h5::Handle f = h5::createFile(path);
+        h5::Handle g = h5::openOrCreateGroup(f, "snapshots");
+        writeSnapshotData(g, d);                                   // the recorder's way
+        writeSnapshotData(g, d, "plain", h5::Storage::Plain);      // as before compression
+    }
+    h5::Handle f = h5::openFile(path, false);
+    const std::string compressed = "snapshots/" + snapshotName(d.step);
+    auto filters = [&](const std::string& set) {
+        h5::Handle s(H5Dopen2(f, set.c_str(), H5P_DEFAULT));
+        h5::Handle dcpl(H5Dget_create_plist(s));
+        std::vector<H5Z_filter_t> out;
+        for (int k = 0; k < H5Pget_nfilters(dcpl); ++k) {
+            unsigned flags = 0, conf = 0;
+            std::size_t n = 0;
+            out.push_back(H5Pget_filter2(dcpl, k, &flags, &n, nullptr, 0, nullptr, &conf));
+        }
+        return out;
+    };
+    for (const char* set : {"x", "v", "r", "contact_ij", "contact_status", "contact_normal"}) {
+        EXPECT_EQ(filters(compressed + "/" + set),
+                  (std::vector<H5Z_filter_t>{H5Z_FILTER_SHUFFLE, H5Z_FILTER_DEFLATE, H5Z_FILTER_FLETCHER32}))
+            << set;
+        EXPECT_EQ(filters(std::string("snapshots/plain/") + set), std::vector<H5Z_filter_t>{H5Z_FILTER_FLETCHER32})
+            << set;
+    }
+    for (const std::string& name : {compressed, std::string("snapshots/plain")}) {
+        const SnapshotData r = readSnapshotData(h5::openGroup(f, name));
+        EXPECT_EQ(r.x, d.x) << name;
+        EXPECT_EQ(r.v, d.v) << name;
+        EXPECT_EQ(r.theta, d.theta) << name;
+        EXPECT_EQ(r.omega, d.omega) << name;
+        EXPECT_EQ(r.r, d.r) << name;
+        EXPECT_EQ(r.walls, d.walls) << name;
+        EXPECT_EQ(r.contact_ij, d.contact_ij) << name;
+        EXPECT_EQ(r.contact_status, d.contact_status) << name;
+        EXPECT_EQ(r.contact_fn, d.contact_fn) << name;
+        EXPECT_EQ(r.contact_ft, d.contact_ft) << name;
+        EXPECT_EQ(r.contact_point, d.contact_point) << name;
+        EXPECT_EQ(r.contact_normal, d.contact_normal) << name;
+    }
+}
+
+// `info` says how big each part of the file is: the parts' stored bytes add up to no more
+// than the file, the snapshots' raw bytes are their values' (counted here from what they
+// read back), and compression gains at least 1.25 : 1 on them (1.40 measured on this run).
+TEST(H5, InfoSaysHowBigEachPartOfTheFileIs) {
+    h5::silenceErrors();
+    const std::string file = test::sharedRun(test::sourceDir() + "/scenes/biaxial_tiny.toml");
+    const auto r = test::runCommand(test::grainscope() + " info " + file + " --json");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto j = nlohmann::json::parse(r.output);
+    ASSERT_TRUE(j.contains("sizes")) << r.output;
+    const auto& z = j["sizes"];
+    for (const char* part : {"series", "snapshots", "event_states", "events", "checkpoint"}) {
+        ASSERT_TRUE(z.contains(part)) << part;
+        EXPECT_TRUE(z[part].contains("stored_bytes") && z[part].contains("raw_bytes")) << part;
+        EXPECT_GT(z[part]["stored_bytes"].get<std::uint64_t>(), 0u) << part;
+    }
+    const auto file_bytes = z["file_bytes"].get<std::uint64_t>();
+    EXPECT_EQ(file_bytes, std::filesystem::file_size(file));
+    std::uint64_t parts = 0;
+    for (const char* part : {"series", "snapshots", "event_states", "events", "checkpoint"})
+        parts += z[part]["stored_bytes"].get<std::uint64_t>();
+    EXPECT_LE(parts, file_bytes);
+    EXPECT_EQ(parts + z["rest_bytes"].get<std::uint64_t>(), file_bytes);
+
+    // The snapshots, counted and measured from what they read back.
+    const RunFileReader f(file);
+    std::uint64_t raw = 0;
+    std::size_t dense = 0;
+    for (const SnapshotInfo& s : f.snapshots()) {
+        const SnapshotData d = f.snapshot(s);
+        raw += 8 * (d.x.size() + d.v.size() + d.theta.size() + d.omega.size() + d.r.size() + d.walls.size() +
+                    d.contact_ij.size() + d.contact_status.size() + d.contact_fn.size() + d.contact_ft.size() +
+                    d.contact_point.size() + d.contact_normal.size() + (d.periodic ? 4 : 0));
+        dense += s.dense;
+    }
+    const auto& sn = z["snapshots"];
+    EXPECT_EQ(sn["count"].get<std::size_t>(), f.snapshots().size());
+    EXPECT_EQ(sn["dense"].get<std::size_t>(), dense);
+    EXPECT_GT(dense, 0u) << "biaxial_tiny keeps dense snapshots";
+    EXPECT_EQ(sn["raw_bytes"].get<std::uint64_t>(), raw);
+    const auto stored = sn["stored_bytes"].get<std::uint64_t>();
+    EXPECT_GE(double(raw) / double(stored), 1.25) << "snapshots should be stored compressed";
+    EXPECT_NEAR(sn["ratio"].get<double>(), double(raw) / double(stored), 1e-12);
+    EXPECT_LT(sn["dense_stored_bytes"].get<std::uint64_t>(), stored);
+    EXPECT_EQ(z["event_states"]["events"].get<std::size_t>(), f.eventStates().size());
+    EXPECT_EQ(z["series"]["rows"].get<std::size_t>(), f.requiredColumn("t").size());
+
+    const auto text = test::runCommand(test::grainscope() + " info " + file);
+    ASSERT_EQ(text.code, 0) << text.output;
+    for (const char* line : {"\n  sizes (", "\n    series ", "\n    snapshots ", "\n    checkpoint ", "\n    file "})
+        EXPECT_NE(text.output.find(line), std::string::npos) << line << "\n" << text.output;
 }
 
 } // namespace

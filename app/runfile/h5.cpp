@@ -26,10 +26,16 @@ hid_t checkId(hid_t id, const std::string& what) {
 }
 
 // Chunked datasets carry a Fletcher-32 checksum per chunk: a damaged chunk is an error
-// when it is read, not a silently wrong number.
-Handle chunkedCreatePlist(int rank, const hsize_t* chunk, const std::string& name) {
+// when it is read, not a silently wrong number. Filters run in the order they are set and
+// are undone in reverse: the checksum comes last, over the stored (compressed) bytes, so a
+// damaged chunk fails its checksum before zlib ever sees it.
+Handle chunkedCreatePlist(int rank, const hsize_t* chunk, const std::string& name, Storage storage = Storage::Plain) {
     Handle plist(checkId(H5Pcreate(H5P_DATASET_CREATE), "plist"));
     check(H5Pset_chunk(plist, rank, chunk), "chunk " + name);
+    if (storage == Storage::Compressed) {
+        check(H5Pset_shuffle(plist), "shuffle filter " + name);
+        check(H5Pset_deflate(plist, kDeflateLevel), "deflate filter " + name);
+    }
     check(H5Pset_fletcher32(plist), "checksum filter " + name);
     return plist;
 }
@@ -42,7 +48,8 @@ template <>
 hid_t memType<std::int64_t>() { return H5T_NATIVE_INT64; }
 
 template <class T>
-void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, std::size_t cols, hid_t fileType) {
+void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, std::size_t cols, hid_t fileType,
+                Storage storage) {
     const int rank = cols ? 2 : 1;
     const hsize_t rows = cols ? data.size() / cols : data.size();
     hsize_t dims[2] = {rows, cols};
@@ -54,7 +61,7 @@ void writeArray(hid_t loc, const std::string& name, const std::vector<T>& data, 
         hsize_t maxdims[2] = {H5S_UNLIMITED, cols};
         hsize_t chunk[2] = {std::max<hsize_t>(1, std::min<hsize_t>(rows, 16384)), std::max<hsize_t>(cols, 1)};
         Handle space(checkId(H5Screate_simple(rank, dims, maxdims), "dataspace"));
-        Handle plist = chunkedCreatePlist(rank, chunk, name);
+        Handle plist = chunkedCreatePlist(rank, chunk, name, storage);
         set = Handle(checkId(H5Dcreate2(loc, name.c_str(), fileType, space, H5P_DEFAULT, plist, H5P_DEFAULT),
                              "create " + name));
     }
@@ -83,7 +90,16 @@ std::vector<T> readArray(hid_t loc, const std::string& name) {
     Handle space(checkId(H5Dget_space(set), "space " + name));
     const hssize_t n = H5Sget_simple_extent_npoints(space);
     std::vector<T> out(static_cast<std::size_t>(n));
-    if (n > 0) check(H5Dread(set, memType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
+    if (n > 0 && H5Dread(set, memType<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) {
+        // The dataset's whole path (a snapshot's "x" alone names no snapshot), and the cause
+        // (taken first: the next call clears HDF5's error stack).
+        bool io = false;
+        const std::string cause = errorCause(&io);
+        char full[512] = {};
+        const ssize_t len = H5Iget_name(set, full, sizeof full);
+        const std::string what = fmt::format("{} cannot be read", len > 0 ? std::string(full) : name);
+        throw H5Error(cause.empty() ? what : what + " (" + cause + ")", io);
+    }
     return out;
 }
 
@@ -135,6 +151,13 @@ std::string errorCause(bool* from_system_call) {
     std::vector<std::string> descs; // innermost first
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collectError, &descs);
     if (from_system_call) *from_system_call = false;
+    // The filters' own words, said plainly: a chunk whose stored bytes changed (grainscope's
+    // checksum is checked before zlib sees them), and zlib refusing a chunk's bytes (in a file
+    // whose pipeline puts the checksum first, or none).
+    for (const auto& d : descs) {
+        if (d.find("Fletcher32 checksum") != std::string::npos) return "the stored bytes fail their Fletcher-32 checksum";
+        if (d.find("inflate() failed") != std::string::npos) return "the compressed bytes cannot be decompressed";
+    }
     for (const auto& d : descs) { // a system call's own message is the most useful one
         const auto k = d.find("error message = '");
         if (k != std::string::npos) {
@@ -273,12 +296,63 @@ std::string getAttrString(hid_t obj, const std::string& name) {
     return s;
 }
 
-void writeDoubles(hid_t loc, const std::string& name, const std::vector<double>& data, std::size_t cols) {
-    writeArray(loc, name, data, cols, H5T_IEEE_F64LE);
+void writeDoubles(hid_t loc, const std::string& name, const std::vector<double>& data, std::size_t cols,
+                  Storage storage) {
+    writeArray(loc, name, data, cols, H5T_IEEE_F64LE, storage);
 }
 
-void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) {
-    writeArray(loc, name, data, cols, H5T_STD_I64LE);
+void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols,
+               Storage storage) {
+    writeArray(loc, name, data, cols, H5T_STD_I64LE, storage);
+}
+
+namespace {
+struct SizeWalk {
+    StorageSize total;
+    std::string bad;
+};
+
+bool addDataset(hid_t set, StorageSize& to) {
+    Handle type(H5Dget_type(set)), space(H5Dget_space(set));
+    if (!type.valid() || !space.valid()) return false;
+    const hssize_t n = H5Sget_simple_extent_npoints(space);
+    if (n < 0) return false;
+    // H5Dget_storage_size answers 0, or the chunks it could count, when a chunk index fails
+    // its checksum: only HDF5's error stack tells.
+    H5Eclear2(H5E_DEFAULT);
+    const hsize_t stored = H5Dget_storage_size(set);
+    if (H5Eget_num(H5E_DEFAULT) > 0) return false;
+    to.stored += stored;
+    to.raw += static_cast<std::uint64_t>(n) * H5Tget_size(type);
+    ++to.datasets;
+    return true;
+}
+
+herr_t sizeOfObject(hid_t loc, const char* name, const H5O_info_t* info, void* data) {
+    auto* w = static_cast<SizeWalk*>(data);
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    Handle set(H5Dopen2(loc, name, H5P_DEFAULT));
+    if (!set.valid() || !addDataset(set, w->total)) {
+        w->bad = name;
+        return 1; // stops the walk
+    }
+    return 0;
+}
+} // namespace
+
+StorageSize storageSize(hid_t loc, const std::string& path) {
+    Handle obj(checkId(H5Oopen(loc, path.c_str(), H5P_DEFAULT), "open " + path));
+    H5O_info_t info;
+    check(H5Oget_info2(obj, &info, H5O_INFO_BASIC), "look at " + path);
+    SizeWalk w;
+    if (info.type == H5O_TYPE_DATASET) {
+        if (!addDataset(obj, w.total)) fail("HDF5: the size of " + path);
+        return w.total;
+    }
+    const herr_t r = H5Ovisit2(obj, H5_INDEX_NAME, H5_ITER_INC, sizeOfObject, &w, H5O_INFO_BASIC);
+    if (!w.bad.empty()) fail("HDF5: the size of " + path + "/" + w.bad);
+    if (r < 0) fail("HDF5: walk " + path);
+    return w.total;
 }
 
 void writeString(hid_t loc, const std::string& name, const std::string& text) {
