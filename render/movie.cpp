@@ -227,7 +227,8 @@ bool moovFirst(const std::string& path) {
 
 } // namespace
 
-long long repairFragmentedMovie(const std::string& path) {
+long long repairFragmentedMovie(const std::string& path, long long* fragments) {
+    if (fragments) *fragments = 0;
     std::ifstream in(path, std::ios::binary);
     if (!in) return -1;
     in.seekg(0, std::ios::end);
@@ -235,7 +236,7 @@ long long repairFragmentedMovie(const std::string& path) {
     in.seekg(0);
     unsigned char hdr[16];
     std::uint64_t pos = 0, keep = 0; // keep: the end of the last whole moof + mdat (or of the moov)
-    bool fragmented = false, pending_moof = false;
+    bool fragmented = false, pending_moof = false, moov = false;
     while (pos + 8 <= length) {
         in.seekg(static_cast<std::streamoff>(pos));
         if (!in.read(reinterpret_cast<char*>(hdr), 8)) break;
@@ -249,11 +250,27 @@ long long repairFragmentedMovie(const std::string& path) {
         if (size < 8 || pos + size > length) break; // cut off in the middle of this box
         pos += size;
         if (type == "moov" || type == "ftyp") keep = pos;
+        moov = moov || type == "moov";
         if (type == "moof") fragmented = pending_moof = true;
-        if (type == "mdat" && pending_moof) pending_moof = false, keep = pos;
+        if (type == "mdat" && pending_moof) {
+            pending_moof = false, keep = pos;
+            if (fragments) ++*fragments;
+        }
         if (type == "mfra") keep = pos; // the index a finished fragmented file ends with
     }
+    if (!moov && !fragmented) { // killed before its header was whole (or a plain film before its moov): no frame plays
+        return fragments ? 0 : -1;
+    }
     if (!fragmented && keep < length) return -1; // not ours to mend: a plain MP4 without its moov
+    if (!fragmented && fragments) { // an empty moov and nothing after it: killed before its first frame
+        bool empty_moov = false;
+        in.clear();
+        in.seekg(0);
+        std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(length, 4096)), '\0');
+        in.read(head.data(), static_cast<std::streamsize>(head.size()));
+        empty_moov = head.find("mvex") != std::string::npos; // the fragmented header's marker
+        if (!empty_moov) return -1;
+    }
     if (keep == length) return 0;
     in.close();
     std::error_code ec;

@@ -59,8 +59,10 @@ struct MovieProbe {
 
 // A fragmented MP4 cut short (its writer killed in the middle of a fragment): cut back to its
 // last whole fragment, so that it plays and decodes cleanly. Returns the bytes cut (0 when it
-// was whole), -1 when it is no fragmented MP4 or cannot be mended.
-long long repairFragmentedMovie(const std::string& path);
+// was whole), -1 when it is no fragmented MP4 or cannot be mended. `fragments`, when given,
+// gets the number of whole fragments (frames) kept: 0 for a film killed before its first,
+// and for any MP4 without a moov box (nothing of it can play; returns 0 then, else -1).
+long long repairFragmentedMovie(const std::string& path, long long* fragments = nullptr);
 
 // Opens `path` with libavformat and decodes its best video stream, counting frames.
 // Throws std::runtime_error naming the path and the cause.

@@ -339,7 +339,14 @@ TEST(FragmentedMovie, CutAnywhereIsMendedToItsLastWholeFrame) {
         w.finish();
     }
     EXPECT_EQ(render::probeMovie(whole).frames, 40);
-    EXPECT_EQ(render::repairFragmentedMovie(whole), 0) << "a whole film is not changed";
+    long long kept = -1;
+    EXPECT_EQ(render::repairFragmentedMovie(whole, &kept), 0) << "a whole film is not changed";
+    EXPECT_EQ(kept, 40) << "a fragment a frame";
+    // Killed before its first frame: a header and nothing to keep (resume removes it).
+    const std::string none = dir + "/none.mp4";
+    { render::MovieWriter w(none, 64, 48, ms); }
+    EXPECT_EQ(render::repairFragmentedMovie(none, &kept), 0);
+    EXPECT_EQ(kept, 0);
     const std::string bytes = readAll(whole);
     int previous = 0;
     for (const double share : {0.3, 0.5, 0.77, 0.99}) {
@@ -367,6 +374,18 @@ TEST(FragmentedMovie, CutAnywhereIsMendedToItsLastWholeFrame) {
     const std::string p = readAll(plain);
     std::ofstream(plain, std::ios::binary) << p.substr(0, p.size() / 2);
     EXPECT_EQ(render::repairFragmentedMovie(plain), -1);
+    EXPECT_EQ(render::repairFragmentedMovie(plain, &kept), 0) << "no moov: nothing of it plays";
+    EXPECT_EQ(kept, 0);
+    // A whole plain film is not a fragmented one without frames.
+    const std::string plain_whole = dir + "/plain_whole.mp4";
+    {
+        render::MovieWriter w(plain_whole, 64, 48, render::MovieSettings{});
+        render::Image img;
+        img.w = 64, img.h = 48;
+        img.rgba.assign(64 * 48 * 4, 90);
+        for (int k = 0; k < 3; ++k) w.add(img);
+    }
+    EXPECT_EQ(render::repairFragmentedMovie(plain_whole, &kept), -1);
 }
 
 } // namespace

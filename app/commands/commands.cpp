@@ -134,14 +134,22 @@ void mendKilledFilms(const std::string& run_path, bool quiet) {
     if (stem.size() > 3 && stem.compare(stem.size() - 3, 3, ".h5") == 0) stem.resize(stem.size() - 3);
     const fs::path dir = fs::path(run_path).has_parent_path() ? fs::path(run_path).parent_path() : fs::path(".");
     std::error_code ec;
+    const bool here = !fs::path(run_path).has_parent_path();
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
         const std::string name = it->path().filename().string();
+        const std::string shown = here ? name : it->path().string();
         if (name.rfind(stem + "-", 0) != 0 || it->path().extension() != ".mp4") continue;
-        const long long cut = render::repairFragmentedMovie(it->path().string());
-        if (cut > 0 && !quiet)
+        long long frames = 0;
+        const long long cut = render::repairFragmentedMovie(it->path().string(), &frames);
+        if (cut >= 0 && frames == 0) { // killed before its first frame: nothing to keep
+            fs::remove(it->path(), ec);
+            if (!quiet)
+                std::fprintf(stderr, "grainscope: %s: removed, the run stopped before its first frame\n", shown.c_str());
+        } else if (cut > 0 && !quiet) {
             std::fprintf(stderr, "grainscope: %s was cut short when the run stopped: mended to its last whole frame "
                                  "(%lld bytes of a partial one removed)\n",
-                         it->path().string().c_str(), cut);
+                         shown.c_str(), cut);
+        }
     }
 }
 
