@@ -202,6 +202,19 @@ TEST(RenderViews, RegistryIsCompleteAndConsistent) {
         EXPECT_GE(s.lines.size(), 4u) << viewName(v); // the walls, after the view
         EXPECT_FALSE(s.legend.title.empty()) << viewName(v);
     }
+    // Rotation and displacement with nothing to measure yet (before the loading: zeros) say
+    // so, instead of a colour bar of +-1e-12.
+    f.rotation = {0.0f, 0.0f};
+    f.dx = {0.0f, 0.0f};
+    f.dy = {0.0f, 0.0f};
+    for (View v : {View::Rotation, View::Displacement}) {
+        Scene s;
+        std::vector<float> scratch;
+        buildScene(f, worldToPixel(f, RenderSettings{}), v, s, scratch);
+        ASSERT_FALSE(s.legend.notes.empty()) << viewName(v);
+        EXPECT_EQ(s.legend.notes.back(), "none yet: measured from the loading's start") << viewName(v);
+        EXPECT_FALSE(s.legend.has_bar) << viewName(v) << ": no colour bar";
+    }
 }
 
 TEST(RenderContext, ReportsGLVersionAndRenderer) {

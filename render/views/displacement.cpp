@@ -14,12 +14,16 @@ void build(SceneBuilder& b) {
     b.scratch.clear();
     for (std::size_t i = 0; have && i < n; ++i) b.scratch.push_back(std::hypot(f.dx[i], f.dy[i]));
     double D = percentile(b.scratch, 0.99);
-    if (!(D > 0)) D = 1e-12;
+    lg.title = "|non-affine displacement|";
+    if (!(D > 0)) { // before the loading (or at its start): nothing to scale, say so
+        for (std::size_t i = 0; i < n; ++i) b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], kLightGrey));
+        lg.notes.push_back("none yet: measured from the loading's start");
+        return;
+    }
     for (std::size_t i = 0; i < n; ++i) {
         const Rgb8 c = have ? colormap(Colormap::Viridis, std::hypot(f.dx[i], f.dy[i]) / D) : kLightGrey;
         b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], c));
     }
-    lg.title = "|non-affine displacement|";
     b.bar(Colormap::Viridis, 0, D, {0.0, 0.5 * D, D}, "%.2g");
     lg.notes.push_back("scale 0 .. 99th percentile (" + num(D / (2 * b.mean_r), "%.2g") + " diameters)");
 }

@@ -14,12 +14,16 @@ void build(SceneBuilder& b) {
     b.scratch.clear();
     for (std::size_t i = 0; have && i < n; ++i) b.scratch.push_back(std::fabs(f.rotation[i]));
     double R = percentile(b.scratch, 0.99);
-    if (!(R > 0)) R = 1e-12;
+    lg.title = "rotation since loading began [rad]";
+    if (!(R > 0)) { // before the loading (or at its start): nothing to scale, say so
+        for (std::size_t i = 0; i < n; ++i) b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], kLightGrey));
+        lg.notes.push_back("none yet: measured from the loading's start");
+        return;
+    }
     for (std::size_t i = 0; i < n; ++i) {
         const Rgb8 c = have ? colormap(Colormap::Diverging, 0.5 + 0.5 * f.rotation[i] / R) : kLightGrey;
         b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], c));
     }
-    lg.title = "rotation since loading began [rad]";
     b.bar(Colormap::Diverging, -R, R, {-R, 0.0, R}, "%.2g");
     lg.notes.push_back("blue clockwise, red counter-clockwise");
     lg.notes.push_back("scale +-99th percentile of |rotation|");
