@@ -104,7 +104,10 @@ public:
     // --- published by the session thread
     std::shared_ptr<const Published> published = std::make_shared<Published>();
     // `idle`: the command or play frame under way has ended (busy and play_chunk clear with it).
-    void publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags, bool idle = false);
+    // stop_play: play ends with this state, in the same critical section (a request never sees
+    // "not playing" beside the state before the one that says why).
+    void publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags, bool idle = false,
+                 bool stop_play = false);
 
     // --- input, from the page
     std::vector<render::UiEvent> input;

@@ -55,10 +55,12 @@ void Hub::post(const std::string& line, std::uint64_t tag) {
     session_cv.notify_all();
 }
 
-void Hub::publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags, bool idle) {
+void Hub::publish(std::shared_ptr<const Published> p, const std::vector<std::uint64_t>& done_tags, bool idle,
+                  bool stop_play) {
     {
         std::lock_guard lock(m);
         published = std::move(p);
+        if (stop_play) playing = false;
         if (idle) busy = play_chunk = false;
         for (std::uint64_t t : done_tags)
             if (const auto it = outstanding.find(t); it != outstanding.end()) outstanding.erase(it);
@@ -100,10 +102,9 @@ public:
                 } else {
                     speed_ = hub_.speed;
                     p.line = playChunk();
-                    if (p.line.empty()) { // play stops here (playChunk said why)
-                        hub_.playing = false;
+                    if (p.line.empty()) { // play stops here (playChunk said why), with the state that says so
                         lock.unlock();
-                        publish({});
+                        publish({}, /*idle=*/false, /*stop_play=*/true);
                         continue;
                     }
                     // A replay shows each snapshot: at most --fps of them a second.
@@ -424,7 +425,7 @@ private:
         pub_.finished = atFinishedEnd();
     }
 
-    void publish(const std::vector<std::uint64_t>& done, bool idle = false) {
+    void publish(const std::vector<std::uint64_t>& done, bool idle = false, bool stop_play = false) {
         pub_.version++;
         pub_.where = s_.whereText();
         pub_.t = s_.simulation().state().time;
@@ -436,7 +437,7 @@ private:
             std::lock_guard lock(hub_.m);
             pub_.replaying = replaying_ && hub_.playing;
         }
-        hub_.publish(std::make_shared<const Published>(pub_), done, idle);
+        hub_.publish(std::make_shared<const Published>(pub_), done, idle, stop_play);
     }
 
     Hub& hub_;
