@@ -14,6 +14,7 @@ extern "C" {
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <vector>
 
 namespace gs::render {
 
@@ -203,24 +204,42 @@ long long MovieWriter::frames() const { return impl_->n; }
 
 namespace {
 
-// Top-level MP4 boxes: is moov ahead of mdat?
-bool moovFirst(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
+// The whole top-level boxes of an MP4 in order (type, end offset), up to the first one the file
+// cuts short; `length` gets the file's.
+struct Box {
+    std::string type;
+    std::uint64_t end = 0;
+};
+std::vector<Box> topBoxes(std::ifstream& in, std::uint64_t& length) {
+    in.seekg(0, std::ios::end);
+    length = static_cast<std::uint64_t>(in.tellg());
+    std::vector<Box> boxes;
     unsigned char hdr[16];
     std::uint64_t pos = 0;
-    while (in.read(reinterpret_cast<char*>(hdr), 8)) {
+    while (pos + 8 <= length) {
+        in.seekg(static_cast<std::streamoff>(pos));
+        if (!in.read(reinterpret_cast<char*>(hdr), 8)) break;
         std::uint64_t size = (std::uint64_t(hdr[0]) << 24) | (hdr[1] << 16) | (hdr[2] << 8) | hdr[3];
-        const std::string type(reinterpret_cast<char*>(hdr + 4), 4);
-        if (type == "moov") return true;
-        if (type == "mdat") return false;
-        if (size == 1) {
-            if (!in.read(reinterpret_cast<char*>(hdr + 8), 8)) return false;
+        if (size == 1) { // a 64-bit size follows
+            if (!in.read(reinterpret_cast<char*>(hdr + 8), 8)) break;
             size = 0;
             for (int k = 8; k < 16; ++k) size = (size << 8) | hdr[k];
         }
-        if (size < 8) return false;
+        if (size < 8 || pos + size > length) break; // cut off in the middle of this box
         pos += size;
-        in.seekg(static_cast<std::streamoff>(pos));
+        boxes.push_back({std::string(reinterpret_cast<char*>(hdr + 4), 4), pos});
+    }
+    in.clear();
+    return boxes;
+}
+
+// Is moov ahead of mdat?
+bool moovFirst(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::uint64_t length = 0;
+    for (const Box& b : topBoxes(in, length)) {
+        if (b.type == "moov") return true;
+        if (b.type == "mdat") return false;
     }
     return false;
 }
@@ -231,45 +250,25 @@ long long repairFragmentedMovie(const std::string& path, long long* fragments) {
     if (fragments) *fragments = 0;
     std::ifstream in(path, std::ios::binary);
     if (!in) return -1;
-    in.seekg(0, std::ios::end);
-    const std::uint64_t length = static_cast<std::uint64_t>(in.tellg());
-    in.seekg(0);
-    unsigned char hdr[16];
-    std::uint64_t pos = 0, keep = 0; // keep: the end of the last whole moof + mdat (or of the moov)
+    std::uint64_t length = 0, keep = 0; // keep: the end of the last whole moof + mdat (or of the moov)
     bool fragmented = false, pending_moof = false, moov = false;
-    while (pos + 8 <= length) {
-        in.seekg(static_cast<std::streamoff>(pos));
-        if (!in.read(reinterpret_cast<char*>(hdr), 8)) break;
-        std::uint64_t size = (std::uint64_t(hdr[0]) << 24) | (hdr[1] << 16) | (hdr[2] << 8) | hdr[3];
-        const std::string type(reinterpret_cast<char*>(hdr + 4), 4);
-        if (size == 1) {
-            if (!in.read(reinterpret_cast<char*>(hdr + 8), 8)) break;
-            size = 0;
-            for (int k = 8; k < 16; ++k) size = (size << 8) | hdr[k];
-        }
-        if (size < 8 || pos + size > length) break; // cut off in the middle of this box
-        pos += size;
-        if (type == "moov" || type == "ftyp") keep = pos;
-        moov = moov || type == "moov";
-        if (type == "moof") fragmented = pending_moof = true;
-        if (type == "mdat" && pending_moof) {
-            pending_moof = false, keep = pos;
+    for (const Box& b : topBoxes(in, length)) {
+        if (b.type == "moov" || b.type == "ftyp" || b.type == "mfra") keep = b.end; // mfra: a finished file's index
+        moov = moov || b.type == "moov";
+        if (b.type == "moof") fragmented = pending_moof = true;
+        if (b.type == "mdat" && pending_moof) {
+            pending_moof = false, keep = b.end;
             if (fragments) ++*fragments;
         }
-        if (type == "mfra") keep = pos; // the index a finished fragmented file ends with
     }
-    if (!moov && !fragmented) { // killed before its header was whole (or a plain film before its moov): no frame plays
+    if (!moov && !fragmented) // killed before its header was whole (or a plain film before its moov): no frame plays
         return fragments ? 0 : -1;
-    }
     if (!fragmented && keep < length) return -1; // not ours to mend: a plain MP4 without its moov
-    if (!fragmented && fragments) { // an empty moov and nothing after it: killed before its first frame
-        bool empty_moov = false;
-        in.clear();
-        in.seekg(0);
+    if (!fragmented && fragments) { // a whole header and nothing after it: killed before its first frame, if
+        in.seekg(0);                // the header is a fragmented one (its mvex), else a plain film
         std::string head(static_cast<std::size_t>(std::min<std::uint64_t>(length, 4096)), '\0');
         in.read(head.data(), static_cast<std::streamsize>(head.size()));
-        empty_moov = head.find("mvex") != std::string::npos; // the fragmented header's marker
-        if (!empty_moov) return -1;
+        if (head.find("mvex") == std::string::npos) return -1;
     }
     if (keep == length) return 0;
     in.close();

@@ -320,6 +320,21 @@ TEST_F(Surface, StatusComparesWithTheSnapshotBefore) {
     }
 }
 
+// A 64x48 film of `frames` frames: each its own pattern, or all of one grey `fill` (a tiny
+// mdat, so that half the file holds no whole moov).
+void writeFilm(const std::string& path, int frames, const render::MovieSettings& ms, int fill = -1) {
+    render::MovieWriter w(path, 64, 48, ms);
+    render::Image img;
+    img.w = 64, img.h = 48;
+    img.rgba.assign(64 * 48 * 4, 0);
+    for (int k = 0; k < frames; ++k) {
+        for (std::size_t p = 0; p < img.rgba.size(); ++p)
+            img.rgba[p] = static_cast<std::uint8_t>(fill >= 0 ? fill : (p * 7 + k * 13) & 255);
+        w.add(img);
+    }
+    w.finish();
+}
+
 // A fragmented film cut at any byte is mended to its last whole frame: it then decodes without
 // error, with as many frames as whole fragments were left; a whole one is left as it is.
 TEST(FragmentedMovie, CutAnywhereIsMendedToItsLastWholeFrame) {
@@ -327,24 +342,14 @@ TEST(FragmentedMovie, CutAnywhereIsMendedToItsLastWholeFrame) {
     const std::string whole = dir + "/whole.mp4";
     render::MovieSettings ms;
     ms.fragmented = true;
-    {
-        render::MovieWriter w(whole, 64, 48, ms);
-        render::Image img;
-        img.w = 64, img.h = 48;
-        img.rgba.assign(64 * 48 * 4, 0);
-        for (int k = 0; k < 40; ++k) {
-            for (std::size_t p = 0; p < img.rgba.size(); ++p) img.rgba[p] = static_cast<std::uint8_t>((p * 7 + k * 13) & 255);
-            w.add(img);
-        }
-        w.finish();
-    }
+    writeFilm(whole, 40, ms);
     EXPECT_EQ(render::probeMovie(whole).frames, 40);
     long long kept = -1;
     EXPECT_EQ(render::repairFragmentedMovie(whole, &kept), 0) << "a whole film is not changed";
     EXPECT_EQ(kept, 40) << "a fragment a frame";
     // Killed before its first frame: a header and nothing to keep (resume removes it).
     const std::string none = dir + "/none.mp4";
-    { render::MovieWriter w(none, 64, 48, ms); }
+    writeFilm(none, 0, ms);
     EXPECT_EQ(render::repairFragmentedMovie(none, &kept), 0);
     EXPECT_EQ(kept, 0);
     const std::string bytes = readAll(whole);
@@ -364,13 +369,7 @@ TEST(FragmentedMovie, CutAnywhereIsMendedToItsLastWholeFrame) {
     }
     // A plain (faststart) MP4 cut short has no whole part to keep: left alone, -1.
     const std::string plain = dir + "/plain.mp4";
-    {
-        render::MovieWriter w(plain, 64, 48, render::MovieSettings{});
-        render::Image img;
-        img.w = 64, img.h = 48;
-        img.rgba.assign(64 * 48 * 4, 128);
-        for (int k = 0; k < 5; ++k) w.add(img);
-    }
+    writeFilm(plain, 5, render::MovieSettings{}, 128);
     const std::string p = readAll(plain);
     std::ofstream(plain, std::ios::binary) << p.substr(0, p.size() / 2);
     EXPECT_EQ(render::repairFragmentedMovie(plain), -1);
@@ -378,13 +377,7 @@ TEST(FragmentedMovie, CutAnywhereIsMendedToItsLastWholeFrame) {
     EXPECT_EQ(kept, 0);
     // A whole plain film is not a fragmented one without frames.
     const std::string plain_whole = dir + "/plain_whole.mp4";
-    {
-        render::MovieWriter w(plain_whole, 64, 48, render::MovieSettings{});
-        render::Image img;
-        img.w = 64, img.h = 48;
-        img.rgba.assign(64 * 48 * 4, 90);
-        for (int k = 0; k < 3; ++k) w.add(img);
-    }
+    writeFilm(plain_whole, 3, render::MovieSettings{}, 90);
     EXPECT_EQ(render::repairFragmentedMovie(plain_whole, &kept), -1);
 }
 

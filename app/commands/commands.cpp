@@ -130,8 +130,7 @@ std::string resumedFilmBase(const std::string& base) {
 // back to their last whole frame, so that they play cleanly (render/movie.h).
 void mendKilledFilms(const std::string& run_path, bool quiet) {
     namespace fs = std::filesystem;
-    std::string stem = fs::path(run_path).filename().string();
-    if (stem.size() > 3 && stem.compare(stem.size() - 3, 3, ".h5") == 0) stem.resize(stem.size() - 3);
+    const std::string stem = RenderObserver::filmBase(fs::path(run_path).filename().string());
     const fs::path dir = fs::path(run_path).has_parent_path() ? fs::path(run_path).parent_path() : fs::path(".");
     std::error_code ec;
     const bool here = !fs::path(run_path).has_parent_path();
@@ -168,8 +167,7 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
     // The renderer films beside the engine ([render]); a failure to start it is bad input.
     std::unique_ptr<RenderObserver> film;
     if (!scene.render.views.empty()) {
-        std::string base = rec.path();
-        if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
+        std::string base = RenderObserver::filmBase(rec.path());
         if (!fresh) base = resumedFilmBase(base); // the earlier segments' films stay as they are
         try {
             film = std::make_unique<RenderObserver>(scene, base, sim.dt(), watch);
@@ -258,20 +256,6 @@ int execute(Simulation& sim, const SceneParams& scene, Recorder& rec, PrecursorW
 
 } // namespace
 
-// The films a run makes beside its file (render_observer.cpp names them so): the overwrite
-// rule covers them with the run file.
-std::vector<std::string> filmPaths(const SceneParams& scene, const std::string& out) {
-    std::vector<std::string> paths;
-    if (scene.render.views.empty() || scene.render.on == "precursor") return paths;
-    std::string base = out;
-    if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
-    for (const std::string& v : scene.render.views) {
-        if (scene.render.movie) paths.push_back(base + "-" + v + ".mp4");
-        if (scene.render.frames) paths.push_back(base + "-" + v);
-    }
-    return paths;
-}
-
 int runCommand(const RunOptions& o) {
     if (!(o.until > 0)) {
         printError(fmt::format("--until {}: a run starts at t = 0; give a later time (or leave --until out to run to "
@@ -286,6 +270,12 @@ int runCommand(const RunOptions& o) {
     try {
         std::vector<Override> overrides;
         for (const auto& s : o.sets) overrides.push_back(parseOverride(s));
+        // A run file given where a scene goes: say what it is, not a TOML error about its bytes.
+        if (looksLikeHdf5(o.scene))
+            throw SceneError(fmt::format("{} is a run file (HDF5), not a scene (TOML): `grainscope resume {}` continues "
+                                         "it, `grainscope info {}` summarises it; `run` starts a scene such as "
+                                         "scenes/biaxial_tiny.toml",
+                                         o.scene, o.scene, o.scene));
         scene = loadScene(o.scene, overrides);
         // The outputs before the set-up, which takes minutes for millions of disks.
         if (out.empty()) {
@@ -294,7 +284,15 @@ int runCommand(const RunOptions& o) {
             fs::create_directories("runs", ec);
         }
         checkOutputFile(out, o.force, "-o");
-        for (const std::string& film : filmPaths(scene, out)) checkOutputFile(film, o.force, "-o (a film of the run)");
+        for (std::string film : RenderObserver::outputs(scene, RenderObserver::filmBase(out))) {
+            if (film.back() != '/') {
+                checkOutputFile(film, o.force, "-o (a film of the run)");
+            } else if (film.pop_back(); fs::exists(film) && !o.force) { // the frames' directory
+                throw OutputRefused(fmt::format("-o (the frames of the run) {}: the directory exists; pass --force to "
+                                                "write over its frames, or choose another name",
+                                                film));
+            }
+        }
         const long long disks = scene.type == SceneType::Biaxial ? static_cast<long long>(scene.packing.n)
                                                                  : static_cast<long long>(scene.particles.x.size());
         const Stage stage(!o.quiet && disks >= kTellStagesFrom,

@@ -182,18 +182,6 @@ std::string makeScratchDir() {
     return buf.data();
 }
 
-bool looksLikeHdf5(const std::string& path) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return false;
-    // The HDF5 signature at 0 or after a user block (grainscope's is 512 bytes).
-    unsigned char head[520] = {};
-    const std::size_t n = std::fread(head, 1, sizeof head, f);
-    std::fclose(f);
-    auto at = [&](std::size_t o) {
-        return n >= o + 4 && head[o] == 0x89 && head[o + 1] == 'H' && head[o + 2] == 'D' && head[o + 3] == 'F';
-    };
-    return at(0) || at(512);
-}
 } // namespace
 
 std::unique_ptr<Session> Session::open(const std::string& target, const std::vector<std::string>& sets) {

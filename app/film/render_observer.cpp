@@ -10,6 +10,23 @@
 
 namespace gs {
 
+std::vector<std::string> RenderObserver::outputs(const SceneParams& scene, const std::string& base) {
+    const RenderParams& q = scene.render;
+    std::vector<std::string> out;
+    if (q.on == "precursor") return out; // segments only
+    for (const std::string& v : q.views) {
+        if (q.frames) out.push_back(base + "-" + v + "/");
+        if (q.movie) out.push_back(base + "-" + v + ".mp4");
+    }
+    return out;
+}
+
+std::string RenderObserver::filmBase(const std::string& run_path) {
+    std::string base = run_path;
+    if (base.size() > 3 && base.compare(base.size() - 3, 3, ".h5") == 0) base.resize(base.size() - 3);
+    return base;
+}
+
 RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base, double dt, PrecursorWatch* watch)
     : scene_(scene), base_(base) {
     const RenderParams& q = scene.render;
@@ -25,17 +42,14 @@ RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base
     ps.movie.threads = q.threads;
     ps.movie.fragmented = true; // a killed run leaves films that play up to the kill
     ps.lp_threads = q.threads;
+    written_ = outputs(scene, base);
     for (render::View v : views_) {
         render::ViewOutput out;
         out.view = v;
-        const std::string name(render::viewName(v));
-        if (q.frames && !precursor_mode_) {
-            out.png_dir = base + "-" + name;
-            written_.push_back(out.png_dir + "/");
-        }
-        if (q.movie && !precursor_mode_) {
-            out.movie_path = base + "-" + name + ".mp4";
-            written_.push_back(out.movie_path);
+        const std::string stem = base + "-" + std::string(render::viewName(v));
+        for (const std::string& w : written_) {
+            if (w == stem + "/") out.png_dir = stem;
+            if (w == stem + ".mp4") out.movie_path = w;
         }
         needs_ |= render::needsOf(v);
         ps.outputs.push_back(out);

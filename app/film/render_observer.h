@@ -26,6 +26,12 @@ public:
     // events of `watch` (the run's; null: none), which must outlive the observer. Throws
     // std::runtime_error when an output cannot be created.
     RenderObserver(const SceneParams& scene, const std::string& base, double dt, PrecursorWatch* watch = nullptr);
+    // The films a run's observer writes at `base` (a run file's path less its .h5): one MP4 a
+    // view and the PNG directories, "/" after a directory; none in precursor mode (named as
+    // events come). The one place that names them.
+    static std::vector<std::string> outputs(const SceneParams& scene, const std::string& base);
+    // A run file's path less its ".h5": the base its films are named from.
+    static std::string filmBase(const std::string& run_path);
     ~RenderObserver() override;
 
     // A resumed run: the reference of the loading (its first snapshot) and the history so far.

@@ -22,6 +22,19 @@ constexpr char kSignature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'}
 
 const char* grainscopeVersion() { return GRAINSCOPE_VERSION; }
 
+namespace {
+bool hdf5Head(const char* head, std::streamsize got) {
+    return (got >= 8 && std::memcmp(head, kSignature, 8) == 0) || (got >= 520 && std::memcmp(head + 512, kSignature, 8) == 0);
+}
+} // namespace
+
+bool looksLikeHdf5(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    char head[520] = {};
+    in.read(head, sizeof head);
+    return hdf5Head(head, in.gcount());
+}
+
 void checkRunFilePath(const std::string& path) {
     namespace fs = std::filesystem;
     std::error_code ec;
@@ -43,9 +56,7 @@ void checkRunFilePath(const std::string& path) {
         throw h5::H5Error(fmt::format("{} is empty (0 bytes), not an HDF5 file: a run killed as it started leaves "
                                       "such a file, with no complete checkpoint; start it again with `grainscope run`",
                                       path));
-    const bool hdf5 = (got >= 8 && std::memcmp(head, kSignature, 8) == 0) ||
-                      (got >= 520 && std::memcmp(head + 512, kSignature, 8) == 0);
-    if (!hdf5)
+    if (!hdf5Head(head, got))
         throw h5::H5Error(fmt::format("{} is not a grainscope run file: it is not an HDF5 file{}", path,
                                       got < 520 ? fmt::format(" ({} bytes long)", got) : ""));
 }

@@ -18,6 +18,10 @@ namespace gs {
 // The path exists, is a regular readable file and starts like an HDF5 file.
 void checkRunFilePath(const std::string& path);
 
+// Whether the file begins as an HDF5 file (the signature at 0, or after grainscope's 512-byte
+// user block): a run file, or what is meant as one. False when it cannot be read.
+bool looksLikeHdf5(const std::string& path);
+
 // Opens a run file read-only (no lock: a running grainscope may be writing it) after
 // checkRunFilePath, and checks that /scene and /series are there.
 h5::Handle openRunFile(const std::string& path);

@@ -22,7 +22,6 @@
 #include <map>
 #include <set>
 #include <sstream>
-#include <cstring>
 #include <string_view>
 
 namespace gs {
@@ -554,22 +553,8 @@ bool isSceneKey(const std::string& section, const std::string& key) {
 }
 
 SceneParams loadScene(const std::string& path, const std::vector<Override>& overrides) {
-    std::ifstream in(path, std::ios::binary);
+    std::ifstream in(path);
     if (!in) throw SceneError(fmt::format("{}: cannot open the scene file", path));
-    // A run file (or any HDF5 file) given where a scene goes: say what it is, not a TOML error.
-    char head[520] = {};
-    in.read(head, sizeof head);
-    const auto got = in.gcount();
-    const char sig[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
-    const bool hdf5 = (got >= 8 && std::memcmp(head, sig, 8) == 0) || (got >= 520 && std::memcmp(head + 512, sig, 8) == 0) ||
-                      (got >= 15 && std::memcmp(head, "GRAINSCOPE RUN\n", 15) == 0);
-    if (hdf5)
-        throw SceneError(fmt::format("{} is a run file (HDF5), not a scene (TOML): `grainscope resume {}` continues it, "
-                                     "`grainscope info {}` summarises it; `run` starts a scene such as "
-                                     "scenes/biaxial_tiny.toml",
-                                     path, path, path));
-    in.clear();
-    in.seekg(0);
     std::stringstream ss;
     ss << in.rdbuf();
     std::set<std::string> overridden;
