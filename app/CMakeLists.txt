@@ -30,6 +30,7 @@ add_library(grainscope_runfile STATIC
   runfile/snapshot.cpp
   runfile/snapshot_state.cpp
   runfile/event_catalogue.cpp
+  runfile/study_file.cpp
 )
 gs_part_headers(grainscope_runfile runfile ${CMAKE_CURRENT_SOURCE_DIR}/runfile)
 target_link_libraries(grainscope_runfile PUBLIC grainscope_scene grainscope_engine hdf5::hdf5 fmt::fmt)
@@ -71,12 +72,44 @@ target_link_libraries(grainscope_commands PUBLIC grainscope_film grainscope_runf
 gs_part_walls(grainscope_commands grainscope_film grainscope_runfile grainscope_scene grainscope_engine
               grainscope_render)
 
-# Studies: the trade study (many runs as child processes, their report).
+# Studies: the case runner (child processes here, MPI ranks there), ensembles (`study`), the
+# trade study. MPI (Debian's libopenmpi-dev) when it is there and GRAINSCOPE_MPI is on; without
+# it the studies run on this machine only.
 add_library(grainscope_studies STATIC
+  studies/case_runner.cpp
+  studies/study.cpp
+  studies/study_report.cpp
+  studies/study_plot.cpp
   studies/tradeoff.cpp
   studies/tradeoff_cases.cpp
   studies/tradeoff_report.cpp
 )
+option(GRAINSCOPE_MPI "Share studies among MPI ranks when Open MPI is installed" ON)
+set(GS_HAVE_MPI OFF)
+# FindMPI fails the configuration when the wrapper compiler is there without its headers
+# (openmpi-bin without libopenmpi-dev): look for mpi.h through the wrapper first.
+find_program(GS_MPICXX NAMES mpicxx mpic++)
+set(GS_MPI_HEADERS OFF)
+if(GS_MPICXX)
+  execute_process(COMMAND ${GS_MPICXX} --showme:incdirs OUTPUT_VARIABLE _gs_mpi_inc ERROR_QUIET
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  separate_arguments(_gs_mpi_inc)
+  foreach(_d IN LISTS _gs_mpi_inc)
+    if(EXISTS "${_d}/mpi.h")
+      set(GS_MPI_HEADERS ON)
+    endif()
+  endforeach()
+endif()
+if(GRAINSCOPE_MPI AND GS_MPI_HEADERS)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    set(GS_HAVE_MPI ON)
+    target_link_libraries(grainscope_studies PRIVATE MPI::MPI_CXX)
+    target_compile_definitions(grainscope_studies PRIVATE GS_HAVE_MPI=1)
+  endif()
+endif()
+set(GS_HAVE_MPI ${GS_HAVE_MPI} PARENT_SCOPE)
+message(STATUS "grainscope: studies over MPI: ${GS_HAVE_MPI}")
 gs_part_headers(grainscope_studies studies ${CMAKE_CURRENT_SOURCE_DIR}/studies)
 target_link_libraries(grainscope_studies PUBLIC grainscope_commands grainscope_runfile grainscope_scene
                       grainscope_engine fmt::fmt nlohmann_json::nlohmann_json)

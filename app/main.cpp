@@ -10,7 +10,10 @@
 #include "commands/plot.h"
 #include "commands/render_commands.h"
 #include "workbench/workbench.h"
+#include "studies/case_runner.h"
+#include "studies/study.h"
 #include "studies/tradeoff.h"
+#include "runfile/study_file.h"
 #include "render/movie.h"
 #include "render/views.h"
 #include "runfile/version.h"
@@ -26,6 +29,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <csignal>
+#include <sys/prctl.h>
+#include <unistd.h>
 #include <vector>
 
 namespace {
@@ -89,7 +95,19 @@ constexpr const char* kStartHere =
 
 } // namespace
 
+// A study's case (studies/case_runner.h) dies with the process that started it: when that one
+// is killed, the case gets a SIGINT, checkpoints and stops, and nothing writes on unwatched.
+void dieWithStudyParent() {
+    const char* parent = std::getenv(gs::studies::kParentEnv);
+    if (!parent) return;
+    const long pid = std::strtol(parent, nullptr, 10);
+    unsetenv(gs::studies::kParentEnv);
+    prctl(PR_SET_PDEATHSIG, SIGINT);
+    if (getppid() != pid) std::exit(gs::kExitInterrupted); // it died before the line above
+}
+
 int main(int argc, char** argv) {
+    dieWithStudyParent();
     CLI::App app{"grainscope: 2D soft-sphere DEM of granular assemblies under a biaxial load.\n"
                  "Runs are recorded in HDF5 (layout: docs/run-file.md).\n"
                  "Exit codes: 0 done, 1 numerical failure or write error, 2 bad input or usage, 130 interrupted."};
@@ -193,6 +211,9 @@ int main(int argc, char** argv) {
     std::string plot_size;
     std::string figure_help = "Figure:";
     for (const auto& fi : gs::plotFigures()) figure_help += std::string(" ") + fi.name;
+    figure_help += "; of a study file (DIR/study.h5 of `grainscope study`):";
+    for (const auto& fi : gs::ensembleFigures()) figure_help += " " + fi.name;
+    figure_help += ", and the event figures over its cases";
     auto* pl = app.add_subcommand("plot", "Draw one of the paper's figures from a run file, or the statistics of "
                                           "the precursor events of one or several (gnuplot: PNG, SVG or PDF)");
     std::vector<std::string> plot_files;
@@ -204,6 +225,9 @@ int main(int argc, char** argv) {
     pl->add_option("--event", plo.event, "--figure precursor: the row of /events/precursors, from 0");
     pl->add_option("--size", plot_size, "WIDTHxHEIGHT in pixels (default 800x600; PDF at 100 dpi)");
     pl->add_flag("-f,--force", plo.force, "Overwrite the image (and the --data file) if they exist");
+    std::string plot_x;
+    pl->add_option("--x", plot_x, "ensemble-* figures: the study's axis on x (default packing.n when it varies, else "
+                                  "the first axis but the seed)");
 
     gs::ExportOptions exo;
     auto* ex = app.add_subcommand("export", "Write a run file for other tools: CSV tables, ParaView (VTK) files with the "
@@ -300,6 +324,22 @@ int main(int argc, char** argv) {
     to->add_flag("--report", tro.report_only, "Write the report from the cases finished so far; run nothing");
     to->add_option("--case", tro.case_id, "Internal: run one case (what the child processes do)")->group("");
 
+    gs::StudyOptions sto;
+    auto* sy = app.add_subcommand("study", "Run an ensemble of runs (seeds, sizes, rates, any scene key) on this "
+                                           "machine's cores or across MPI ranks, and gather it (docs/studies.md)");
+    sy->footer(gs::kStudyHelp);
+    sy->add_option("study", sto.file, "Study file (TOML), e.g. scenes/study_tiny.toml")->required();
+    sy->add_option("-o,--output", sto.dir, "Directory of the study: the cases' run files, logs, records and "
+                                           "study.h5 (an existing one goes on where it stopped)")->required();
+    sy->add_option("--jobs", sto.jobs, "Cases at once on each rank (default: this machine's cores / the study's "
+                                       "threads; 1 a rank under MPI)");
+    sy->add_option("--only", sto.only, "Run only the cases with these values of an axis, e.g. --only packing.n=256,1024 "
+                                       "(repeatable; the others wait)");
+    sy->add_flag("--list", sto.list, "Print every case and where it stands; run nothing");
+    sy->add_flag("--report-only", sto.report_only, "Gather the finished cases into study.h5 and the tables; run nothing");
+    sy->add_flag("--retry-failed", sto.retry_failed, "Run the failed cases again from their start");
+    sy->add_flag("-q,--quiet", sto.quiet, "No line per case");
+
     // A first word that is no command is a slip (or a file given without its command).
     std::vector<std::string> commands;
     for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) commands.push_back(sub->get_name());
@@ -371,6 +411,13 @@ int main(int argc, char** argv) {
     else if (st->parsed()) code = gs::stepCommand(step);
     else if (wbc->parsed()) code = gs::workbenchCommand(wb);
     else if (to->parsed()) code = gs::tradeoffCommand(tro);
+    else if (sy->parsed()) {
+        if (sto.jobs < 0 || (sy->count("--jobs") && sto.jobs < 1)) {
+            std::fprintf(stderr, "grainscope study: --jobs %d: must be at least 1\n", sto.jobs);
+            return gs::kExitUsage;
+        }
+        code = gs::studyCommand(sto);
+    }
     else if (i->parsed()) code = gs::infoCommand(info);
     else if (rd->parsed()) {
         ren.has_step = rd->count("--step") > 0;
@@ -395,6 +442,25 @@ int main(int argc, char** argv) {
         plo.has_event = pl->count("--event") > 0;
         plo.file = plot_files.front();
         plo.pooled.assign(plot_files.begin() + 1, plot_files.end());
+        if (gs::isStudyFile(plo.file)) {
+            // A study's figures, or the event figures over its finished cases' run files.
+            if (plo.figure.rfind("ensemble-", 0) == 0) {
+                if (!plo.pooled.empty()) {
+                    std::fprintf(stderr, "grainscope plot: --figure %s draws one study file (%zu files given)\n",
+                                 plo.figure.c_str(), plot_files.size());
+                    return gs::kExitUsage;
+                }
+                return gs::ensemblePlot(plo.file, plo.figure, plo.output, plo.width, plo.height, plo.force, plot_x);
+            }
+            std::vector<std::string> files = gs::studyRunFiles(plo.file);
+            if (files.empty()) {
+                std::fprintf(stderr, "grainscope plot: %s: no finished case to draw %s from\n", plo.file.c_str(),
+                             plo.figure.c_str());
+                return gs::kExitUsage;
+            }
+            plo.file = files.front();
+            plo.pooled.assign(files.begin() + 1, files.end());
+        }
         code = gs::plotCommand(plo);
     } else if (ex->parsed()) code = gs::exportCommand(exo);
     else if (evc->parsed()) {

@@ -364,6 +364,38 @@ void writeString(hid_t loc, const std::string& name, const std::string& text) {
     check(H5Dwrite(set, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, &c), "write " + name);
 }
 
+void writeStrings(hid_t loc, const std::string& name, const std::vector<std::string>& texts) {
+    remove(loc, name);
+    Handle t = stringType();
+    hsize_t dims[1] = {texts.size()};
+    Handle space(checkId(H5Screate_simple(1, dims, nullptr), "space " + name));
+    Handle set(checkId(H5Dcreate2(loc, name.c_str(), t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create " + name));
+    std::vector<const char*> c;
+    for (const auto& s : texts) c.push_back(s.c_str());
+    if (!c.empty()) check(H5Dwrite(set, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.data()), "write " + name);
+}
+
+std::vector<std::string> readStrings(hid_t loc, const std::string& name) {
+    Handle set(checkId(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), "open dataset " + name));
+    Handle space(checkId(H5Dget_space(set), "space " + name));
+    {
+        Handle type(checkId(H5Dget_type(set), "type " + name));
+        if (H5Tget_class(type) != H5T_STRING || !H5Tis_variable_str(type) || H5Sget_simple_extent_ndims(space) != 1)
+            throw H5Error(fmt::format("{} has the wrong type: expected a list of strings", name));
+    }
+    hsize_t n = 0;
+    H5Sget_simple_extent_dims(space, &n, nullptr);
+    std::vector<char*> c(n, nullptr);
+    Handle t = stringType();
+    if (n) check(H5Dread(set, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, c.data()), "read " + name);
+    std::vector<std::string> out;
+    for (char* p : c) {
+        out.emplace_back(p ? p : "");
+        H5free_memory(p);
+    }
+    return out;
+}
+
 std::vector<double> readDoubles(hid_t loc, const std::string& name) { return readArray<double>(loc, name); }
 std::vector<std::int64_t> readInts(hid_t loc, const std::string& name) { return readArray<std::int64_t>(loc, name); }
 

@@ -79,6 +79,9 @@ void writeDoubles(hid_t loc, const std::string& name, const std::vector<double>&
 void writeInts(hid_t loc, const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols = 0,
                Storage storage = Storage::Plain);
 void writeString(hid_t loc, const std::string& name, const std::string& text);
+// A one-dimensional dataset of variable-length strings (h5py reads it as an array of bytes
+// objects, pandas/numpy as object arrays).
+void writeStrings(hid_t loc, const std::string& name, const std::vector<std::string>& texts);
 
 // What the datasets under `loc` (a group, walked to the bottom; or one dataset) take in the
 // file: `stored` the bytes of their chunks (H5Dget_storage_size: compressed where they are),
@@ -100,6 +103,7 @@ StorageSize storageSize(hid_t loc, const std::string& path);
 std::vector<double> readDoubles(hid_t loc, const std::string& name);
 std::vector<std::int64_t> readInts(hid_t loc, const std::string& name);
 std::string readString(hid_t loc, const std::string& name);
+std::vector<std::string> readStrings(hid_t loc, const std::string& name); // writeStrings' datasets
 
 // Rows per chunk of a /series column (each chunk carries its own checksum).
 constexpr hsize_t kSeriesChunk = 512;
