@@ -10,6 +10,7 @@ add_executable(grainscope_tests
   test_cli.cpp
   test_surface.cpp
   test_tradeoff.cpp
+  test_study.cpp
   test_render.cpp
   test_scene_file.cpp
   test_h5.cpp

@@ -2,14 +2,14 @@
 // tradeoff_report.cpp.
 #include "tradeoff.h"
 
+#include "case_runner.h"
+
 #include "commands/commands.h"
 #include "scene/scene_file.h"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <spawn.h>
-#include <sys/wait.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -25,7 +25,6 @@
 #include <map>
 #include <set>
 
-extern char** environ;
 
 namespace gs {
 
@@ -197,47 +196,28 @@ Study makeStudy(const TradeoffOptions& o) {
 
 namespace {
 
-std::atomic<int> g_signal{0};
-void onTradeoffSignal(int sig) { g_signal = sig; }
-
-std::string selfPath() {
-    std::error_code ec;
-    const fs::path p = fs::read_symlink("/proc/self/exe", ec);
-    return ec ? std::string("grainscope") : p.string();
-}
-
-// A child `grainscope tradeoff --case ID -o DIR [--quick] [--seeds S] [--scenes D]`, its
-// output in DIR/logs/ID.log.
-pid_t spawnCase(const TradeoffOptions& o, const Case& c) {
-    const std::string self = selfPath(), log = o.dir + "/logs/" + c.id + ".log";
-    std::vector<std::string> args = {self, "tradeoff", "--case", c.id, "-o", o.dir, "--seeds", std::to_string(o.seeds),
-                                     "--scenes", o.scenes};
-    if (o.quick) args.push_back("--quick");
+// A case is a child `grainscope tradeoff --case ID -o DIR [--quick] [--seeds S] [--scenes D]
+// [--settings ...]`, its output in DIR/logs/ID.log, run by the studies' case runner
+// (case_runner.h): here, or on the ranks of an MPI job.
+studies::Job caseJob(const TradeoffOptions& o, const Case& c) {
+    studies::Job j;
+    j.id = c.id;
+    j.after = c.after;
+    j.log = o.dir + "/logs/" + c.id + ".log";
+    j.args = {"tradeoff", "--case", c.id, "-o", o.dir, "--seeds", std::to_string(o.seeds), "--scenes", o.scenes};
+    if (o.quick) j.args.push_back("--quick");
     for (const auto& id : o.only) {
-        args.push_back("--settings");
-        args.push_back(id);
+        j.args.push_back("--settings");
+        j.args.push_back(id);
     }
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    pid_t pid = -1;
-    const int rc = posix_spawn(&pid, self.c_str(), &fa, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&fa);
-    return rc == 0 ? pid : -1;
+    return j;
 }
 
-
-int runStudy(const Study& s, const TradeoffOptions& o) {
+int runStudy(const studies::World& w, const Study& s, const TradeoffOptions& o) {
     for (const char* sub : {"cases", "runs", "logs"}) fs::create_directories(o.dir + "/" + sub);
     const auto t0 = std::chrono::steady_clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
     const int n = static_cast<int>(s.cases.size());
-    std::vector<int> state(n, 0); // 0 waiting, 1 running, 2 finished
     double cost_total = 0, cost_done = 0, cost_before = 0;
     int finished = 0;
     // A finished preparation whose run file is gone (results copied without DIR/runs) runs
@@ -248,83 +228,55 @@ int runStudy(const Study& s, const TradeoffOptions& o) {
     for (const Case& c : s.cases)
         if (c.kind == Kind::Prep && needed.count(c.id) && caseDone(o.dir, c) && !fs::exists(o.dir + "/runs/" + c.id + ".h5"))
             fs::remove(o.dir + "/cases/" + c.id + ".json");
-    for (int k = 0; k < n; ++k) {
-        cost_total += s.cases[k].cost;
-        if (caseDone(o.dir, s.cases[k])) {
-            state[k] = 2;
+    std::vector<studies::Job> jobs;
+    std::map<std::string, const Case*> of_job;
+    for (const Case& c : s.cases) {
+        cost_total += c.cost;
+        if (caseDone(o.dir, c)) {
             ++finished;
-            cost_before += s.cases[k].cost;
+            cost_before += c.cost;
+            continue;
         }
+        jobs.push_back(caseJob(o, c));
+        of_job[c.id] = &c;
     }
-    std::printf("grainscope tradeoff%s: %d cases, %d already finished in %s; %d at a time\n", o.quick ? " --quick" : "",
-                n, finished, o.dir.c_str(), o.jobs);
+    // A case whose preparation is finished already has no `after` among the jobs: it is ready.
+    std::printf("grainscope tradeoff%s: %d cases, %d already finished in %s; %d at a time%s\n", o.quick ? " --quick" : "",
+                n, finished, o.dir.c_str(), o.jobs, w.size > 1 ? fmt::format(" on each of {} ranks", w.size).c_str() : "");
     std::fflush(stdout);
-    std::signal(SIGINT, onTradeoffSignal);
-    std::signal(SIGTERM, onTradeoffSignal);
-    std::map<pid_t, int> running;
-    auto ready = [&](int k) {
-        const Case& c = s.cases[k];
-        if (c.after.empty()) return true;
-        for (int q = 0; q < n; ++q)
-            if (s.cases[q].id == c.after) return state[q] == 2;
-        return true;
+    auto failedRecord = [&](const Case& c, const std::string& status) {
+        const json j = {{"id", c.id}, {"setting", s.settings[c.setting].id}, {"seed", c.seed}, {"status", status},
+                        {"metrics", json::object()}, {"complete", true}};
+        std::ofstream(o.dir + "/cases/" + c.id + ".json") << j.dump(1) << "\n";
     };
-    auto depFailed = [&](int k) {
-        const Case& c = s.cases[k];
-        if (c.after.empty()) return std::string();
-        json j;
-        for (int q = 0; q < n; ++q)
-            if (s.cases[q].id == c.after && state[q] == 2 && caseDone(o.dir, s.cases[q], &j) && j.value("status", "") != "ok")
-                return c.after + " " + j.value("status", "");
-        return std::string();
+    studies::PoolCallbacks cb;
+    // A loading whose preparation failed is not run: it fails with the preparation's status.
+    cb.blocked = [&](const studies::Job& job) -> std::string {
+        if (job.after.empty()) return {};
+        for (const Case& c : s.cases) {
+            json j;
+            if (c.id == job.after && caseDone(o.dir, c, &j) && j.value("status", "") != "ok")
+                return job.after + " " + j.value("status", "");
+        }
+        return {};
     };
-    while (finished < n && !g_signal) {
-        // Start what is ready, in the list's order.
-        for (int k = 0; k < n && static_cast<int>(running.size()) < o.jobs && !g_signal; ++k) {
-            if (state[k] != 0 || !ready(k)) continue;
-            if (const std::string why = depFailed(k); !why.empty()) {
-                const Case& c = s.cases[k];
-                nlohmann::json j = {{"id", c.id}, {"setting", s.settings[c.setting].id}, {"seed", c.seed},
-                                    {"status", "failed: needs " + why}, {"metrics", nlohmann::json::object()},
-                                    {"complete", true}};
-                std::ofstream(o.dir + "/cases/" + c.id + ".json") << j.dump(1) << "\n";
-                state[k] = 2;
-                ++finished;
-                continue;
-            }
-            const pid_t pid = spawnCase(o, s.cases[k]);
-            if (pid < 0) {
-                std::fprintf(stderr, "grainscope tradeoff: cannot start a child process for %s\n", s.cases[k].id.c_str());
-                return kExitNumerical;
-            }
-            running[pid] = k;
-            state[k] = 1;
-        }
-        if (running.empty()) break; // nothing can run (should not happen)
-        int status = 0;
-        const pid_t pid = waitpid(-1, &status, 0);
-        if (pid < 0) {
-            if (errno == EINTR) continue;
-            break;
-        }
-        auto it = running.find(pid);
-        if (it == running.end()) continue;
-        const int k = it->second;
-        running.erase(it);
-        const Case& c = s.cases[k];
+    bool stopping = false;
+    cb.ended = [&](const studies::Job& job, const studies::JobEnd& e) {
+        const Case& c = *of_job.at(job.id);
         json j;
-        const bool done = caseDone(o.dir, c, &j);
-        if (!done) {
-            if (g_signal) break;
+        if (e.exit_code == -1) {
+            failedRecord(c, "failed: needs " + e.reason);
+        } else if (!caseDone(o.dir, c, &j)) {
+            if (e.exit_code == kExitInterrupted || e.exit_code > 128) {
+                stopping = true; // interrupted: the next start runs it again
+                return;
+            }
             // The child died without a result (crash, kill): record it, the study goes on.
-            nlohmann::json f = {{"id", c.id}, {"setting", s.settings[c.setting].id}, {"seed", c.seed},
-                                {"status", fmt::format("failed: the child process ended with status {} without a result "
-                                                       "(log: logs/{}.log)", status, c.id)},
-                                {"metrics", nlohmann::json::object()}, {"complete", true}};
-            std::ofstream(o.dir + "/cases/" + c.id + ".json") << f.dump(1) << "\n";
-            caseDone(o.dir, c, &j);
+            failedRecord(c, fmt::format("failed: the child process ended with status {} without a result (log: "
+                                        "logs/{}.log)",
+                                        e.exit_code, c.id));
         }
-        state[k] = 2;
+        caseDone(o.dir, c, &j);
         ++finished;
         cost_done += c.cost;
         const double el = elapsed();
@@ -332,13 +284,9 @@ int runStudy(const Study& s, const TradeoffOptions& o) {
         std::printf("[%d/%d] %-28s %-8s %7.1f s CPU   elapsed %s, about %s left\n", finished, n, c.id.c_str(),
                     j.value("status", "?").substr(0, 6).c_str(), j.value("cpu_s", 0.0), hms(el).c_str(), hms(eta).c_str());
         std::fflush(stdout);
-    }
-    if (g_signal) {
-        // The children got the signal too (same process group): wait for their checkpoints.
-        for (auto& [pid, k] : running) {
-            int st = 0;
-            waitpid(pid, &st, 0);
-        }
+    };
+    const int code = studies::runJobs(w, jobs, o.jobs, cb);
+    if (code == kExitInterrupted || stopping) {
         std::printf("interrupted: %d of %d cases finished; run the same command again to go on\n", finished, n);
         writeReport(s, o, elapsed());
         return kExitInterrupted;
@@ -378,7 +326,23 @@ int tradeoffCommand(const TradeoffOptions& o) {
             fs::create_directories(o.dir);
             return writeReport(s, o, 0);
         }
-        return runStudy(s, o);
+        studies::World w = studies::startWorld();
+        if (w.rank > 0) { // a rank that runs the cases rank 0 hands out
+            const int code = studies::serveJobs(w, o.jobs);
+            studies::finishWorld(w);
+            return code;
+        }
+        int code = kExitNumerical;
+        try {
+            code = runStudy(w, s, o);
+        } catch (...) {
+            studies::releaseRanks(w);
+            studies::finishWorld(w);
+            throw;
+        }
+        studies::releaseRanks(w);
+        studies::finishWorld(w);
+        return code;
     } catch (const SceneError& e) {
         std::fprintf(stderr, "grainscope tradeoff: %s\n", e.what());
         return kExitUsage;
