@@ -272,7 +272,8 @@ int main(int argc, char** argv) {
                                              "of the online detector); --stats: statistics of the events of one or "
                                              "several run files");
     evc->footer(gs::kEventsHelp);
-    evc->add_option("files", events_files, "Run file (.h5); several with --stats (their events pooled)")->required();
+    evc->add_option("files", events_files, "Run file (.h5); several with --stats (their events pooled; a study's "
+                                           "DIR/study.h5 stands for its finished cases)")->required();
     evc->add_option("--set", evo.sets, "Override an [events] parameter for the rebuild, e.g. events.threshold=0.05");
     evc->add_flag("--dry-run", events_dry, "Print the rebuilt events and the comparison; leave the file as it is");
     evc->add_flag("--stats", events_stats, "Only read the files' precursor tables and print the statistics of their "
@@ -452,6 +453,14 @@ int main(int argc, char** argv) {
                 }
                 return gs::ensemblePlot(plo.file, plo.figure, plo.output, plo.width, plo.height, plo.force, plot_x);
             }
+            if (plo.figure != "event-sizes" && plo.figure != "waiting-times" && plo.figure != "event-rate") {
+                std::fprintf(stderr, "grainscope plot: %s is a study file: its figures are the ensemble-* ones "
+                                     "(ensemble-failure, ensemble-spread, ...) and event-sizes, waiting-times and "
+                                     "event-rate over its cases' events; --figure %s draws one run: give a case's "
+                                     "run file (beside study.h5)\n",
+                             plo.file.c_str(), plo.figure.c_str());
+                return gs::kExitUsage;
+            }
             std::vector<std::string> files = gs::studyRunFiles(plo.file);
             if (files.empty()) {
                 std::fprintf(stderr, "grainscope plot: %s: no finished case to draw %s from\n", plo.file.c_str(),
@@ -464,6 +473,19 @@ int main(int argc, char** argv) {
         code = gs::plotCommand(plo);
     } else if (ex->parsed()) code = gs::exportCommand(exo);
     else if (evc->parsed()) {
+        // A study file stands for its finished cases' run files (their events pooled).
+        if (events_stats) {
+            std::vector<std::string> expanded;
+            for (const auto& f : events_files) {
+                if (!gs::isStudyFile(f)) {
+                    expanded.push_back(f);
+                    continue;
+                }
+                const std::vector<std::string> cases = gs::studyRunFiles(f);
+                expanded.insert(expanded.end(), cases.begin(), cases.end());
+            }
+            events_files = expanded;
+        }
         if (events_stats) {
             if (!evo.sets.empty()) {
                 std::fprintf(stderr, "grainscope: events --stats reads the recorded tables as they are: --set is for "

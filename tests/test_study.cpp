@@ -78,30 +78,30 @@ double summaryOf(const StudyData& d, const std::string& name, std::size_t row) {
     return c ? c->values.at(row) : NAN;
 }
 
+// The cases of scenes/study_tiny.toml, as the --set of their single runs.
 const std::map<std::string, std::string> kTinyCases = {
-    {"n128-seed1", "--set packing.n=128 --set scene.seed=1"},
-    {"n128-seed2", "--set packing.n=128 --set scene.seed=2"},
-    {"n128-seed3", "--set packing.n=128 --set scene.seed=3"},
+    {"n128-seed1", "--set packing.n=128 --set scene.seed=1"}, {"n128-seed2", "--set packing.n=128 --set scene.seed=2"},
+    {"n128-seed3", "--set packing.n=128 --set scene.seed=3"}, {"n256-seed1", "--set packing.n=256 --set scene.seed=1"},
+    {"n256-seed2", "--set packing.n=256 --set scene.seed=2"}, {"n256-seed3", "--set packing.n=256 --set scene.seed=3"},
     {"n160-seed9", "--set packing.n=160 --set scene.seed=9"},
 };
 
 TEST(Study, EveryCaseIsItsSingleRunBitForBitHereAndUnderMpi) {
     const std::string dir = test::scratchDir("study-equal");
-    const std::string study = studyFile(dir, "[[sweep]]\npacking.n = 128\nscene.seed = { from = 1, to = 3 }\n",
-                                        "[[case]]\npacking.n = 160\nscene.seed = 9\n");
+    const std::string study = test::sourceDir() + "/scenes/study_tiny.toml";
     auto r = test::runCommand(test::grainscope() + " study " + study + " -o " + dir + "/local");
     ASSERT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("4 cases in"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("4 of 4 cases done, 0 failed"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("7 cases in"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("7 of 7 cases done, 0 failed"), std::string::npos) << r.output;
     for (const auto& [id, sets] : kTinyCases) {
         const std::string single = singleRun(dir + "/single", id, sets);
         EXPECT_EQ(test::runFileDifferences(dir + "/local/" + id + ".h5", single), std::vector<std::string>{}) << id;
     }
     // study.h5: a row per case, its summary that of `info --json`.
     const StudyData d = readStudyFile(dir + "/local/study.h5");
-    ASSERT_EQ(d.text("id")->values.size(), 4u);
+    ASSERT_EQ(d.text("id")->values.size(), 7u);
     EXPECT_EQ(d.axes, (std::vector<std::string>{"packing.n", "scene.seed"}));
-    for (std::size_t k = 0; k < 4; ++k) {
+    for (std::size_t k = 0; k < 7; ++k) {
         const std::string id = d.text("id")->values[k];
         EXPECT_EQ(d.text("status")->values[k], "done") << id;
         const auto info = nlohmann::json::parse(
@@ -114,12 +114,12 @@ TEST(Study, EveryCaseIsItsSingleRunBitForBitHereAndUnderMpi) {
     }
     // The pooled precursors: every case's table, each row naming its case.
     std::size_t pooled = 0;
-    for (std::size_t k = 0; k < 4; ++k) pooled += static_cast<std::size_t>(summaryOf(d, "precursors", k));
+    for (std::size_t k = 0; k < 7; ++k) pooled += static_cast<std::size_t>(summaryOf(d, "precursors", k));
     ASSERT_FALSE(d.events.empty());
     EXPECT_EQ(d.events.front().name, "case");
     EXPECT_EQ(d.events.front().values.size(), pooled);
     const std::string csv = slurp(dir + "/local/study.csv");
-    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5) << csv;
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 8) << csv;
     EXPECT_NE(slurp(dir + "/local/study.md").find("| n = 128 | 3 of 3 |"), std::string::npos)
         << slurp(dir + "/local/study.md");
 
@@ -128,7 +128,7 @@ TEST(Study, EveryCaseIsItsSingleRunBitForBitHereAndUnderMpi) {
     for (const auto& [id, sets] : kTinyCases) before[id] = fs::last_write_time(dir + "/local/" + id + ".h5");
     r = test::runCommand(test::grainscope() + " study " + study + " -o " + dir + "/local");
     ASSERT_EQ(r.code, 0) << r.output;
-    EXPECT_NE(r.output.find("4 done, 0 failed, 0 to run"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("7 done, 0 failed, 0 to run"), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("start "), std::string::npos) << r.output;
     for (const auto& [id, t] : before) EXPECT_EQ(fs::last_write_time(dir + "/local/" + id + ".h5"), t) << id;
 
@@ -176,7 +176,8 @@ TEST(Study, KilledAnyWayAndStartedAgainItCompletesWithTheSameResults) {
         std::string kill;
     };
     const std::vector<Way> ways = {
-        {"the coordinator (SIGKILL)", "kill -KILL $S"},
+        {"the coordinator (SIGKILL)", test::grainscope() + " study " + study + " -o " + dir + "/coord1 > " + dir +
+                                          "/coord1/second.log 2>&1; kill -KILL $S"},
         {"a case's process (SIGKILL)", "pkill -KILL -f '^" + test::grainscope() + " run .*-o " + dir + "/coord2/n512-seed2.h5'"},
         {"everything at once (SIGKILL)", "pkill -KILL -f '^" + test::grainscope() + " .*" + dir + "/coord3'"},
     };
@@ -197,6 +198,10 @@ TEST(Study, KilledAnyWayAndStartedAgainItCompletesWithTheSameResults) {
                 << w.name << ": " << id << "\n" << slurp(out + "/killed.log") << again.output;
         }
     }
+    // A second study in the same directory is refused while the first runs.
+    EXPECT_NE(slurp(dir + "/coord1/second.log").find("another `grainscope study` is running in this directory"),
+              std::string::npos)
+        << slurp(dir + "/coord1/second.log");
     // A case's process killed: the study says so and how it goes on.
     EXPECT_NE(slurp(dir + "/coord2/killed.log").find("killed by signal 9: the study's next start resumes it"),
               std::string::npos)

@@ -3,6 +3,8 @@
 // without running a finished case again.
 #include "helpers.h"
 
+#include "studies/case_runner.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -80,6 +82,26 @@ TEST(Tradeoff, TinyMatrixWritesItsReportAndResumes) {
     EXPECT_NE(r.output.find("12 cases, 10 already finished"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("prep-dynamic-n256-s1         ok"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("load-spc_10-s1               ok"), std::string::npos) << r.output;
+}
+
+// The same matrix under `mpirun -n 2` (the studies' case runner hands the cases to both ranks):
+// every case finishes, the report is written, and a rerun under MPI runs none.
+TEST(Tradeoff, RunsOnTheRanksOfAnMpiJob) {
+    if (!studies::builtWithMpi() || test::runCommand("command -v mpirun").code != 0)
+        GTEST_SKIP() << "no MPI in this build (or no mpirun)";
+    const std::string dir = test::scratchDir("tradeoff-mpi");
+    const std::string cmd = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun -n 2 --oversubscribe --mca "
+                            "btl self,vader " + test::grainscope() + " tradeoff --quick --seeds 2 --jobs 1 --settings "
+                            "spc_10 --scenes " + test::sourceDir() + "/scenes -o " + dir;
+    auto r = test::runCommand(cmd);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("12 cases, 0 already finished in " + dir + "; 1 at a time on each of 2 ranks"),
+              std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("[12/12]"), std::string::npos) << r.output;
+    EXPECT_NE(slurp(dir + "/tradeoff.md").find("12 of 12 cases finished"), std::string::npos);
+    r = test::runCommand(cmd);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("12 cases, 12 already finished"), std::string::npos) << r.output;
 }
 
 // The full study's matrix (--list runs nothing): five seeds of each biaxial setting but two of

@@ -4,6 +4,7 @@
 
 #include "case_runner.h"
 #include "commands/commands.h"
+#include "runfile/file_lock.h"
 #include "runfile/run_file.h"
 #include "runfile/run_reader.h"
 #include "scene/scene_file.h"
@@ -421,6 +422,14 @@ Standing standing(const Plan& p, const std::string& dir, const Case& c, bool ret
     std::optional<std::string> last;
     bool checkpoint = false;
     try {
+        // A process writing it (an orphan of a study killed elsewhere, a run by hand): leave it be.
+        FileLock::acquire(file, false);
+    } catch (const LockError& e) {
+        throw SceneError(fmt::format("{} (a study leaves a case alone while another process writes it: a study "
+                                     "started elsewhere on {}, or a run by hand)",
+                                     e.what(), dir));
+    }
+    try {
         RunFileReader r(file);
         const SceneParams want = loadScene(p.scene, overridesOf(p, c));
         if (comparable(parseStoredScene(r.sceneText(), file)) != comparable(want))
@@ -487,6 +496,17 @@ int runStudy(const studies::World& w, const StudyOptions& o, const Plan& p) {
         if (eq == std::string::npos || std::find(p.axes.begin(), p.axes.end(), key.substr(0, eq)) == p.axes.end())
             throw SceneError(fmt::format("--only {}: expected AXIS=V1,V2 with AXIS one of the study's axes: {}", key,
                                          fmt::join(p.axes, ", ")));
+    }
+    // One study at a time in a directory (--list only reads).
+    FileLock study_lock;
+    if (!o.list) {
+        try {
+            study_lock = FileLock::acquire(dir + "/.study.lock", true);
+        } catch (const LockError&) {
+            throw SceneError(fmt::format("-o {}: another `grainscope study` is running in this directory; a study's "
+                                         "directory takes one at a time (`--list` shows where its cases stand)",
+                                         dir));
+        }
     }
     std::vector<Standing> st;
     for (const Case& c : p.cases) st.push_back(standing(p, dir, c, o.retry_failed));

@@ -110,7 +110,7 @@ int ensemblePlot(const std::string& study_file, const std::string& figure, const
     }
     std::ostringstream body;
     const std::string title = d.name + " (" + std::to_string(xc->values.size()) + " cases)";
-    body << "set title " << gnuplotQuote(title) << "\nset grid\nset key top left box opaque\n";
+    body << "set title " << gnuplotQuote(title) << " noenhanced\nset grid\nset key top left box opaque\n";
     if (logx) body << "set logscale x\n";
     body << "set xlabel " << gnuplotQuote(x == "packing.n" ? "N (disks)" : x) << "\n";
     auto groupX = [&](const Group& g) {
