@@ -225,6 +225,11 @@ int main(int argc, char** argv) {
     pl->add_option("--event", plo.event, "--figure precursor: the row of /events/precursors, from 0");
     pl->add_option("--size", plot_size, "WIDTHxHEIGHT in pixels (default 800x600; PDF at 100 dpi)");
     pl->add_flag("-f,--force", plo.force, "Overwrite the image (and the --data file) if they exist");
+    pl->add_option("--xrange", plo.xrange, "The figures against the load (f/f0) and stress-strain (strain): LO:HI, or "
+                                           "`all` for the whole loading (default: up to failure and 5 % of the load's "
+                                           "range beyond, failure marked)");
+    pl->add_option("--title", plo.title, "The figure's title (default: what it shows; the event figures: none)");
+    pl->add_flag("--no-title", plo.no_title, "No title");
     std::string plot_x;
     pl->add_option("--x", plot_x, "ensemble-* figures: the study's axis on x (default packing.n when it varies, else "
                                   "the first axis but the seed)");

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <tuple>
 #include <fstream>
 #include <sstream>
 #include <sys/stat.h>
@@ -252,6 +253,9 @@ TEST_F(Plot, DataFileHoldsThePlottedColumns) {
     for (const Case& c : cases) {
         PlotOptions o = options(full_, c.figure, dir_ + "/data-" + c.figure + ".png");
         o.data = dir_ + "/" + c.figure + ".dat";
+        // The whole loading (the default stops shortly after failure: TheAxesCoverTheLoadingUpToFailure).
+        const std::string fig = c.figure;
+        if (fig != "precursor" && fig.rfind("event", 0) != 0 && fig != "waiting-times") o.xrange = "all";
         const auto r = plotCapture(o);
         ASSERT_EQ(r.code, 0) << c.figure << ": " << r.err;
         const auto lines = splitLines(readText(o.data));
@@ -470,6 +474,7 @@ TEST_F(Plot, TransitionsSumTheDenseRowsIntoTheRegularOnes) {
     }
     PlotOptions o = options(file, "transitions", dir_ + "/dense.png");
     o.data = dir_ + "/dense.dat";
+    o.xrange = "all";
     const auto r = plotCapture(o);
     ASSERT_EQ(r.code, 0) << r.err;
     const auto lines = splitLines(readText(o.data));
@@ -482,6 +487,83 @@ TEST_F(Plot, TransitionsSumTheDenseRowsIntoTheRegularOnes) {
         sum += c;
     }
     EXPECT_EQ(sum, cs_total);
+}
+
+// By default a figure against the load ends shortly after failure (5 % of the loading's range
+// of f/f0), so that the collapse does not set its axes; --xrange all, LO:HI; the title and
+// every mark in the legend.
+TEST_F(Plot, TheAxesCoverTheLoadingUpToFailure) {
+    h5::Handle f = openRunFile(full_);
+    const auto phase = h5::readDoubles(f, "series/phase"), fo = h5::readDoubles(f, "series/f_over_f0");
+    ASSERT_TRUE(h5::exists(f, "events/failure")) << "biaxial_tiny fails";
+    h5::Handle failure = h5::openGroup(f, "events/failure");
+    const double ff = h5::getAttrDouble(failure, "f_over_f0");
+    double first = NAN;
+    std::size_t to_failure = 0, all = 0, inside = 0;
+    for (std::size_t k = 0; k < phase.size(); ++k) {
+        if (phase[k] != 2) continue;
+        if (std::isnan(first)) first = fo[k];
+        ++all;
+        to_failure += fo[k] <= ff + 0.05 * (ff - first);
+        inside += fo[k] >= 1.2 && fo[k] <= 1.5;
+    }
+    ASSERT_LT(to_failure, all) << "the run goes on past failure";
+    auto rowsOf = [&](const std::string& xrange) {
+        PlotOptions o = options(full_, "sliding", dir_ + "/range.svg");
+        o.data = dir_ + "/range.dat";
+        o.xrange = xrange;
+        const auto r = plotCapture(o);
+        EXPECT_EQ(r.code, 0) << r.err;
+        const auto lines = splitLines(readText(o.data));
+        double lo = INFINITY, hi = -INFINITY;
+        for (std::size_t k = 1; k < lines.size(); ++k) {
+            const double x = std::stod(lines[k]);
+            lo = std::min(lo, x), hi = std::max(hi, x);
+        }
+        return std::make_tuple(lines.size() - 1, lo, hi);
+    };
+    const auto [n0, lo0, hi0] = rowsOf("");
+    EXPECT_EQ(n0, to_failure);
+    EXPECT_GE(hi0, ff);
+    EXPECT_LE(hi0, ff + 0.05 * (ff - first));
+    // The marks and the title: the precursors and the failure have their legend entries.
+    const std::string svg = readText(dir_ + "/range.svg");
+    for (const char* text : {"precursor (start)", "failure", "sliding contacts M_s vs f/f0"})
+        EXPECT_NE(svg.find(text), std::string::npos) << text;
+    EXPECT_EQ(std::get<0>(rowsOf("all")), all);
+    const auto [n2, lo2, hi2] = rowsOf("1.2:1.5");
+    EXPECT_EQ(n2, inside);
+    EXPECT_GE(lo2, 1.2);
+    EXPECT_LE(hi2, 1.5);
+
+    PlotOptions o = options(full_, "sliding", dir_ + "/titled.svg");
+    o.title = "Fig. 5: M_s of biaxial_tiny";
+    ASSERT_EQ(plotCapture(o).code, 0);
+    EXPECT_NE(readText(o.output).find("Fig. 5: M_s of biaxial_tiny"), std::string::npos);
+    o.title.clear();
+    o.no_title = true;
+    ASSERT_EQ(plotCapture(o).code, 0);
+    EXPECT_EQ(readText(o.output).find("sliding contacts M_s vs f/f0"), std::string::npos);
+
+    for (const std::string bad : {"2:1", "x", "1.2:", "nan:2"}) {
+        o = options(full_, "sliding", dir_ + "/bad.png");
+        o.xrange = bad;
+        const auto r = plotCapture(o);
+        EXPECT_EQ(r.code, 2) << bad;
+        EXPECT_NE(r.err.find("--xrange " + bad + ": expected LO:HI with LO < HI"), std::string::npos) << r.err;
+    }
+    o = options(full_, "sliding", dir_ + "/bad.png");
+    o.xrange = "5:6";
+    auto r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--xrange 5:6 holds no loading row: the loading spans f/f0 = "), std::string::npos) << r.err;
+    o = options(full_, "precursor", dir_ + "/bad.png");
+    o.xrange = "1:2";
+    r = plotCapture(o);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("--xrange is for the figures against the load and stress-strain (not precursor)"),
+              std::string::npos)
+        << r.err;
 }
 
 TEST_F(Plot, EventOutOfRangeSaysHowManyThereAre) {

@@ -87,6 +87,27 @@ std::string missingColumnHint(const std::string& column) {
     return "it is not a complete grainscope run file";
 }
 
+double minOfRows(const std::vector<double>& v, const std::vector<std::size_t>& rows) {
+    double m = INFINITY;
+    for (std::size_t k : rows) m = std::min(m, v[k]);
+    return m;
+}
+double maxOfRows(const std::vector<double>& v, const std::vector<std::size_t>& rows) {
+    double m = -INFINITY;
+    for (std::size_t k : rows) m = std::max(m, v[k]);
+    return m;
+}
+
+// The x range of a figure against the load (PlotOptions::xrange).
+struct XRange {
+    enum class Mode { ToFailure, All, Given } mode = Mode::ToFailure;
+    double lo = 0, hi = 0; // Given
+    std::string text;      // as given, for the messages
+};
+
+// The share of the loading's range of f/f0 shown beyond failure by default.
+constexpr double kPastFailure = 0.05;
+
 // What the figures read from the run file.
 struct Run {
     std::string path;
@@ -94,6 +115,9 @@ struct Run {
     std::optional<Table> precursors;
     double failure_f = NAN; // /events/failure f_over_f0
     double failure_t = NAN;
+    XRange range;             // the figures against the load
+    std::string title;        // --title ("" none given)
+    bool no_title = false;    // --no-title
 
     const std::vector<double>& col(const std::string& name) const {
         if (const auto* c = series.find(name)) return *c;
@@ -101,8 +125,11 @@ struct Run {
     }
 };
 
-// Rows of the loading phase (phase == 2), the only ones with a meaningful f/f0.
-std::vector<std::size_t> loadingRows(const Run& run) {
+// Rows of the loading phase (phase == 2), the only ones with a meaningful f/f0, within the
+// figure's x range: by default up to failure and kPastFailure of the loading's f/f0 range
+// beyond it, so that the collapse after failure does not set the axes. `by_load`: a given range
+// is one of f/f0 (false: the caller applies it to its own x, the strain).
+std::vector<std::size_t> loadingRows(const Run& run, bool by_load = true) {
     const auto& phase = run.col("phase");
     std::vector<std::size_t> rows;
     for (std::size_t k = 0; k < phase.size(); ++k)
@@ -111,7 +138,24 @@ std::vector<std::size_t> loadingRows(const Run& run) {
         throw PlotError(fmt::format("{} has no loading-phase rows (phase 2): the run stopped during its preparation "
                                     "or is not a biaxial test; there is nothing to plot against the load",
                                     run.path));
-    return rows;
+    if (run.range.mode == XRange::Mode::All) return rows;
+    const auto& f = run.col("f_over_f0");
+    double lo = -INFINITY, hi = INFINITY;
+    if (run.range.mode == XRange::Mode::ToFailure) {
+        if (!std::isfinite(run.failure_f)) return rows;
+        hi = run.failure_f + kPastFailure * (run.failure_f - f[rows.front()]);
+    } else if (by_load) {
+        lo = run.range.lo, hi = run.range.hi;
+    } else {
+        return rows;
+    }
+    std::vector<std::size_t> kept;
+    for (std::size_t k : rows)
+        if (f[k] >= lo && f[k] <= hi) kept.push_back(k);
+    if (kept.empty())
+        throw PlotError(fmt::format("{}: --xrange {} holds no loading row: the loading spans f/f0 = {:.6g} to {:.6g}",
+                                    run.path, run.range.text, minOfRows(f, rows), maxOfRows(f, rows)));
+    return kept;
 }
 
 std::vector<double> pick(const std::vector<double>& v, const std::vector<std::size_t>& rows) {
@@ -171,6 +215,8 @@ struct Figure {
     std::vector<std::string> names;
     std::vector<std::vector<double>> cols;
     std::string commands;
+    std::string title;       // the figure's own title (figures against the load: what it shows)
+    bool marks = false;      // precursor and failure arrows in the margin above the graph
     void add(std::string name, std::vector<double> v) {
         names.push_back(std::move(name));
         cols.push_back(std::move(v));
@@ -184,7 +230,7 @@ const char* kColors[] = {"#1f4e9c", "#c0392b", "#2e8b57", "#8e44ad", "#d68910", 
 // the x axis (only those inside [lo, hi]): in the margin above the graph, pointing down onto
 // it, each with a faint line through the graph; so they hide neither data nor key.
 std::string eventMarks(const std::vector<double>& precursors, double failure, double lo, double hi) {
-    std::string s = "set tmargin 4.5\n";
+    std::string s;
     const auto inside = [&](double x) { return std::isfinite(x) && x >= lo && x <= hi; };
     for (double x : precursors) {
         if (!inside(x)) continue;
@@ -200,9 +246,21 @@ std::string eventMarks(const std::vector<double>& precursors, double failure, do
         s += fmt::format("set arrow from {0}, graph 1.1 to {0}, graph 1 head filled size graph 0.02,25 lw 4 "
                          "lc rgb '#b03030' front\n",
                          num(failure));
-        s += fmt::format("set label 'failure' at {}, graph 1.1 left offset 0.8,0 textcolor rgb '#b03030' front\n",
+        // Left of its arrow: failure sits near the right end of the default range.
+        s += fmt::format("set label 'failure' at {}, graph 1.1 right offset -0.8,0 textcolor rgb '#b03030' front\n",
                          num(failure));
     }
+    return s;
+}
+
+// The legend's entries of the marks that eventMarks draws inside [lo, hi] (appended to a plot
+// command): every mark of a figure is in its legend.
+std::string markKeys(const std::vector<double>& precursors, double failure, double lo, double hi) {
+    const auto inside = [&](double x) { return std::isfinite(x) && x >= lo && x <= hi; };
+    std::string s;
+    if (std::any_of(precursors.begin(), precursors.end(), inside))
+        s += ", \\\n     keyentry with vectors head filled lw 1 lc rgb '#3050a0' title 'precursor (start)'";
+    if (inside(failure)) s += ", \\\n     keyentry with vectors head filled lw 4 lc rgb '#b03030' title 'failure'";
     return s;
 }
 
@@ -243,14 +301,17 @@ Figure againstLoad(const Run& run, const std::vector<std::size_t>& rows, const s
     s += "set xlabel 'f/f_0'\n";
     s += fmt::format("set ylabel {}\n", gpQuote(ylabel));
     if (!y2label.empty()) s += fmt::format("set y2label {}\nset ytics nomirror\nset y2tics\n", gpQuote(y2label));
-    s += eventMarks(precursorColumn(run, "f_over_f0"), run.failure_f, minOf(f), maxOf(f));
-    const bool key = lines.size() > 1;
-    s += key ? "set key top left reverse Left opaque box lc rgb '#cccccc'\n" : "unset key\n";
+    const auto pre = precursorColumn(run, "f_over_f0");
+    s += eventMarks(pre, run.failure_f, minOf(f), maxOf(f));
+    fig.marks = true;
+    // The legend under the graph: it covers no curve.
+    s += "set key outside below center horizontal maxcols 2 box lc rgb '#cccccc'\n";
     s += "plot ";
     for (std::size_t k = 0; k < lines.size(); ++k)
         s += fmt::format("{}$DATA using 1:{} with lines {} lc rgb '{}' axes x1{} title {}", k ? ", \\\n     " : "",
-                         k + 2, lines[k].thin ? "lw 1 dt 2" : "lw 1.5", kColors[k % 6], lines[k].y2 ? "y2" : "y1",
+                         k + 2, lines[k].thin ? "lw 1.5 dt (6,3)" : "lw 1.5", kColors[k % 6], lines[k].y2 ? "y2" : "y1",
                          gpQuote(lines[k].title));
+    s += markKeys(pre, run.failure_f, minOf(f), maxOf(f));
     s += "\n";
     return fig;
 }
@@ -272,7 +333,18 @@ std::size_t rowAtLoad(const std::vector<double>& f, double target) {
 }
 
 Figure stressStrain(const Run& run) {
-    const auto rows = loadingRows(run);
+    std::vector<std::size_t> rows = loadingRows(run, /*by_load=*/false);
+    if (run.range.mode == XRange::Mode::Given) { // a range of the strain
+        const auto& e = run.col("strain");
+        std::vector<std::size_t> kept;
+        for (std::size_t k : rows)
+            if (e[k] >= run.range.lo && e[k] <= run.range.hi) kept.push_back(k);
+        if (kept.empty())
+            throw PlotError(fmt::format("{}: --xrange {} holds no loading row: for stress-strain it is a range of the "
+                                        "strain, which spans {:.6g} to {:.6g}",
+                                        run.path, run.range.text, minOfRows(e, rows), maxOfRows(e, rows)));
+        rows = std::move(kept);
+    }
     Figure fig;
     const auto strain = measured(run, "strain", rows), stress = measured(run, "stress", rows);
     const auto f = pick(run.col("f_over_f0"), rows);
@@ -283,9 +355,23 @@ Figure stressStrain(const Run& run) {
     for (double fp : precursorColumn(run, "f_over_f0")) at.push_back(strain[rowAtLoad(f, fp)]);
     const double fail = std::isfinite(run.failure_f) ? strain[rowAtLoad(f, run.failure_f)] : NAN;
     std::string& s = fig.commands;
-    s += "set xlabel 'deviatoric strain ε'\nset ylabel 'deviatoric stress σ'\nunset key\n";
+    s += "set xlabel 'deviatoric strain ε'\nset ylabel 'deviatoric stress σ'\n";
+    // The strain spans decades before failure (the precursors sit at its first percent): a log
+    // axis, on which the rows of zero strain at the start are left out.
+    {
+        double lo = INFINITY, hi = 0;
+        for (double e : strain)
+            if (e > 0) lo = std::min(lo, e), hi = std::max(hi, e);
+        // Three decades below the largest strain: the elastic rise and every event on it.
+        if (hi > 0 && hi / lo >= 100)
+            s += fmt::format("set logscale x\nset format x '10^{{%L}}'\nset xrange [{}:*]\nset bmargin 7.5\n",
+                             num(std::max(lo, hi * 1e-3)));
+    }
+    s += "set key outside below center horizontal maxcols 2 box lc rgb '#cccccc'\n";
     s += eventMarks(at, fail, minOf(strain), maxOf(strain));
-    s += fmt::format("plot $DATA using 1:2 with lines lw 1.5 lc rgb '{}' notitle\n", kColors[0]);
+    fig.marks = true;
+    s += fmt::format("plot $DATA using 1:2 with lines lw 1.5 lc rgb '{}' title 'σ(ε)'", kColors[0]);
+    s += markKeys(at, fail, minOf(strain), maxOf(strain)) + "\n";
     return fig;
 }
 
@@ -424,10 +510,11 @@ Figure precursor(const Run& run, int event) {
     if (const auto* d = run.precursors->find("drop_fraction"))
         title += fmt::format(", M_s drop {:.3g}%", 100 * (*d)[static_cast<std::size_t>(event)]);
     if (!complete) title += " (still going on)";
+    if (!run.title.empty()) title = run.title;
     std::string& s = fig.commands;
     s += "unset label 1\n"; // the page title says it
-    s += fmt::format("set multiplot layout 4,1 margins 0.17,0.96,0.12,0.92 spacing 0,0.012 title {} noenhanced\n",
-                     gpQuote(title));
+    s += fmt::format("set multiplot layout 4,1 margins 0.17,0.96,0.12,0.92 spacing 0,0.012{}\n",
+                     run.no_title ? std::string() : " title " + gpQuote(title) + " noenhanced");
     s += fmt::format("set xrange [{}:{}]\nunset key\nset format x ''\n", num(fig.cols[0].front()), num(fig.cols[0].back()));
     // Each panel's range hugs its data with a margin, so that no tick label sits on the edge it
     // shares with the next panel.
@@ -646,15 +733,45 @@ Figure buildEventFigure(const std::string& name, const std::vector<std::string>&
 }
 
 Figure buildFigure(const Run& run, const std::string& name, int event) {
-    if (name == "stress-strain") return stressStrain(run);
-    if (name == "kinetic-energy") return kineticEnergy(run);
-    if (name == "volume-contacts") return volumeContacts(run);
-    if (name == "power") return power(run);
-    if (name == "sliding") return sliding(run);
-    if (name == "normal-forces") return normalForces(run);
-    if (name == "transitions") return transitions(run);
-    if (name == "ttest") return ttest(run);
-    return precursor(run, event);
+    if (name == "precursor") return precursor(run, event);
+    Figure fig = name == "stress-strain"     ? stressStrain(run)
+                 : name == "kinetic-energy"  ? kineticEnergy(run)
+                 : name == "volume-contacts" ? volumeContacts(run)
+                 : name == "power"           ? power(run)
+                 : name == "sliding"         ? sliding(run)
+                 : name == "normal-forces"   ? normalForces(run)
+                 : name == "transitions"     ? transitions(run)
+                                             : ttest(run);
+    for (const auto& f : kFigures)
+        if (name == f.name) fig.title = f.what;
+    return fig;
+}
+
+XRange parseXRange(const std::string& text) {
+    XRange r;
+    r.text = text;
+    if (text.empty()) return r;
+    if (text == "all") {
+        r.mode = XRange::Mode::All;
+        return r;
+    }
+    const auto colon = text.find(':');
+    char* end = nullptr;
+    bool ok = colon != std::string::npos;
+    if (ok) {
+        const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+        r.lo = std::strtod(a.c_str(), &end);
+        ok = !a.empty() && *end == '\0';
+        r.hi = std::strtod(b.c_str(), &end);
+        ok = ok && !b.empty() && *end == '\0' && std::isfinite(r.lo) && std::isfinite(r.hi) && r.lo < r.hi;
+    }
+    if (!ok)
+        throw PlotError(fmt::format("--xrange {}: expected LO:HI with LO < HI (f/f0; the strain for stress-strain), "
+                                    "e.g. --xrange 1.5:2.3, or `all` for the whole loading (the default: up to failure "
+                                    "and {:g} % of the loading's range beyond)",
+                                    text, 100 * kPastFailure));
+    r.mode = XRange::Mode::Given;
+    return r;
 }
 
 std::string lower(std::string s) {
@@ -834,8 +951,18 @@ int plot(const PlotOptions& o) {
                                     o.figure, 1 + o.pooled.size()));
     std::vector<std::string> files = {o.file};
     files.insert(files.end(), o.pooled.begin(), o.pooled.end());
-    const Figure fig = eventFigure(o.figure) ? buildEventFigure(o.figure, files)
-                                             : buildFigure(readRun(o.file), o.figure, o.event);
+    const XRange range = parseXRange(o.xrange);
+    if (!o.xrange.empty() && (eventFigure(o.figure) || o.figure == "precursor"))
+        throw PlotError(fmt::format("--xrange is for the figures against the load and stress-strain (not {})", o.figure));
+    if (!o.title.empty() && o.no_title) throw PlotError("give --title T or --no-title, not both");
+    const Figure fig = [&] {
+        if (eventFigure(o.figure)) return buildEventFigure(o.figure, files);
+        Run run = readRun(o.file);
+        run.range = range;
+        run.title = o.title;
+        run.no_title = o.no_title;
+        return buildFigure(run, o.figure, o.event);
+    }();
 
     const std::string gnuplot = findOnPath("gnuplot");
     if (gnuplot.empty()) throw PlotError("gnuplot not found on PATH: install Debian's gnuplot-nox (apt-get install gnuplot-nox)");
@@ -850,9 +977,18 @@ int plot(const PlotOptions& o) {
 
     std::string script = "set encoding utf8\n" + terminal + "\n";
     script += fmt::format("set output {}\n", gpQuote(o.output));
-    // Which file and figure, small in the corner (the margin above the graph holds the events).
-    script += fmt::format("set label 1 {} at screen 0.01, screen 0.985 left noenhanced textcolor rgb '#606060'\n",
-                          gpQuote(fmt::format("{}: {}", filesText(files, /*names_only=*/true), o.figure)));
+    // The title: --title, or the figure's own (what it shows) for the figures against the load;
+    // the event figures keep the file and figure small in the corner. --no-title: none.
+    const std::string title = !o.title.empty() ? o.title : fig.title;
+    if (o.figure != "precursor" && !o.no_title) {
+        if (!title.empty())
+            script += fmt::format("set title {} noenhanced{}\n", gpQuote(title), fig.marks ? " offset 0,2.2" : "");
+        else
+            script += fmt::format("set label 1 {} at screen 0.01, screen 0.985 left noenhanced textcolor rgb '#606060'\n",
+                                  gpQuote(fmt::format("{}: {}", filesText(files, /*names_only=*/true), o.figure)));
+    }
+    // The arrows of the events sit in the margin above the graph, under the title.
+    if (fig.marks) script += fmt::format("set tmargin {}\n", title.empty() || o.no_title ? 4.5 : 6);
     script += "set grid lc rgb '#e4e4e4'\nset border lw 1\nset autoscale xfix\n";
     script += dataBlock(fig);
     script += fig.commands;

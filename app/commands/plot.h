@@ -19,6 +19,13 @@ struct PlotOptions {
     bool has_event = false; // --event given (a negative K is refused as such)
     bool force = false;     // overwrite output and data (output_rule.h)
     int width = 800, height = 600; // pixels
+    // The x range of the figures against the load (f/f0) and of stress-strain (strain):
+    // "" the loading up to failure and 5 % of its load range beyond (the whole loading when the
+    // run did not fail), "all" the whole loading, "LO:HI" exactly that (f/f0; strain for
+    // stress-strain). Refused for the other figures.
+    std::string xrange;
+    std::string title;     // "" the figure's own (what it shows; the event figures: none)
+    bool no_title = false; // no title at all
 };
 
 // Returns an exit code of commands.h: 0 done, 2 bad input (unknown figure, a column the file
