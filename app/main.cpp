@@ -175,6 +175,7 @@ int main(int argc, char** argv) {
     rd->add_option("--size", ren.size, "WIDTHxHEIGHT (default 1280x720)");
     rd->add_option("--zoom", ren.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image");
     rd->add_flag("--no-hud", ren.no_hud, "No HUD panel (the legend stays)");
+    rd->add_flag("--no-legend", ren.no_legend, "No legend box (the HUD stays); with --no-hud the bare packing");
 
     gs::MovieOptions mov;
     auto* mv = app.add_subcommand("movie", "Film a run file's snapshots (one frame each), or one precursor event, as an "
@@ -205,6 +206,7 @@ int main(int argc, char** argv) {
     mv->add_option("--zoom", mov.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image; "
                                        "with --event, `event`: the square about the event's epicentre");
     mv->add_flag("--no-hud", mov.no_hud, "No HUD panel (the legend stays)");
+    mv->add_flag("--no-legend", mov.no_legend, "No legend box (the HUD stays); with --no-hud the bare packing");
     mv->add_flag("-q,--quiet", mov.quiet, "No progress");
 
     gs::PlotOptions plo;

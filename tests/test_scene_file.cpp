@@ -131,6 +131,19 @@ TEST(SceneFile, ResolvedTomlRoundTrips) {
     int count = 0;
     for (const auto& e : fs::directory_iterator(test::sourceDir() + "/scenes")) {
         if (e.path().extension() != ".toml") continue;
+        if (e.path().filename().string().rfind("study_", 0) == 0) { // a study file (docs/studies.md), no scene
+            EXPECT_THROW(
+                {
+                    try {
+                        loadScene(e.path().string());
+                    } catch (const SceneError& err) {
+                        EXPECT_NE(std::string(err.what()).find("is a study file"), std::string::npos) << err.what();
+                        throw;
+                    }
+                },
+                SceneError);
+            continue;
+        }
         ++count;
         // A periodic scene reads its packing file: the suite's own small one, not the peer's
         // (which lives outside the repository).

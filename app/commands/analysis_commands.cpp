@@ -71,7 +71,9 @@ int modesCommand(const ModesOptions& o) {
                         dofs, modes.eigenvalues.size(), seconds);
             for (std::size_t k = 0; k < modes.eigenvalues.size(); ++k)
                 std::printf("  lambda_%zu = %.8g%s\n", k, modes.eigenvalues[k],
-                            modes.eigenvalues[k] < 0 ? "  (negative: unstable direction)" : "");
+                            modes.eigenvalues[k] < 0 ? "  (negative: v.K.v < 0 along it; K is not symmetric where contacts "
+                                                                "slide, so this alone does not make it unstable)"
+                                                              : "");
             if (modes.zero_modes > 0) {
                 std::printf("  %d exact zero modes (disks without contacts, spins without friction); the lowest of "
                             "the rest:", modes.zero_modes);

@@ -93,6 +93,7 @@ render::RenderSettings settingsFrom(const PictureOptions& o) {
         r.zoom = {z[0], z[1], z[2], z[3]};
     }
     r.hud = !o.no_hud;
+    r.legend = !o.no_legend;
     return renderSettings(r);
 }
 
@@ -178,7 +179,11 @@ void drawStill(const RunFileReader& f, const SceneParams& scene, const SnapInfo&
             frame.vx[k] = static_cast<float>(u[3 * k]);
             frame.vy[k] = static_cast<float>(u[3 * k + 1]);
         }
-        frame.vector_label = fmt::format("mode of K, {:.4g}", lambda.empty() ? 0.0 : lambda.front());
+        // The lowest eigenvector of K's symmetric part: along it v.K.v = lambda v.v (a negative
+        // lambda is a direction of negative v.K.v, not by itself an instability: K is not
+        // symmetric where contacts slide).
+        frame.vector_label =
+            fmt::format("lowest eigenvector of sym(K), lambda = {:.4g}", lambda.empty() ? 0.0 : lambda.front());
         frame.view_label = "mode";
     }
     render::Renderer r(rs);

@@ -11,6 +11,7 @@ struct PictureOptions {
     std::string size;  // "WxH" (default 1280x720)
     std::string zoom;  // "x0,y0,x1,y1" in the packing's coordinates, y up (movie --event: or "event")
     bool no_hud = false;
+    bool no_legend = false; // no legend box (the HUD stays)
     bool quiet = false;
     bool force = false; // overwrite the output (output_rule.h)
 };

@@ -53,6 +53,7 @@ render::RenderSettings renderSettings(const RenderParams& q) {
     r.width = q.width;
     r.height = q.height;
     r.hud = q.hud;
+    r.legend = q.legend;
     if (q.zoom.size() == 4) {
         r.has_zoom = true;
         r.zx0 = q.zoom[0];

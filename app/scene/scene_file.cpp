@@ -46,7 +46,7 @@ const SceneSchema kSchema = {
     {"output", {"sample_interval", "snapshot_interval", "series", "dense_interval", "dense_snapshot_interval",
                 "pretrigger", "dense_window"}},
     {"events", {"precursors", "states", "rule", "threshold", "recovery", "window", "cell", "significance", "noise_cells", "min_sliding"}},
-    {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "zoom", "on",
+    {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "legend", "zoom", "on",
                 "pretrigger_frames", "threads"}},
 };
 
@@ -223,6 +223,7 @@ void readRender(const SceneReader& r, SceneParams& p) {
     q.movie = r.boolean("render", "movie", q.movie);
     q.frames = r.boolean("render", "frames", q.frames);
     q.hud = r.boolean("render", "hud", q.hud);
+    q.legend = r.boolean("render", "legend", q.legend);
     r.array("render", "zoom", q.zoom, false, anyReal);
     if (!q.zoom.empty() && (q.zoom.size() != 4 || q.zoom[2] <= q.zoom[0] || q.zoom[3] <= q.zoom[1]))
         r.error("render", "zoom", "is not allowed: expected [x0, y0, x1, y1] with x1 > x0 and y1 > y0 (or leave it out)");

@@ -34,6 +34,7 @@ struct RenderParams {
     bool movie = true;                // one MP4 per view beside the run file
     bool frames = false;              // numbered PNGs per view
     bool hud = true;
+    bool legend = true;               // the view's legend box (colour bar, swatches)
     std::vector<Real> zoom;           // empty or {x0, y0, x1, y1}
     std::string on = "always";        // "always" | "precursor" | "loading"
     int pretrigger_frames = 30;

@@ -144,6 +144,10 @@ void SceneReader::words(const std::string& sec, const std::string& key, std::vec
 }
 
 void SceneReader::checkUnknown(const SceneSchema& schema) const {
+    if (root_.contains("study") && schema.find("study") == schema.end())
+        throw SceneError(fmt::format("{} is a study file (it has a [study] table), not a scene: `grainscope study {} -o "
+                                     "DIR` runs its cases (docs/studies.md)",
+                                     origin_, origin_));
     for (const auto& [sec, node] : root_) {
         const std::string s(sec.str());
         auto it = schema.find(s);

@@ -125,6 +125,7 @@ std::string sceneToToml(const SceneParams& p) {
                     {"movie", q.movie},
                     {"frames", q.frames},
                     {"hud", q.hud},
+                    {"legend", q.legend},
                     {"on", q.on},
                     {"pretrigger_frames", static_cast<std::int64_t>(q.pretrigger_frames)},
                     {"threads", static_cast<std::int64_t>(q.threads)}};
