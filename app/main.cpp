@@ -176,6 +176,8 @@ int main(int argc, char** argv) {
     rd->add_option("--zoom", ren.zoom, "x0,y0,x1,y1: exactly this rectangle of the packing (y up) fills the image");
     rd->add_flag("--no-hud", ren.no_hud, "No HUD panel (the legend stays)");
     rd->add_flag("--no-legend", ren.no_legend, "No legend box (the HUD stays); with --no-hud the bare packing");
+    rd->add_option("--range", ren.range, "LO,HI: a fixed colour scale (ke: kinetic energies > 0, log scale; rotation: "
+                                         "radians; displacement: a length), e.g. to match a film's");
 
     gs::MovieOptions mov;
     auto* mv = app.add_subcommand("movie", "Film a run file's snapshots (one frame each), or one precursor event, as an "
@@ -207,6 +209,9 @@ int main(int argc, char** argv) {
                                        "with --event, `event`: the square about the event's epicentre");
     mv->add_flag("--no-hud", mov.no_hud, "No HUD panel (the legend stays)");
     mv->add_flag("--no-legend", mov.no_legend, "No legend box (the HUD stays); with --no-hud the bare packing");
+    mv->add_option("--range", mov.range, "The colour scale of every frame: LO,HI (ke: kinetic energies > 0, log scale; "
+                                         "rotation: radians; displacement: a length), or `run`: the largest scale of "
+                                         "the film's snapshots (a first pass); default: each frame's own");
     mv->add_flag("-q,--quiet", mov.quiet, "No progress");
 
     gs::PlotOptions plo;

@@ -5,7 +5,19 @@
 
 #include "frame.h"
 
+#include <optional>
+#include <string>
+
 namespace gs::render {
+
+// A colour scale held fixed over every frame (a film's whole length), in the view's own units:
+// ke the kinetic energy per disk at the bar's ends (lo > 0: a log scale), rotation radians,
+// displacement lengths. `note` says where it came from, for the legend ("scene's range",
+// "--range", "over 120 snapshots"). The views without a colour scale ignore it.
+struct ColourRange {
+    double lo = 0, hi = 1;
+    std::string note;
+};
 
 struct RenderSettings {
     int width = 1280, height = 720; // pixels
@@ -20,6 +32,8 @@ struct RenderSettings {
     // panels): the packing (or the zoom rectangle) is fitted and centred in the columns between,
     // over the whole height. 0: the whole image.
     int inset_left = 0, inset_right = 0;
+    // A fixed colour range (ColourRange); none: each frame's own scale, which the legend says.
+    std::optional<ColourRange> range;
 };
 
 // World -> pixel mapping. Pixel coordinates are top-down: pixel (i, j) covers

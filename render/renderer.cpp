@@ -172,7 +172,7 @@ struct Renderer::Impl {
     // The scene of a view (no overlays) into the context's framebuffer.
     void drawScene(const Frame& f, View v) {
         const Mapping m = worldToPixel(f, s);
-        buildScene(f, m, v, scene, scratch);
+        buildScene(f, m, v, scene, scratch, s.range ? &*s.range : nullptr);
 
         glViewport(0, 0, s.width, s.height);
         glDisable(GL_DEPTH_TEST);

@@ -3,6 +3,7 @@
 #include "scene_builder.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace gs::render {
@@ -20,8 +21,9 @@ std::string num(double v, const char* fmt) {
     return buf;
 }
 
-SceneBuilder::SceneBuilder(const Frame& frame, const Mapping& mapping, Scene& scene, std::vector<float>& work)
-    : f(frame), m(mapping), s(scene), scratch(work) {
+SceneBuilder::SceneBuilder(const Frame& frame, const Mapping& mapping, Scene& scene, std::vector<float>& work,
+                           const ColourRange* fixed)
+    : f(frame), m(mapping), s(scene), scratch(work), range(fixed) {
     n = std::min({f.x.size(), f.y.size(), f.r.size()});
     double sr = 0;
     for (std::size_t i = 0; i < n; ++i) sr += f.r[i];
@@ -53,9 +55,37 @@ void SceneBuilder::bar(Colormap map, double lo, double hi, const std::vector<dou
     for (double v : tick_values) s.legend.ticks.push_back({(v - lo) / (hi - lo), num(v, fmt)});
 }
 
-void buildScene(const Frame& f, const Mapping& m, View v, Scene& s, std::vector<float>& scratch) {
+bool hasColourScale(View v) { return v == View::Ke || v == View::Rotation || v == View::Displacement; }
+
+double ownScaleTop(const Frame& f, View v) {
+    const std::size_t n = std::min({f.x.size(), f.y.size(), f.r.size()});
+    std::vector<float> w;
+    if (v == View::Ke) {
+        float mx = 0;
+        for (std::size_t i = 0; i < std::min(n, f.ke.size()); ++i) mx = std::max(mx, f.ke[i]);
+        return mx;
+    }
+    if (v == View::Rotation && f.rotation.size() >= n) {
+        for (std::size_t i = 0; i < n; ++i) w.push_back(std::fabs(f.rotation[i]));
+        return percentile(w, 0.99);
+    }
+    if (v == View::Displacement && f.dx.size() >= n && f.dy.size() >= n) {
+        for (std::size_t i = 0; i < n; ++i) w.push_back(std::hypot(f.dx[i], f.dy[i]));
+        return percentile(w, 0.99);
+    }
+    return 0;
+}
+
+ColourRange rangeFromTop(View v, double top) {
+    if (v == View::Ke) return {top * 1e-6, top, ""};
+    if (v == View::Rotation) return {-top, top, ""};
+    return {0, top, ""};
+}
+
+void buildScene(const Frame& f, const Mapping& m, View v, Scene& s, std::vector<float>& scratch,
+                const ColourRange* range) {
     s.clear();
-    SceneBuilder b(f, m, s, scratch);
+    SceneBuilder b(f, m, s, scratch, range);
     describe(v).build(b);
     b.walls();
 }

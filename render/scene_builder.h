@@ -49,12 +49,14 @@ struct Scene {
 // working memory, and the helpers the views share.
 class SceneBuilder {
 public:
-    SceneBuilder(const Frame& f, const Mapping& m, Scene& s, std::vector<float>& scratch);
+    SceneBuilder(const Frame& f, const Mapping& m, Scene& s, std::vector<float>& scratch,
+                 const ColourRange* range = nullptr);
 
     const Frame& f;
     const Mapping& m;
     Scene& s;
     std::vector<float>& scratch; // working memory, e.g. for percentile
+    const ColourRange* range;    // a fixed colour range (null: the frame's own scale)
     std::size_t n = 0;           // disks (the shortest of f.x, f.y, f.r)
     double mean_r = 0.01;        // their mean radius (0.01 if none)
 
@@ -73,7 +75,10 @@ double percentile(std::vector<float>& v, double p);
 // printf-formatted number for legends.
 std::string num(double v, const char* fmt = "%.3g");
 
-// Clears `s` and fills it with view v of frame f (scratch: reused working memory).
-void buildScene(const Frame& f, const Mapping& m, View v, Scene& s, std::vector<float>& scratch);
+// Clears `s` and fills it with view v of frame f (scratch: reused working memory; range: a
+// fixed colour range, RenderSettings::range).
+void buildScene(const Frame& f, const Mapping& m, View v, Scene& s, std::vector<float>& scratch,
+                const ColourRange* range = nullptr);
+
 
 } // namespace gs::render

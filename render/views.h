@@ -4,6 +4,7 @@
 #pragma once
 
 #include "frame.h"
+#include "mapping.h"
 
 #include <array>
 #include <string>
@@ -48,5 +49,16 @@ std::string viewNames();
 FrameNeeds needsOf(View v);
 // The union of what several views need.
 FrameNeeds& operator|=(FrameNeeds& a, const FrameNeeds& b);
+
+// The views with a colour scale that a ColourRange fixes: ke, rotation, displacement.
+bool hasColourScale(View v);
+// The top of the scale that frame f takes by itself in view v (ke: the largest kinetic energy;
+// rotation: the 99th percentile of |rotation|; displacement: that of |displacement|); 0 when
+// there is nothing to scale (or v has no colour scale).
+double ownScaleTop(const Frame& f, View v);
+// The range that a top gives in view v: ke [top 1e-6, top] (its 6 decades), rotation
+// [-top, top], displacement [0, top]. A film's fixed range is that of the largest top of its
+// frames (movie --range run).
+ColourRange rangeFromTop(View v, double top);
 
 } // namespace gs::render

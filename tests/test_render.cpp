@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -215,6 +216,68 @@ TEST(RenderViews, RegistryIsCompleteAndConsistent) {
         EXPECT_EQ(s.legend.notes.back(), "none yet: measured from the loading's start") << viewName(v);
         EXPECT_FALSE(s.legend.has_bar) << viewName(v) << ": no colour bar";
     }
+}
+
+// A fixed colour range (a film's whole length): the same value gets the same colour in every
+// frame, whatever each frame's own extreme; without it, the scale follows each frame. The
+// legend says which is in force. movie --range run takes the largest top of its frames.
+TEST(RenderViews, AFixedColourRangeHoldsOverFrames) {
+    auto frame = [](float ke_max, float rot_max, float d_max) {
+        Frame f;
+        f.has_walls = true;
+        f.x = {0.2f, 0.5f, 0.8f};
+        f.y = {0.5f, 0.5f, 0.5f};
+        f.r = {0.1f, 0.1f, 0.1f};
+        f.ke = {1e-9f, 1e-7f, ke_max};
+        f.rotation = {0.01f, -0.02f, rot_max};
+        f.dx = {0.001f, 0.002f, d_max};
+        f.dy = {0.0f, 0.0f, 0.0f};
+        return f;
+    };
+    const Frame calm = frame(1e-6f, 0.05f, 0.004f), wild = frame(1e-3f, 0.5f, 0.04f);
+    auto colour = [](const Frame& f, View v, const ColourRange* range, std::size_t disk, Scene* keep = nullptr) {
+        Scene s;
+        std::vector<float> scratch;
+        buildScene(f, worldToPixel(f, RenderSettings{}), v, s, scratch, range);
+        if (keep) *keep = s;
+        const auto& c = s.disks.at(disk).rgba;
+        return std::array<int, 3>{c[0], c[1], c[2]};
+    };
+    const ColourRange ke_range{1e-12, 1e-3, "--range"}, rot_range{-0.5, 0.5, "--range"}, d_range{0, 0.04, "--range"};
+    for (const auto& [v, range] : std::vector<std::pair<View, ColourRange>>{
+             {View::Ke, ke_range}, {View::Rotation, rot_range}, {View::Displacement, d_range}}) {
+        // Disk 1 holds the same value in both frames: one colour with the range, two without.
+        EXPECT_EQ(colour(calm, v, &range, 1), colour(wild, v, &range, 1)) << viewName(v);
+        EXPECT_NE(colour(calm, v, nullptr, 1), colour(wild, v, nullptr, 1)) << viewName(v);
+        Scene s;
+        colour(calm, v, &range, 0, &s);
+        ASSERT_GE(s.legend.notes.size(), 2u) << viewName(v);
+        EXPECT_EQ(s.legend.notes.back(), "(--range)") << viewName(v);
+        EXPECT_EQ(s.legend.notes[s.legend.notes.size() - 2].rfind("fixed ", 0), 0u) << s.legend.notes[0];
+        colour(calm, v, nullptr, 0, &s);
+        bool per_frame = false;
+        for (const auto& n : s.legend.notes) per_frame = per_frame || n.find("this frame's") != std::string::npos;
+        EXPECT_TRUE(per_frame) << viewName(v) << ": the legend says the scale follows each frame";
+    }
+    // The ke colour under a fixed range is keColor on that range's log scale.
+    const std::array<int, 3> expect = [&] {
+        const Rgb8 c = keColor(1e-7, KeScale{-12, -3});
+        return std::array<int, 3>{c.r, c.g, c.b};
+    }();
+    EXPECT_EQ(colour(calm, View::Ke, &ke_range, 1), expect);
+    // Each frame's own top, and the ranges a top gives.
+    EXPECT_FLOAT_EQ(static_cast<float>(ownScaleTop(wild, View::Ke)), 1e-3f);
+    EXPECT_FLOAT_EQ(static_cast<float>(ownScaleTop(wild, View::Rotation)), 0.5f); // the 99th percentile of 3 values
+    EXPECT_EQ(ownScaleTop(wild, View::Sliding), 0);
+    const ColourRange k = rangeFromTop(View::Ke, 1e-3), r = rangeFromTop(View::Rotation, 0.5),
+                      d = rangeFromTop(View::Displacement, 0.04);
+    EXPECT_DOUBLE_EQ(k.lo, 1e-9);
+    EXPECT_DOUBLE_EQ(k.hi, 1e-3);
+    EXPECT_DOUBLE_EQ(r.lo, -0.5);
+    EXPECT_DOUBLE_EQ(d.lo, 0);
+    EXPECT_DOUBLE_EQ(d.hi, 0.04);
+    EXPECT_TRUE(hasColourScale(View::Ke) && hasColourScale(View::Rotation) && hasColourScale(View::Displacement));
+    EXPECT_FALSE(hasColourScale(View::Sliding) || hasColourScale(View::Status) || hasColourScale(View::Forces));
 }
 
 TEST(RenderContext, ReportsGLVersionAndRenderer) {

@@ -272,6 +272,41 @@ TEST_F(RenderCli, ZoomAndNoHud) {
     EXPECT_EQ(naked_changed, 0);
 }
 
+// One colour range for a whole film: --range run (a first pass over its snapshots) says the
+// range it holds; --range LO,HI; the scene's [render] range; what each refuses.
+TEST_F(RenderCli, AFilmHoldsOneColourRange) {
+    const std::string file = filmed();
+    const RunFacts& r = facts();
+    const std::size_t in_range = snapshotsIn(r, 6.0, 9.0);
+    const std::string film = dir() + "/range.mp4";
+    auto m = test::runCommand(kGs + " movie " + file + " --view ke --from 6 --to 9 --range run --size 320x240 -o " + film);
+    ASSERT_EQ(m.code, 0) << m.output;
+    EXPECT_NE(m.output.find(fmt::format("the largest scale of the film's {} snapshots, for every frame", in_range)),
+              std::string::npos)
+        << m.output;
+    EXPECT_EQ(render::probeMovie(film).frames, static_cast<int>(in_range));
+    m = test::runCommand(kGs + " movie " + file + " --view rotation --from 6 --to 9 --range -0.1,0.1 --size 320x240 -o " +
+                         film + " --force");
+    EXPECT_EQ(m.code, 0) << m.output;
+    struct Bad {
+        std::string cmd, says;
+    };
+    const std::vector<Bad> bad = {
+        {" movie " + file + " --view ke --range 0,1 -o " + dir() + "/x.mp4", "--range 0,1: the ke view's scale is logarithmic"},
+        {" movie " + file + " --view sliding --range run -o " + dir() + "/x.mp4", "--range run: the sliding view has no colour scale"},
+        {" movie " + file + " --view ke --range 2,1 -o " + dir() + "/x.mp4", "--range 2,1: expected LO,HI with HI > LO"},
+        {" render " + file + " --view ke --load 1.5 --range run -o " + dir() + "/x.png", "--range run is for movie"},
+        {" run " + test::sourceDir() + "/scenes/biaxial_tiny.toml --set 'render.views=[\"ke\"]' --set render.interval=1 "
+         "--set 'render.range=[0, 1]' -o " + dir() + "/x.h5",
+         "render.range"},
+    };
+    for (const Bad& b : bad) {
+        const auto res = test::runCommand(kGs + b.cmd);
+        EXPECT_EQ(res.code, 2) << b.cmd << "\n" << res.output;
+        EXPECT_NE(res.output.find(b.says), std::string::npos) << b.cmd << "\n" << res.output;
+    }
+}
+
 TEST_F(RenderCli, MovieHasOneFramePerSnapshotInRange) {
     const std::string file = filmed();
     const RunFacts& r = facts();

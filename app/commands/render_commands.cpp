@@ -69,6 +69,14 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A fixed colour range the view can take: ke's scale is logarithmic (lo > 0).
+void checkRangeFor(const render::RenderSettings& rs, render::View v, const std::string& name) {
+    if (rs.range && v == render::View::Ke && !(rs.range->lo > 0))
+        throw UsageError(fmt::format("--range {},{}: the {} view's scale is logarithmic: LO must be a kinetic energy > 0 "
+                                     "(e.g. --range 1e-12,1e-6)",
+                                     rs.range->lo, rs.range->hi, name));
+}
+
 // --size, --zoom and --no-hud as a [render] section would give them, then renderSettings.
 render::RenderSettings settingsFrom(const PictureOptions& o) {
     RenderParams r;
@@ -94,7 +102,19 @@ render::RenderSettings settingsFrom(const PictureOptions& o) {
     }
     r.hud = !o.no_hud;
     r.legend = !o.no_legend;
-    return renderSettings(r);
+    render::RenderSettings rs = renderSettings(r);
+    if (!o.range.empty() && o.range != "run") {
+        double lo = 0, hi = 0;
+        char comma = 0, rest = 0;
+        if (std::sscanf(o.range.c_str(), "%lf%c%lf%c", &lo, &comma, &hi, &rest) != 3 || comma != ',' ||
+            !std::isfinite(lo) || !std::isfinite(hi) || !(hi > lo))
+            throw UsageError(fmt::format("--range {}: expected LO,HI with HI > LO (the colour scale of every frame, in "
+                                         "the view's units: ke a kinetic energy per disk, rotation radians, "
+                                         "displacement a length){}",
+                                         o.range, "; movie also takes --range run (the largest scale of its frames)"));
+        rs.range = render::ColourRange{lo, hi, "--range"};
+    }
+    return rs;
 }
 
 void checkOutput(const std::string& out, const char* ext, bool force) {
@@ -223,7 +243,11 @@ int renderCommand(const RenderOptions& o) {
         if (has_load && !std::isfinite(o.load))
             throw UsageError(fmt::format("--load {}: expected a finite load f/f0, e.g. --load 1.7", o.load));
         if (by_step && o.step < 0) throw UsageError(fmt::format("--step {}: a step is >= 0", o.step));
+        if (o.range == "run")
+            throw UsageError("--range run is for movie (the largest scale of its frames); a still takes --range LO,HI");
         render::RenderSettings rs = settingsFrom(o);
+        if (o.view == "all") checkRangeFor(rs, render::View::Ke, "ke");
+        else if (o.view != "mode") checkRangeFor(rs, render::parseView(o.view), o.view);
         const RunFileReader f(o.file);
         const SceneParams scene = parseStoredScene(f.sceneText(), o.file + ":/scene");
         const auto snaps = listSnapshots(f, scene);
@@ -326,6 +350,11 @@ int movieCommand(const MovieOptions& o) {
         PictureOptions picture = o;
         if (zoom_event) picture.zoom.clear();
         render::RenderSettings rs = settingsFrom(picture);
+        checkRangeFor(rs, view, o.view);
+        if (o.range == "run" && !render::hasColourScale(view))
+            throw UsageError(fmt::format("--range run: the {} view has no colour scale to fix (ke, rotation and "
+                                         "displacement have)",
+                                         o.view));
         if (o.fps < 1 || o.fps > 240) throw UsageError(fmt::format("--fps {}: must be in 1 .. 240", o.fps));
         if (o.from > o.to) throw UsageError(fmt::format("--from {} is after --to {}", o.from, o.to));
         const RunFileReader f(o.file);
@@ -406,6 +435,30 @@ int movieCommand(const MovieOptions& o) {
         }
         FrameContext ctx = contextFromFile(f, scene, std::numeric_limits<double>::infinity());
         const auto full_history = ctx.history;
+        if (o.range == "run") {
+            // A first pass over the film's snapshots: the largest scale any of its frames takes
+            // by itself, held for all (--rebuild: the snapshots the frames are stepped from).
+            double top = 0;
+            std::size_t read = 0;
+            std::int64_t last = -1;
+            FrameContext pass = ctx;
+            for (const SnapshotInfo& p : pick) {
+                if (p.step == last) continue;
+                last = p.step;
+                ++read;
+                top = std::max(top, render::ownScaleTop(buildFrame(f.snapshot(p), scene, render::needsOf(view), pass), view));
+            }
+            if (!(top > 0))
+                throw UsageError(fmt::format("--range run: no frame of the film has anything to scale in the {} view "
+                                             "(before the loading, rotation and displacement are 0)",
+                                             o.view));
+            rs.range = render::rangeFromTop(view, top);
+            rs.range->note = fmt::format("over {} snapshots", read);
+            if (!o.quiet)
+                std::fprintf(stderr, "grainscope: colour range %.4g .. %.4g, the largest scale of the film's %zu "
+                                     "snapshots, for every frame\n",
+                             rs.range->lo, rs.range->hi, read);
+        }
         if (zoom_event) { // the box of the film's first snapshot (a copy of the context: frames are built afresh below)
             const SnapshotData first = f.snapshot(pick.front());
             FrameContext scratch = ctx;

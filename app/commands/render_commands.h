@@ -12,6 +12,7 @@ struct PictureOptions {
     std::string zoom;  // "x0,y0,x1,y1" in the packing's coordinates, y up (movie --event: or "event")
     bool no_hud = false;
     bool no_legend = false; // no legend box (the HUD stays)
+    std::string range;      // "" each frame's own colour scale; "LO,HI" fixed; movie: "run" (over its frames)
     bool quiet = false;
     bool force = false; // overwrite the output (output_rule.h)
 };

@@ -54,6 +54,7 @@ render::RenderSettings renderSettings(const RenderParams& q) {
     r.height = q.height;
     r.hud = q.hud;
     r.legend = q.legend;
+    if (q.range.size() == 2) r.range = render::ColourRange{q.range[0], q.range[1], "scene's range"};
     if (q.zoom.size() == 4) {
         r.has_zoom = true;
         r.zx0 = q.zoom[0];

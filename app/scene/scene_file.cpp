@@ -46,7 +46,7 @@ const SceneSchema kSchema = {
     {"output", {"sample_interval", "snapshot_interval", "series", "dense_interval", "dense_snapshot_interval",
                 "pretrigger", "dense_window"}},
     {"events", {"precursors", "states", "rule", "threshold", "recovery", "window", "cell", "significance", "noise_cells", "min_sliding"}},
-    {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "legend", "zoom", "on",
+    {"render", {"views", "interval", "every", "size", "fps", "crf", "preset", "movie", "frames", "hud", "legend", "zoom", "range", "on",
                 "pretrigger_frames", "threads"}},
 };
 
@@ -227,6 +227,13 @@ void readRender(const SceneReader& r, SceneParams& p) {
     r.array("render", "zoom", q.zoom, false, anyReal);
     if (!q.zoom.empty() && (q.zoom.size() != 4 || q.zoom[2] <= q.zoom[0] || q.zoom[3] <= q.zoom[1]))
         r.error("render", "zoom", "is not allowed: expected [x0, y0, x1, y1] with x1 > x0 and y1 > y0 (or leave it out)");
+    r.array("render", "range", q.range, false, anyReal);
+    if (!q.range.empty() && (q.range.size() != 2 || !(q.range[1] > q.range[0])))
+        r.error("render", "range", "is not allowed: expected [lo, hi] with hi > lo, the colour scale of every frame "
+                                   "(or leave it out: each frame's own)");
+    if (q.range.size() == 2 && q.range[0] <= 0 && std::find(q.views.begin(), q.views.end(), "ke") != q.views.end())
+        r.error("render", "range", "is not allowed with the ke view: its scale is logarithmic, so lo must be a "
+                                   "kinetic energy > 0 (e.g. [1e-12, 1e-6])");
     q.on = r.word("render", "on", q.on, {"always", "loading", "precursor"});
     v = q.pretrigger_frames;
     r.integer("render", "pretrigger_frames", v, [](std::int64_t x) { return x >= 0 && x <= 10000 ? "" : "in 0 .. 10000"; });

@@ -36,6 +36,7 @@ struct RenderParams {
     bool hud = true;
     bool legend = true;               // the view's legend box (colour bar, swatches)
     std::vector<Real> zoom;           // empty or {x0, y0, x1, y1}
+    std::vector<Real> range;          // empty or {lo, hi}: a fixed colour range (render::ColourRange)
     std::string on = "always";        // "always" | "precursor" | "loading"
     int pretrigger_frames = 30;
     int threads = 1;                  // llvmpipe and x264 threads of the render thread

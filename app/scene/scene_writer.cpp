@@ -131,6 +131,7 @@ std::string sceneToToml(const SceneParams& p) {
                     {"threads", static_cast<std::int64_t>(q.threads)}};
     ren.insert("views", toStringArray(q.views));
     if (!q.zoom.empty()) ren.insert("zoom", toArray(q.zoom));
+    if (!q.range.empty()) ren.insert("range", toArray(q.range));
     root.insert("render", std::move(ren));
     std::ostringstream s;
     s << root << "\n";

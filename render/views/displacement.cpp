@@ -20,12 +20,17 @@ void build(SceneBuilder& b) {
         lg.notes.push_back("none yet: measured from the loading's start");
         return;
     }
+    const double lo = b.range ? b.range->lo : 0, hi = b.range ? b.range->hi : D;
     for (std::size_t i = 0; i < n; ++i) {
-        const Rgb8 c = have ? colormap(Colormap::Viridis, std::hypot(f.dx[i], f.dy[i]) / D) : kLightGrey;
+        const Rgb8 c = have ? colormap(Colormap::Viridis, (std::hypot(f.dx[i], f.dy[i]) - lo) / (hi - lo)) : kLightGrey;
         b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], c));
     }
-    b.bar(Colormap::Viridis, 0, D, {0.0, 0.5 * D, D}, "%.2g");
-    lg.notes.push_back("scale 0 .. 99th percentile (" + num(D / (2 * b.mean_r), "%.2g") + " diameters)");
+    b.bar(Colormap::Viridis, lo, hi, {lo, 0.5 * (lo + hi), hi}, "%.2g");
+    if (b.range) {
+        lg.notes.push_back("fixed " + num(lo, "%.2g") + " .. " + num(hi, "%.2g"));
+        lg.notes.push_back("(" + b.range->note + ")");
+    }
+    else lg.notes.push_back("0 .. this frame's 99th pct (" + num(D / (2 * b.mean_r), "%.2g") + " diameters)");
 }
 } // namespace
 

@@ -8,7 +8,8 @@
 
 namespace gs::render {
 
-KeScale keScale(const Frame& f) {
+KeScale keScale(const Frame& f, const ColourRange* fixed) {
+    if (fixed && fixed->lo > 0 && fixed->hi > fixed->lo) return {std::log10(fixed->lo), std::log10(fixed->hi)};
     float mx = 0;
     for (float k : f.ke)
         if (k > mx) mx = k;
@@ -29,7 +30,7 @@ namespace {
 void build(SceneBuilder& b) {
     const Frame& f = b.f;
     Legend& lg = b.s.legend;
-    const KeScale sc = keScale(f);
+    const KeScale sc = keScale(f, b.range);
     const bool have = f.ke.size() >= b.n;
     for (std::size_t i = 0; i < b.n; ++i)
         b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], have ? keColor(f.ke[i], sc) : kLightGrey));
@@ -38,7 +39,14 @@ void build(SceneBuilder& b) {
     lg.map = Colormap::Viridis;
     for (int k = static_cast<int>(std::ceil(sc.lo - 1e-9)); k <= std::floor(sc.hi + 1e-9); ++k)
         lg.ticks.push_back({(k - sc.lo) / (sc.hi - sc.lo), "1e" + std::to_string(k)});
-    lg.notes.push_back("6 decades below the max (" + num(std::pow(10.0, sc.hi)) + ")");
+    if (b.range) {
+        lg.notes.push_back("fixed " + num(b.range->lo) + " .. " + num(b.range->hi));
+        lg.notes.push_back("(" + b.range->note + ")");
+    }
+    else {
+        lg.notes.push_back("6 decades below this frame's max");
+        lg.notes.push_back("(" + num(std::pow(10.0, sc.hi)) + "; a scale per frame)");
+    }
     if (!have) lg.notes.push_back("(no ke in this frame)");
 }
 } // namespace

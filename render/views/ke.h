@@ -3,6 +3,7 @@
 
 #include "../colormap.h"
 #include "../frame.h"
+#include "../mapping.h"
 
 namespace gs::render {
 
@@ -11,7 +12,8 @@ namespace gs::render {
 struct KeScale {
     double lo = -6, hi = 0;
 };
-KeScale keScale(const Frame& f);
+// fixed: a film's fixed range (ColourRange, energies lo > 0 .. hi) instead of the frame's own.
+KeScale keScale(const Frame& f, const ColourRange* fixed = nullptr);
 Rgb8 keColor(double ke, const KeScale& s);
 
 } // namespace gs::render

@@ -20,13 +20,20 @@ void build(SceneBuilder& b) {
         lg.notes.push_back("none yet: measured from the loading's start");
         return;
     }
+    const double lo = b.range ? b.range->lo : -R, hi = b.range ? b.range->hi : R;
     for (std::size_t i = 0; i < n; ++i) {
-        const Rgb8 c = have ? colormap(Colormap::Diverging, 0.5 + 0.5 * f.rotation[i] / R) : kLightGrey;
+        const Rgb8 c = have ? colormap(Colormap::Diverging, (f.rotation[i] - lo) / (hi - lo)) : kLightGrey;
         b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], c));
     }
-    b.bar(Colormap::Diverging, -R, R, {-R, 0.0, R}, "%.2g");
+    std::vector<double> ticks = {lo, hi};
+    if (lo < 0 && hi > 0) ticks.insert(ticks.begin() + 1, 0.0);
+    b.bar(Colormap::Diverging, lo, hi, ticks, "%.2g");
     lg.notes.push_back("blue clockwise, red counter-clockwise");
-    lg.notes.push_back("scale +-99th percentile of |rotation|");
+    if (b.range) {
+        lg.notes.push_back("fixed " + num(lo, "%.2g") + " .. " + num(hi, "%.2g"));
+        lg.notes.push_back("(" + b.range->note + ")");
+    }
+    else lg.notes.push_back("+-99th percentile of this frame's |rotation|");
 }
 } // namespace
 
