@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Regenerates docs/ensembles/: the study of docs/ensembles/ensemble.toml (56 cases; about three
-# hours of one core per ... see README.md here for the measured times), then its tables and
-# figures. A killed study goes on where it stopped when this script is run again.
+# Regenerates docs/ensembles/: the study of docs/ensembles/ensemble.toml (56 cases, 2.1 CPU-hours:
+# 75 minutes on two cores here; README.md has the measured times), then its tables and figures.
+# A killed study goes on where it stopped when this script is run again.
 #   docs/ensembles/make.sh [DIR]      (DIR: where the cases' run files go, default runs/ensemble)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
