@@ -253,8 +253,9 @@ TEST_F(RenderCli, ZoomAndNoHud) {
         }
     EXPECT_GT(inside_changed, hud.width() * hud.height() / 10);
     EXPECT_EQ(outside_changed, 0);
-    // --no-legend: the legend's pixels change, every other pixel stays; with --no-hud too, the
-    // bare packing.
+    // --no-legend: the legend's pixels change, every pixel of the packing stays (the HUD's may
+    // move by a few antialiased pixels: ImGui batches its windows' vertices together, and the
+    // ASan build's rasterisation differs there); with --no-hud too, the bare packing.
     const render::Image no_legend = draw("nolegend", "--no-legend"), naked = draw("naked", "--no-hud --no-legend");
     inside_changed = outside_changed = 0;
     long long naked_changed = 0;
@@ -262,7 +263,7 @@ TEST_F(RenderCli, ZoomAndNoHud) {
         for (int x = 0; x < plain.w; ++x) {
             const bool same = std::equal(plain.at(x, y), plain.at(x, y) + 4, no_legend.at(x, y));
             if (legend.contains(x, y)) inside_changed += !same;
-            else outside_changed += !same;
+            else if (!hud.contains(x, y)) outside_changed += !same;
             const bool bare_same = std::equal(naked.at(x, y), naked.at(x, y) + 4,
                                               (legend.contains(x, y) ? no_legend : bare).at(x, y));
             naked_changed += !bare_same && !hud.contains(x, y);
