@@ -26,14 +26,12 @@ namespace gs {
 
 namespace ck = layout::checkpoint;
 
-namespace {
 std::string utcNow() {
     std::time_t t = std::time(nullptr);
     char buf[32];
     std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
     return buf;
 }
-} // namespace
 
 std::uint64_t fnv1a(const std::string& text) {
     std::uint64_t h = 1469598103934665603ull;

@@ -18,13 +18,6 @@ namespace {
 constexpr const char* kMarker = "grainscope_study";
 constexpr std::int64_t kLayout = 1;
 
-std::string utcNow() {
-    const std::time_t t = std::time(nullptr);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-    return buf;
-}
-
 template <class C>
 const C* findColumn(const std::vector<C>& v, const std::string& n) {
     for (const auto& c : v)

@@ -1,6 +1,8 @@
 // The studies' case runner: child processes here, MPI ranks there (case_runner.h).
 #include "case_runner.h"
 
+#include "runfile/version.h"
+
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -49,13 +51,6 @@ constexpr auto kIdle = std::chrono::milliseconds(20);
 
 // Message tags between the coordinator (rank 0) and the other ranks.
 enum Tag { kTagJob = 1, kTagEnd = 2, kTagInterrupt = 3, kTagStop = 4 };
-
-std::string utcNow() {
-    const std::time_t t = std::time(nullptr);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-    return buf;
-}
 
 // One job's process: the program is this binary; output appended to the log, after a line
 // saying what starts; stdin from /dev/null; its own process group; told its parent's pid.
@@ -307,8 +302,7 @@ void releaseRanks(const World& w) {
 #endif
 }
 
-int serveJobs(const World& w, int slots) {
-    (void)slots;
+int serveJobs(const World& w) {
     installHandlers();
 #ifdef GS_HAVE_MPI
     std::map<pid_t, std::pair<std::string, Clock::time_point>> running;

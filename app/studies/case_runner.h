@@ -70,9 +70,9 @@ int runJobs(const World& w, const std::vector<Job>& jobs, int slots, const PoolC
 // their jobs have ended.
 void releaseRanks(const World& w);
 
-// Ranks > 0: run what rank 0 hands out, `slots` at a time, until it says stop. Returns the
+// Ranks > 0: run what rank 0 hands out (it counts each rank's places), until it says stop. Returns the
 // process's exit code (0, or 130 after a signal).
-int serveJobs(const World& w, int slots);
+int serveJobs(const World& w);
 
 // This binary's path (/proc/self/exe).
 std::string selfPath();

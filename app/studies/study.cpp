@@ -320,12 +320,7 @@ Plan loadPlan(const std::string& path) {
         throw SceneError(fmt::format("{}: no case: give a [[sweep]] (e.g. scene.seed = {{ from = 1, to = 4 }}) or "
                                      "[[case]] tables",
                                      path));
-    // Every case gives a value of every axis: the base scene's where a table leaves one out.
-    const SceneParams base = loadScene(p.scene, [&] {
-        std::vector<Override> o;
-        for (const auto& s : p.sets) o.push_back(parseOverride(s));
-        return o;
-    }());
+    // A case without a value of some axis (a table that leaves it out) keeps the base scene's.
     const std::map<std::string, std::string> shorts = shortNames(p.axes);
     std::set<std::string> seen;
     for (auto& r : raw) {
@@ -355,7 +350,6 @@ Plan loadPlan(const std::string& path) {
         c.cost = n * std::sqrt(n) * length * s.integrator.steps_per_contact / 50.0;
         p.cases.push_back(std::move(c));
     }
-    (void)base;
     return p;
 }
 
@@ -659,7 +653,7 @@ int studyCommand(const StudyOptions& o) {
         return kExitUsage;
     }
     if (w.rank > 0) { // a rank that runs what rank 0 hands out
-        const int code = studies::serveJobs(w, o.jobs > 0 ? o.jobs : 1);
+        const int code = studies::serveJobs(w);
         studies::finishWorld(w);
         return code;
     }

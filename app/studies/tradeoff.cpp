@@ -328,7 +328,7 @@ int tradeoffCommand(const TradeoffOptions& o) {
         }
         studies::World w = studies::startWorld();
         if (w.rank > 0) { // a rank that runs the cases rank 0 hands out
-            const int code = studies::serveJobs(w, o.jobs);
+            const int code = studies::serveJobs(w);
             studies::finishWorld(w);
             return code;
         }
