@@ -33,7 +33,7 @@ void build(SceneBuilder& b) {
         lg.notes.push_back("fixed " + num(lo, "%.2g") + " .. " + num(hi, "%.2g"));
         lg.notes.push_back("(" + b.range->note + ")");
     }
-    else lg.notes.push_back("+-99th percentile of this frame's |rotation|");
+    else lg.notes.push_back("+-99th pct of this frame's");
 }
 } // namespace
 
