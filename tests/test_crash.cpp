@@ -55,12 +55,14 @@ struct Calibration {
     long writes = 0;                       // writes to the run file in a whole run
     std::map<std::string, int> points;     // how often each named moment came
     std::map<std::string, long> first_len; // writes between the first "X-begin" and "X-end"
+    std::map<std::string, long> last;      // the write count at each named moment's last coming
 };
 
-Calibration calibrate(const std::string& dir) {
-    const std::string log = dir + "/calibration.log";
+Calibration calibrate(const std::string& dir, const std::string& checkpoint_every = "0.02") {
+    const std::string log = dir + "/calibration-" + checkpoint_every + ".log";
+    std::filesystem::remove(log); // the library appends
     const auto r = test::runCommand(kPreload + " GS_FAULT_LOG=" + log + " " + kGs + " run " + kScene + " -o " + dir +
-                                    "/cal.h5 --quiet --force --checkpoint-every 0.02");
+                                    "/cal.h5 --quiet --force --checkpoint-every " + checkpoint_every);
     EXPECT_EQ(r.code, 0) << r.output;
     Calibration c;
     std::ifstream in(log);
@@ -73,6 +75,7 @@ Calibration calibrate(const std::string& dir) {
             long at = 0;
             in >> name >> at;
             ++c.points[name];
+            c.last[name] = at;
             const auto dash = name.rfind('-');
             const std::string what = name.substr(0, dash), edge = name.substr(dash + 1);
             if (edge == "begin" && !begin.count(what)) begin[what] = at;
@@ -222,6 +225,25 @@ TEST_F(Crash, AFullDiskStopsTheRunWithExitOneAndResumeFinishesItLater) {
         const auto info = test::runCommand(kGs + " info " + file);
         EXPECT_EQ(info.code, 0) << info.output;
         EXPECT_EQ(resumeAndCompare(file, straight()), "") << "disk full at write " << at;
+    }
+}
+
+// Stopped after the run's last checkpoint (at its end), while the segment's totals and the
+// catalogue are written (a full disk found there, as a CI run did, or a kill): resume finds
+// the run at its end, and the snapshot of the stop keeps its mark (layout::snapshot::kStop)
+// when it is written again. With checkpoints only at the start and the end the writes are
+// the same in every run, so the moment is the same on any machine.
+TEST_F(Crash, StoppedAfterTheLastCheckpointItResumesToTheSameFile) {
+    const Calibration cal = calibrate(*dir_, "1e6");
+    ASSERT_EQ(cal.points.at("checkpoint-end"), 2);
+    const long end = cal.last.at("checkpoint-end");
+    ASSERT_GT(cal.writes, end + 1);
+    for (long at : {end + 1, (end + cal.writes) / 2}) {
+        const std::string file = fmt::format("{}/afterlast{}.h5", *dir_, at);
+        const auto r = test::runCommand(kPreload + " GS_FAULT_KILL_AT=" + std::to_string(at) + " " + kGs + " run " +
+                                        kScene + " -o " + file + " --quiet --checkpoint-every 1e6");
+        EXPECT_NE(r.code, 0) << r.output;
+        EXPECT_EQ(resumeAndCompare(file, straight()), "") << "killed at write " << at;
     }
 }
 

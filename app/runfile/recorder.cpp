@@ -566,9 +566,15 @@ void Recorder::writeSnapshot(const Simulation& sim) {
 
 void Recorder::writeStopSnapshot(const Simulation& sim) {
     const std::string name = layout::join(layout::kSnapshots, snapshotName(sim.state().step));
-    const bool there = h5::exists(file_, name); // a snapshot of the cadence at this very step: not marked
+    // A snapshot of the cadence at this very step is not marked; one an earlier segment's stop
+    // wrote here (a segment that stopped after its last checkpoint) keeps its mark.
+    bool mark = !h5::exists(file_, name);
+    if (!mark) {
+        h5::Handle g = h5::openGroup(file_, name);
+        mark = h5::hasAttr(g, layout::snapshot::kStop) && h5::getAttrInt(g, layout::snapshot::kStop) != 0;
+    }
     writeSnapshot(sim);
-    if (!there) h5::setAttr(h5::openGroup(file_, name), layout::snapshot::kStop, std::int64_t(1));
+    if (mark) h5::setAttr(h5::openGroup(file_, name), layout::snapshot::kStop, std::int64_t(1));
 }
 
 void Recorder::writeCheckpoint(const Simulation& sim) {
