@@ -24,6 +24,12 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+RenderSettings sized(int w, int h) {
+    RenderSettings s;
+    s.width = w, s.height = h;
+    return s;
+}
+
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 double median(std::vector<double> v) {
@@ -82,7 +88,7 @@ Frame makeFrame(unsigned seed) {
 int main(int argc, char** argv) {
     if (argc > 2 && std::string(argv[1]) == "--dump") {
         std::filesystem::create_directories(argv[2]);
-        Renderer r(RenderSettings{1280, 720});
+        Renderer r(sized(1280, 720));
         const Frame f = makeFrame(1);
         for (View v : kAllViews)
             writePng((std::filesystem::path(argv[2]) / (std::string(viewName(v)) + ".png")).string(), r.draw(f, v));
@@ -102,7 +108,7 @@ int main(int argc, char** argv) {
         std::printf("\n## %dx%d\n", w, h);
         std::printf("%-28s %9s %9s\n", "stage", "ms/frame", "frames/s");
         auto row = [](const std::string& name, double ms) { std::printf("%-28s %9.2f %9.1f\n", name.c_str(), ms, 1000 / ms); };
-        RenderSettings bare{w, h};
+        RenderSettings bare = sized(w, h);
         bare.hud = bare.legend = false;
         Renderer plain(bare);
         for (View v : kAllViews) {
@@ -114,7 +120,7 @@ int main(int argc, char** argv) {
             }
             row("draw+readback " + std::string(viewName(v)), median(t));
         }
-        Renderer full(RenderSettings{w, h});
+        Renderer full(sized(w, h));
         std::vector<double> total, overlay;
         for (int r = 0; r < reps + 1; ++r) {
             const auto t0 = Clock::now();

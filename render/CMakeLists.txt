@@ -27,10 +27,12 @@ add_library(grainscope_render STATIC
   gl_context.cpp
   views.cpp
   mapping.cpp
+  layout.cpp
   renderer.cpp
   scene_builder.cpp
   # the views, one file each (registered in views/list.h)
   views/ke.cpp
+  views/ke_nonaffine.cpp
   views/ke_hot.cpp
   views/velocity.cpp
   views/sliding.cpp

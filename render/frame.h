@@ -20,6 +20,7 @@ struct FrameNeeds {
     bool boxes = false;       // sliding contacts per box
     bool rotation = false;    // cumulative rotation since the start of loading
     bool displacement = false;// non-affine displacement since the start of loading
+    bool nonaffine_kinetic = false; // ke per disk of the velocity less the box's affine field
 };
 
 struct FrameContact {
@@ -57,6 +58,12 @@ struct Frame {
     // disks
     std::vector<float> x, y, r;
     std::vector<float> ke;            // kinetic energy per disk (translation + rotation)
+    // The same of each disk's velocity less the box's affine velocity field at its centre
+    // (app/film/frames.h, nonAffineKineticEnergy), their sum, and where the walls' velocities
+    // came from ("": none known, so nothing was taken off).
+    std::vector<float> ke_nonaffine;
+    double ekin_nonaffine = 0;
+    std::string affine_source;
     std::vector<float> vx, vy;
     std::vector<float> rotation;      // theta - theta at the start of loading [rad]
     std::vector<float> dx, dy;        // non-affine displacement since the start of loading

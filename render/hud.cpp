@@ -1,5 +1,7 @@
 #include "hud.h"
 
+#include "layout.h"
+
 #include <imgui.h>
 #include <imgui_impl_opengl3.h>
 
@@ -14,18 +16,6 @@
 #include <stdexcept>
 
 namespace gs::render {
-
-PixelRect hudRegion(int width, int height) {
-    const int w = std::min(std::clamp(static_cast<int>(0.3 * width), 220, 340), width / 2);
-    const int h = std::max(0, std::min(300, height - 16));
-    return {8, 8, 8 + w, 8 + h};
-}
-
-PixelRect legendRegion(int width, int height) {
-    const int w = std::min(std::clamp(static_cast<int>(0.25 * width), 170, 290), width / 2);
-    const int h = std::max(0, std::min(100, height - 16));
-    return {width - 8 - w, 8, width - 8, 8 + h};
-}
 
 std::vector<std::size_t> visibleTickLabels(const std::vector<float>& x, const std::vector<float>& width, float x0,
                                            float x1, float gap) {
@@ -66,10 +56,30 @@ bool beginOverlay(const char* name, const PixelRect& r) {
     return ImGui::Begin(name, nullptr, kOverlayFlags);
 }
 
-// A small line plot of one HudPoint field against f/f0, with a cursor at `cursor`.
-void plot(const char* label, const std::vector<HudPoint>& h, float HudPoint::*field, double cursor, float width,
-          float height) {
-    ImGui::TextUnformatted(label);
+// What the draw wrote, for Hud::lastText.
+struct Writer {
+    std::vector<TextBox>* boxes;
+    PixelRect region;
+    void record(ImVec2 a, ImVec2 b, const std::string& text) const {
+        if (boxes) boxes->push_back({a.x, a.y, b.x, b.y, region, text});
+    }
+    // A wrapped line of text at the cursor (wrapping at the window's content edge).
+    void text(const std::string& t) const {
+        ImGui::TextWrapped("%s", t.c_str());
+        record(ImGui::GetItemRectMin(), ImGui::GetItemRectMax(), t);
+    }
+    void addText(ImDrawList* dl, ImVec2 at, ImU32 c, const std::string& t) const {
+        dl->AddText(at, c, t.c_str());
+        const ImVec2 sz = ImGui::CalcTextSize(t.c_str());
+        record(at, ImVec2(at.x + sz.x, at.y + sz.y), t);
+    }
+};
+
+// A small line plot of one HudPoint field against f/f0, with a cursor at `cursor`; `log`: the
+// field's log10 over the 6 decades below its largest value (smaller ones at the bottom).
+void plot(const Writer& wr, const char* label, const std::vector<HudPoint>& h, float HudPoint::*field, double cursor,
+          float width, float height, bool log) {
+    wr.text(label);
     ImDrawList* dl = ImGui::GetWindowDrawList();
     const ImVec2 p0 = ImGui::GetCursorScreenPos();
     const ImVec2 p1(p0.x + width, p0.y + height);
@@ -77,15 +87,20 @@ void plot(const char* label, const std::vector<HudPoint>& h, float HudPoint::*fi
     dl->AddRectFilled(p0, p1, IM_COL32(255, 255, 255, 255));
     dl->AddRect(p0, p1, IM_COL32(120, 120, 120, 255));
     if (h.empty()) return;
-    float x_lo = h.front().f_over_f0, x_hi = x_lo, y_lo = 0, y_hi = 0;
+    float top = 0;
+    for (const HudPoint& p : h) top = std::max(top, p.*field);
+    const double floor = log && top > 0 ? top * 1e-6 : 0;
+    auto value = [&](float v) { return log ? std::log10(std::max<double>(v, floor > 0 ? floor : 1e-300)) : v; };
+    double x_lo = h.front().f_over_f0, x_hi = x_lo, y_lo = value(h.front().*field), y_hi = y_lo;
     for (const HudPoint& p : h) {
-        x_lo = std::min(x_lo, p.f_over_f0);
-        x_hi = std::max(x_hi, p.f_over_f0);
-        y_lo = std::min(y_lo, p.*field);
-        y_hi = std::max(y_hi, p.*field);
+        x_lo = std::min<double>(x_lo, p.f_over_f0);
+        x_hi = std::max<double>(x_hi, p.f_over_f0);
+        y_lo = std::min(y_lo, value(p.*field));
+        y_hi = std::max(y_hi, value(p.*field));
     }
-    x_lo = std::min(x_lo, static_cast<float>(cursor));
-    x_hi = std::max(x_hi, static_cast<float>(cursor));
+    if (!log) y_lo = std::min(y_lo, 0.0);
+    x_lo = std::min(x_lo, cursor);
+    x_hi = std::max(x_hi, cursor);
     if (!(x_hi > x_lo)) x_hi = x_lo + 1;
     if (!(y_hi > y_lo)) y_hi = y_lo + 1;
     auto X = [&](double x) { return p0.x + 2 + static_cast<float>((x - x_lo) / (x_hi - x_lo)) * (width - 4); };
@@ -94,29 +109,37 @@ void plot(const char* label, const std::vector<HudPoint>& h, float HudPoint::*fi
     const std::size_t stride = std::max<std::size_t>(1, h.size() / static_cast<std::size_t>(2 * width));
     static thread_local std::vector<ImVec2> pts;
     pts.clear();
-    for (std::size_t i = 0; i < h.size(); i += stride) pts.emplace_back(X(h[i].f_over_f0), Y(h[i].*field));
-    if ((h.size() - 1) % stride) pts.emplace_back(X(h.back().f_over_f0), Y(h.back().*field));
+    for (std::size_t i = 0; i < h.size(); i += stride) pts.emplace_back(X(h[i].f_over_f0), Y(value(h[i].*field)));
+    if ((h.size() - 1) % stride) pts.emplace_back(X(h.back().f_over_f0), Y(value(h.back().*field)));
     dl->PushClipRect(p0, p1, true);
     if (pts.size() >= 2) dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(20, 60, 160, 255), 0, 1.5f);
     const float cx = X(cursor);
     dl->AddLine(ImVec2(cx, p0.y), ImVec2(cx, p1.y), IM_COL32(200, 30, 30, 255), 1.0f);
     char buf[32];
-    std::snprintf(buf, sizeof buf, "%.3g", y_hi);
-    dl->AddText(ImVec2(p0.x + 3, p0.y + 1), IM_COL32(90, 90, 90, 255), buf);
+    if (log) std::snprintf(buf, sizeof buf, "1e%+d", static_cast<int>(std::floor(y_hi)));
+    else std::snprintf(buf, sizeof buf, "%.3g", y_hi);
+    wr.addText(dl, ImVec2(p0.x + 3, p0.y + 1), IM_COL32(90, 90, 90, 255), buf);
+    if (log) {
+        std::snprintf(buf, sizeof buf, "1e%+d", static_cast<int>(std::ceil(y_lo)));
+        const float lh = ImGui::GetTextLineHeight();
+        if (height >= 2 * lh + 4) wr.addText(dl, ImVec2(p0.x + 3, p1.y - 1 - lh), IM_COL32(90, 90, 90, 255), buf);
+    }
     dl->PopClipRect();
 }
 
-void drawLegend(const Legend& L, const PixelRect& r) {
+void drawLegend(const Legend& L, const PixelRect& r, std::vector<TextBox>* boxes) {
     if (!beginOverlay("##legend", r)) {
         ImGui::End();
         return;
     }
-    ImGui::TextUnformatted(L.title.c_str());
+    const Writer wr{boxes, r};
+    const float u = ImGui::GetFontSize() / 13.0f;
+    if (!L.title.empty()) wr.text(L.title);
     ImDrawList* dl = ImGui::GetWindowDrawList();
     const float w = ImGui::GetContentRegionAvail().x;
     if (L.has_bar) {
         const ImVec2 p0 = ImGui::GetCursorScreenPos();
-        const float bh = 12;
+        const float bh = 12 * u;
         constexpr int kSegments = 48;
         for (int k = 0; k < kSegments; ++k) {
             const double t0 = static_cast<double>(k) / kSegments, t1 = static_cast<double>(k + 1) / kSegments;
@@ -129,21 +152,21 @@ void drawLegend(const Legend& L, const PixelRect& r) {
         std::vector<float> xs, tws;
         for (const LegendTick& t : L.ticks) {
             const float x = p0.x + static_cast<float>(std::clamp(t.t, 0.0, 1.0)) * w;
-            dl->AddLine(ImVec2(x, ty), ImVec2(x, ty + 3), IM_COL32(40, 40, 40, 255));
+            dl->AddLine(ImVec2(x, ty), ImVec2(x, ty + 3 * u), IM_COL32(40, 40, 40, 255));
             xs.push_back(x);
             tws.push_back(ImGui::CalcTextSize(t.label.c_str()).x);
         }
         // Only the labels that fit side by side (every k-th, the largest value always).
-        for (std::size_t k : visibleTickLabels(xs, tws, p0.x, p0.x + w, 6.0f)) {
+        for (std::size_t k : visibleTickLabels(xs, tws, p0.x, p0.x + w, 6.0f * u)) {
             const float lx = std::clamp(xs[k] - 0.5f * tws[k], p0.x, std::max(p0.x, p0.x + w - tws[k]));
-            dl->AddText(ImVec2(lx, ty + 3), IM_COL32(20, 20, 20, 255), L.ticks[k].label.c_str());
+            wr.addText(dl, ImVec2(lx, ty + 3 * u), IM_COL32(20, 20, 20, 255), L.ticks[k].label);
         }
-        ImGui::Dummy(ImVec2(w, bh + 3 + ImGui::GetTextLineHeight()));
+        ImGui::Dummy(ImVec2(w, bh + 3 * u + ImGui::GetTextLineHeight()));
     }
     for (const LegendSwatch& s : L.swatches) {
         const ImVec2 p = ImGui::GetCursorScreenPos();
         const float lh = ImGui::GetTextLineHeight();
-        const float box = std::clamp(s.shape == LegendSwatch::Shape::Arrow ? s.size_px : 14.0f, 14.0f, 0.4f * w);
+        const float box = std::clamp(s.shape == LegendSwatch::Shape::Arrow ? s.size_px : 14.0f * u, 14.0f * u, 0.4f * w);
         const ImVec2 c(p.x + 0.5f * box, p.y + 0.5f * lh);
         switch (s.shape) {
         case LegendSwatch::Shape::Disk:
@@ -151,51 +174,47 @@ void drawLegend(const Legend& L, const PixelRect& r) {
             dl->AddCircle(c, std::clamp(s.size_px, 2.0f, 0.5f * lh), IM_COL32(120, 120, 120, 255));
             break;
         case LegendSwatch::Shape::Ring:
-            dl->AddCircle(c, std::clamp(s.size_px, 2.0f, 0.5f * lh), col(s.color), 0, 2.5f);
+            dl->AddCircle(c, std::clamp(s.size_px, 2.0f, 0.5f * lh), col(s.color), 0, 2.5f * u);
             break;
         case LegendSwatch::Shape::Line:
             dl->AddLine(ImVec2(p.x, c.y), ImVec2(p.x + box, c.y), col(s.color), std::clamp(s.size_px, 1.0f, lh));
             break;
         case LegendSwatch::Shape::Arrow: {
-            const float len = std::min(s.size_px, box);
+            const float len = std::min(s.size_px, box), head = std::min(0.45f * lh, std::max(4.0f * u, 0.3f * len));
             const ImVec2 a(p.x, c.y), b(p.x + len, c.y);
-            dl->AddLine(a, b, col(s.color), 1.5f);
-            dl->AddLine(b, ImVec2(b.x - 4, b.y - 3), col(s.color), 1.5f);
-            dl->AddLine(b, ImVec2(b.x - 4, b.y + 3), col(s.color), 1.5f);
+            dl->AddLine(a, ImVec2(b.x - 0.8f * head, b.y), col(s.color), 1.5f * u);
+            dl->AddTriangleFilled(b, ImVec2(b.x - head, b.y - 0.6f * head), ImVec2(b.x - head, b.y + 0.6f * head),
+                                  col(s.color));
             break;
         }
         }
         ImGui::Dummy(ImVec2(box, lh));
         ImGui::SameLine();
-        ImGui::TextUnformatted(s.label.c_str());
+        wr.text(s.label);
     }
-    for (const std::string& n : L.notes) ImGui::TextUnformatted(n.c_str());
+    for (const std::string& n : L.notes) wr.text(n);
     ImGui::End();
 }
 
-void drawPanel(const Frame& f, View v, const PixelRect& r) {
+void drawPanel(const Frame& f, View v, const PixelRect& r, float plot_h, std::vector<TextBox>* boxes) {
     if (!beginOverlay("##hud", r)) {
         ImGui::End();
         return;
     }
+    const Writer wr{boxes, r};
     const std::string view = f.view_label.empty() ? std::string(viewName(v)) : f.view_label;
-    if (!f.title.empty()) ImGui::Text("%s  [%s]", f.title.c_str(), view.c_str());
-    else ImGui::Text("[%s]", view.c_str());
-    ImGui::Text("t = %.6g   step %lld", f.t, static_cast<long long>(f.step));
-    ImGui::Text("f/f0 = %.4f", f.f_over_f0);
-    ImGui::Text("strain = %.4g", f.strain);
-    ImGui::Text("M_s = %lld of %lld contacts", static_cast<long long>(f.sliding_count),
-                static_cast<long long>(f.contacts_count));
-    ImGui::Text("E_kin = %.4e", f.ekin);
+    for (const std::string& line : hudLines(f, view)) wr.text(line);
     if (!f.notes.empty()) {
         ImGui::Separator();
-        for (const std::string& line : f.notes) ImGui::TextUnformatted(line.c_str());
+        for (const std::string& line : f.notes) wr.text(line);
     }
-    const float w = ImGui::GetContentRegionAvail().x;
-    const float lines = 2 * ImGui::GetTextLineHeightWithSpacing() + 2 * ImGui::GetStyle().ItemSpacing.y;
-    const float ph = std::max(16.0f, 0.5f * (ImGui::GetContentRegionAvail().y - lines));
-    plot("M_s vs f/f0", f.history, &HudPoint::sliding, f.f_over_f0, w, ph);
-    plot("E_kin vs f/f0", f.history, &HudPoint::ekin, f.f_over_f0, w, ph);
+    if (plot_h != 0) {
+        const float w = ImGui::GetContentRegionAvail().x;
+        const float labels = 2 * ImGui::GetTextLineHeightWithSpacing() + 2 * ImGui::GetStyle().ItemSpacing.y;
+        const float ph = plot_h > 0 ? plot_h : std::max(16.0f, 0.5f * (ImGui::GetContentRegionAvail().y - labels));
+        plot(wr, "M_s vs f/f0", f.history, &HudPoint::sliding, f.f_over_f0, w, ph, false);
+        plot(wr, "log E_kin vs f/f0", f.history, &HudPoint::ekin, f.f_over_f0, w, ph, true);
+    }
     ImGui::End();
 }
 
@@ -204,6 +223,7 @@ void drawPanel(const Frame& f, View v, const PixelRect& r) {
 struct Hud::Impl {
     ImGuiContext* ctx = nullptr;
     int w = 0, h = 0;
+    std::vector<TextBox> boxes; // of the last draw
     // The user's input as ImGui last saw it (ui.h): applied to ImGuiIO before each ImGui frame.
     ImVec2 mouse{-FLT_MAX, -FLT_MAX};
     bool mouse_down[3] = {false, false, false};
@@ -273,7 +293,7 @@ struct Hud::Impl {
     }
 };
 
-Hud::Hud(int width, int height) : impl_(std::make_unique<Impl>()) {
+Hud::Hud(int width, int height, float scale) : impl_(std::make_unique<Impl>()) {
     std::lock_guard lock(imguiMutex());
     impl_->w = width;
     impl_->h = height;
@@ -290,6 +310,13 @@ Hud::Hud(int width, int height) : impl_(std::make_unique<Impl>()) {
     st.WindowPadding = ImVec2(6, 5);
     st.ItemSpacing = ImVec2(4, 3);
     st.Colors[ImGuiCol_WindowBg] = ImVec4(1, 1, 1, 0.88f);
+    // The text and every spacing scale with the image (layout.h, UiMetrics): the default font
+    // rasterised at 13 u pixels rather than a bitmap stretched.
+    scale = std::max(1.0f, scale);
+    st.ScaleAllSizes(scale);
+    ImFontConfig font;
+    font.SizePixels = 13.0f * scale;
+    io.Fonts->AddFontDefault(&font);
     st.Colors[ImGuiCol_Border] = ImVec4(0.4f, 0.4f, 0.4f, 1);
     const std::pair<ImGuiKey, UiKey> keymap[] = {
         {ImGuiKey_Tab, kKeyTab},         {ImGuiKey_LeftArrow, kKeyLeft},   {ImGuiKey_RightArrow, kKeyRight},
@@ -313,7 +340,7 @@ Hud::~Hud() {
     ImGui::DestroyContext(impl_->ctx);
 }
 
-void Hud::draw(const Frame& f, View v, const Legend* legend, bool panel, UiLayer* ui) {
+void Hud::draw(const Frame& f, View v, const Legend* legend, const FrameLayout& layout, UiLayer* ui) {
     std::lock_guard lock(imguiMutex());
     ImGui::SetCurrentContext(impl_->ctx);
     ImGuiIO& io = ImGui::GetIO();
@@ -323,13 +350,16 @@ void Hud::draw(const Frame& f, View v, const Legend* legend, bool panel, UiLayer
     if (ui) impl_->feed(*ui);
     io.DeltaTime = ui ? std::max(ui->dt, 1e-4f) : 1.0f / 30.0f;
     ImGui::NewFrame();
-    if (panel) drawPanel(f, v, hudRegion(impl_->w, impl_->h));
-    if (legend) drawLegend(*legend, legendRegion(impl_->w, impl_->h));
+    impl_->boxes.clear();
+    if (layout.hud.height() > 0) drawPanel(f, v, layout.hud, layout.hud_plot, &impl_->boxes);
+    if (legend && layout.legend.height() > 0) drawLegend(*legend, fitLegend(*legend, layout), &impl_->boxes);
     if (ui && ui->build) ui->build();
     ImGui::Render();
     io.MouseWheel = 0;
     glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
 }
+
+const std::vector<TextBox>& Hud::lastText() const { return impl_->boxes; }
 
 } // namespace gs::render

@@ -1,5 +1,5 @@
 // What a view's legend says, GL-free: built by the renderer for each frame, drawn by the HUD
-// code with ImGui. Also the pixel rectangles the overlays occupy.
+// code with ImGui. Also the pixel rectangles the overlays occupy (layout.h places them).
 #pragma once
 
 #include "colormap.h"
@@ -16,13 +16,6 @@ struct PixelRect {
     int width() const { return x1 - x0; }
     int height() const { return y1 - y0; }
 };
-
-// The HUD panel: top-left corner, 8 px from the edges, width clamp(0.3 W, 220, 340) but at most
-// W/2, height min(300, H - 16). Nothing is drawn outside it by the HUD.
-PixelRect hudRegion(int width, int height);
-// The legend box: top-right corner, 8 px from the edges, width clamp(0.25 W, 170, 290) but at
-// most W/2, height min(100, H - 16).
-PixelRect legendRegion(int width, int height);
 
 // Which tick labels to write under a colour bar [x0, x1]: label k is centred on its tick x[k]
 // (clamped into the bar) and is width[k] wide. Every stride-th tick from the last (the largest

@@ -1,5 +1,7 @@
 #include "mapping.h"
 
+#include "layout.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -44,14 +46,13 @@ Mapping worldToPixel(const Frame& f, const RenderSettings& s) {
         const WorldRect v = fullView(f);
         x0 = v.x0, y0 = v.y0, x1 = v.x1, y1 = v.y1;
     }
-    const bool inset = s.width - s.inset_left - s.inset_right >= 16 && s.inset_left >= 0 && s.inset_right >= 0;
-    const double left = inset ? s.inset_left : 0, width = inset ? s.width - s.inset_left - s.inset_right : s.width;
+    const PixelRect area = frameLayout(f, s).picture; // beside the HUD and the legend (layout.h)
     Mapping m;
-    m.scale = std::min(width / (x1 - x0), s.height / (y1 - y0));
+    m.scale = std::min(area.width() / (x1 - x0), area.height() / (y1 - y0));
     m.wx0 = x0;
     m.wy1 = y1;
-    m.ox = left + 0.5 * (width - m.scale * (x1 - x0));
-    m.oy = 0.5 * (s.height - m.scale * (y1 - y0));
+    m.ox = area.x0 + 0.5 * (area.width() - m.scale * (x1 - x0));
+    m.oy = area.y0 + 0.5 * (area.height() - m.scale * (y1 - y0));
     return m;
 }
 

@@ -21,8 +21,8 @@ struct ColourRange {
 
 struct RenderSettings {
     int width = 1280, height = 720; // pixels
-    bool hud = true;                // the HUD panel (hudRegion)
-    bool legend = true;             // the view's legend (legendRegion); independent of hud
+    bool hud = true;                // the HUD panel (layout.h: beside the packing, never over it)
+    bool legend = true;             // the view's legend (layout.h); independent of hud
     // Zoom: exactly the world rectangle [zx0, zx1] x [zy0, zy1] fills the image. Where its
     // aspect ratio differs from the image's, the scale is the smaller of the two fits and the
     // rectangle is centred (more than the rectangle shows along the other axis).
@@ -30,7 +30,8 @@ struct RenderSettings {
     double zx0 = 0, zy0 = 0, zx1 = 1, zy1 = 1;
     // Pixels at the left and the right kept for overlays beside the picture (the workbench's
     // panels): the packing (or the zoom rectangle) is fitted and centred in the columns between,
-    // over the whole height. 0: the whole image.
+    // over the whole height, and the HUD and the legend keep their fixed places at the top of
+    // those columns (layout.h, Arrangement::Inset). 0: layout.h lays the overlays out.
     int inset_left = 0, inset_right = 0;
     // A fixed colour range (ColourRange); none: each frame's own scale, which the legend says.
     std::optional<ColourRange> range;
@@ -48,8 +49,8 @@ struct Mapping {
 
 // Without zoom: the box (walls, or the frame's bounding region) plus a margin of 3 % of its
 // larger side on every side, aspect kept and centred (letterbox), y up. With zoom: see above.
-// Both within the columns [inset_left, width - inset_right) (the whole width where that leaves
-// fewer than 16 pixels).
+// Both within the picture of the frame's layout (layout.h: what the HUD and the legend leave;
+// the columns [inset_left, width - inset_right) where those are given).
 // Throws std::invalid_argument for an empty zoom rectangle.
 Mapping worldToPixel(const Frame& f, const RenderSettings& s);
 

@@ -8,6 +8,7 @@
 #include "renderer.h"
 
 #include "hud.h"
+#include "layout.h"
 #include "scene_builder.h"
 
 #include <GL/gl.h>
@@ -170,7 +171,12 @@ struct Renderer::Impl {
     View scene_view = View::Ke;
 
     // The scene of a view (no overlays) into the context's framebuffer.
+    FrameLayout layout; // of the last draw
+    // The overlays' text scale: the image's (layout.h), 1 in the workbench's fixed columns.
+    float hudScale() const { return s.inset_left > 0 || s.inset_right > 0 ? 1.0f : uiMetrics(s.width, s.height).u; }
+
     void drawScene(const Frame& f, View v) {
+        layout = frameLayout(f, s);
         const Mapping m = worldToPixel(f, s);
         buildScene(f, m, v, scene, scratch, s.range ? &*s.range : nullptr);
 
@@ -251,7 +257,7 @@ struct Renderer::Impl {
         glVertexAttribDivisor(2, 1);
         glBindVertexArray(0);
 
-        if (s.hud || s.legend) hud = std::make_unique<Hud>(s.width, s.height);
+        if (s.hud || s.legend) hud = std::make_unique<Hud>(s.width, s.height, hudScale());
         image.resize(s.width, s.height);
         const GLenum err = glGetError();
         if (err != GL_NO_ERROR) throw std::runtime_error("renderer: GL error " + std::to_string(err) + " at init");
@@ -352,10 +358,10 @@ const Image& Renderer::draw(const Frame& f, View v, UiLayer* ui, bool reuse_scen
     }
     const auto t1 = Clock::now();
 
-    if (ui && !I.hud) I.hud = std::make_unique<Hud>(I.s.width, I.s.height);
+    if (ui && !I.hud) I.hud = std::make_unique<Hud>(I.s.width, I.s.height, I.hudScale());
     if (I.hud && (I.s.hud || I.s.legend || ui)) {
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
-        I.hud->draw(f, v, I.s.legend ? &I.scene.legend : nullptr, I.s.hud, ui);
+        I.hud->draw(f, v, I.s.legend ? &I.scene.legend : nullptr, I.layout, ui);
         glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_FALSE);
     }
     const GLenum err = glGetError();
@@ -376,8 +382,21 @@ void Renderer::setZoom(bool has_zoom, double x0, double y0, double x1, double y1
     if (has_zoom) s.zx0 = x0, s.zy0 = y0, s.zx1 = x1, s.zy1 = y1;
     impl_->scene_kept = false;
 }
-PixelRect Renderer::hudRegion() const { return render::hudRegion(impl_->s.width, impl_->s.height); }
-PixelRect Renderer::legendRegion() const { return render::legendRegion(impl_->s.width, impl_->s.height); }
+PixelRect Renderer::hudRegion() const { return impl_->layout.hud; }
+PixelRect Renderer::legendRegion() const { return fitLegend(impl_->scene.legend, impl_->layout); }
+const FrameLayout& Renderer::layout() const { return impl_->layout; }
+const std::vector<TextBox>& Renderer::lastText() const {
+    static const std::vector<TextBox> none;
+    return impl_->hud ? impl_->hud->lastText() : none;
+}
+const Image& Renderer::drawWithoutOverlays(const Frame& f, View v) {
+    Impl& I = *impl_;
+    I.ctx->makeCurrent();
+    I.drawScene(f, v);
+    I.scene_kept = false;
+    I.ctx->readback(I.image);
+    return I.image;
+}
 GLInfo Renderer::info() { return glInfo(*impl_->ctx); }
 Renderer::Timing Renderer::lastTiming() const { return impl_->timing; }
 

@@ -4,7 +4,9 @@
 
 #include "frame.h"
 #include "gl_context.h"
+#include "hud.h"
 #include "image.h"
+#include "layout.h"
 #include "legend.h"
 #include "mapping.h"
 #include "ui.h"
@@ -35,8 +37,15 @@ public:
     const RenderSettings& settings() const;
     // Changes the zoom of later draws (RenderSettings' has_zoom, zx0 .. zy1) without a new context.
     void setZoom(bool has_zoom, double x0, double y0, double x1, double y1);
+    // The last draw's layout (layout.h): where its HUD and legend went (empty when off) and
+    // the picture the packing was fitted in; the text the overlays wrote.
     PixelRect hudRegion() const;
     PixelRect legendRegion() const;
+    const FrameLayout& layout() const;
+    const std::vector<TextBox>& lastText() const;
+    // The scene laid out as draw() lays it out, without the HUD and the legend (the tests
+    // check that nothing of the packing lies under them).
+    const Image& drawWithoutOverlays(const Frame& f, View v);
     GLInfo info();
 
     // Where the last draw spent its time (ms): geometry + GL draw, HUD and legend, readback.

@@ -55,14 +55,17 @@ void SceneBuilder::bar(Colormap map, double lo, double hi, const std::vector<dou
     for (double v : tick_values) s.legend.ticks.push_back({(v - lo) / (hi - lo), num(v, fmt)});
 }
 
-bool hasColourScale(View v) { return v == View::Ke || v == View::Rotation || v == View::Displacement; }
+bool hasColourScale(View v) {
+    return v == View::Ke || v == View::KeNonaffine || v == View::Rotation || v == View::Displacement;
+}
 
 double ownScaleTop(const Frame& f, View v) {
     const std::size_t n = std::min({f.x.size(), f.y.size(), f.r.size()});
     std::vector<float> w;
-    if (v == View::Ke) {
+    if (v == View::Ke || v == View::KeNonaffine) {
+        const std::vector<float>& e = v == View::Ke ? f.ke : f.ke_nonaffine;
         float mx = 0;
-        for (std::size_t i = 0; i < std::min(n, f.ke.size()); ++i) mx = std::max(mx, f.ke[i]);
+        for (std::size_t i = 0; i < std::min(n, e.size()); ++i) mx = std::max(mx, e[i]);
         return mx;
     }
     if (v == View::Rotation && f.rotation.size() >= n) {
@@ -77,7 +80,7 @@ double ownScaleTop(const Frame& f, View v) {
 }
 
 ColourRange rangeFromTop(View v, double top) {
-    if (v == View::Ke) return {top * 1e-6, top, ""};
+    if (v == View::Ke || v == View::KeNonaffine) return {top * 1e-6, top, ""};
     if (v == View::Rotation) return {-top, top, ""};
     return {0, top, ""};
 }

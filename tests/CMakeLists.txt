@@ -23,6 +23,7 @@ add_executable(grainscope_tests
   test_event_catalogue.cpp
   test_render_cli.cpp
   test_event_film.cpp
+  test_nonaffine.cpp
   test_observables.cpp
   test_snapshot_state.cpp
   test_lammps_data.cpp

@@ -190,17 +190,32 @@ TEST_F(EventFilmCli, TheHudShowsTheEventsNumbers) {
     render::Renderer renderer(s);
     const render::Image a = renderer.draw(plain, render::View::Ke);
     const std::vector<unsigned char> first = a.rgba;
+    const render::PixelRect hud0 = renderer.hudRegion(), legend0 = renderer.legendRegion();
     const render::Image b = renderer.draw(noted, render::View::Ke);
-    const render::PixelRect hud = render::hudRegion(s.width, s.height);
+    // The HUD grows by the lines (and the legend under it may move down); the packing stays.
+    const render::PixelRect hud = renderer.hudRegion(), legend = renderer.legendRegion();
+    EXPECT_GT(hud.height(), hud0.height());
     long long inside = 0, outside = 0;
     for (int y = 0; y < s.height; ++y)
         for (int x = 0; x < s.width; ++x) {
             const std::size_t at = 4 * (static_cast<std::size_t>(y) * s.width + x);
             const bool same = std::equal(first.begin() + at, first.begin() + at + 4, b.rgba.begin() + at);
-            (hud.contains(x, y) ? inside : outside) += !same;
+            const bool overlay = hud.contains(x, y) || hud0.contains(x, y) || legend.contains(x, y) || legend0.contains(x, y);
+            (overlay ? inside : outside) += !same;
         }
     EXPECT_GT(inside, 100);
-    EXPECT_EQ(outside, 0);
+    // The taller HUD may take the layout from one column to two (layout.h); where it keeps its
+    // arrangement the packing's pixels are untouched, and in either case nothing lies under it.
+    const render::Arrangement noted_arrangement = renderer.layout().arrangement;
+    renderer.draw(plain, render::View::Ke);
+    if (renderer.layout().arrangement == noted_arrangement) EXPECT_EQ(outside, 0);
+    const render::Image& bare = renderer.drawWithoutOverlays(noted, render::View::Ke);
+    long long under = 0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x)
+            if (hud.contains(x, y) || legend.contains(x, y))
+                under += !(bare.at(x, y)[0] == 255 && bare.at(x, y)[1] == 255 && bare.at(x, y)[2] == 255);
+    EXPECT_EQ(under, 0) << "the packing under the HUD with the event's lines";
 }
 
 TEST_F(EventFilmCli, ZoomEventCentresTheEpicentre) {

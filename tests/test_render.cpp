@@ -406,47 +406,129 @@ TEST(RenderDraw, ZoomMapsTheRectangleOntoTheImage) {
     }
 }
 
-TEST(RenderHud, DrawsInItsRegionOnly) {
-    const Frame f = threeDisks();
-    RenderSettings s;
-    s.width = 640, s.height = 480, s.hud = false, s.legend = true;
-    Image without, with;
-    PixelRect hud;
-    {
+// A frame with everything the overlays write: a long title, notes (an event film's), a
+// history, every view's data.
+Frame busyFrame() {
+    Frame f = threeDisks();
+    f.title = "biaxial_paper_with_a_long_name";
+    f.step = 26375982, f.t = 127.2197, f.f_over_f0 = 2.20823, f.strain = 0.0312, f.ekin = 2.5e-10;
+    f.sliding_count = 6961, f.contacts_count = 32361;
+    f.notes = {"precursor 0 of 24: f/f0 = 1.67600", "t = 92.745 .. 92.815, M_s 6781 -> 4155"};
+    f.vx = {1, 0, -1};
+    f.vy = {0, 1, 0};
+    f.rotation = {0.1f, -0.2f, 0};
+    f.dx = f.dy = {0.01f, 0.02f, 0};
+    f.contacts = {FrameContact{0, 1, 3.5f, 4.0f, 1.0f, 1, true}, FrameContact{1, 2, 6.5f, 6.0f, 0.5f, 2, false}};
+    f.changed_since = 1.0;
+    f.boxes.nx = f.boxes.ny = 2, f.boxes.wx = f.boxes.wy = 5, f.boxes.counts = {0, 1, 2, 3};
+    return f;
+}
+
+// The HUD and the legend never cover a disk or a wall, nor clip or overlap their text, at the
+// sizes films and figures are made at: the scene drawn without them has only background under
+// their rectangles; every piece of text they wrote lies inside its overlay and clear of the
+// others; the text scales with the image.
+TEST(RenderHud, OverlaysLieBesideThePackingAndTheirTextFitsAtEverySize) {
+    const Frame f = busyFrame();
+    const std::pair<int, int> sizes[] = {{640, 360}, {1280, 720}, {1920, 1080}, {1024, 1024}, {720, 1280}, {640, 480}};
+    for (const auto& [w, h] : sizes) {
+        RenderSettings s;
+        s.width = w, s.height = h;
         Renderer r(s);
-        without = r.draw(f, View::Ke);
-    }
-    {
-        s.hud = true;
-        Renderer r(s);
-        with = r.draw(f, View::Ke);
-        hud = r.hudRegion();
-        EXPECT_GT(r.lastTiming().overlay_ms, 0);
-    }
-    EXPECT_EQ(hud.x0, 8);
-    EXPECT_EQ(hud.y0, 8);
-    EXPECT_EQ(hud.x1, 8 + 220);
-    EXPECT_EQ(hud.y1, 8 + 300);
-    long inside_changed = 0, dark = 0, outside_changed = 0;
-    for (int y = 0; y < s.height; ++y)
-        for (int x = 0; x < s.width; ++x) {
-            const bool differ = pixel(with, x, y) != pixel(without, x, y);
-            if (hud.contains(x, y)) {
-                inside_changed += differ;
-                const Rgb8 p = pixel(with, x, y);
-                dark += p.r < 80 && p.g < 80 && p.b < 80;
-            } else {
-                outside_changed += differ;
+        for (View v : kAllViews) {
+            const std::string where = std::to_string(w) + "x" + std::to_string(h) + " " + std::string(viewName(v));
+            r.draw(f, v);
+            const FrameLayout& L = r.layout();
+            const PixelRect hud = r.hudRegion(), legend = r.legendRegion();
+            ASSERT_NE(L.arrangement, Arrangement::Bare) << where << ": " << L.dropped;
+            ASSERT_GT(hud.height(), 0) << where;
+            ASSERT_GT(legend.height(), 0) << where;
+            EXPECT_FLOAT_EQ(L.ui.font, 13.0f * std::max(1.0f, std::min(w, h) / 720.0f)) << where;
+            // Nothing of the packing (disks, walls) under an overlay.
+            const Image& bare = r.drawWithoutOverlays(f, v);
+            long long under = 0;
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x)
+                    if ((hud.contains(x, y) || legend.contains(x, y)) && pixel(bare, x, y) != kBackground) ++under;
+            EXPECT_EQ(under, 0) << where << ": pixels of the packing under the HUD or the legend";
+            // The packing keeps most of its size: at least 60 % of the scale it has alone.
+            RenderSettings alone = s;
+            alone.hud = alone.legend = false;
+            EXPECT_GE(worldToPixel(f, s).scale, 0.6 * worldToPixel(f, alone).scale) << where;
+            // The text: inside its overlay, clear of the other text there.
+            r.draw(f, v);
+            const std::vector<TextBox> text = r.lastText();
+            ASSERT_GE(text.size(), 12u) << where;
+            for (const TextBox& t : text) {
+                EXPECT_TRUE(t.x0 >= t.region.x0 && t.y0 >= t.region.y0 && t.x1 <= t.region.x1 && t.y1 <= t.region.y1)
+                    << where << ": \"" << t.text << "\" [" << t.x0 << ", " << t.x1 << "] x [" << t.y0 << ", " << t.y1
+                    << "] leaves its overlay [" << t.region.x0 << ", " << t.region.x1 << "] x [" << t.region.y0
+                    << ", " << t.region.y1 << "]";
+                EXPECT_TRUE(hud.contains(static_cast<int>(t.x0), static_cast<int>(t.y0)) ||
+                            legend.contains(static_cast<int>(t.x0), static_cast<int>(t.y0)))
+                    << where << ": \"" << t.text << "\"";
             }
+            for (std::size_t i = 0; i < text.size(); ++i)
+                for (std::size_t j = i + 1; j < text.size(); ++j) {
+                    const TextBox &a = text[i], &b = text[j];
+                    const bool overlap = a.x0 < b.x1 - 0.5f && b.x0 < a.x1 - 0.5f && a.y0 < b.y1 - 0.5f && b.y0 < a.y1 - 0.5f;
+                    EXPECT_FALSE(overlap) << where << ": \"" << a.text << "\" overlaps \"" << b.text << "\"";
+                }
         }
-    EXPECT_EQ(outside_changed, 0) << "the HUD drew outside its region";
-    EXPECT_GT(inside_changed, 5000);
-    EXPECT_GT(dark, 300) << "no text in the HUD";
-    // A disk outside the HUD region keeps its colour.
-    const Mapping m = worldToPixel(f, s);
-    const KeScale ks = keScale(f);
-    EXPECT_EQ(pixel(with, static_cast<int>(m.px(5)), static_cast<int>(m.py(5))), keColor(f.ke[1], ks));
-    for (std::size_t k = 3; k < with.rgba.size(); k += 4) ASSERT_EQ(with.rgba[k], 255) << "alpha at byte " << k;
+    }
+}
+
+// The layout's choices: side columns for wide images, one column for square and tall ones, the
+// workbench's fixed columns with insets, the overlays left out (and saying so) where an image
+// is too small for them; each overlay off gives the packing its room.
+TEST(RenderHud, TheLayoutFitsTheImage) {
+    const Frame f = busyFrame();
+    auto layoutAt = [&](int w, int h, bool hud = true, bool legend = true) {
+        RenderSettings s;
+        s.width = w, s.height = h, s.hud = hud, s.legend = legend;
+        return frameLayout(f, s);
+    };
+    EXPECT_EQ(layoutAt(1280, 720).arrangement, Arrangement::Columns);
+    EXPECT_EQ(layoutAt(1920, 1080).arrangement, Arrangement::Columns);
+    EXPECT_EQ(layoutAt(1024, 1024).arrangement, Arrangement::Column);
+    EXPECT_EQ(layoutAt(720, 1280).arrangement, Arrangement::Column);
+    // At 1280x720 the columns fit beside the square packing: it keeps its whole height.
+    RenderSettings wide;
+    RenderSettings alone = wide;
+    alone.hud = alone.legend = false;
+    EXPECT_DOUBLE_EQ(worldToPixel(f, wide).scale, worldToPixel(f, alone).scale);
+    const FrameLayout w = layoutAt(1280, 720);
+    EXPECT_LE(w.hud.x1, w.picture.x0);
+    EXPECT_LE(w.picture.x1, w.legend.x0);
+    // Too small: left out, and said.
+    const FrameLayout tiny = layoutAt(320, 240);
+    EXPECT_EQ(tiny.arrangement, Arrangement::Bare);
+    EXPECT_NE(tiny.dropped.find("320x240"), std::string::npos) << tiny.dropped;
+    EXPECT_TRUE(layoutAt(320, 240, false, false).dropped.empty());
+    // The workbench's insets keep their fixed places.
+    RenderSettings inset;
+    inset.inset_left = inset.inset_right = 356;
+    inset.width = 1600, inset.height = 900;
+    const FrameLayout in = frameLayout(f, inset);
+    EXPECT_EQ(in.arrangement, Arrangement::Inset);
+    EXPECT_EQ(in.picture.x0, 356);
+    EXPECT_EQ(in.picture.x1, 1600 - 356);
+    EXPECT_EQ(in.hud.x0, 8);
+    EXPECT_EQ(in.hud.y1, 308);
+    EXPECT_EQ(in.legend.x1, 1600 - 8);
+    EXPECT_EQ(in.ui.u, 1.0f);
+}
+
+// What the layout measures is what ImGui draws: the wrapped lines of a text.
+TEST(RenderHud, WrappedLinesCountAsImGuiWraps) {
+    const UiMetrics ui = uiMetrics(1280, 720);
+    EXPECT_EQ(ui.u, 1.0f);
+    EXPECT_EQ(wrappedLines("", 100, ui), 1);
+    EXPECT_EQ(wrappedLines("abc def", 7 * 7, ui), 1);  // 7 characters in 7 advances
+    EXPECT_EQ(wrappedLines("abc defg", 7 * 7, ui), 2);
+    EXPECT_EQ(wrappedLines("abcdefghij", 7 * 4, ui), 3); // a long word is broken
+    EXPECT_EQ(uiMetrics(1920, 1080).u, 1.5f);
+    EXPECT_EQ(uiMetrics(640, 360).u, 1.0f);
 }
 
 // The kinetic-energy bar has a tick a decade: on a narrow legend their labels ("1e-17" ...)
@@ -468,33 +550,21 @@ TEST(RenderHud, TickLabelsThatWouldOverlapAreThinnedKeepingTheLargest) {
     EXPECT_TRUE(visibleTickLabels({}, {}, 0, 100, 6).empty());
 }
 
-TEST(RenderHud, LegendStaysInItsRegionInEveryView) {
+// Velocity arrows stop at the walls: a disk next to the right wall moving right has an arrow
+// a mean diameter long, which would reach past the wall; nothing is drawn beyond it.
+TEST(RenderDraw, VelocityArrowsAreCutAtTheWalls) {
     Frame f = threeDisks();
-    f.vx = {1, 0, -1};
-    f.vy = {0, 1, 0};
-    f.rotation = {0.1f, -0.2f, 0};
-    f.dx = f.dy = {0.01f, 0.02f, 0};
-    f.contacts = {FrameContact{0, 1, 3.5f, 4.0f, 1.0f, 1, true}};
-    f.boxes.nx = f.boxes.ny = 2, f.boxes.wx = f.boxes.wy = 5, f.boxes.counts = {0, 1, 2, 3};
+    f.x[2] = 9.0f, f.y[2] = 5.0f, f.r[2] = 0.5f; // mean r 0.77: the arrow reaches x = 10.5
+    f.vx = {0, 0, 1}, f.vy = {0, 0, 0};
     RenderSettings s;
     s.width = 640, s.height = 480, s.hud = false, s.legend = false;
-    Renderer bare(s);
-    s.legend = true;
-    Renderer legend(s);
-    const PixelRect L = legend.legendRegion();
-    EXPECT_EQ(L.x1, 640 - 8);
-    for (View v : kAllViews) {
-        const Image a = bare.draw(f, v);
-        const Image& b = legend.draw(f, v);
-        long inside = 0, outside = 0;
-        for (int y = 0; y < s.height; ++y)
-            for (int x = 0; x < s.width; ++x) {
-                const bool differ = pixel(a, x, y) != pixel(b, x, y);
-                (L.contains(x, y) ? inside : outside) += differ;
-            }
-        EXPECT_EQ(outside, 0) << viewName(v);
-        EXPECT_GT(inside, 500) << viewName(v);
-    }
+    Renderer r(s);
+    const Mapping m = worldToPixel(f, s);
+    const Image& img = r.draw(f, View::Velocity);
+    const int wall = static_cast<int>(m.px(10)), row = static_cast<int>(m.py(5));
+    EXPECT_NE(pixel(img, wall - 3, row), kLightGrey) << "no arrow inside the box";
+    for (int x = wall + 2; x < static_cast<int>(m.px(11.5)); ++x)
+        for (int y = row - 6; y <= row + 6; ++y) ASSERT_EQ(pixel(img, x, y), kBackground) << "arrow past the wall at x " << x;
 }
 
 TEST(RenderDraw, ViewsDifferWhereTheyShouldAndKeHotIsBlackAboveTheMean) {
@@ -524,9 +594,17 @@ TEST(RenderDraw, ViewsDifferWhereTheyShouldAndKeHotIsBlackAboveTheMean) {
         EXPECT_EQ(at(img, 6.5, 6.0), kClosedBlue);
     }
     {
-        const Image& img = r.draw(f, View::Forces); // segment from disk 0 to disk 1, on its midpoint
-        const Rgb8 mid = at(img, 3.5, 4.0);
-        EXPECT_LT(mid.r, 100);
+        // The segment from disk 0 to disk 1, on its midpoint: its colour is fn / mean fn on the
+        // Heat map over 0 .. 3 (fn 1 of the contacts' mean 0.75 here, if both have fn > 0).
+        double sum = 0;
+        int m = 0;
+        for (const FrameContact& c : f.contacts)
+            if (c.fn > 0) sum += c.fn, ++m;
+        const Image& img = r.draw(f, View::Forces);
+        const Rgb8 mid = at(img, 3.5, 4.0), want = colormap(Colormap::Heat, f.contacts[0].fn / (sum / m) / 3);
+        EXPECT_NEAR(mid.r, want.r, 3);
+        EXPECT_NEAR(mid.g, want.g, 3);
+        EXPECT_NEAR(mid.b, want.b, 3);
     }
 }
 

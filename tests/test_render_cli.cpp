@@ -6,10 +6,15 @@
 #include "runfile/h5.h"
 #include "helpers.h"
 #include "render/legend.h"
+#include "render/mapping.h"
+#include "film/frames.h"
+#include "render/layout.h"
+#include "render/renderer.h"
 #include "render/movie.h"
 #include "render/png.h"
 #include "engine/precursors.h"
 #include "runfile/run_file.h"
+#include "runfile/run_reader.h"
 #include "scene/scene_file.h"
 #include "render/views.h"
 #include "engine/precursor_watch.h"
@@ -226,51 +231,72 @@ TEST_F(RenderCli, RenderDrawsEveryViewAtTheRequestedSize) {
     EXPECT_EQ(b.h, 720);
 }
 
+// --zoom, --no-hud and --no-legend reach the renderer: each still is, pixel for pixel, the
+// snapshot drawn through the library with those settings. The overlays are laid out beside
+// the packing (layout.h), so leaving one out gives the packing more room; nothing of the
+// packing lies under an overlay that is drawn.
 TEST_F(RenderCli, ZoomAndNoHud) {
     const std::string file = filmed();
+    std::int64_t step = -1;
     auto draw = [&](const std::string& name, const std::string& extra) {
         const std::string png = dir() + "/" + name + ".png";
         const auto r = test::runCommand(kGs + " render " + file + " --view sliding --load 1.5 --size 640x360 " + extra +
                                         " -o " + png);
         EXPECT_EQ(r.code, 0) << r.output;
+        const auto at = r.output.find("snapshot step ");
+        if (at != std::string::npos) step = std::stoll(r.output.substr(at + 14));
         return render::readPng(png);
     };
     const render::Image plain = draw("plain", ""), zoomed = draw("zoomed", "--zoom 0.1,0.1,0.4,0.4"),
-                        bare = draw("bare", "--no-hud");
+                        no_hud = draw("nohud", "--no-hud"), no_legend = draw("nolegend", "--no-legend"),
+                        naked = draw("naked", "--no-hud --no-legend");
+    ASSERT_GE(step, 0);
     ASSERT_EQ(plain.w, 640);
     ASSERT_EQ(zoomed.w, 640);
-    ASSERT_EQ(bare.w, 640);
     EXPECT_NE(plain.rgba, zoomed.rgba);
-    // --no-hud: the HUD panel's pixels change, every other pixel (the legend's too) stays.
-    const render::PixelRect hud = render::hudRegion(640, 360), legend = render::legendRegion(640, 360);
-    ASSERT_TRUE(hud.x1 <= legend.x0) << "at 640x360 the HUD and the legend do not overlap";
-    long long inside_changed = 0, outside_changed = 0;
-    for (int y = 0; y < plain.h; ++y)
-        for (int x = 0; x < plain.w; ++x) {
-            const bool same = std::equal(plain.at(x, y), plain.at(x, y) + 4, bare.at(x, y));
-            if (hud.contains(x, y)) inside_changed += !same;
-            else outside_changed += !same;
+
+    const RunFileReader reader(file);
+    const SceneParams& scene = facts().scene;
+    const SnapshotData d = reader.snapshot(step);
+    FrameContext ctx = contextFromFile(reader, scene, d.t);
+    const render::Frame frame = buildFrame(d, scene, render::needsOf(render::View::Sliding), ctx);
+    struct Case {
+        const char* name;
+        const render::Image& cli;
+        bool hud, legend;
+        render::Arrangement arrangement;
+    };
+    const Case cases[] = {{"plain", plain, true, true, render::Arrangement::Columns},
+                          {"--no-hud", no_hud, false, true, render::Arrangement::Columns},
+                          {"--no-legend", no_legend, true, false, render::Arrangement::Columns},
+                          {"--no-hud --no-legend", naked, false, false, render::Arrangement::Bare}};
+    double plain_scale = 0;
+    for (const Case& c : cases) {
+        render::RenderSettings s;
+        s.width = 640, s.height = 360, s.hud = c.hud, s.legend = c.legend;
+        render::Renderer r(s);
+        const render::Image& lib = r.draw(frame, render::View::Sliding);
+        EXPECT_EQ(lib.rgba, c.cli.rgba) << c.name << ": the still is not the library's drawing with these settings";
+        if (c.arrangement == render::Arrangement::Bare) EXPECT_EQ(r.layout().arrangement, c.arrangement) << c.name;
+        else EXPECT_NE(r.layout().arrangement, render::Arrangement::Bare) << c.name;
+        EXPECT_EQ(r.hudRegion().height() > 0, c.hud) << c.name;
+        EXPECT_EQ(r.legendRegion().height() > 0, c.legend) << c.name;
+        const double scale = render::worldToPixel(frame, s).scale;
+        if (c.hud && c.legend) plain_scale = scale;
+        else EXPECT_GE(scale, plain_scale) << c.name << ": the packing lost room";
+        if (!c.hud && !c.legend) { // the bare packing fills the image
+            EXPECT_EQ(r.layout().picture.width(), 640) << c.name;
         }
-    EXPECT_GT(inside_changed, hud.width() * hud.height() / 10);
-    EXPECT_EQ(outside_changed, 0);
-    // --no-legend: the legend's pixels change, every pixel of the packing stays (the HUD's may
-    // move by a few antialiased pixels: ImGui batches its windows' vertices together, and the
-    // ASan build's rasterisation differs there); with --no-hud too, the bare packing.
-    const render::Image no_legend = draw("nolegend", "--no-legend"), naked = draw("naked", "--no-hud --no-legend");
-    inside_changed = outside_changed = 0;
-    long long naked_changed = 0;
-    for (int y = 0; y < plain.h; ++y)
-        for (int x = 0; x < plain.w; ++x) {
-            const bool same = std::equal(plain.at(x, y), plain.at(x, y) + 4, no_legend.at(x, y));
-            if (legend.contains(x, y)) inside_changed += !same;
-            else if (!hud.contains(x, y)) outside_changed += !same;
-            const bool bare_same = std::equal(naked.at(x, y), naked.at(x, y) + 4,
-                                              (legend.contains(x, y) ? no_legend : bare).at(x, y));
-            naked_changed += !bare_same && !hud.contains(x, y);
-        }
-    EXPECT_GT(inside_changed, legend.width() * legend.height() / 10);
-    EXPECT_EQ(outside_changed, 0);
-    EXPECT_EQ(naked_changed, 0);
+        const render::PixelRect hud = r.hudRegion(), legend = r.legendRegion();
+        const render::Image& scene_only = r.drawWithoutOverlays(frame, render::View::Sliding);
+        long long under = 0;
+        for (int y = 0; y < s.height; ++y)
+            for (int x = 0; x < s.width; ++x)
+                if (hud.contains(x, y) || legend.contains(x, y))
+                    under += render::Rgb8{scene_only.at(x, y)[0], scene_only.at(x, y)[1], scene_only.at(x, y)[2]} !=
+                             render::kBackground;
+        EXPECT_EQ(under, 0) << c.name << ": pixels of the packing under the HUD or the legend";
+    }
 }
 
 // One colour range for a whole film: --range run (a first pass over its snapshots) says the

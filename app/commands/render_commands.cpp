@@ -71,7 +71,7 @@ public:
 
 // A fixed colour range the view can take: ke's scale is logarithmic (lo > 0).
 void checkRangeFor(const render::RenderSettings& rs, render::View v, const std::string& name) {
-    if (rs.range && v == render::View::Ke && !(rs.range->lo > 0))
+    if (rs.range && (v == render::View::Ke || v == render::View::KeNonaffine) && !(rs.range->lo > 0))
         throw UsageError(fmt::format("--range {},{}: the {} view's scale is logarithmic: LO must be a kinetic energy > 0 "
                                      "(e.g. --range 1e-12,1e-6)",
                                      rs.range->lo, rs.range->hi, name));
@@ -208,6 +208,7 @@ void drawStill(const RunFileReader& f, const SceneParams& scene, const SnapInfo&
     }
     render::Renderer r(rs);
     render::writePng(output, r.draw(frame, view));
+    if (!r.layout().dropped.empty()) std::fprintf(stderr, "grainscope: %s\n", r.layout().dropped.c_str());
 }
 
 } // namespace
@@ -496,6 +497,7 @@ int movieCommand(const MovieOptions& o) {
             render::Frame frame = buildFrame(d, scene, render::needsOf(view), ctx);
             if (film) frame.notes = eventHudLines(*film, d.t);
             movie.add(r.draw(frame, view));
+            if (k == 0 && !r.layout().dropped.empty()) std::fprintf(stderr, "grainscope: %s\n", r.layout().dropped.c_str());
             const auto now = std::chrono::steady_clock::now();
             const bool tty = isatty(fileno(stderr)) != 0;
             if (!o.quiet && (tty || now - last_line > std::chrono::seconds(10) || k + 1 == pick.size())) {

@@ -21,6 +21,46 @@ void FrameContext::setReference(const SnapshotData& d) {
     has_reference = true;
 }
 
+bool FrameContext::wallVelocities(double t, double& v_right, double& v_top) const {
+    const std::size_t n = std::min({box_t.size(), box_lx.size(), box_ly.size()});
+    if (n < 2) return false;
+    // The first row after t (rows are in time order): difference the rows around it.
+    std::size_t k = static_cast<std::size_t>(std::upper_bound(box_t.begin(), box_t.begin() + n, t) - box_t.begin());
+    std::size_t a = k == 0 ? 0 : k - 1, b = std::min(k, n - 1);
+    if (a == b) a = b - 1;
+    // A row exactly at t (a snapshot's own row): its neighbours either side.
+    if (box_t[a] == t && a > 0 && b + 0 < n && box_t[b] > t) a = a - 1;
+    const double dt = box_t[b] - box_t[a];
+    if (!(dt > 0)) return false;
+    v_right = (box_lx[b] - box_lx[a]) / dt;
+    v_top = (box_ly[b] - box_ly[a]) / dt;
+    return true;
+}
+
+std::vector<double> nonAffineKineticEnergy(const SnapshotData& d, const FrameContext& ctx, double density,
+                                           std::string& how) {
+    const std::size_t n = d.r.size();
+    double v_right = 0, v_top = 0;
+    how.clear();
+    const bool walls = !d.periodic && d.walls.size() == 4 && d.walls[1] > d.walls[0] && d.walls[3] > d.walls[2];
+    if (walls && d.wall_v.size() == 2) {
+        v_right = d.wall_v[0], v_top = d.wall_v[1];
+        how = "the walls' velocities";
+    } else if (walls && ctx.wallVelocities(d.t, v_right, v_top)) {
+        how = "the walls' velocities from the box size's rows";
+    }
+    const double lx = walls ? d.walls[1] - d.walls[0] : 1, ly = walls ? d.walls[3] - d.walls[2] : 1;
+    const double x_left = walls ? d.walls[0] : 0, y_bottom = walls ? d.walls[2] : 0;
+    std::vector<double> e(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const double mass = density * kPi * d.r[k] * d.r[k], inertia = 0.5 * mass * d.r[k] * d.r[k];
+        const double ux = d.v[2 * k] - v_right * (d.x[2 * k] - x_left) / lx;
+        const double uy = d.v[2 * k + 1] - v_top * (d.x[2 * k + 1] - y_bottom) / ly;
+        e[k] = 0.5 * mass * (ux * ux + uy * uy) + 0.5 * inertia * d.omega[k] * d.omega[k];
+    }
+    return e;
+}
+
 FrameContext contextFromFile(const RunFileReader& file, const SceneParams& scene, double t) {
     FrameContext ctx;
     ctx.title = scene.name;
@@ -40,6 +80,9 @@ FrameContext contextFromFile(const RunFileReader& file, const SceneParams& scene
     const auto ts = col(c::kT), ph = col(c::kPhase), fo = col(c::kFOverF0), ms = col(c::kSliding), ek = col(c::kEkin),
                dense = col(c::kDense);
     const std::size_t rows = std::min({ts.size(), ph.size(), fo.size(), ms.size(), ek.size()});
+    ctx.box_t = ts;
+    ctx.box_lx = col("lx");
+    ctx.box_ly = col("ly");
     for (std::size_t k = 0; k < rows && ts[k] <= t; ++k) {
         if (ph[k] != 2 || (k < dense.size() && dense[k] != 0)) continue;
         ctx.history.push_back({static_cast<float>(fo[k]), static_cast<float>(ms[k]), static_cast<float>(ek[k])});
@@ -154,6 +197,15 @@ render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const 
         f.ke_hot_share = hot_e / total;
     }
     if (needs.kinetic) f.ke.assign(ke.begin(), ke.end());
+    if (needs.nonaffine_kinetic) {
+        std::string how;
+        const std::vector<double> na = nonAffineKineticEnergy(d, ctx, density, how);
+        f.ke_nonaffine.assign(na.begin(), na.end());
+        f.affine_source = how;
+        double sum = 0;
+        for (double e : na) sum += e;
+        f.ekin_nonaffine = sum;
+    }
     if (needs.velocity) {
         f.vx.resize(n);
         f.vy.resize(n);

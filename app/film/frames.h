@@ -29,9 +29,23 @@ struct FrameContext {
     std::vector<render::HudPoint> history;                           // loading rows so far
     std::vector<double> history_t;                                   // their times (from a file)
     std::string title;
+    // The box's size against time (the series' t, lx, ly, every row), for the walls' velocities
+    // where a snapshot lacks them (SnapshotData::wall_v): a file's frames.
+    std::vector<double> box_t, box_lx, box_ly;
 
     void setReference(const SnapshotData& d);
+    // The moving walls' velocities (v_right, v_top) at time t from box_t/lx/ly: the central
+    // difference of the rows either side of t (one-sided at the ends). False without two rows.
+    bool wallVelocities(double t, double& v_right, double& v_top) const;
 };
+
+// The affine velocity field of a box whose left and bottom walls stand still while the right and
+// top ones move at v_right, v_top: v_aff(x, y) = (v_right (x - x_left) / lx, v_top (y - y_bottom) / ly).
+// Each disk's kinetic energy with its velocity less v_aff at its centre, plus its rotation's:
+// (1/2) m |v - v_aff|^2 + (1/2) I omega^2 (m = rho pi r^2, I = m r^2 / 2). `how` says where the
+// walls' velocities came from (empty: none known, the plain kinetic energy).
+std::vector<double> nonAffineKineticEnergy(const SnapshotData& d, const FrameContext& ctx, double density,
+                                           std::string& how);
 
 // The status view's reference for a frame drawn from a file: the contacts of the snapshot
 // before `t` (none when t is the first), so that a still or a film's first frame rings what

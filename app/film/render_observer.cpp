@@ -1,5 +1,7 @@
 #include "render_observer.h"
 
+#include "render/layout.h"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -36,6 +38,12 @@ RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base
     precursor_mode_ = q.on == "precursor";
     render::PipelineSettings ps;
     ps.render = renderSettings(q);
+    { // an image too small for the overlays: said once, at the start (layout.h)
+        render::Frame box;
+        box.x_right = scene.packing.box, box.y_top = scene.packing.box;
+        const std::string dropped = render::frameLayout(box, ps.render).dropped;
+        if (!dropped.empty()) std::fprintf(stderr, "grainscope: render: %s\n", dropped.c_str());
+    }
     ps.movie.fps = q.fps;
     ps.movie.crf = q.crf;
     ps.movie.preset = q.preset;

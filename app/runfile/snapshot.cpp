@@ -50,6 +50,7 @@ SnapshotData collectSnapshot(const Simulation& sim) {
     d.box[1] = st.box.y_lo;
     d.box[2] = st.box.lx;
     d.box[3] = st.box.ly;
+    if (st.walls.present) d.wall_v = {st.walls.v_right, st.walls.v_top};
 
     // Touching pairs: ij (ids, i < j), status 0 = C / 1 = S, forces, contact point and
     // the normal from i to j. The force on j is fn n + ft t with t = (-n_y, n_x).

@@ -22,6 +22,10 @@ struct SnapshotData {
     std::vector<std::int64_t> contact_ij, contact_status;
     std::vector<double> contact_fn, contact_ft, contact_point, contact_normal;
     bool periodic = false;  // periodic scenes: the box (dataset `box`, absent otherwise)
+    // The moving walls' velocities (v_right, v_top) where the snapshot was taken from a running
+    // simulation (collectSnapshot); not stored in run files, so empty for a snapshot read back
+    // (the non-affine views then take them from the series' box size, frames.h).
+    std::vector<double> wall_v;
     double box[4] = {0, 0, 1, 1}; // x_lo, y_lo, lx, ly
 };
 SnapshotData collectSnapshot(const Simulation& sim);

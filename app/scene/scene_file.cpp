@@ -231,9 +231,11 @@ void readRender(const SceneReader& r, SceneParams& p) {
     if (!q.range.empty() && (q.range.size() != 2 || !(q.range[1] > q.range[0])))
         r.error("render", "range", "is not allowed: expected [lo, hi] with hi > lo, the colour scale of every frame "
                                    "(or leave it out: each frame's own)");
-    if (q.range.size() == 2 && q.range[0] <= 0 && std::find(q.views.begin(), q.views.end(), "ke") != q.views.end())
-        r.error("render", "range", "is not allowed with the ke view: its scale is logarithmic, so lo must be a "
-                                   "kinetic energy > 0 (e.g. [1e-12, 1e-6])");
+    for (const char* log_view : {"ke", "ke-nonaffine"})
+        if (q.range.size() == 2 && q.range[0] <= 0 && std::find(q.views.begin(), q.views.end(), log_view) != q.views.end())
+            r.error("render", "range", fmt::format("is not allowed with the {} view: its scale is logarithmic, so lo "
+                                                   "must be a kinetic energy > 0 (e.g. [1e-12, 1e-6])",
+                                                   log_view));
     q.on = r.word("render", "on", q.on, {"always", "loading", "precursor"});
     v = q.pretrigger_frames;
     r.integer("render", "pretrigger_frames", v, [](std::int64_t x) { return x >= 0 && x <= 10000 ? "" : "in 0 .. 10000"; });

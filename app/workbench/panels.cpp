@@ -84,7 +84,7 @@ void Panels::build(const Published& p, const render::Mapping& m, const render::M
     const float col = 340, gap = 6, left = 8, right = W - 8 - col;
     area_x0_ = static_cast<float>(panelInset(width));
     area_x1_ = W - area_x0_;
-    // Left column under the HUD (render::hudRegion: 8 .. 308), right column under the legend
+    // Left column under the HUD (render/layout.h, Arrangement::Inset: 8 .. 308), right column under the legend
     // (8 .. 108); each panel as high as its content, the plot and the session's log take the rest.
     float y = 316;
     y = transport(p, left, y, col, 260) + gap;

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Renders the README's stills of one run file into docs/stills/: one 640x360 PNG per view
 # (docs/stills/<view>.png) of the loading snapshot nearest to the maximum of M_s, and a zoomed
-# map of the sliding contacts there (docs/stills/sliding-zoom.png: the middle of the packing,
-# without the HUD panel, which would hide a third of it; the legend stays).
+# map of the sliding contacts there (docs/stills/sliding-zoom.png: the middle of the packing).
+# The HUD and the legend sit beside the packing (render/README.md, "Layout"): every still has
+# both.
 #
 #   docs/stills/make.sh [RUN.h5]        (default runs/biaxial_small.h5)
 #
@@ -58,11 +59,7 @@ trap 'rm -rf "$tmp"' EXIT
 
 echo "$me: $run at f/f0 = $load (maximum of M_s), $size, into $out/"
 for view in "${views[@]}"; do
-    # At this size the HUD would hide a third of the packing: only the ke still keeps it.
-    hud=--no-hud
-    [ "$view" = ke ] && hud=
-    # shellcheck disable=SC2086
-    "$gs" render "$run" --view "$view" --load "$load" --size "$size" $hud -o "$tmp/$view.png" ||
+    "$gs" render "$run" --view "$view" --load "$load" --size "$size" -o "$tmp/$view.png" ||
         die "rendering view $view of $run failed (see above)"
 done
 "$gs" render "$run" --view sliding --load "$load" --size "$size" --zoom "$zoom" --no-hud -o "$tmp/sliding-zoom.png" ||

@@ -8,10 +8,12 @@
 
 namespace gs::render {
 
-KeScale keScale(const Frame& f, const ColourRange* fixed) {
+KeScale keScale(const Frame& f, const ColourRange* fixed) { return keScaleOf(f.ke, fixed); }
+
+KeScale keScaleOf(const std::vector<float>& ke, const ColourRange* fixed) {
     if (fixed && fixed->lo > 0 && fixed->hi > fixed->lo) return {std::log10(fixed->lo), std::log10(fixed->hi)};
     float mx = 0;
-    for (float k : f.ke)
+    for (float k : ke)
         if (k > mx) mx = k;
     KeScale s;
     if (mx > 0) {
@@ -26,15 +28,14 @@ Rgb8 keColor(double ke, const KeScale& s) {
     return colormap(Colormap::Viridis, (std::log10(ke) - s.lo) / (s.hi - s.lo));
 }
 
-namespace {
-void build(SceneBuilder& b) {
+void keLikeView(SceneBuilder& b, const std::vector<float>& ke, const std::string& title) {
     const Frame& f = b.f;
     Legend& lg = b.s.legend;
-    const KeScale sc = keScale(f, b.range);
-    const bool have = f.ke.size() >= b.n;
+    const KeScale sc = keScaleOf(ke, b.range);
+    const bool have = ke.size() >= b.n;
     for (std::size_t i = 0; i < b.n; ++i)
-        b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], have ? keColor(f.ke[i], sc) : kLightGrey));
-    lg.title = "kinetic energy per disk, log10 scale";
+        b.s.disks.push_back(disk(f.x[i], f.y[i], f.r[i], have ? keColor(ke[i], sc) : kLightGrey));
+    lg.title = title;
     lg.has_bar = true;
     lg.map = Colormap::Viridis;
     for (int k = static_cast<int>(std::ceil(sc.lo - 1e-9)); k <= std::floor(sc.hi + 1e-9); ++k)
@@ -47,8 +48,11 @@ void build(SceneBuilder& b) {
         lg.notes.push_back("6 decades below this frame's max");
         lg.notes.push_back("(" + num(std::pow(10.0, sc.hi)) + "; a scale per frame)");
     }
-    if (!have) lg.notes.push_back("(no ke in this frame)");
+    if (!have) lg.notes.push_back("(no energies in this frame)");
 }
+
+namespace {
+void build(SceneBuilder& b) { keLikeView(b, b.f.ke, "kinetic energy per disk, log10 scale"); }
 } // namespace
 
 extern constinit const ViewDescriptor kViewKe = {

@@ -5,6 +5,9 @@
 #include "../frame.h"
 #include "../mapping.h"
 
+#include <string>
+#include <vector>
+
 namespace gs::render {
 
 // log10(ke) from hi - 6 to hi, hi = log10(max ke) (6 decades under the most energetic disk;
@@ -14,6 +17,13 @@ struct KeScale {
 };
 // fixed: a film's fixed range (ColourRange, energies lo > 0 .. hi) instead of the frame's own.
 KeScale keScale(const Frame& f, const ColourRange* fixed = nullptr);
+// The same over any per-disk energies (the ke-nonaffine view's).
+KeScale keScaleOf(const std::vector<float>& ke, const ColourRange* fixed = nullptr);
 Rgb8 keColor(double ke, const KeScale& s);
+
+class SceneBuilder;
+// The ke view over the energies `ke` (one per disk): disks in keColor, the legend's bar, title
+// and scale notes. Shared by ke and ke-nonaffine.
+void keLikeView(SceneBuilder& b, const std::vector<float>& ke, const std::string& title);
 
 } // namespace gs::render

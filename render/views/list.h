@@ -3,6 +3,7 @@
 // file views/<name>.cpp (ViewDescriptor, views.h). Included with GS_VIEW defined by views.h and
 // views.cpp, so no include guard.
 GS_VIEW(Ke)
+GS_VIEW(KeNonaffine)
 GS_VIEW(KeHot)
 GS_VIEW(Velocity)
 GS_VIEW(Sliding)
