@@ -64,6 +64,7 @@ add_library(grainscope_commands STATIC
   commands/event_film.cpp
   commands/analysis_commands.cpp
   commands/output_rule.cpp
+  commands/report.cpp
 )
 gs_part_headers(grainscope_commands commands ${CMAKE_CURRENT_SOURCE_DIR}/commands)
 find_package(ZLIB REQUIRED) # export --vtk: vtkZLibDataCompressor's blocks

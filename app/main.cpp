@@ -8,6 +8,7 @@
 #include "commands/export_files.h"
 #include "runfile/h5_journal.h"
 #include "commands/plot.h"
+#include "commands/report.h"
 #include "commands/render_commands.h"
 #include "workbench/workbench.h"
 #include "studies/case_runner.h"
@@ -266,6 +267,17 @@ int main(int argc, char** argv) {
     ex->add_flag("-q,--quiet", exo.quiet, "No progress");
     ex->add_flag("-f,--force", exo.force, "Overwrite files that exist (without it, nothing is written when one would be)");
 
+    gs::ReportOptions rpo;
+    bool report_no_films = false;
+    auto* rp = app.add_subcommand("report", "The paper's figures, pictures and films of a biaxial run beside the "
+                                            "paper's numbers: DIR/index.html and DIR/report.json (docs/report.md)");
+    rp->footer(gs::kReportHelp);
+    rp->add_option("file", rpo.file, "Run file (.h5) of a biaxial run that reached its loading")->required();
+    rp->add_option("-o,--output", rpo.out, "Folder to write the report into (created if absent)")->required();
+    rp->add_flag("--no-films", report_no_films, "Leave the two films out (the rest as usual)");
+    rp->add_flag("-q,--quiet", rpo.quiet, "No progress lines");
+    rp->add_flag("-f,--force", rpo.force, "Replace a report already in the folder");
+
     gs::ModesOptions mod;
     bool modes_no_write = false;
     auto* md = app.add_subcommand("modes", "Lowest eigenvalues of the stiffness matrix K at a snapshot (Spectra)");
@@ -514,6 +526,9 @@ int main(int argc, char** argv) {
             evo.write = !events_dry;
             code = gs::eventsCommand(evo);
         }
+    } else if (rp->parsed()) {
+        rpo.films = !report_no_films;
+        code = gs::reportCommand(rpo);
     } else if (md->parsed()) {
         if (!decimal(mod_step, mod.step)) return gs::kExitUsage;
         mod.write = !modes_no_write;

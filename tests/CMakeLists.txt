@@ -24,6 +24,7 @@ add_executable(grainscope_tests
   test_render_cli.cpp
   test_event_film.cpp
   test_nonaffine.cpp
+  test_report.cpp
   test_observables.cpp
   test_snapshot_state.cpp
   test_lammps_data.cpp
@@ -104,10 +105,16 @@ add_test(NAME WorkbenchHttp
 add_test(NAME WorkbenchBrowser
          COMMAND ${GS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_workbench_browser.py
                  --grainscope $<TARGET_FILE:grainscope> --source ${CMAKE_SOURCE_DIR})
+# grainscope report's page in headless Chromium (the same packages): loads without a console error,
+# every image decoded, every video with a duration, every link inside the folder.
+add_test(NAME ReportBrowser
+         COMMAND ${GS_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_report_browser.py
+                 --grainscope $<TARGET_FILE:grainscope> --source ${CMAKE_SOURCE_DIR})
+set_tests_properties(ReportBrowser PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # COST: started first (a minute, and about 60 s under ASan, that would otherwise be the suite's tail).
 set_tests_properties(WorkbenchHttp PROPERTIES TIMEOUT 900 COST 1000)
 set_tests_properties(WorkbenchBrowser PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 if(GRAINSCOPE_SANITIZE STREQUAL "address")
   # As test_render.cpp does for the suite's processes: llvmpipe's JIT deadlocks under ASan's slow unwinder.
-  set_tests_properties(WorkbenchHttp WorkbenchBrowser PROPERTIES ENVIRONMENT "GALLIUM_DRIVER=softpipe")
+  set_tests_properties(WorkbenchHttp WorkbenchBrowser ReportBrowser PROPERTIES ENVIRONMENT "GALLIUM_DRIVER=softpipe")
 endif()

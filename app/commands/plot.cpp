@@ -1004,7 +1004,7 @@ int plot(const PlotOptions& o) {
                                     messages.empty() ? "(no messages)" : messages),
                         kExitGnuplot);
     }
-    std::cout << fmt::format("wrote {} ({}, {} rows)\n", o.output, o.figure, fig.rows());
+    if (!o.quiet) std::cout << fmt::format("wrote {} ({}, {} rows)\n", o.output, o.figure, fig.rows());
     return kExitOk;
 }
 

@@ -26,6 +26,7 @@ struct PlotOptions {
     std::string xrange;
     std::string title;     // "" the figure's own (what it shows; the event figures: none)
     bool no_title = false; // no title at all
+    bool quiet = false;    // no "wrote ..." line (the report's figures)
 };
 
 // Returns an exit code of commands.h: 0 done, 2 bad input (unknown figure, a column the file

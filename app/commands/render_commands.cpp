@@ -329,8 +329,9 @@ int renderCommand(const RenderOptions& o) {
             return static_cast<int>(kExitOk);
         }
         drawStill(f, scene, *best, o.view, rs, o.zoom, o.output);
-        std::fprintf(stderr, "grainscope: %s: view %s of %s -> %s\n", o.file.c_str(), o.view.c_str(), where.c_str(),
-                     o.output.c_str());
+        if (!o.quiet)
+            std::fprintf(stderr, "grainscope: %s: view %s of %s -> %s\n", o.file.c_str(), o.view.c_str(), where.c_str(),
+                         o.output.c_str());
         return static_cast<int>(kExitOk);
     });
 }
