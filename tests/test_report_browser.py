@@ -14,15 +14,10 @@ import tempfile
 import time
 import urllib.parse
 
-SKIP = 77
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import headless_chromium  # noqa: E402
 
-
-def find(*names):
-    for n in names:
-        p = shutil.which(n) or (n if os.path.exists(n) else None)
-        if p:
-            return p
-    return None
+SKIP = headless_chromium.SKIP
 
 
 def fail(msg):
@@ -38,17 +33,9 @@ def main():
     ap.add_argument("--screenshot", help="save a screenshot of the page's top here")
     ap.add_argument("--timeout", type=float, default=120)
     a = ap.parse_args()
-    chromium = find("chromium", "/usr/bin/chromium", "chromium-browser")
-    driver = find("chromedriver", "/usr/bin/chromedriver")
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-    except ImportError as e:
-        print("SKIPPED: the report browser test needs python3-selenium (Debian): %s" % e)
-        return SKIP
-    if not chromium or not driver:
-        print("SKIPPED: the report browser test needs Debian's chromium and chromium-driver (tools/install-deps); "
-              "found chromium=%s chromedriver=%s" % (chromium, driver))
+    why = headless_chromium.missing("the report browser test")
+    if why:
+        print(why)
         return SKIP
 
     out = tempfile.mkdtemp(prefix="gs-report-browser-")
@@ -66,15 +53,8 @@ def main():
     if not os.path.isfile(index):
         fail("%s has no index.html" % folder)
 
-    opts = webdriver.ChromeOptions()
-    for arg in ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1200,1400",
-                "--no-first-run", "--disable-extensions", "--disable-background-networking", "--disable-sync",
-                "--disable-component-update", "--disable-default-apps", "--autoplay-policy=no-user-gesture-required",
-                "--user-data-dir=" + os.path.join(out, "profile")]:
-        opts.add_argument(arg)
-    opts.binary_location = chromium
-    opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
-    d = webdriver.Chrome(service=Service(driver), options=opts)
+    d = headless_chromium.start(os.path.join(out, "profile"), window="1200,1400",
+                                extra=["--autoplay-policy=no-user-gesture-required"], browser_log=True)
     d.set_page_load_timeout(a.timeout)
     try:
         d.get("file://" + index)

@@ -15,17 +15,10 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import headless_chromium  # noqa: E402
 from workbench_process import Workbench  # noqa: E402
 
-SKIP = 77
-
-
-def find(*names):
-    for n in names:
-        p = shutil.which(n) or (n if os.path.exists(n) else None)
-        if p:
-            return p
-    return None
+SKIP = headless_chromium.SKIP
 
 
 def main():
@@ -44,22 +37,14 @@ def main():
                          "run), before the click on the disk")
     ap.add_argument("--timeout", type=float, default=180, help="seconds each wait may take")
     a = ap.parse_args()
-    chromium = find("chromium", "/usr/bin/chromium", "chromium-browser")
-    driver = find("chromedriver", "/usr/bin/chromedriver")
-    try:
-        from selenium import webdriver
-        from selenium.webdriver.chrome.service import Service
-        from selenium.webdriver.common.action_chains import ActionChains
-        from selenium.webdriver.common.actions.action_builder import ActionBuilder
-        from selenium.webdriver.common.actions.mouse_button import MouseButton
-        from selenium.webdriver.common.keys import Keys
-    except ImportError as e:
-        print("SKIPPED: the workbench browser test needs python3-selenium (Debian): %s" % e)
+    why = headless_chromium.missing("the workbench browser test")
+    if why:
+        print(why)
         return SKIP
-    if not chromium or not driver:
-        print("SKIPPED: the workbench browser test needs Debian's chromium and chromium-driver (tools/install-deps); "
-              "found chromium=%s chromedriver=%s" % (chromium, driver))
-        return SKIP
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.actions.action_builder import ActionBuilder
+    from selenium.webdriver.common.actions.mouse_button import MouseButton
+    from selenium.webdriver.common.keys import Keys
 
     out = tempfile.mkdtemp(prefix="gs-workbench-browser-")
     target = a.target or os.path.join(a.source, "scenes", "biaxial_tiny.toml")
@@ -69,13 +54,7 @@ def main():
     if a.before:
         wb.wait_state(lambda s: any(e["line"] == a.before[-1] for e in s["log"]) and not s["busy"], "the --before commands",
                       a.timeout)
-    opts = webdriver.ChromeOptions()
-    for arg in ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1700,1250",
-                "--no-first-run", "--disable-extensions", "--disable-background-networking", "--disable-sync",
-                "--disable-component-update", "--disable-default-apps", "--user-data-dir=" + os.path.join(out, "profile")]:
-        opts.add_argument(arg)
-    opts.binary_location = chromium
-    d = webdriver.Chrome(service=Service(driver), options=opts)
+    d = headless_chromium.start(os.path.join(out, "profile"))
     d.set_page_load_timeout(a.timeout)
     ok = False
     try:
