@@ -50,6 +50,7 @@ struct Frame {
     std::int64_t step = 0;
     int phase = 0;
     std::int64_t contacts_count = 0, sliding_count = 0;
+    bool contacts_known = true; // false: a state stored without its contacts (the HUD says n/a)
     // hot grains (paper: the disks above the mean kinetic energy)
     double ke_hot_fraction = 0, ke_hot_share = 0;
     // the box: walls where they are (has_walls), else the bounding region

@@ -96,8 +96,13 @@ std::vector<std::string> hudLines(const Frame& f, const std::string& view) {
     out.push_back(formatInt("step %lld", static_cast<long long>(f.step)));
     out.push_back(format("f/f0 = %.4f", f.f_over_f0));
     out.push_back(format("strain = %.4g", f.strain));
-    out.push_back(formatInt("M_s = %lld", static_cast<long long>(f.sliding_count)));
-    out.push_back(formatInt("contacts = %lld", static_cast<long long>(f.contacts_count)));
+    if (f.contacts_known) {
+        out.push_back(formatInt("M_s = %lld", static_cast<long long>(f.sliding_count)));
+        out.push_back(formatInt("contacts = %lld", static_cast<long long>(f.contacts_count)));
+    } else {
+        out.push_back("M_s = n/a");
+        out.push_back("contacts = n/a (not stored)");
+    }
     out.push_back(format("E_kin = %.4e", f.ekin));
     return out;
 }

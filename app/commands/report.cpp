@@ -9,6 +9,8 @@
 #include "render_commands.h"
 
 #include "film/frames.h"
+#include "render/png.h"
+#include "render/renderer.h"
 #include "render/views.h"
 #include "runfile/layout.h"
 #include "runfile/run_reader.h"
@@ -188,8 +190,11 @@ private:
 
     // The snapshot nearest t (loading ones only); nullopt without any.
     std::optional<SnapshotInfo> nearestSnapshot(double t) const;
-    std::optional<SnapshotInfo> nextSnapshot(const SnapshotInfo& s) const;
-    render::Frame frameAt(const SnapshotInfo& s, render::View v) const;
+    render::Frame frameOf(const SnapshotData& d, render::View v) const;
+    // A still of a state the file holds (a snapshot or a caught state) drawn here: `render`
+    // draws snapshots only.
+    void drawn(const std::string& label, const std::string& id, const std::string& view, const std::string& title,
+               const std::string& caption, const SnapshotData& d, json numbers);
 
     // hot: the hot disks' fraction and share of E_kin, then of the non-affine energy.
     struct Hot {
@@ -208,16 +213,30 @@ std::optional<SnapshotInfo> Report::nearestSnapshot(double t) const {
     return best;
 }
 
-std::optional<SnapshotInfo> Report::nextSnapshot(const SnapshotInfo& s) const {
-    for (const SnapshotInfo& x : reader_.snapshots(true))
-        if (x.step > s.step) return x;
-    return std::nullopt;
-}
 
-render::Frame Report::frameAt(const SnapshotInfo& s, render::View v) const {
-    const SnapshotData d = reader_.snapshot(s);
+render::Frame Report::frameOf(const SnapshotData& d, render::View v) const {
     FrameContext ctx = contextFromFile(reader_, scene_, d.t);
     return buildFrame(d, scene_, render::needsOf(v), ctx);
+}
+
+void Report::drawn(const std::string& label, const std::string& id, const std::string& view, const std::string& title,
+                   const std::string& caption, const SnapshotData& d, json numbers) {
+    progress(label + " " + title);
+    Item it;
+    it.label = label, it.id = id, it.title = title, it.caption = caption, it.numbers = std::move(numbers);
+    try {
+        const render::View v = render::parseView(view);
+        render::Frame f = frameOf(d, v);
+        render::RenderSettings rs;
+        rs.width = 1280, rs.height = 720;
+        render::Renderer r(rs);
+        render::writePng(path(id + ".png"), r.draw(f, v));
+        it.file = id + ".png";
+    } catch (const std::exception& e) {
+        it.reason = std::string("drawing it failed: ") + e.what();
+    }
+    it.section = section_;
+    items_.push_back(it);
 }
 
 void Report::missing(const std::string& label, const std::string& id, const std::string& title, const std::string& why,
@@ -357,7 +376,7 @@ int Report::run() {
             first_k = static_cast<int>(k);
             break;
         }
-    steps_ = 9 + 1 + (first_k >= 0 ? 8 : 0) + (o_.films ? 2 : 0);
+    steps_ = 9 + 1 + (first_k >= 0 ? 8 : 0) + (o_.films ? 2 : 0); // the progress lines
 
     // ---- The loading (the paper's Sec. 3)
     const std::string upto = failed ? fmt::format(" up to failure at f/f0 = {:.4g} (marked)", ff) : " (the run did not fail)";
@@ -418,51 +437,69 @@ int Report::run() {
                          "against t; dashed: its start and end, dotted: M_s's minimum.",
                          first_k, g(ts, 6), g(te, 6), g(num(first, "f_over_f0"))),
              first_k);
-        // Figs. 13 and 14: the hot disks near the E_kin peak and shortly after.
-        const auto peak = nearestSnapshot(tp);
-        if (!peak || std::fabs(peak->t - tp) > std::max(0.1, te - ts)) {
-            progress("Fig. 13 hot disks at the E_kin peak");
-            progress("Fig. 14 hot disks shortly after");
-            const std::string why = fmt::format("no snapshot near the E_kin peak at t = {} (the nearest is {}): record "
-                                                "dense snapshots (output.dense_snapshot_interval)",
-                                                g(tp, 6), peak ? g(peak->t, 6) : std::string("none"));
-            missing("Fig. 13", "fig13-hot-peak", "hot disks near the E_kin peak", why);
+        // Figs. 13 and 14: the hot disks at the E_kin peak and shortly after. The peak is the
+        // state the precursor watch caught there (/event_states, docs/analyses.md) when the file
+        // has it, else the snapshot nearest t_ekin_peak; "after" is the next snapshot.
+        std::optional<SnapshotData> peak;
+        std::string peak_from;
+        for (const CaughtStates& c : reader_.eventStates())
+            if (std::fabs(c.t_start - ts) < 1e-9 && c.peak) peak = c.peak, peak_from = "the state caught at the peak";
+        if (!peak) {
+            const auto near = nearestSnapshot(tp);
+            if (near && std::fabs(near->t - tp) <= std::max(0.1, te - ts))
+                peak = reader_.snapshot(*near), peak_from = "the snapshot nearest the peak";
+        }
+        if (!peak) {
+            const auto near = nearestSnapshot(tp);
+            const std::string why = fmt::format("no caught state and no snapshot near the E_kin peak at t = {} (the "
+                                                "nearest is {}): record dense snapshots (output.dense_snapshot_interval)",
+                                                g(tp, 6), near ? g(near->t, 6) : std::string("none"));
+            for (const char* f : {"Fig. 13", "Fig. 13b", "Fig. 14", "Fig. 14b"}) progress(std::string(f) + " hot disks");
+            missing("Fig. 13", "fig13-hot-peak", "hot disks at the E_kin peak", why);
             missing("Fig. 14", "fig14-hot-after", "hot disks shortly after", why);
         } else {
-            const render::Frame fp = frameAt(*peak, render::View::KeNonaffine);
+            const render::Frame fp = frameOf(*peak, render::View::KeNonaffine);
             hot_peak_f = fp.ke_hot_fraction, hot_peak_s = fp.ke_hot_share;
             const auto [na_f, na_s] = hotOf(fp.ke_nonaffine);
             na_peak_f = na_f, na_peak_s = na_s;
-            still("Fig. 13", "fig13-hot-peak", "ke-hot", "hot disks near the E_kin peak",
-                  fmt::format("The disks above the mean kinetic energy (black) at t = {} (E_kin's peak at {}): {} of the "
-                              "disks carry {} of E_kin (the paper: 0.63 % carry 85 %). Of the non-affine energy: {} "
-                              "carry {}.",
-                              g(peak->t, 6), g(tp, 6), pct(hot_peak_f), pct(hot_peak_s), pct(na_f), pct(na_s)),
-                  peak->t,
-                  {{"t", peak->t}, {"hot_fraction", hot_peak_f}, {"hot_share", hot_peak_s}, {"hot_fraction_na", na_f},
-                   {"hot_share_na", na_s}});
-            still("Fig. 13b", "fig13b-nonaffine-peak", "ke-nonaffine", "non-affine kinetic energy near the E_kin peak",
-                  fmt::format("The same moment in ke-nonaffine: each disk's energy with the box's affine velocity field "
-                              "taken off, which near the moving walls is most of E_kin while nothing happens."),
-                  peak->t, {{"t", peak->t}});
-            const auto after = nextSnapshot(*peak);
+            const json nums = {{"t", peak->t}, {"from", peak_from}, {"hot_fraction", hot_peak_f}, {"hot_share", hot_peak_s},
+                               {"hot_fraction_na", na_f}, {"hot_share_na", na_s}};
+            drawn("Fig. 13", "fig13-hot-peak", "ke-hot", "hot disks at the E_kin peak",
+                  fmt::format("The disks above the mean kinetic energy (black) at t = {} ({}; E_kin's peak in the series "
+                              "at {}): {} of the disks carry {} of E_kin (the paper: 0.63 % carry 85 %). Of the "
+                              "non-affine energy: {} carry {}.",
+                              g(peak->t, 7), peak_from, g(tp, 7), pct(hot_peak_f), pct(hot_peak_s), pct(na_f), pct(na_s)),
+                  *peak, nums);
+            drawn("Fig. 13b", "fig13b-nonaffine-peak", "ke-nonaffine", "non-affine kinetic energy at the E_kin peak",
+                  "The same moment in ke-nonaffine: each disk's energy with the box's affine velocity field taken off "
+                  "(near the moving walls that field is most of E_kin while nothing happens).",
+                  *peak, nums);
+            std::optional<SnapshotInfo> after;
+            for (const SnapshotInfo& x : reader_.snapshots(true))
+                if (x.t > peak->t + 1e-12) {
+                    after = x;
+                    break;
+                }
             if (!after) {
                 progress("Fig. 14 hot disks shortly after");
-                missing("Fig. 14", "fig14-hot-after", "hot disks shortly after", "no snapshot after the peak's");
+                progress("Fig. 14b non-affine kinetic energy shortly after");
+                missing("Fig. 14", "fig14-hot-after", "hot disks shortly after", "no snapshot after the peak");
             } else {
-                const render::Frame fa = frameAt(*after, render::View::KeNonaffine);
+                const SnapshotData da = reader_.snapshot(*after);
+                const render::Frame fa = frameOf(da, render::View::KeNonaffine);
                 hot_after_f = fa.ke_hot_fraction, hot_after_s = fa.ke_hot_share;
                 const auto [na2_f, na2_s] = hotOf(fa.ke_nonaffine);
                 na_after_f = na2_f, na_after_s = na2_s;
-                still("Fig. 14", "fig14-hot-after", "ke-hot", "hot disks shortly after",
-                      fmt::format("The same at the next snapshot, t = {}: {} of the disks carry {} (the paper: 16 % "
-                                  "carry 64 %). Non-affine: {} carry {}.",
-                                  g(after->t, 6), pct(hot_after_f), pct(hot_after_s), pct(na2_f), pct(na2_s)),
-                      after->t,
-                      {{"t", after->t}, {"hot_fraction", hot_after_f}, {"hot_share", hot_after_s},
-                       {"hot_fraction_na", na2_f}, {"hot_share_na", na2_s}});
-                still("Fig. 14b", "fig14b-nonaffine-after", "ke-nonaffine", "non-affine kinetic energy shortly after",
-                      "The next snapshot in ke-nonaffine.", after->t, {{"t", after->t}});
+                const json nums2 = {{"t", da.t}, {"hot_fraction", hot_after_f}, {"hot_share", hot_after_s},
+                                    {"hot_fraction_na", na2_f}, {"hot_share_na", na2_s}};
+                drawn("Fig. 14", "fig14-hot-after", "ke-hot", "hot disks shortly after",
+                      fmt::format("The same at the next snapshot, t = {} ({} after): {} of the disks carry {} (the paper: "
+                                  "16 % carry 64 %). Non-affine: {} carry {}.",
+                                  g(da.t, 7), g(da.t - peak->t, 3), pct(hot_after_f), pct(hot_after_s), pct(na2_f),
+                                  pct(na2_s)),
+                      da, nums2);
+                drawn("Fig. 14b", "fig14b-nonaffine-after", "ke-nonaffine", "non-affine kinetic energy shortly after",
+                      "The next snapshot in ke-nonaffine.", da, nums2);
             }
         }
         // Fig. 16: the sliding contacts per box at the largest t-value of the event.

@@ -233,6 +233,7 @@ render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const 
     for (std::size_t c = 0; c < m; ++c) sliding += d.contact_status[c] == 1;
     f.contacts_count = static_cast<std::int64_t>(m);
     f.sliding_count = sliding;
+    f.contacts_known = d.has_contacts;
     if (needs.contacts || needs.changed) {
         f.contacts.resize(m);
         std::unordered_map<std::uint64_t, std::int64_t> now;

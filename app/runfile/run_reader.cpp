@@ -304,6 +304,8 @@ std::vector<CaughtStates> RunFileReader::eventStates() const {
         c.t_end = h5::getAttrDouble(g, es::kTEnd);
         if (h5::exists(g, es::kOnset)) c.onset = readSnapshotData(h5::openGroup(g, es::kOnset));
         if (h5::exists(g, es::kPeak)) c.peak = readSnapshotData(h5::openGroup(g, es::kPeak));
+        if (c.onset) c.onset->has_contacts = false; // caught states are stored without contacts
+        if (c.peak) c.peak->has_contacts = false;
         out.push_back(std::move(c));
     }
     std::stable_sort(out.begin(), out.end(), [](const CaughtStates& a, const CaughtStates& b) { return a.row < b.row; });

@@ -45,6 +45,7 @@ SnapshotData collectSnapshot(const Simulation& sim) {
     // The disks in id order (row k is disk k in every snapshot): the caught state's copy.
     SnapshotData d = snapshotOfState(captureState(sim, std::numeric_limits<double>::quiet_NaN()));
     d.dense = false;
+    d.has_contacts = true;
     d.periodic = st.box.periodic;
     d.box[0] = st.box.x_lo;
     d.box[1] = st.box.y_lo;
@@ -93,6 +94,7 @@ SnapshotData snapshotOfState(const EventState& s) {
     d.omega = s.omega;
     d.r = s.r;
     d.walls = s.walls;
+    d.has_contacts = false;
     return d;
 }
 

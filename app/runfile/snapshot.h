@@ -26,6 +26,8 @@ struct SnapshotData {
     // simulation (collectSnapshot); not stored in run files, so empty for a snapshot read back
     // (the non-affine views then take them from the series' box size, frames.h).
     std::vector<double> wall_v;
+    // False for a caught state (snapshotOfState): it holds no contacts, which is not "none".
+    bool has_contacts = true;
     double box[4] = {0, 0, 1, 1}; // x_lo, y_lo, lx, ly
 };
 SnapshotData collectSnapshot(const Simulation& sim);
