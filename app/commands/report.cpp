@@ -463,12 +463,16 @@ int Report::run() {
             const auto [na_f, na_s] = hotOf(fp.ke_nonaffine);
             na_peak_f = na_f, na_peak_s = na_s;
             const json nums = {{"t", peak->t}, {"from", peak_from}, {"hot_fraction", hot_peak_f}, {"hot_share", hot_peak_s},
-                               {"hot_fraction_na", na_f}, {"hot_share_na", na_s}};
+                               {"hot_fraction_na", na_f}, {"hot_share_na", na_s},
+                               {"catalogue_hot_fraction_na", num(first, "hot_fraction_na")},
+                               {"catalogue_hot_share_na", num(first, "hot_share_na")}};
             drawn("Fig. 13", "fig13-hot-peak", "ke-hot", "hot disks at the E_kin peak",
                   fmt::format("The disks above the mean kinetic energy (black) at t = {} ({}; E_kin's peak in the series "
                               "at {}): {} of the disks carry {} of E_kin (the paper: 0.63 % carry 85 %). Of the "
-                              "non-affine energy: {} carry {}.",
-                              g(peak->t, 7), peak_from, g(tp, 7), pct(hot_peak_f), pct(hot_peak_s), pct(na_f), pct(na_s)),
+                              "non-affine energy (the box's affine field taken off, as in ke-nonaffine): {} carry {}; "
+                              "with the catalogue's fitted linear field (docs/analyses.md): {} carry {}.",
+                              g(peak->t, 7), peak_from, g(tp, 7), pct(hot_peak_f), pct(hot_peak_s), pct(na_f), pct(na_s),
+                              pct(num(first, "hot_fraction_na")), pct(num(first, "hot_share_na"))),
                   *peak, nums);
             drawn("Fig. 13b", "fig13b-nonaffine-peak", "ke-nonaffine", "non-affine kinetic energy at the E_kin peak",
                   "The same moment in ke-nonaffine: each disk's energy with the box's affine velocity field taken off "
