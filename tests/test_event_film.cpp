@@ -208,7 +208,9 @@ TEST_F(EventFilmCli, TheHudShowsTheEventsNumbers) {
     // arrangement the packing's pixels are untouched, and in either case nothing lies under it.
     const render::Arrangement noted_arrangement = renderer.layout().arrangement;
     renderer.draw(plain, render::View::Ke);
-    if (renderer.layout().arrangement == noted_arrangement) EXPECT_EQ(outside, 0);
+    if (renderer.layout().arrangement == noted_arrangement) {
+        EXPECT_EQ(outside, 0);
+    }
     const render::Image& bare = renderer.drawWithoutOverlays(noted, render::View::Ke);
     long long under = 0;
     for (int y = 0; y < s.height; ++y)

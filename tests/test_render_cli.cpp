@@ -277,13 +277,19 @@ TEST_F(RenderCli, ZoomAndNoHud) {
         render::Renderer r(s);
         const render::Image& lib = r.draw(frame, render::View::Sliding);
         EXPECT_EQ(lib.rgba, c.cli.rgba) << c.name << ": the still is not the library's drawing with these settings";
-        if (c.arrangement == render::Arrangement::Bare) EXPECT_EQ(r.layout().arrangement, c.arrangement) << c.name;
-        else EXPECT_NE(r.layout().arrangement, render::Arrangement::Bare) << c.name;
+        if (c.arrangement == render::Arrangement::Bare) {
+            EXPECT_EQ(r.layout().arrangement, c.arrangement) << c.name;
+        } else {
+            EXPECT_NE(r.layout().arrangement, render::Arrangement::Bare) << c.name;
+        }
         EXPECT_EQ(r.hudRegion().height() > 0, c.hud) << c.name;
         EXPECT_EQ(r.legendRegion().height() > 0, c.legend) << c.name;
         const double scale = render::worldToPixel(frame, s).scale;
-        if (c.hud && c.legend) plain_scale = scale;
-        else EXPECT_GE(scale, plain_scale) << c.name << ": the packing lost room";
+        if (c.hud && c.legend) {
+            plain_scale = scale;
+        } else {
+            EXPECT_GE(scale, plain_scale) << c.name << ": the packing lost room";
+        }
         if (!c.hud && !c.legend) { // the bare packing fills the image
             EXPECT_EQ(r.layout().picture.width(), 640) << c.name;
         }

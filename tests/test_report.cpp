@@ -75,7 +75,9 @@ TEST(Report, ATinyRunsReportHoldsWhatItLinksAndTheNumbersOfInfo) {
         EXPECT_EQ(c["paper"], paperClaims()[k].paper);
         const std::string v = c["verdict"];
         EXPECT_TRUE(v == "holds" || v == "differs" || v == "not measured") << v;
-        if (v == "not measured") EXPECT_FALSE(c["why_not"].get<std::string>().empty()) << c["id"];
+        if (v == "not measured") {
+            EXPECT_FALSE(c["why_not"].get<std::string>().empty()) << c["id"];
+        }
         EXPECT_NE(html.find(escaped(c["this_run"].get<std::string>())), std::string::npos) << c["id"];
     }
     // The failure load's claim shows the run's value.

@@ -80,8 +80,9 @@ const std::vector<PaperClaim> kClaims = {
      "several (two marked in Figs. 2-8)", "at least 2"},
     {"precursors_where", "Sec. 3.6", "precursors appear from the start of the second regime and become more frequent",
      "after the M_s maximum, more often near failure",
-     "the first precursor at or after the M_s maximum (within 0.05 in f/f0), and more of them in the second half of "
-     "the load range from the first to failure than in the first half"},
+     "the first precursor no more than 0.1 in f/f0 before the M_s maximum (the paper's own first, at 1.71, is 0.09 "
+     "before its Table 1 boundary at 1.8), and more of them in the second half of the load range from the first to "
+     "failure than in the first half"},
     {"first_precursor_load", "Sec. 4.2", "the first precursor's load f/f0", "1.71",
      "within 0.15: about the spread of the failure load at N = 1024 (its precursors move with it)"},
     {"ekin_precursor_small", "Sec. 4.2", "E_kin's peak at a precursor is much smaller than at failure",
@@ -562,6 +563,7 @@ int Report::run() {
             MovieOptions m;
             m.view = "ke-nonaffine";
             m.has_event = true, m.event = first_k;
+            m.range = "run"; // one colour scale over the film's snapshots
             film("Film 1", "film1-first-precursor", m, "the first precursor",
                  "The non-affine kinetic energy per disk through the first precursor (its dense snapshots), one colour "
                  "scale for the whole film.");
@@ -706,7 +708,7 @@ void Report::claims(const json& first, Hot peak, Hot after_, double contacts_sta
                 const auto early = static_cast<long>(loads.size()) - late;
                 value = fmt::format("first at {} (M_s max at {}); {} in the first half up to failure, {} in the second",
                                     g(loads.front()), g(msmax_f), early, late);
-                holds = loads.front() >= msmax_f - 0.05 && late > early;
+                holds = loads.front() >= msmax_f - 0.1 && late > early;
             }
         } else if (id == "first_precursor_load") {
             const double v = first.is_object() ? num(first, "f_over_f0") : NAN;
