@@ -34,7 +34,7 @@ RenderSettings zoomedOn(RenderSettings s, const Frame& f, double cx, double cy, 
     return s;
 }
 
-Mapping worldToPixel(const Frame& f, const RenderSettings& s) {
+Mapping worldToPixel(const Frame& f, const RenderSettings& s, const PixelRect* picture) {
     double x0, y0, x1, y1;
     if (s.has_zoom) {
         x0 = s.zx0, y0 = s.zy0, x1 = s.zx1, y1 = s.zy1;
@@ -46,7 +46,7 @@ Mapping worldToPixel(const Frame& f, const RenderSettings& s) {
         const WorldRect v = fullView(f);
         x0 = v.x0, y0 = v.y0, x1 = v.x1, y1 = v.y1;
     }
-    const PixelRect area = frameLayout(f, s).picture; // beside the HUD and the legend (layout.h)
+    const PixelRect area = picture ? *picture : frameLayout(f, s).picture; // beside the HUD and the legend (layout.h)
     Mapping m;
     m.scale = std::min(area.width() / (x1 - x0), area.height() / (y1 - y0));
     m.wx0 = x0;

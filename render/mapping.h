@@ -4,6 +4,7 @@
 #pragma once
 
 #include "frame.h"
+#include "legend.h"
 
 #include <optional>
 #include <string>
@@ -35,6 +36,10 @@ struct RenderSettings {
     int inset_left = 0, inset_right = 0;
     // A fixed colour range (ColourRange); none: each frame's own scale, which the legend says.
     std::optional<ColourRange> range;
+    // Films: the layout of the first frame drawn (layout.h) for every later one, so that the
+    // HUD, the legend and the picture stay where they are when the box changes its shape (a
+    // renderer lays each frame out anew otherwise).
+    bool hold_layout = false;
 };
 
 // World -> pixel mapping. Pixel coordinates are top-down: pixel (i, j) covers
@@ -51,8 +56,9 @@ struct Mapping {
 // larger side on every side, aspect kept and centred (letterbox), y up. With zoom: see above.
 // Both within the picture of the frame's layout (layout.h: what the HUD and the legend leave;
 // the columns [inset_left, width - inset_right) where those are given).
-// Throws std::invalid_argument for an empty zoom rectangle.
-Mapping worldToPixel(const Frame& f, const RenderSettings& s);
+// Throws std::invalid_argument for an empty zoom rectangle. `picture`: the rectangle to fit into
+// instead of the frame's own layout's (a held layout, RenderSettings::hold_layout).
+Mapping worldToPixel(const Frame& f, const RenderSettings& s, const PixelRect* picture = nullptr);
 
 // A world rectangle, y up.
 struct WorldRect {

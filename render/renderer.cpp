@@ -172,12 +172,14 @@ struct Renderer::Impl {
 
     // The scene of a view (no overlays) into the context's framebuffer.
     FrameLayout layout; // of the last draw
+    bool layout_held = false; // layout is the first frame's and stays (RenderSettings::hold_layout)
     // The overlays' text scale: the image's (layout.h), 1 in the workbench's fixed columns.
     float hudScale() const { return s.inset_left > 0 || s.inset_right > 0 ? 1.0f : uiMetrics(s.width, s.height).u; }
 
     void drawScene(const Frame& f, View v) {
-        layout = frameLayout(f, s);
-        const Mapping m = worldToPixel(f, s);
+        if (!(s.hold_layout && layout_held)) layout = frameLayout(f, s);
+        layout_held = true;
+        const Mapping m = worldToPixel(f, s, &layout.picture);
         buildScene(f, m, v, scene, scratch, s.range ? &*s.range : nullptr);
 
         glViewport(0, 0, s.width, s.height);
@@ -381,6 +383,7 @@ void Renderer::setZoom(bool has_zoom, double x0, double y0, double x1, double y1
     s.has_zoom = has_zoom;
     if (has_zoom) s.zx0 = x0, s.zy0 = y0, s.zx1 = x1, s.zy1 = y1;
     impl_->scene_kept = false;
+    impl_->layout_held = false; // laid out anew for the new rectangle
 }
 PixelRect Renderer::hudRegion() const { return impl_->layout.hud; }
 PixelRect Renderer::legendRegion() const { return fitLegend(impl_->scene.legend, impl_->layout); }

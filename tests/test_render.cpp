@@ -519,6 +519,36 @@ TEST(RenderHud, TheLayoutFitsTheImage) {
     EXPECT_EQ(in.ui.u, 1.0f);
 }
 
+// A film keeps its first frame's layout (RenderSettings::hold_layout) when the box changes its
+// shape; a still is laid out for its own frame.
+TEST(RenderHud, AFilmHoldsItsFirstFramesLayout) {
+    const Frame square = busyFrame();
+    Frame wide = square;
+    wide.x_right = 40; // a box four times wider than tall
+    RenderSettings s; // 1280x720: the square box leaves room for side columns, the wide one does not
+    Renderer still(s);
+    still.draw(square, View::Ke);
+    const FrameLayout first = still.layout();
+    still.draw(wide, View::Ke);
+    EXPECT_NE(still.layout().picture.x0, first.picture.x0) << "a still is laid out for its own frame";
+    s.hold_layout = true;
+    Renderer film(s);
+    film.draw(square, View::Ke);
+    film.draw(wide, View::Ke);
+    EXPECT_EQ(film.layout().arrangement, first.arrangement);
+    EXPECT_EQ(film.layout().picture.x0, first.picture.x0);
+    EXPECT_EQ(film.layout().hud.y1, first.hud.y1);
+    const Mapping m = worldToPixel(wide, s, &first.picture);
+    EXPECT_GE(m.px(wide.x_left), first.picture.x0); // the wide box fitted into the held picture
+    EXPECT_LE(m.px(wide.x_right), first.picture.x1 + 1e-9);
+    const Image& bare = film.drawWithoutOverlays(wide, View::Ke);
+    long long under = 0;
+    for (int y = 0; y < s.height; ++y)
+        for (int x = 0; x < s.width; ++x)
+            if ((first.hud.contains(x, y) || first.legend.contains(x, y)) && pixel(bare, x, y) != kBackground) ++under;
+    EXPECT_EQ(under, 0);
+}
+
 // What the layout measures is what ImGui draws: the wrapped lines of a text.
 TEST(RenderHud, WrappedLinesCountAsImGuiWraps) {
     const UiMetrics ui = uiMetrics(1280, 720);

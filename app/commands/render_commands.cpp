@@ -435,6 +435,7 @@ int movieCommand(const MovieOptions& o) {
             std::fprintf(stderr, "grainscope: %s: %zu frames (t = %.6g .. %.6g%s) -> %.1f s at %d fps\n", o.file.c_str(),
                          at.size(), at.front(), at.back(), grid.c_str(), static_cast<double>(at.size()) / o.fps, o.fps);
         }
+        rs.hold_layout = true; // one layout for the whole film
         FrameContext ctx = contextFromFile(f, scene, std::numeric_limits<double>::infinity());
         const auto full_history = ctx.history;
         if (o.range == "run") {

@@ -38,6 +38,7 @@ RenderObserver::RenderObserver(const SceneParams& scene, const std::string& base
     precursor_mode_ = q.on == "precursor";
     render::PipelineSettings ps;
     ps.render = renderSettings(q);
+    ps.render.hold_layout = true; // a film keeps its first frame's layout
     { // an image too small for the overlays: said once, at the start (layout.h)
         render::Frame box;
         box.x_right = scene.packing.box, box.y_top = scene.packing.box;
