@@ -140,16 +140,10 @@ struct Item {
     std::string section; // "loading" (the paper's Sec. 3), "precursor" (Sec. 4), "films"
 };
 
-// The hot disks (above the mean) of a snapshot's energies: their fraction and share.
+// The hot disks of a snapshot's energies (frames.h): NaN where there is no energy.
 std::pair<double, double> hotOf(const std::vector<float>& e) {
-    double sum = 0;
-    for (float x : e) sum += x;
-    if (e.empty() || !(sum > 0)) return {NAN, NAN};
-    const double mean = sum / static_cast<double>(e.size());
-    double hot = 0, hot_e = 0;
-    for (float x : e)
-        if (x > mean) ++hot, hot_e += x;
-    return {hot / static_cast<double>(e.size()), hot_e / sum};
+    const HotDisks h = hotDisks(e);
+    return h.any ? std::pair<double, double>{h.fraction, h.share} : std::pair<double, double>{NAN, NAN};
 }
 
 class Report {
@@ -366,7 +360,6 @@ int Report::run() {
     const double ff = num(info_, "failure_f_over_f0");
     const bool failed = std::isfinite(ff);
     const double t_fail = reader_.eventNumber(layout::event::kFailure, layout::event::kT);
-    const double t_load0 = reader_.eventNumber(layout::event::kLoadingStart, layout::event::kT);
     const json& pre = info_.contains("precursors") && info_["precursors"].is_array() ? info_["precursors"] : json::array();
     // The first precursor: the first row that is not the failure itself.
     json first;
@@ -599,7 +592,6 @@ int Report::run() {
             if (failed && t[r] >= t_fail) ekin_fail_max = std::isfinite(ekin_fail_max) ? std::max(ekin_fail_max, e[r]) : e[r];
         }
     }
-    (void)t_load0;
     claims(first, {hot_peak_f, hot_peak_s, na_peak_f, na_peak_s}, {hot_after_f, hot_after_s, na_after_f, na_after_s},
            contacts_start, contacts_before, ekin_fail_max);
     writeJson();

@@ -24,12 +24,12 @@ void FrameContext::setReference(const SnapshotData& d) {
 bool FrameContext::wallVelocities(double t, double& v_right, double& v_top) const {
     const std::size_t n = std::min({box_t.size(), box_lx.size(), box_ly.size()});
     if (n < 2) return false;
-    // The first row after t (rows are in time order): difference the rows around it.
-    std::size_t k = static_cast<std::size_t>(std::upper_bound(box_t.begin(), box_t.begin() + n, t) - box_t.begin());
-    std::size_t a = k == 0 ? 0 : k - 1, b = std::min(k, n - 1);
-    if (a == b) a = b - 1;
-    // A row exactly at t (a snapshot's own row): its neighbours either side.
-    if (box_t[a] == t && a > 0 && b + 0 < n && box_t[b] > t) a = a - 1;
+    // The rows either side of t (rows are in time order; the two first or last at the ends),
+    // and around a row exactly at t (a snapshot's own) its neighbours.
+    const std::size_t k = static_cast<std::size_t>(std::upper_bound(box_t.begin(), box_t.begin() + n, t) - box_t.begin());
+    const std::size_t b = std::clamp<std::size_t>(k, 1, n - 1);
+    std::size_t a = b - 1;
+    if (box_t[a] == t && a > 0 && box_t[b] > t) --a;
     const double dt = box_t[b] - box_t[a];
     if (!(dt > 0)) return false;
     v_right = (box_lx[b] - box_lx[a]) / dt;
@@ -185,17 +185,9 @@ render::Frame buildFrame(const SnapshotData& d, const SceneParams& scene, const 
         total += ke[k];
     }
     f.ekin = total;
-    if (n > 0 && total > 0) {
-        const double mean = total / static_cast<double>(n);
-        double hot = 0, hot_e = 0;
-        for (double e : ke)
-            if (e > mean) {
-                ++hot;
-                hot_e += e;
-            }
-        f.ke_hot_fraction = hot / static_cast<double>(n);
-        f.ke_hot_share = hot_e / total;
-    }
+    const HotDisks hot = hotDisks(ke);
+    f.ke_hot_fraction = hot.fraction;
+    f.ke_hot_share = hot.share;
     if (needs.kinetic) f.ke.assign(ke.begin(), ke.end());
     if (needs.nonaffine_kinetic) {
         std::string how;

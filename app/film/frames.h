@@ -39,6 +39,28 @@ struct FrameContext {
     bool wallVelocities(double t, double& v_right, double& v_top) const;
 };
 
+// The paper's hot disks (Sec. 4.3): those with an energy above the mean; their fraction of the
+// disks and their share of the energy. any: false (and both 0) when there is no energy.
+struct HotDisks {
+    double fraction = 0, share = 0;
+    bool any = false;
+};
+template <class T>
+HotDisks hotDisks(const std::vector<T>& e) {
+    double total = 0;
+    for (T x : e) total += x;
+    HotDisks h;
+    if (e.empty() || !(total > 0)) return h;
+    const double mean = total / static_cast<double>(e.size());
+    double hot = 0, hot_e = 0;
+    for (T x : e)
+        if (x > mean) ++hot, hot_e += x;
+    h.fraction = hot / static_cast<double>(e.size());
+    h.share = hot_e / total;
+    h.any = true;
+    return h;
+}
+
 // The affine velocity field of a box whose left and bottom walls stand still while the right and
 // top ones move at v_right, v_top: v_aff(x, y) = (v_right (x - x_left) / lx, v_top (y - y_bottom) / ly).
 // Each disk's kinetic energy with its velocity less v_aff at its centre, plus its rotation's:
