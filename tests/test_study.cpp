@@ -208,16 +208,29 @@ TEST(Study, KilledAnyWayAndStartedAgainItCompletesWithTheSameResults) {
         << slurp(dir + "/coord2/killed.log");
 
     if (!haveMpi()) GTEST_SKIP() << "no MPI in this build (or no mpirun): the local ways passed";
-    const std::string out = dir + "/mpi";
-    fs::create_directories(out);
-    killedStudy(mpirun(3) + test::grainscope() + " study " + study + " -o " + out, out,
-                "pkill -KILL -f '^(mpirun|" + test::grainscope() + ") .*" + out + "'");
-    const auto again = test::runCommand(mpirun(2) + test::grainscope() + " study " + study + " -o " + out);
-    ASSERT_EQ(again.code, 0) << again.output;
-    for (int s : {1, 2}) {
-        const std::string id = "n512-seed" + std::to_string(s);
-        EXPECT_EQ(resultDifferences(out + "/" + id + ".h5", single + "/" + id + ".h5"), std::vector<std::string>{})
-            << "MPI: " << id << "\n" << again.output;
+    // Under MPI: the whole job (mpirun and every rank), and one worker rank alone (rank 1's
+    // study process, found by its environment; mpirun then ends the job).
+    const std::string ranks = "pgrep -f '^" + test::grainscope() + " study .*-o " + dir + "/mpi";
+    const std::vector<Way> mpi_ways = {
+        {"the MPI job (SIGKILL)", "pkill -KILL -f '^(mpirun|" + test::grainscope() + ") .*" + dir + "/mpi1'"},
+        {"a worker rank (SIGKILL)", "for p in $(" + ranks + "2$'); do tr '\\0' '\\n' < /proc/$p/environ | "
+                                    "grep -qx OMPI_COMM_WORLD_RANK=1 && kill -KILL $p; done"},
+    };
+    k = 0;
+    for (const Way& w : mpi_ways) {
+        const std::string out = dir + "/mpi" + std::to_string(++k);
+        fs::create_directories(out);
+        const auto r = killedStudy(mpirun(3) + test::grainscope() + " study " + study + " -o " + out, out, w.kill);
+        EXPECT_EQ(r.output.find("exit=0"), std::string::npos) << w.name << ": the job was not stopped\n"
+                                                              << r.output << slurp(out + "/killed.log");
+        const auto again = test::runCommand(mpirun(2) + test::grainscope() + " study " + study + " -o " + out);
+        ASSERT_EQ(again.code, 0) << w.name << "\n" << again.output;
+        EXPECT_NE(again.output.find("2 of 2 cases done"), std::string::npos) << w.name << "\n" << again.output;
+        for (int s : {1, 2}) {
+            const std::string id = "n512-seed" + std::to_string(s);
+            EXPECT_EQ(resultDifferences(out + "/" + id + ".h5", single + "/" + id + ".h5"), std::vector<std::string>{})
+                << "MPI, " << w.name << ": " << id << "\n" << slurp(out + "/killed.log") << again.output;
+        }
     }
 }
 
@@ -245,6 +258,19 @@ TEST(Study, ANumericalFailureIsRecordedAndTheStudyFinishes) {
     r = test::runCommand(test::grainscope() + " study " + study + " -o " + dir + "/s --retry-failed");
     EXPECT_NE(r.output.find("1 to run"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("FAILED n128-seed3"), std::string::npos) << r.output;
+}
+
+// A case is named by its values' shortest text that reads back the same, and the same text
+// goes to its `run --set` (toml++ alone writes 0.0064 as 0.0064000000000000003).
+TEST(Study, CasesAreNamedByTheShortestTextOfTheirValues) {
+    const std::string dir = test::scratchDir("study-names");
+    const std::string study = studyFile(dir, "[[sweep]]\nload.alpha = [6.4e-3, 1.0, 2.5e-7]\nscene.seed = 1\n");
+    const auto r = test::runCommand(test::grainscope() + " study " + study + " -o " + dir + "/s --list");
+    ASSERT_EQ(r.code, 0) << r.output;
+    for (const char* id : {"alpha0.0064-seed1 ", "alpha1.0-seed1 ", "alpha2.5e-07-seed1 "})
+        EXPECT_NE(r.output.find(id), std::string::npos) << id << "\n" << r.output;
+    EXPECT_EQ(r.output.find("00000"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("3 cases: 3 to run"), std::string::npos) << r.output;
 }
 
 TEST(Study, BadStudyFilesAreRefusedNamingTheKey) {

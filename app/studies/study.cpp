@@ -70,6 +70,13 @@ namespace {
 
 // A node's value as TOML text (what --set takes): strings quoted, numbers as written.
 std::string tomlText(const toml::node& n) {
+    // A float as its shortest text that reads back the same (0.0064, not toml++'s
+    // 0.0064000000000000003): it names the case files and goes to `run --set`.
+    if (const auto* f = n.as_floating_point()) {
+        std::string t = fmt::format("{}", f->get());
+        if (t.find_first_of(".eEn") == std::string::npos) t += ".0"; // still a float: 1.0, not 1
+        return t;
+    }
     std::ostringstream os;
     n.visit([&](auto&& v) { os << v; });
     return os.str();
@@ -623,8 +630,8 @@ int runStudy(const studies::World& w, const StudyOptions& o, const Plan& p) {
             if (cost_left <= 0) eta = "nothing left";
             std::printf("  %-6s %-28s %8.1f s  %s\n", r.status == "done" ? "done" : r.status == "failed" ? "FAILED" : "stop",
                         c.id.c_str(), e.wall_s, what.c_str());
-            std::printf("[%d/%d done, %d running, %d failed] %s elapsed, %s\n", done, total, running, failed,
-                        clock(el).c_str(), eta.c_str());
+            std::printf("[%d/%d done, %d running, %d failed%s] %s elapsed, %s\n", done, total, running, failed,
+                        held > 0 ? fmt::format(", {} held back", held).c_str() : "", clock(el).c_str(), eta.c_str());
             std::fflush(stdout);
         }
     };

@@ -110,8 +110,10 @@ int ensemblePlot(const std::string& study_file, const std::string& figure, const
     }
     std::ostringstream body;
     const std::string title = d.name + " (" + std::to_string(xc->values.size()) + " cases)";
-    body << "set title " << gnuplotQuote(title) << " noenhanced\nset grid\nset key top left box opaque\n";
-    if (logx) body << "set logscale x\n";
+    body << "set title " << gnuplotQuote(title) << " noenhanced\nset grid\n"
+         << "set key outside below center horizontal maxcols 2 box lc rgb '#cccccc'\n"; // never over a point
+    // A log x axis: gnuplot leaves the legend below too little room under its labels.
+    if (logx || figure == "ensemble-spread") body << "set logscale x\nset bmargin 7.5\n";
     body << "set xlabel " << gnuplotQuote(x == "packing.n" ? "N (disks)" : x) << "\n";
     auto groupX = [&](const Group& g) {
         double s = 0;
@@ -141,7 +143,7 @@ int ensemblePlot(const std::string& study_file, const std::string& figure, const
         for (std::size_t k = 0; k < gx.size(); ++k)
             body << num(gx[k]) << " " << num(sf[k].sd) << " " << num(sf[k].sd / std::sqrt(2.0 * std::max(1, sf[k].n - 1)))
                  << " " << num(sm[k].sd) << " " << num(sm[k].sd / std::sqrt(2.0 * std::max(1, sm[k].n - 1))) << "\n";
-        body << "EOD\nset logscale xy\nset ylabel 'seed-to-seed standard deviation'\nset key top right box opaque\n"
+        body << "EOD\nset logscale xy\nset ylabel 'seed-to-seed standard deviation'\n"
              << "set xrange [*:*]\nset offsets graph 0.05, graph 0.05, 0, 0\n";
         body << "plot $D u 1:2:3 w yerrorbars pt 7 lc rgb '#0060ad' t 'sd of failure f/f0 (± its error)'";
         if (ff.points >= 2)
