@@ -400,6 +400,24 @@ TEST_F(Plot, SvgAndPdfOutputs) {
     EXPECT_NE(pdf.find(" 345"), std::string::npos);
 }
 
+// The precursor figure's E_kin panel: its tick labels are short numbers (the power of ten goes
+// to the label, "E_kin [10^-6]"), or powers of ten over two decades or more; never
+// "3.0·10^-6", which pushed the label off a 640 px figure.
+TEST_F(Plot, ThePrecursorFiguresEnergyTicksLeaveItsLabelRoom) {
+    PlotOptions o = options(full_, "precursor", dir_ + "/precursor-ticks.svg");
+    const auto r = plotCapture(o);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const std::string svg = readText(o.output);
+    EXPECT_EQ(svg.find("\u00b710"), std::string::npos) << "a tick label with its own power of ten";
+    const auto label = svg.find(">kin</tspan>");
+    ASSERT_NE(label, std::string::npos) << "no E_kin label";
+    const std::string rest = svg.substr(label, svg.find("</text>", label) - label);
+    const bool scaled = rest.find(" [10</tspan>") != std::string::npos;
+    const bool powers = svg.find(">10</tspan><tspan font-family=\"Sans\"  font-size=") != std::string::npos;
+    EXPECT_TRUE(scaled || powers) << rest;
+    if (scaled) EXPECT_NE(rest.find("]</tspan>"), std::string::npos) << rest;
+}
+
 TEST_F(Plot, PathsWithQuotesAndSpacesAreSafe) {
     const std::string sub = dir_ + "/it's a \"dir\"; $(touch pwned)";
     fs::create_directories(sub);

@@ -444,19 +444,26 @@ Figure ttest(const Run& run) {
     return fig;
 }
 
-// Tics of a log axis over the positive values v: gnuplot's (powers of ten) over two decades
-// or more; below that it would label none, so evenly spaced round values.
-std::string logTics(const std::vector<double>& v) {
+// The label and tics of a log y axis over the positive values v: gnuplot's powers of ten over
+// two decades or more; below that it would label none, so evenly spaced round values, written
+// as multiples of a power of ten that the label names ("E_kin [10^-6]" over 1.0, 2.0, 3.0):
+// short tick labels leave the label room in a narrow left margin (a 640 px figure).
+std::string logAxis(const std::string& label, const std::vector<double>& v) {
     double lo = INFINITY, hi = 0;
     for (double x : v)
         if (x > 0 && std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
-    if (!(hi > 0) || hi / lo >= 100) return "set format y '10^{%L}'\n";
+    if (!(hi > 0) || hi / lo >= 100) return fmt::format("set ylabel {}\nset format y '10^{{%L}}'\n", gpQuote(label));
     const double raw = (hi - lo) / 4, mag = std::pow(10.0, std::floor(std::log10(raw)));
     const double step = mag * (raw / mag < 1.5 ? 1 : raw / mag < 3.5 ? 2 : raw / mag < 7.5 ? 5 : 10);
+    const int decade = static_cast<int>(std::floor(std::log10(hi)));
+    const double unit = std::pow(10.0, decade);
+    const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step / unit) + 1e-9)));
     std::string tics;
     for (double k = std::ceil(lo / step); k * step <= hi * (1 + 1e-9); ++k)
-        if (k > 0) tics += fmt::format("{}{}", tics.empty() ? "" : ", ", num(k * step));
-    return "set format y '%.1t·10^{%T}'\nset ytics (" + (tics.empty() ? num(lo) : tics) + ")\n";
+        if (k > 0) tics += fmt::format("{}\"{:.{}f}\" {}", tics.empty() ? "" : ", ", k * step / unit, decimals, num(k * step));
+    if (tics.empty()) tics = fmt::format("\"{:.2f}\" {}", lo / unit, num(lo));
+    const std::string scaled = decade == 0 ? label : fmt::format("{} [10^{{{}}}]", label, decade);
+    return fmt::format("set ylabel {}\nset ytics ({})\n", gpQuote(scaled), tics);
 }
 
 Figure precursor(const Run& run, int event) {
@@ -525,7 +532,7 @@ Figure precursor(const Run& run, int event) {
         s += fmt::format("set arrow from {0}, graph 0 to {0}, graph 1 nohead dt 3 lc rgb '#3050a0' back\n", num(t_min));
     s += fmt::format("set ylabel 'M_s'\nplot $DATA using 1:2 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '{}'\n",
                      kColors[0]);
-    s += "set ylabel 'E_{kin}'\nset logscale y\n" + logTics(fig.cols[2]);
+    s += "set logscale y\n" + logAxis("E_{kin}", fig.cols[2]);
     s += fmt::format("plot $DATA using 1:3 with linespoints pt 7 ps 0.4 lw 1.5 lc rgb '{}'\n"
                      "unset logscale y\nset ytics autofreq\nset format y '%g'\n",
                      kColors[1]);

@@ -24,7 +24,7 @@ fi
 
 failed=0
 for figure in stress-strain kinetic-energy volume-contacts power sliding normal-forces transitions ttest; do
-    if ! "$gs" plot "$run" --figure "$figure" -o "$out/$figure.png" --data "$out/$figure.dat" --size "$size"; then
+    if ! "$gs" plot "$run" --figure "$figure" -o "$out/$figure.png" --data "$out/$figure.dat" --size "$size" --force; then
         echo "make.sh: $figure failed" >&2
         failed=1
     fi
@@ -35,7 +35,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 if "$gs" export "$run" --csv "$tmp" >/dev/null && [ -f "$tmp/precursors.csv" ] &&
     [ "$(wc -l <"$tmp/precursors.csv")" -gt 1 ]; then
-    "$gs" plot "$run" --figure precursor --event 0 -o "$out/precursor-0.png" --data "$out/precursor-0.dat" \
+    "$gs" plot "$run" --figure precursor --event 0 -o "$out/precursor-0.png" --data "$out/precursor-0.dat" --force \
         --size 640x720 || failed=1
     # At N = 1024 the noise of M_s (about sqrt(M_s)) alone can reach the paper's 10 % drop: also
     # the first event whose drop is at least 20 %, the kind the paper's figures show.
@@ -43,7 +43,7 @@ if "$gs" export "$run" --csv "$tmp" >/dev/null && [ -f "$tmp/precursors.csv" ] &
                    c && $c >= 0.2 { print NR - 2; exit }' "$tmp/precursors.csv")
     if [ -n "$big" ]; then
         "$gs" plot "$run" --figure precursor --event "$big" -o "$out/precursor-large.png" \
-            --data "$out/precursor-large.dat" --size 640x720 || failed=1
+            --data "$out/precursor-large.dat" --size 640x720 --force || failed=1
     fi
 else
     echo "make.sh: $run has no precursor events: no close-up"
