@@ -208,13 +208,15 @@ TEST(Study, KilledAnyWayAndStartedAgainItCompletesWithTheSameResults) {
         << slurp(dir + "/coord2/killed.log");
 
     if (!haveMpi()) GTEST_SKIP() << "no MPI in this build (or no mpirun): the local ways passed";
-    // Under MPI: the whole job (mpirun and every rank), and one worker rank alone (rank 1's
-    // study process, found by its environment; mpirun then ends the job).
+    // Under MPI: the whole job (mpirun and every rank), one worker rank alone (rank 1's study
+    // process, found by its environment; mpirun then ends the job), and mpirun interrupted.
     const std::string ranks = "pgrep -f '^" + test::grainscope() + " study .*-o " + dir + "/mpi";
     const std::vector<Way> mpi_ways = {
         {"the MPI job (SIGKILL)", "pkill -KILL -f '^(mpirun|" + test::grainscope() + ") .*" + dir + "/mpi1'"},
         {"a worker rank (SIGKILL)", "for p in $(" + ranks + "2$'); do tr '\\0' '\\n' < /proc/$p/environ | "
                                     "grep -qx OMPI_COMM_WORLD_RANK=1 && kill -KILL $p; done"},
+        // What Slurm's --signal=B:INT sends (docs/study.sbatch): the cases checkpoint and say so.
+        {"mpirun interrupted (SIGINT)", "kill -INT $S"},
     };
     k = 0;
     for (const Way& w : mpi_ways) {
@@ -223,6 +225,10 @@ TEST(Study, KilledAnyWayAndStartedAgainItCompletesWithTheSameResults) {
         const auto r = killedStudy(mpirun(3) + test::grainscope() + " study " + study + " -o " + out, out, w.kill);
         EXPECT_EQ(r.output.find("exit=0"), std::string::npos) << w.name << ": the job was not stopped\n"
                                                               << r.output << slurp(out + "/killed.log");
+        if (k == 3)
+            EXPECT_NE(slurp(out + "/killed.log").find("interrupted (checkpointed): the study's next start resumes it"),
+                      std::string::npos)
+                << slurp(out + "/killed.log");
         const auto again = test::runCommand(mpirun(2) + test::grainscope() + " study " + study + " -o " + out);
         ASSERT_EQ(again.code, 0) << w.name << "\n" << again.output;
         EXPECT_NE(again.output.find("2 of 2 cases done"), std::string::npos) << w.name << "\n" << again.output;

@@ -351,9 +351,15 @@ Plan loadPlan(const std::string& path) {
                                          "summaries are the failure load, M_s and the precursors)",
                                          path, *scene, s.type == SceneType::Periodic ? "periodic" : "free"));
         // A disk-step costs about the same at every N; steps ~ 1/dt ~ sqrt(N) (the paper's total
-        // mass), times the run's length in time.
+        // mass), times the run's length in time: the preparation, and the loading to max_time or,
+        // sooner, past failure (f/f0 about 2.2 in these packings, docs/ensembles, and the strain
+        // runs to its stop soon after): about 1.3 f0 / alpha after the ramp. Only the order of
+        // the cases and the estimate of what is left depend on it.
         const double n = s.packing.n;
-        const double length = s.prepare.global_damping_time + s.prepare.particle_damping_time + s.load.max_time;
+        const double loading = s.load.alpha > 0 ? std::min<double>(s.load.max_time,
+                                                                   s.load.ramp_time + 1.3 * s.walls.f0 / s.load.alpha)
+                                                : s.load.max_time;
+        const double length = s.prepare.global_damping_time + s.prepare.particle_damping_time + loading;
         c.cost = n * std::sqrt(n) * length * s.integrator.steps_per_contact / 50.0;
         p.cases.push_back(std::move(c));
     }
