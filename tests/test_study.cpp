@@ -10,6 +10,7 @@
 #include "studies/case_runner.h"
 #include "studies/study.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -279,6 +280,29 @@ TEST(Study, CasesAreNamedByTheShortestTextOfTheirValues) {
     EXPECT_NE(r.output.find("3 cases: 3 to run"), std::string::npos) << r.output;
 }
 
+// One axis besides the seed: study.md compares each value with the base scene's, paired by
+// seed, and its numbers are the differences of the cases' own summaries.
+TEST(Study, AnAxisBesidesTheSeedIsComparedPairedBySeed) {
+    const std::string dir = test::scratchDir("study-paired");
+    const std::string study = studyFile(dir, "[[sweep]]\npacking.n = 128\nload.alpha = [0.4, 0.2]\nscene.seed = [1, 2]\n");
+    const auto r = test::runCommand(test::grainscope() + " study " + study + " -o " + dir + "/s -q");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string md = slurp(dir + "/s/study.md");
+    EXPECT_NE(md.find("## Paired by seed, against load.alpha = 0.2, the base scene's"), std::string::npos) << md;
+    const StudyData d = readStudyFile(dir + "/s/study.h5");
+    const auto& ids = d.text("id")->values;
+    auto at = [&](const std::string& id) {
+        const auto k = static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
+        return d.summaryColumn("failure_f_over_f0")->values.at(k);
+    };
+    const double d1 = at("alpha0.4-n128-seed1") - at("alpha0.2-n128-seed1");
+    const double d2 = at("alpha0.4-n128-seed2") - at("alpha0.2-n128-seed2");
+    const std::string row = fmt::format("| alpha = 0.4, n = 128 | {:+.3g} ± ", (d1 + d2) / 2);
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+    EXPECT_NE(md.find("(± "), std::string::npos);
+    EXPECT_EQ(md.find("| alpha = 0.2, n = 128 | +"), std::string::npos) << "the reference is not compared with itself";
+}
+
 TEST(Study, BadStudyFilesAreRefusedNamingTheKey) {
     const std::string dir = test::scratchDir("study-bad");
     struct Bad {
@@ -351,6 +375,37 @@ TEST(StudyStats, MeanSdSeAndTheSpreadFit) {
     const study::SpreadFit two = study::fitSpread({256, 1024}, {st[0], st[1]});
     EXPECT_NEAR(two.exponent_se, std::sqrt(2.0 / 14.0) / std::log(4.0), 1e-12);
     EXPECT_TRUE(std::isnan(study::fitSpread({256}, {st[0]}).exponent));
+}
+
+// Paired by seed: each case minus the reference's case of the same seed; a case without a
+// partner (seed 3 at alpha 2), a failed one and a NaN are left out.
+TEST(StudyStats, PairedBySeedTakesTheDifferencesOfTheSameSeed) {
+    StudyData d;
+    d.axes = {"load.alpha", "scene.seed"};
+    //                     alpha 1: seeds 1 2 3 | alpha 2: seeds 1 2 4 5 | alpha 4: seeds 1 2
+    const std::vector<double> alpha = {1, 1, 1, 2, 2, 2, 2, 4, 4};
+    const std::vector<double> seed = {1, 2, 3, 1, 2, 4, 5, 1, 2};
+    const std::vector<double> fail = {2.0, 2.2, 2.4, 2.1, 2.5, 9.0, 9.0, 2.3, NAN};
+    std::vector<std::string> ids, status;
+    for (std::size_t k = 0; k < alpha.size(); ++k) ids.push_back(std::to_string(k)), status.push_back("done");
+    status[6] = "failed";
+    d.cases = {{"id", ids}, {"status", status}};
+    d.params = {{"load.alpha", alpha}, {"scene.seed", seed}};
+    d.summary = {{"failure_f_over_f0", fail}};
+    const std::vector<study::Group> g = study::groupsOf(d);
+    ASSERT_EQ(g.size(), 3u);
+    EXPECT_EQ(g[1].label, "alpha = 2");
+    const std::vector<study::Stat> p = study::pairedBySeed(d, g, 0, "failure_f_over_f0");
+    ASSERT_EQ(p.size(), 3u);
+    EXPECT_EQ(p[0].n, 3); // the reference against itself
+    EXPECT_DOUBLE_EQ(p[0].mean, 0);
+    EXPECT_EQ(p[1].n, 2); // seeds 1 and 2: +0.1 and +0.3 (seed 4 has no partner, seed 5 failed)
+    EXPECT_NEAR(p[1].mean, 0.2, 1e-12);
+    EXPECT_NEAR(p[1].sd, std::sqrt(0.02), 1e-12);
+    EXPECT_NEAR(p[1].se, 0.1, 1e-12);
+    EXPECT_EQ(p[2].n, 1); // seed 1 only: seed 2's value is NaN
+    EXPECT_NEAR(p[2].mean, 0.3, 1e-12);
+    EXPECT_EQ(study::pairedBySeed(d, g, 0, "no_such_summary")[1].n, 0);
 }
 
 } // namespace

@@ -122,6 +122,13 @@ struct Group {
 };
 std::vector<Group> groupsOf(const StudyData& d);
 
+// A paired comparison by seed: for each group, its finished cases' values of a summary minus
+// those of the case of the same seed in group `ref` (the same seed gives the same packing, so
+// the seed-to-seed spread drops out), as a Stat of the differences (n = the pairs). The
+// reference's own entry compares it with itself (n pairs of 0).
+std::vector<Stat> pairedBySeed(const StudyData& d, const std::vector<Group>& groups, std::size_t ref,
+                               const std::string& summary);
+
 } // namespace study
 
 // `grainscope plot DIR/study.h5 --figure ensemble-NAME -o OUT`: figure names and what each shows.

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -170,6 +171,74 @@ std::vector<Group> groupsOf(const StudyData& d) {
     }
     return out;
 }
+
+std::vector<Stat> pairedBySeed(const StudyData& d, const std::vector<Group>& groups, std::size_t ref,
+                               const std::string& summary) {
+    const StudyColumn* seed = d.param(kSeedKey);
+    const StudyColumn* v = d.summaryColumn(summary);
+    const StudyTextColumn* status = d.text("status");
+    std::vector<Stat> out(groups.size());
+    if (!seed || !v || !status || ref >= groups.size()) return out;
+    auto usable = [&](std::size_t r) { return status->values[r] == "done" && !std::isnan(v->values[r]); };
+    std::map<double, double> at_ref; // seed -> the reference's value
+    for (std::size_t r : groups[ref].rows)
+        if (usable(r)) at_ref[seed->values[r]] = v->values[r];
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+        std::vector<double> diff;
+        for (std::size_t r : groups[g].rows)
+            if (const auto it = at_ref.find(seed->values[r]); usable(r) && it != at_ref.end())
+                diff.push_back(v->values[r] - it->second);
+        out[g] = statOf(diff);
+    }
+    return out;
+}
+
+namespace {
+
+// The paired comparison's reference group (study.md): with exactly one axis besides the seed,
+// not packing.n (another N is another packing), the group whose value of it is the base
+// scene's (with the study's `set`), else the first group. None (groups.size()) otherwise.
+std::size_t pairedReference(const Plan& p, const StudyData& d, const std::vector<Group>& groups, std::string& what) {
+    std::vector<std::string> varied; // the axes but the seed that take more than one value
+    std::size_t which = 0;
+    for (std::size_t k = 0; !groups.empty() && k < groups.front().values.size(); ++k)
+        for (const Group& g : groups)
+            if (g.values[k].second != groups.front().values[k].second) {
+                varied.push_back(g.values[k].first);
+                which = k;
+                break;
+            }
+    if (varied.size() != 1 || varied[0] == "packing.n" || groups.size() < 2 ||
+        std::find(p.axes.begin(), p.axes.end(), kSeedKey) == p.axes.end())
+        return groups.size();
+    const std::string& axis = varied[0];
+    std::string base;
+    try {
+        std::vector<Override> o;
+        for (const auto& s : p.sets) o.push_back(parseOverride(s));
+        const toml::table t = toml::parse(sceneToToml(loadScene(p.scene, o)));
+        if (const toml::node* n = t.at_path(axis).node()) {
+            std::ostringstream os;
+            n->visit([&](auto&& x) { os << x; });
+            base = os.str();
+        }
+    } catch (const std::exception&) {
+    }
+    const StudyColumn* col = d.param(axis); // numeric: compared as numbers, else as text
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+        const std::string& v = groups[g].values[which].second;
+        const bool same = col ? numeric(base) && col->values[groups[g].rows.front()] == std::strtod(base.c_str(), nullptr)
+                              : v == unquote(base);
+        if (same) {
+            what = fmt::format("{} = {}, the base scene's", axis, v);
+            return g;
+        }
+    }
+    what = fmt::format("{} = {}, the first value", axis, groups.front().values[which].second);
+    return 0;
+}
+
+} // namespace
 
 int writeResults(const Plan& p, const std::string& dir, bool quiet) {
     StudyData d;
@@ -346,6 +415,30 @@ int writeResults(const Plan& p, const std::string& dir, bool quiet) {
             if (f.points < 2) continue;
             md << fmt::format("| {} | {:.3f} | {:.3f} | {:.4g} | {} | {} |\n", name, f.exponent, f.exponent_se,
                               f.prefactor, f.points, std::isnan(f.chi2_per_dof) ? "–" : fmt::format("{:.2f}", f.chi2_per_dof));
+        }
+    }
+    std::string against;
+    if (const std::size_t ref = pairedReference(p, d, groups, against); ref < groups.size()) {
+        md << "\n## Paired by seed, against " << against
+           << "\n\nEach finished case minus the case of the same seed at the reference: the same seed gives the "
+              "same packing, so the seed-to-seed spread drops out of the difference (where the axis changes the "
+              "preparation, the packings differ too). Mean ± sd (± se, pairs):\n\n| group |";
+        for (const auto& s : shown) md << " Δ " << s << " |";
+        md << "\n|---|";
+        for (std::size_t k = 0; k < shown.size(); ++k) md << "---|";
+        md << "\n";
+        std::vector<std::vector<Stat>> paired;
+        for (const auto& name : shown) paired.push_back(pairedBySeed(d, groups, ref, name));
+        for (std::size_t g = 0; g < groups.size(); ++g) {
+            if (g == ref) continue;
+            md << "| " << groups[g].label << " |";
+            for (const auto& st : paired) {
+                const Stat& x = st[g];
+                if (x.n == 0) md << " – |";
+                else if (x.n == 1) md << fmt::format(" {:+.3g} (1 pair) |", x.mean);
+                else md << fmt::format(" {:+.3g} ± {:.2g} (± {:.2g}, {} pairs) |", x.mean, x.sd, x.se, x.n);
+            }
+            md << "\n";
         }
     }
     md << "\nThe columns (DIR/study.h5 /cases/summary, study.csv):\n\n";
