@@ -45,7 +45,8 @@ A finished case is never run again; a failed one is recorded in DIR/records/<id>
 engine's message and not run again (--retry-failed runs it anew). The study runs the longest
 first, --jobs at a time, and prints a line per case and the whole study's progress and ETA.
 Then DIR/study.h5, study.csv, events.csv and study.md (each group of seeds: mean, sd, standard
-error; the spread's scaling with N). `grainscope plot DIR/study.h5 --figure ensemble-failure`.
+error; the spread's scaling with N; with one axis besides the seed, the groups paired by seed
+against the base scene's value). `grainscope plot DIR/study.h5 --figure ensemble-failure`.
 On a cluster: `mpirun -n K grainscope study ...` (or srun): rank 0 hands cases out to every rank
 (itself included), --jobs at a time on each; DIR must be on a file system every rank sees
 (docs/studies.md has a Slurm script).)";
