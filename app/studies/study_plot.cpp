@@ -114,7 +114,10 @@ int ensemblePlot(const std::string& study_file, const std::string& figure, const
          << "set key outside below center horizontal maxcols 2 box lc rgb '#cccccc'\n"; // never over a point
     // A log x axis: gnuplot leaves the legend below too little room under its labels.
     if (logx || figure == "ensemble-spread") body << "set logscale x\nset bmargin 7.5\n";
-    body << "set xlabel " << gnuplotQuote(x == "packing.n" ? "N (disks)" : x) << "\n";
+    const std::string xlabel = x == "packing.n"    ? "N (disks)"
+                               : x == "load.alpha" ? "loading rate alpha = df_y/dt (load.alpha)"
+                                                   : x;
+    body << "set xlabel " << gnuplotQuote(xlabel) << " noenhanced\n";
     auto groupX = [&](const Group& g) {
         double s = 0;
         for (std::size_t r : g.rows) s += xc->values[r];
