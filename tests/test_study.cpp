@@ -138,6 +138,13 @@ TEST(Study, EveryCaseIsItsSingleRunBitForBitHereAndUnderMpi) {
                          "/f.png");
     ASSERT_EQ(r.code, 0) << r.output;
     EXPECT_EQ(slurp(dir + "/f.png").substr(1, 3), "PNG");
+    // A count's axis starts at 0 (the margin below the data would put it at a negative count).
+    r = test::runCommand(test::grainscope() + " plot " + dir +
+                         "/local/study.h5 --figure ensemble-precursors_before_failure -o " + dir + "/c.svg");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const std::string svg = slurp(dir + "/c.svg");
+    EXPECT_NE(svg.find("> 0</tspan>"), std::string::npos) << "no tick at 0";
+    EXPECT_EQ(svg.find("> -"), std::string::npos) << "a negative tick label";
     r = test::runCommand(test::grainscope() + " plot " + dir + "/local/study.h5 --figure event-sizes -o " + dir +
                          "/e.png");
     EXPECT_EQ(r.code, pooled >= 2 ? 0 : 2) << r.output;
