@@ -173,12 +173,16 @@ int ensemblePlot(const std::string& study_file, const std::string& figure, const
                 ++points;
             }
         body << "EOD\n$G << EOD\n";
+        double lo = INFINITY, hi = -INFINITY; // what the points and the sd bars span
+        for (double v : yc->values)
+            if (!std::isnan(v)) lo = std::min(lo, v), hi = std::max(hi, v);
         for (const Group& g : groups) {
             std::vector<double> v;
             for (std::size_t r : g.rows)
                 if (status->values[r] == "done") v.push_back(yc->values[r]);
             const Stat s = study::statOf(v);
             if (s.n == 0) continue;
+            if (s.n > 1) lo = std::min(lo, s.mean - s.sd), hi = std::max(hi, s.mean + s.sd);
             body << num(groupX(g)) << " " << num(s.mean) << " " << num(std::isnan(s.sd) ? 0 : s.sd) << " "
                  << num(std::isnan(s.se) ? 0 : s.se) << " " << s.n << "\n";
         }
@@ -186,21 +190,10 @@ int ensemblePlot(const std::string& study_file, const std::string& figure, const
         if (points == 0) return fail(fmt::format("{}: no finished case has a value of {}", study_file, name));
         body << "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
         // A count or a time near zero: the axis starts at 0, not at the margin's -5 % below it.
-        if (name == "precursors_before_failure" || name == "sliding_max" || name == "wall_seconds" ||
-            name == "cpu_seconds") {
-            double lo = INFINITY, hi = -INFINITY;
-            for (double v : yc->values)
-                if (!std::isnan(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-            for (const Group& g : groups) {
-                std::vector<double> v;
-                for (std::size_t r : g.rows)
-                    if (status->values[r] == "done") v.push_back(yc->values[r]);
-                const Stat st = study::statOf(v);
-                if (st.n > 1) lo = std::min(lo, st.mean - st.sd), hi = std::max(hi, st.mean + st.sd);
-            }
-            // (the margin's offsets widen a fixed bound too: the top is given as well)
-            if (hi > 0 && (lo >= 0 ? lo < 0.25 * hi : true)) body << fmt::format("set yrange [0:{}]\n", num(1.05 * hi));
-        }
+        // (the margin's offsets widen a fixed bound too: the top is given as well)
+        const bool count = name == "precursors_before_failure" || name == "sliding_max" || name == "wall_seconds" ||
+                           name == "cpu_seconds";
+        if (count && hi > 0 && lo < 0.25 * hi) body << fmt::format("set yrange [0:{}]\n", num(1.05 * hi));
         body << "plot $C u 1:2 w p pt 6 ps 0.8 lc rgb '#909090' t 'each case', "
                 "$G u 1:2:3 w yerrorbars pt 7 ps 1.2 lw 2 lc rgb '#0060ad' t 'group mean ± sd', "
                 "$G u 1:2:4 w yerrorbars pt 7 ps 1.2 lw 4 lc rgb '#dd181f' t '± standard error'\n";

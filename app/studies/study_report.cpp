@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 namespace gs::study {
@@ -199,37 +200,34 @@ namespace {
 // not packing.n (another N is another packing), the group whose value of it is the base
 // scene's (with the study's `set`), else the first group. None (groups.size()) otherwise.
 std::size_t pairedReference(const Plan& p, const StudyData& d, const std::vector<Group>& groups, std::string& what) {
-    std::vector<std::string> varied; // the axes but the seed that take more than one value
-    std::size_t which = 0;
+    // The one axis but the seed that takes more than one value (groups' values: every axis but the seed).
+    std::size_t which = 0, varied = 0;
     for (std::size_t k = 0; !groups.empty() && k < groups.front().values.size(); ++k)
-        for (const Group& g : groups)
-            if (g.values[k].second != groups.front().values[k].second) {
-                varied.push_back(g.values[k].first);
-                which = k;
-                break;
-            }
-    if (varied.size() != 1 || varied[0] == "packing.n" || groups.size() < 2 ||
+        if (std::any_of(groups.begin(), groups.end(),
+                        [&](const Group& g) { return g.values[k].second != groups.front().values[k].second; }))
+            which = k, ++varied;
+    if (varied != 1 || groups.front().values[which].first == "packing.n" ||
         std::find(p.axes.begin(), p.axes.end(), kSeedKey) == p.axes.end())
         return groups.size();
-    const std::string& axis = varied[0];
-    std::string base;
+    const std::string& axis = groups.front().values[which].first;
+    // The base scene's value of it: a number, or a text (a boolean as TOML writes it).
+    std::optional<double> base_number;
+    std::optional<std::string> base_text;
     try {
         std::vector<Override> o;
         for (const auto& s : p.sets) o.push_back(parseOverride(s));
         const toml::table t = toml::parse(sceneToToml(loadScene(p.scene, o)));
         if (const toml::node* n = t.at_path(axis).node()) {
-            std::ostringstream os;
-            n->visit([&](auto&& x) { os << x; });
-            base = os.str();
+            base_number = n->value<double>();
+            base_text = n->is_boolean() ? std::optional<std::string>(*n->value<bool>() ? "true" : "false")
+                                        : n->value<std::string>();
         }
     } catch (const std::exception&) {
     }
-    const StudyColumn* col = d.param(axis); // numeric: compared as numbers, else as text
+    const StudyColumn* col = d.param(axis); // a numeric axis is compared as numbers
     for (std::size_t g = 0; g < groups.size(); ++g) {
         const std::string& v = groups[g].values[which].second;
-        const bool same = col ? numeric(base) && col->values[groups[g].rows.front()] == std::strtod(base.c_str(), nullptr)
-                              : v == unquote(base);
-        if (same) {
+        if (col ? base_number && col->values[groups[g].rows.front()] == *base_number : base_text && v == *base_text) {
             what = fmt::format("{} = {}, the base scene's", axis, v);
             return g;
         }
